@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.16)
+project(saga VERSION 0.1.0 LANGUAGES CXX
+  DESCRIPTION "SAGA: self-attention, goal-aware anchor-based local planner for quadrotors")
+
+option(SAGA_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SAGA_BUILD_BENCHMARKS "Build the Google Benchmark programs under bench/" ON)
+option(SAGA_BUILD_APPS "Build the saga command line" ON)
+option(SAGA_WITH_TORCH "Build the LibTorch modules (model, train, plan)" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  message(STATUS "saga: no build type given; Release is recommended (-DCMAKE_BUILD_TYPE=Release)")
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Threads REQUIRED)
+
+set(SAGA_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/configs")
+
+add_subdirectory(src)
+
+if(SAGA_BUILD_APPS)
+  add_subdirectory(apps/saga)
+endif()
+
+if(SAGA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(SAGA_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# --- install + export so that find_package(saga) works ------------------------------------
+install(DIRECTORY include/saga DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/saga/configs)
+install(EXPORT sagaTargets NAMESPACE saga:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/saga)
+configure_package_config_file(cmake/sagaConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/sagaConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/saga)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sagaConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sagaConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/sagaConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/saga)

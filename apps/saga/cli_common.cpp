@@ -1,0 +1,55 @@
+#include "cli_common.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "saga/core/error.hpp"
+
+namespace saga::cli {
+
+void add_config_options(CLI::App& app, ConfigOptions& options) {
+  app.add_option("--config", options.files, "YAML configuration file(s), merged in order (defaults: configs/)");
+  app.add_option("--set", options.overrides, "override one configuration value: section.key=value (repeatable)");
+}
+
+Config load_config(const ConfigOptions& options) {
+  Config config;
+  for (const auto& f : options.files) config.merge(Config::load(f));
+  for (const auto& s : options.overrides) config.set(s);
+  return config;
+}
+
+std::vector<double> parse_numbers(const std::string& text, const char* what, size_t min_count, size_t max_count) {
+  std::vector<double> values;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(v))
+      throw error(what, " '", text, "': '", item, "' is not a finite number");
+    values.push_back(v);
+  }
+  if (values.size() < min_count || values.size() > max_count)
+    throw error(what, " '", text, "' has ", values.size(), " values, expected ",
+                min_count == max_count ? std::to_string(min_count)
+                                       : std::to_string(min_count) + " to " + std::to_string(max_count));
+  return values;
+}
+
+Pose parse_pose_deg(const std::string& text) {
+  const auto v = parse_numbers(text, "--pose X,Y,Z,YAW[,PITCH,ROLL]", 4, 6);
+  Pose p;
+  p.position = Vec3(v[0], v[1], v[2]);
+  p.yaw_rad = deg2rad(v[3]);
+  if (v.size() > 4) p.pitch_rad = deg2rad(v[4]);
+  if (v.size() > 5) p.roll_rad = deg2rad(v[5]);
+  return p;
+}
+
+void ensure_parent(const std::string& path) {
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+}
+
+}  // namespace saga::cli

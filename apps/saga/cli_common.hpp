@@ -1,0 +1,29 @@
+#pragma once
+// Shared pieces of the saga subcommands: configuration options, parsing of vector arguments,
+// and messages.
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "saga/core/config.hpp"
+#include "saga/core/types.hpp"
+
+namespace saga::cli {
+
+struct ConfigOptions {
+  std::vector<std::string> files;      // --config, merged in order
+  std::vector<std::string> overrides;  // --set section.key=value
+};
+
+void add_config_options(CLI::App& app, ConfigOptions& options);
+Config load_config(const ConfigOptions& options);
+
+// "1,2,3" -> {1, 2, 3}; throws saga::Error naming `what` with the expected count.
+std::vector<double> parse_numbers(const std::string& text, const char* what, size_t min_count, size_t max_count);
+Pose parse_pose_deg(const std::string& text);
+
+// Creates the folder of a file about to be written, when it has one.
+void ensure_parent(const std::string& path);
+
+}  // namespace saga::cli

@@ -1,0 +1,172 @@
+// saga map, saga render, and (until the flight demo exists) saga demo.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "saga/core/error.hpp"
+#include "saga/core/frames.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/generators.hpp"
+#include "saga/world/geometric_world.hpp"
+#include "saga/world/image_io.hpp"
+#include "saga/world/map_io.hpp"
+
+namespace saga::cli {
+
+namespace {
+
+struct MapArgs {
+  std::string generator = "pillars";
+  std::uint64_t seed = 7;
+  std::string out;
+  std::string png;
+  double pixels_per_m = 10.0;
+  ConfigOptions config;
+};
+
+struct RenderArgs {
+  std::string map;
+  std::string pose;
+  std::string out;
+  std::string preview;
+  std::uint64_t noise_seed = 0;
+  bool noise = false;
+  double voxel_m = 0.1;
+  ConfigOptions config;
+};
+
+struct DemoArgs {
+  std::string out_dir = "out/demo";
+  std::uint64_t seed = 7;
+  ConfigOptions config;
+};
+
+// Pose at the map's start, facing the goal.
+Pose start_pose(const world::MapSpec& spec) {
+  Pose p;
+  p.position = spec.start;
+  const Vec3 d = spec.goal - spec.start;
+  p.yaw_rad = std::atan2(d.y(), d.x());
+  return p;
+}
+
+void run_map(const MapArgs& a) {
+  if (a.out.empty() && a.png.empty()) throw error("saga map: give --out MAP.yaml and/or --png MAP.png");
+  const Config config = load_config(a.config);
+  const world::MapSpec spec = world::generate_map(a.generator, config, a.seed);
+  if (!a.out.empty()) {
+    ensure_parent(a.out);
+    world::save_map(spec, a.out);
+    std::cout << "map: " << spec.obstacles.size() << " obstacles (" << a.generator << ", seed " << a.seed
+              << ") -> " << a.out << "\n";
+  }
+  if (!a.png.empty()) {
+    ensure_parent(a.png);
+    world::TopViewOptions opt;
+    opt.pixels_per_m = a.pixels_per_m;
+    world::write_top_view(spec, a.png, opt);
+    std::cout << "top view -> " << a.png << "\n";
+  }
+}
+
+void run_render(const RenderArgs& a) {
+  const Config config = load_config(a.config);
+  world::CameraConfig cam_cfg = world::read_camera(config);
+  if (a.noise) cam_cfg.noise.enabled = true;
+  const world::DepthCamera camera(cam_cfg);
+  const world::LoadedWorld lw = world::load_world(a.map, a.voxel_m);
+  const Pose pose = parse_pose_deg(a.pose);
+  Rng rng(a.noise_seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  const world::DepthImage img = camera.render(*lw.world, pose, &rng);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ensure_parent(a.out);
+  world::write_depth_png_mm(img, a.out);
+  int hits = 0;
+  double nearest = 1e9;
+  for (float d : img.depth)
+    if (world::DepthImage::is_hit(d)) {
+      ++hits;
+      nearest = std::min(nearest, static_cast<double>(d));
+    }
+  std::cout << "depth " << img.width << "x" << img.height << " (16-bit PNG, millimetres, 0 = no hit) -> " << a.out
+            << "\n  " << hits << " of " << img.depth.size() << " pixels hit";
+  if (hits) std::cout << ", nearest " << nearest << " m";
+  std::cout << "; rendered in " << ms << " ms\n";
+  if (!a.preview.empty()) {
+    ensure_parent(a.preview);
+    world::write_depth_preview(img, cam_cfg.max_range_m, a.preview);
+    std::cout << "preview -> " << a.preview << "\n";
+  }
+}
+
+void run_demo(const DemoArgs& a) {
+  const Config config = load_config(a.config);
+  std::filesystem::create_directories(a.out_dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
+  const world::GeometricWorld world(spec);
+  const world::DepthCamera camera(world::read_camera(config));
+  const Pose pose = start_pose(spec);
+  const world::DepthImage img = camera.render(world, pose);
+  const std::string dir = a.out_dir + "/";
+  world::save_map(spec, dir + "map.yaml");
+  world::write_top_view(spec, dir + "map.png");
+  world::write_depth_png_mm(img, dir + "depth.png");
+  world::write_depth_preview(img, camera.config().max_range_m, dir + "depth_preview.png");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "saga demo: pillar map seed " << a.seed << " (" << spec.obstacles.size() << " pillars, "
+            << spec.bounds.max.x() - spec.bounds.min.x() << " x " << spec.bounds.max.y() - spec.bounds.min.y()
+            << " m), depth image from the start (" << spec.start.transpose() << ") facing the goal\n"
+            << "  clearance at the start: " << world.distance(spec.start) << " m\n"
+            << "  map        " << dir << "map.yaml\n"
+            << "  top view   " << dir << "map.png\n"
+            << "  depth      " << dir << "depth.png (16-bit, mm)\n"
+            << "  preview    " << dir << "depth_preview.png\n"
+            << "  done in " << s << " s\n";
+}
+
+}  // namespace
+
+void register_map(CLI::App& app) {
+  auto args = std::make_shared<MapArgs>();
+  auto* cmd = app.add_subcommand("map", "generate a seeded map; save it (YAML) and/or draw its top view (PNG)");
+  std::string names;
+  for (const auto& n : world::generator_names()) names += (names.empty() ? "" : ", ") + n;
+  cmd->add_option("--generator", args->generator, "one of: " + names)->capture_default_str();
+  cmd->add_option("--seed", args->seed, "random seed (same seed, same map)")->capture_default_str();
+  cmd->add_option("--out", args->out, "map file to write (.yaml)");
+  cmd->add_option("--png", args->png, "top view to write (.png)");
+  cmd->add_option("--pixels-per-m", args->pixels_per_m, "top view scale")->capture_default_str();
+  add_config_options(*cmd, args->config);
+  cmd->callback([args]() { run_map(*args); });
+}
+
+void register_render(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  auto* cmd = app.add_subcommand("render", "render a depth image from a pose in a map (.yaml, .pcd or .ply)");
+  cmd->add_option("--map", args->map, "map file: saga .yaml, or a .pcd/.ply point cloud")->required();
+  cmd->add_option("--pose", args->pose, "X,Y,Z,YAW[,PITCH,ROLL]: metres and degrees, body frame x forward")->required();
+  cmd->add_option("--out", args->out, "16-bit PNG of z-depth in millimetres (0 = no hit)")->required();
+  cmd->add_option("--preview", args->preview, "colour-mapped preview PNG");
+  cmd->add_flag("--noise", args->noise, "apply the camera noise model (camera.noise in the config)");
+  cmd->add_option("--noise-seed", args->noise_seed, "seed of the noise model")->capture_default_str();
+  cmd->add_option("--voxel", args->voxel_m, "voxel size for point-cloud maps (m)")->capture_default_str();
+  add_config_options(*cmd, args->config);
+  cmd->callback([args]() { run_render(*args); });
+}
+
+void register_demo(CLI::App& app) {
+  auto args = std::make_shared<DemoArgs>();
+  auto* cmd = app.add_subcommand("demo", "draw a seeded pillar map and the depth image from its start");
+  cmd->add_option("--out", args->out_dir, "output folder")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "map seed")->capture_default_str();
+  add_config_options(*cmd, args->config);
+  cmd->callback([args]() { run_demo(*args); });
+}
+
+}  // namespace saga::cli

@@ -1,0 +1,29 @@
+// The saga command line: one subcommand per job (see DESIGN.md).
+#include <CLI/CLI.hpp>
+
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+#include "saga/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"saga: self-attention, goal-aware anchor-based local planner for quadrotors"};
+  app.set_version_flag("--version", std::string("saga ") + saga::version());
+  app.require_subcommand(1);
+  saga::cli::register_demo(app);
+  saga::cli::register_map(app);
+  saga::cli::register_render(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const saga::Error& e) {
+    std::cerr << "saga: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "saga: unexpected error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,42 @@
+# One library per module; see DESIGN.md for the dependency order.
+function(saga_module name)
+  add_library(saga_${name} ${ARGN})
+  add_library(saga::${name} ALIAS saga_${name})
+  set_target_properties(saga_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME saga_${name}
+    POSITION_INDEPENDENT_CODE ON)
+  target_compile_features(saga_${name} PUBLIC cxx_std_17)
+  target_include_directories(saga_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_options(saga_${name} PRIVATE -Wall -Wextra)
+  install(TARGETS saga_${name} EXPORT sagaTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+
+saga_module(core
+  core/anchor_lattice.cpp
+  core/config.cpp
+  core/decode.cpp
+  core/frames.cpp
+  core/polynomial.cpp
+  core/quintic.cpp
+)
+target_link_libraries(saga_core PUBLIC Eigen3::Eigen yaml-cpp)
+target_compile_definitions(saga_core PRIVATE SAGA_VERSION_STRING="${PROJECT_VERSION}"
+  SAGA_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+  SAGA_INSTALL_CONFIG_DIR="${CMAKE_INSTALL_FULL_DATADIR}/saga/configs")
+
+saga_module(world
+  world/camera.cpp
+  world/esdf.cpp
+  world/generators.cpp
+  world/geometric_world.cpp
+  world/image_io.cpp
+  world/map_io.cpp
+  world/obstacles.cpp
+  world/point_cloud_io.cpp
+  world/point_cloud_world.cpp
+)
+target_link_libraries(saga_world PUBLIC saga_core PRIVATE nanoflann::nanoflann Threads::Threads
+  opencv_core opencv_imgproc opencv_imgcodecs)

@@ -1,0 +1,145 @@
+#include "saga/world/image_io.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include "saga/core/error.hpp"
+#include "saga/world/map_io.hpp"
+
+namespace saga::world {
+
+namespace {
+
+void write_png(const std::string& path, const cv::Mat& image) {
+  const std::filesystem::path target(path);
+  if (target.has_parent_path() && !std::filesystem::exists(target.parent_path()))
+    throw error("cannot write '", path, "': folder '", target.parent_path().string(), "' does not exist");
+  // Encode in memory, then write atomically.
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", image, buf)) throw error("cannot encode PNG for '", path, "'");
+  write_file_atomically(path, std::string(buf.begin(), buf.end()));
+}
+
+}  // namespace
+
+void write_depth_png_mm(const DepthImage& image, const std::string& path) {
+  cv::Mat m(image.height, image.width, CV_16UC1);
+  for (int v = 0; v < image.height; ++v)
+    for (int u = 0; u < image.width; ++u) {
+      const float d = image.at(u, v);
+      m.at<std::uint16_t>(v, u) =
+          DepthImage::is_hit(d) ? static_cast<std::uint16_t>(std::clamp(std::lround(d * 1000.0), 1L, 65535L)) : 0;
+    }
+  write_png(path, m);
+}
+
+DepthImage read_depth_png_mm(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw error("depth image '", path, "' does not exist");
+  const cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (m.empty()) throw error("depth image '", path, "' cannot be decoded as an image");
+  if (m.type() != CV_16UC1)
+    throw error("depth image '", path, "' must be a single-channel 16-bit PNG in millimetres (ROS 16UC1), got ",
+                m.channels(), " channel(s) of ", m.elemSize1() * 8, " bit");
+  DepthImage img;
+  img.width = m.cols;
+  img.height = m.rows;
+  img.depth.resize(static_cast<size_t>(m.cols) * m.rows);
+  for (int v = 0; v < m.rows; ++v)
+    for (int u = 0; u < m.cols; ++u) {
+      const std::uint16_t mm = m.at<std::uint16_t>(v, u);
+      img.depth[static_cast<size_t>(v) * m.cols + u] = mm == 0 ? DepthImage::kNoHit : mm * 1e-3f;
+    }
+  return img;
+}
+
+void write_depth_preview(const DepthImage& image, double max_range_m, const std::string& path) {
+  cv::Mat gray(image.height, image.width, CV_8UC1);
+  cv::Mat valid(image.height, image.width, CV_8UC1);
+  for (int v = 0; v < image.height; ++v)
+    for (int u = 0; u < image.width; ++u) {
+      const float d = image.at(u, v);
+      const bool hit = DepthImage::is_hit(d);
+      // Near is red, far is blue.
+      gray.at<uchar>(v, u) = hit ? static_cast<uchar>(255.0 * (1.0 - std::clamp(d / max_range_m, 0.0, 1.0))) : 0;
+      valid.at<uchar>(v, u) = hit ? 255 : 0;
+    }
+  cv::Mat colour;
+  cv::applyColorMap(gray, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(0, 0, 0), valid == 0);
+  // Scale small images up so that they can be looked at.
+  const int scale = std::max(1, 640 / std::max(1, image.width));
+  cv::Mat big;
+  cv::resize(colour, big, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  write_png(path, big);
+}
+
+void write_top_view(const MapSpec& spec, const std::string& path, const TopViewOptions& opt) {
+  const double ppm = opt.pixels_per_m;
+  if (!(ppm > 0.0 && ppm <= 100.0)) throw error("top view pixels_per_m must be in (0, 100], got ", ppm);
+  const int margin = 40;
+  const double w_m = spec.bounds.max.x() - spec.bounds.min.x(), h_m = spec.bounds.max.y() - spec.bounds.min.y();
+  const int W = static_cast<int>(std::ceil(w_m * ppm)) + 2 * margin;
+  const int H = static_cast<int>(std::ceil(h_m * ppm)) + 2 * margin;
+  if (static_cast<double>(W) * H > 1e8) throw error("top view of ", W, "x", H, " pixels is too large");
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](const Vec3& p) {
+    return cv::Point(static_cast<int>(std::lround(margin + (p.x() - spec.bounds.min.x()) * ppm)),
+                     static_cast<int>(std::lround(margin + (spec.bounds.max.y() - p.y()) * ppm)));
+  };
+  cv::rectangle(img, px(Vec3(spec.bounds.min.x(), spec.bounds.max.y(), 0)),
+                px(Vec3(spec.bounds.max.x(), spec.bounds.min.y(), 0)), cv::Scalar(180, 180, 180), 1);
+  const cv::Scalar obstacle(60, 60, 60);
+  for (const auto& o : spec.obstacles) {
+    if (const auto* c = std::get_if<Cylinder>(&o)) {
+      const int r = std::max(1, static_cast<int>(std::lround(c->radius * ppm)));
+      // A tilted trunk shows as its footprint swept from the ground to the top of the region.
+      const double z_top = std::min(c->top.z(), spec.bounds.max.z());
+      const double s = (z_top - c->base.z()) / (c->top.z() - c->base.z());
+      const Vec3 a = c->base + std::max(0.0, -c->base.z() / (c->top.z() - c->base.z())) * (c->top - c->base);
+      const Vec3 b = c->base + std::clamp(s, 0.0, 1.0) * (c->top - c->base);
+      cv::line(img, px(a), px(b), obstacle, 2 * r, cv::LINE_AA);
+      cv::circle(img, px(a), r, obstacle, cv::FILLED, cv::LINE_AA);
+    } else if (const auto* b = std::get_if<Box>(&o)) {
+      const double cy = std::cos(b->yaw_rad), sy = std::sin(b->yaw_rad);
+      std::vector<cv::Point> pts;
+      for (const auto& s : {std::pair{1, 1}, std::pair{-1, 1}, std::pair{-1, -1}, std::pair{1, -1}}) {
+        const double lx = s.first * b->half_extent.x(), ly = s.second * b->half_extent.y();
+        pts.push_back(px(b->center + Vec3(cy * lx - sy * ly, sy * lx + cy * ly, 0)));
+      }
+      cv::fillConvexPoly(img, pts, obstacle, cv::LINE_AA);
+    } else if (const auto* r = std::get_if<Ring>(&o)) {
+      const Vec3 e(std::cos(r->yaw_rad), std::sin(r->yaw_rad), 0);
+      const int t = std::max(1, static_cast<int>(std::lround(2 * r->tube_radius * ppm)));
+      cv::line(img, px(r->center - r->semi_axis_h * e), px(r->center + r->semi_axis_h * e),
+               cv::Scalar(200, 120, 0), t, cv::LINE_AA);
+    }
+  }
+  for (const auto& path_pts : opt.paths) {
+    for (size_t k = 1; k < path_pts.size(); ++k)
+      cv::line(img, px(path_pts[k - 1]), px(path_pts[k]), cv::Scalar(200, 60, 0), 2, cv::LINE_AA);
+  }
+  cv::circle(img, px(spec.start), 7, cv::Scalar(0, 170, 0), cv::FILLED, cv::LINE_AA);
+  cv::putText(img, "start", px(spec.start) + cv::Point(-18, -12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 130, 0), 1, cv::LINE_AA);
+  cv::drawMarker(img, px(spec.goal), cv::Scalar(0, 0, 220), cv::MARKER_STAR, 18, 2, cv::LINE_AA);
+  cv::putText(img, "goal", px(spec.goal) + cv::Point(-14, -12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 200), 1, cv::LINE_AA);
+  // Scale bar: 10 m (or 1 m for small maps), bottom left.
+  const double bar_m = w_m >= 20 ? 10.0 : 1.0;
+  const cv::Point b0(margin, H - margin / 2), b1(margin + static_cast<int>(std::lround(bar_m * ppm)), H - margin / 2);
+  cv::line(img, b0, b1, cv::Scalar(0, 0, 0), 3);
+  cv::line(img, b0 + cv::Point(0, -5), b0 + cv::Point(0, 5), cv::Scalar(0, 0, 0), 2);
+  cv::line(img, b1 + cv::Point(0, -5), b1 + cv::Point(0, 5), cv::Scalar(0, 0, 0), 2);
+  cv::putText(img, std::to_string(static_cast<int>(bar_m)) + " m", b1 + cv::Point(8, 5), cv::FONT_HERSHEY_SIMPLEX,
+              0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const std::string title = spec.generator + "  seed " + std::to_string(spec.seed) + "  " +
+                            std::to_string(spec.obstacles.size()) + " obstacles";
+  cv::putText(img, title, cv::Point(margin, margin / 2 + 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  write_png(path, img);
+}
+
+}  // namespace saga::world

@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(saga_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE saga::world GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+saga_test(test_core core/test_quintic.cpp core/test_lattice.cpp core/test_config.cpp core/test_frames.cpp)
+saga_test(test_world world/test_obstacles.cpp world/test_geometric_world.cpp world/test_generators.cpp
+  world/test_map_io.cpp world/test_point_cloud.cpp world/test_esdf.cpp world/test_camera.cpp)
+
+if(SAGA_BUILD_APPS)
+  add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DSAGA=$<TARGET_FILE:saga_cli>
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cmake)
+endif()
+
+# find_package(saga) from another CMake project, against an install of this build.
+add_test(NAME consumer_find_package COMMAND ${CMAKE_COMMAND}
+  -DSAGA_BUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
