@@ -14,6 +14,8 @@
 #include "saga/world/geometric_world.hpp"
 #include "saga/world/image_io.hpp"
 #include "saga/world/map_io.hpp"
+#include "saga/world/point_cloud_io.hpp"
+#include "saga/world/point_cloud_world.hpp"
 
 namespace saga::cli {
 
@@ -24,6 +26,8 @@ struct MapArgs {
   std::uint64_t seed = 7;
   std::string out;
   std::string png;
+  std::string pcd;
+  double pcd_spacing_m = 0.1;
   double pixels_per_m = 10.0;
   ConfigOptions config;
 };
@@ -55,7 +59,8 @@ Pose start_pose(const world::MapSpec& spec) {
 }
 
 void run_map(const MapArgs& a) {
-  if (a.out.empty() && a.png.empty()) throw error("saga map: give --out MAP.yaml and/or --png MAP.png");
+  if (a.out.empty() && a.png.empty() && a.pcd.empty())
+    throw error("saga map: give --out MAP.yaml, --png MAP.png and/or --pcd MAP.pcd");
   const Config config = load_config(a.config);
   const world::MapSpec spec = world::generate_map(a.generator, config, a.seed);
   if (!a.out.empty()) {
@@ -70,6 +75,13 @@ void run_map(const MapArgs& a) {
     opt.pixels_per_m = a.pixels_per_m;
     world::write_top_view(spec, a.png, opt);
     std::cout << "top view -> " << a.png << "\n";
+  }
+  if (!a.pcd.empty()) {
+    ensure_parent(a.pcd);
+    const auto cloud = world::sample_surface_points(world::GeometricWorld(spec), a.pcd_spacing_m);
+    world::write_pcd(cloud, a.pcd, world::PcdEncoding::kBinary);
+    std::cout << "surface point cloud (" << cloud.size() << " points, " << a.pcd_spacing_m << " m) -> " << a.pcd
+              << "\n";
   }
 }
 
@@ -142,6 +154,8 @@ void register_map(CLI::App& app) {
   cmd->add_option("--out", args->out, "map file to write (.yaml)");
   cmd->add_option("--png", args->png, "top view to write (.png)");
   cmd->add_option("--pixels-per-m", args->pixels_per_m, "top view scale")->capture_default_str();
+  cmd->add_option("--pcd", args->pcd, "obstacle surfaces as a binary PCD point cloud (as ROS mapping tools use)");
+  cmd->add_option("--pcd-spacing", args->pcd_spacing_m, "point spacing of --pcd (m)")->capture_default_str();
   add_config_options(*cmd, args->config);
   cmd->callback([args]() { run_map(*args); });
 }

@@ -139,3 +139,18 @@ EsdfGrid EsdfGrid::load(const std::string& path) {
 }
 
 }  // namespace saga::world
+
+namespace saga::world {
+EsdfConfig read_esdf(const Config& config) {
+  EsdfConfig c;
+  SectionReader(config.section("esdf"), config.source() + ": esdf")
+      .field("resolution_m", c.resolution_m)
+      .field("margin_m", c.margin_m)
+      .field("z_margin_m", c.z_margin_m)
+      .field("threads", c.threads)
+      .finish();
+  if (!(c.resolution_m > 0.0)) throw error(config.source(), ": esdf.resolution_m must be > 0, got ", c.resolution_m);
+  if (!(c.margin_m >= 0.0) || !(c.z_margin_m >= 0.0)) throw error(config.source(), ": esdf margins must be >= 0");
+  return c;
+}
+}  // namespace saga::world

@@ -63,7 +63,9 @@ double GeometricWorld::distance(const Vec3& p) const {
     for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
       const int o = items_[k];
       // The box distance bounds the obstacle's distance from below: skip what cannot win.
-      if (obstacle_bounds_[o].distance(p) >= best) continue;
+      // (Inside the box the bound is 0 and says nothing: the point may be inside the obstacle.)
+      const double lower = obstacle_bounds_[o].distance(p);
+      if (lower > 0.0 && lower >= best) continue;
       best = std::min(best, world::signed_distance(spec_.obstacles[o], p));
     }
   };
@@ -210,6 +212,12 @@ void GeometricWorld::render_depth(const PinholeView& view, std::vector<float>& d
   constexpr double kNear = 1e-3;
   static constexpr int kEdges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
                                         {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  struct Footprint {
+    int obstacle, u0, u1, v0, v1;
+    double z_min;  // lower bound of the z-depth of any point of the obstacle
+  };
+  std::vector<Footprint> visible;
+  visible.reserve(candidates.size());
   for (int idx : candidates) {
     const Aabb& b = obstacle_bounds_[idx];
     if (b.distance(o) >= far * corner) continue;
@@ -220,7 +228,8 @@ void GeometricWorld::render_depth(const PinholeView& view, std::vector<float>& d
       c[k] = R_ow * (w - o);
     }
     // Projected bounds of the box clipped to the half space in front of the camera: the corners
-    // in front plus the points where the box's edges cross the near plane.
+    // in front plus the points where the box's edges cross the near plane. z is linear, so the
+    // smallest z of these points bounds the z-depth of everything inside the box.
     double umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf, zmin = kInf;
     auto add = [&](const Vec3& q) {
       const double u = view.fx * q.x() / q.z() + view.cx, v = view.fy * q.y() / q.z() + view.cy;
@@ -247,14 +256,56 @@ void GeometricWorld::render_depth(const PinholeView& view, std::vector<float>& d
     }
     if (!any || zmin >= far) continue;
     // Pixel u's ray passes through image coordinate u + 0.5; one pixel of slack on each side.
-    const int u0 = std::max(0, static_cast<int>(std::ceil(umin - 0.5)) - 1);
-    const int u1 = std::min(W - 1, static_cast<int>(std::floor(umax - 0.5)) + 1);
-    const int v0 = std::max(0, static_cast<int>(std::ceil(vmin - 0.5)) - 1);
-    const int v1 = std::min(H - 1, static_cast<int>(std::floor(vmax - 0.5)) + 1);
-    const Obstacle& ob = spec_.obstacles[idx];
-    for (int v = v0; v <= v1; ++v) {
-      for (int u = u0; u <= u1; ++u) {
+    Footprint f;
+    f.obstacle = idx;
+    f.u0 = std::max(0, static_cast<int>(std::ceil(std::max(umin, -1e6) - 0.5)) - 1);
+    f.u1 = std::min(W - 1, static_cast<int>(std::floor(std::min(umax, 1e6) - 0.5)) + 1);
+    f.v0 = std::max(0, static_cast<int>(std::ceil(std::max(vmin, -1e6) - 0.5)) - 1);
+    f.v1 = std::min(H - 1, static_cast<int>(std::floor(std::min(vmax, 1e6) - 0.5)) + 1);
+    f.z_min = zmin;
+    if (f.u0 <= f.u1 && f.v0 <= f.v1) visible.push_back(f);
+  }
+  // Near to far, so that pixels already closer than an obstacle's nearest point skip it at the
+  // cost of one comparison (occlusion culling).
+  std::sort(visible.begin(), visible.end(), [](const Footprint& a, const Footprint& b) {
+    return a.z_min < b.z_min || (a.z_min == b.z_min && a.obstacle < b.obstacle);
+  });
+  for (const Footprint& f : visible) {
+    const Obstacle& ob = spec_.obstacles[f.obstacle];
+    const Cylinder* cyl = std::get_if<Cylinder>(&ob);
+    const bool vertical = cyl && cyl->base.x() == cyl->top.x() && cyl->base.y() == cyl->top.y();
+    const double z0 = vertical ? std::min(cyl->base.z(), cyl->top.z()) : 0.0;
+    const double z1 = vertical ? std::max(cyl->base.z(), cyl->top.z()) : 0.0;
+    if (vertical && o.z() >= z0 && o.z() <= z1) {
+      // A camera level with a vertical cylinder sees its side first (a cap can only be reached
+      // through the side): a 2-D ray-circle test with one constant per obstacle.
+      const double ox = o.x() - cyl->base.x(), oy = o.y() - cyl->base.y();
+      const double C = ox * ox + oy * oy - cyl->radius * cyl->radius;
+      if (C > 0.0) {
+        for (int v = f.v0; v <= f.v1; ++v) {
+          for (int u = f.u0; u <= f.u1; ++u) {
+            const size_t k = static_cast<size_t>(v) * W + u;
+            if (buffer[k] <= f.z_min) continue;
+            const Vec3& d = dirs[k];
+            const double A = d.x() * d.x() + d.y() * d.y();
+            const double B = ox * d.x() + oy * d.y();
+            if (B >= 0.0 || A <= 0.0) continue;  // moving away from the axis
+            const double disc = B * B - A * C;
+            if (disc < 0.0) continue;
+            const double t = C / (-B + std::sqrt(disc));  // the nearer root, stably
+            if (t > 0.0 && t < buffer[k]) {
+              const double z = o.z() + t * d.z();
+              if (z >= z0 && z <= z1) buffer[k] = t;
+            }
+          }
+        }
+        continue;
+      }
+    }
+    for (int v = f.v0; v <= f.v1; ++v) {
+      for (int u = f.u0; u <= f.u1; ++u) {
         const size_t k = static_cast<size_t>(v) * W + u;
+        if (buffer[k] <= f.z_min) continue;
         if (auto t = world::intersect(ob, o, dirs[k], 0.0, buffer[k])) buffer[k] = *t;
       }
     }

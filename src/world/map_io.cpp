@@ -78,6 +78,8 @@ std::string map_to_yaml(const MapSpec& spec) {
   out << YAML::Key << "goal" << YAML::Value;
   emit_vec(out, spec.goal);
   out << YAML::Key << "ground" << YAML::Value << spec.ground;
+  // The count lets a reader tell a complete file from one cut short between two obstacles.
+  out << YAML::Key << "obstacle_count" << YAML::Value << spec.obstacles.size();
   out << YAML::Key << "obstacles" << YAML::Value << YAML::BeginSeq;
   for (const auto& o : spec.obstacles) {
     out << YAML::Flow << YAML::BeginMap;
@@ -156,6 +158,12 @@ MapSpec map_from_yaml(const std::string& text, const std::string& source) {
       throw error(what, ": unknown type '", type, "' (expected cylinder, box or ring)");
     }
   }
+  // Optional for hand-written maps; saga writes it before the list, so a cut file still has it.
+  const long long expected = root["obstacle_count"] ? root["obstacle_count"].as<long long>(-1)
+                                                    : static_cast<long long>(spec.obstacles.size());
+  if (expected != static_cast<long long>(spec.obstacles.size()))
+    throw error(ctx, ": holds ", spec.obstacles.size(), " obstacles but obstacle_count says ", expected,
+                " (truncated or edited file?)");
   try {
     spec.validate();
   } catch (const Error& e) {

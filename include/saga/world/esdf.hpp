@@ -58,3 +58,8 @@ class EsdfGrid {
 };
 
 }  // namespace saga::world
+
+#include "saga/core/config.hpp"
+namespace saga::world {
+EsdfConfig read_esdf(const Config& config);
+}  // namespace saga::world

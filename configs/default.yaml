@@ -1,0 +1,103 @@
+# saga defaults. Every value here equals the built-in default of the struct that reads it
+# (tests/core/test_config.cpp checks this); copy the file, change what you need, and pass it
+# with --config FILE, or override one value with --set section.key=value.
+
+lattice:                 # anchor lattice (paper: Anchor-based Planning Space; REFERENCE.md 1)
+  rows: 3                # pitch levels: +20, 0, -20 deg
+  cols: 5                # yaw levels: +36, +18, 0, -18, -36 deg
+  yaw_span_deg: 90.0     # spacing = span / cols
+  pitch_span_deg: 60.0   # spacing = span / rows
+  refine_yaw_deg: 15.0   # +- range of the yaw refinement
+  refine_pitch_deg: 15.0
+  radius_m: 5.0          # R: r in [0, 2R]
+
+limits:                  # decoding scale at the training speed
+  max_speed_mps: 6.0
+  max_accel_mps2: 6.0
+
+camera:
+  width: 160
+  height: 96
+  hfov_deg: 90.0         # fx = fy = 80 px at 160 px width
+  max_range_m: 20.0
+  pitch_deg: 0.0         # extrinsic pitch on the body, nose-up positive
+  offset_body: [0.0, 0.0, 0.0]
+  noise:
+    enabled: false
+    sigma_base_m: 0.005
+    sigma_per_m2: 0.001
+    dropout_probability: 0.01
+
+pillars:                 # the benchmark protocol of DESIGN.md
+  x_min: -40.0
+  x_max: 40.0
+  y_min: -20.0
+  y_max: 20.0
+  z_max: 6.0
+  density_per_m2: 0.125  # 400 pillars in 80 x 40 m (Ego-planner: 200 in 40 x 40 m)
+  diameter_min: 0.25
+  diameter_max: 1.05
+  height_min: 7.0
+  height_max: 9.0
+  min_center_spacing: 1.2
+  keep_out: 2.0          # free space around start and goal, to the pillar surface
+  start_x: -35.0
+  goal_x: 35.0
+  start_goal_y_range: 15.0
+  flight_z: 1.5
+  max_attempts_per_pillar: 200
+
+forest:
+  x_min: -40.0
+  x_max: 40.0
+  y_min: -20.0
+  y_max: 20.0
+  z_max: 6.0
+  density_per_m2: 0.08
+  radius_min: 0.1
+  radius_max: 0.45
+  height_min: 7.0
+  height_max: 12.0
+  max_tilt_deg: 15.0
+  min_center_spacing: 1.5
+  keep_out: 2.0
+  start_x: -35.0
+  goal_x: 35.0
+  start_goal_y_range: 15.0
+  flight_z: 1.5
+  max_attempts_per_tree: 200
+
+rings:                   # pillars + vertical elliptical rings
+  ring_density_per_m2: 0.01
+  semi_axis_min: 0.6
+  semi_axis_max: 1.6
+  tube_radius: 0.1
+  center_z_min: 1.5
+  center_z_max: 3.0
+  pillars: {}            # same keys as the pillars section; empty = the pillar defaults
+
+walls:
+  x_min: -40.0
+  x_max: 40.0
+  y_min: -20.0
+  y_max: 20.0
+  z_max: 6.0
+  count: 40
+  length_min: 2.0
+  length_max: 8.0
+  thickness: 0.3
+  height_min: 3.0
+  height_max: 8.0
+  min_spacing: 2.5
+  keep_out: 2.0
+  start_x: -35.0
+  goal_x: 35.0
+  start_goal_y_range: 15.0
+  flight_z: 1.5
+  max_attempts_per_wall: 400
+
+esdf:
+  resolution_m: 0.1
+  margin_m: 1.0
+  z_margin_m: 0.5
+  threads: 0             # 0 = all cores

@@ -1,0 +1,6 @@
+# A separate project that uses an installed saga through find_package.
+cmake_minimum_required(VERSION 3.16)
+project(saga_consumer LANGUAGES CXX)
+find_package(saga 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE saga::world)
