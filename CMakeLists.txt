@@ -19,6 +19,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Threads REQUIRED)
+if(SAGA_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
 
 set(SAGA_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/configs")
 

@@ -8,6 +8,8 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libnanoflann-dev
   libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libgloo-dev
+  # LibTorch calls the system BLAS: without OpenBLAS it gets the reference BLAS, ~27x slower.
+  libopenblas0-openmp
 )
 
 missing=()

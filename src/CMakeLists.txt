@@ -40,3 +40,16 @@ saga_module(world
 )
 target_link_libraries(saga_world PUBLIC saga_core PRIVATE nanoflann::nanoflann Threads::Threads
   opencv_core opencv_imgproc opencv_imgcodecs)
+
+if(SAGA_WITH_TORCH)
+  saga_module(model
+    model/backbone.cpp
+    model/conv.cpp
+    model/convert.cpp
+    model/model_config.cpp
+    model/model_file.cpp
+    model/networks.cpp
+  )
+  target_link_libraries(saga_model PUBLIC saga_core ${TORCH_LIBRARIES})
+  target_include_directories(saga_model SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+endif()

@@ -22,3 +22,9 @@ endif()
 add_test(NAME consumer_find_package COMMAND ${CMAKE_COMMAND}
   -DSAGA_BUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+
+if(SAGA_WITH_TORCH)
+  add_executable(test_model model/test_networks.cpp)
+  target_link_libraries(test_model PRIVATE saga::model GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(test_model DISCOVERY_TIMEOUT 120)
+endif()

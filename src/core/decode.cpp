@@ -62,3 +62,19 @@ AnchorOutput encode_anchor(const Anchor& anchor, const State& terminal, const La
 }
 
 }  // namespace saga
+
+namespace saga {
+
+Observation normalize_observation(const Vec3& v, const Vec3& a, const Vec3& g, const MotionLimits& limits,
+                                  double goal_scale_m) {
+  if (!v.allFinite() || !a.allFinite() || !g.allFinite())
+    throw error("observation must be finite: velocity (", v.transpose(), "), acceleration (", a.transpose(),
+                "), goal (", g.transpose(), ")");
+  Observation o;
+  o.segment<3>(0) = v / limits.max_speed_mps;
+  o.segment<3>(3) = a / limits.max_accel_mps2;
+  o.segment<3>(6) = g / std::max(g.norm(), goal_scale_m);
+  return o;
+}
+
+}  // namespace saga

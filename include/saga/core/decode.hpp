@@ -35,3 +35,13 @@ AnchorOutput encode_anchor(const Anchor& anchor, const State& terminal,
                            const LatticeConfig& lattice, const MotionLimits& limits);
 
 }  // namespace saga
+
+namespace saga {
+
+// The network's state input o = [v_b / v_max, a_b / a_max, g_b / max(|g_b|, goal_scale)]
+// (REFERENCE.md section 1), all body frame. Throws saga::Error on non-finite input.
+using Observation = Eigen::Matrix<double, 9, 1>;
+Observation normalize_observation(const Vec3& velocity_body, const Vec3& accel_body, const Vec3& goal_body,
+                                  const MotionLimits& limits, double goal_scale_m = 10.0);
+
+}  // namespace saga

@@ -1,0 +1,31 @@
+#pragma once
+// 2-D convolution that always takes oneDNN's kernels for CPU float inference.
+//
+// Why: LibTorch's heuristic (ConvParams::use_mkldnn, 1.13) sends a batch of one with a 3x3 kernel
+// and a small input (N*C*H*W <= 20480) to its native im2col path, which runs at ~5.6 GFLOP/s here
+// against ~75 GFLOP/s for oneDNN: the late layers of a backbone then cost 10x more at batch 1
+// than per sample at batch 4 (the slowdown in issue 3). Training batches (> 1) and other devices
+// keep at::conv2d, whose choice is right for them.
+#include <torch/torch.h>
+
+namespace saga::model {
+
+struct ConvOptions {
+  int in = 1, out = 1, kernel = 3, stride = 1, padding = 0;
+  bool bias = true;
+};
+
+class ConvImpl : public torch::nn::Module {
+ public:
+  explicit ConvImpl(const ConvOptions& options);
+  torch::Tensor forward(const torch::Tensor& x);
+  void reset_parameters();  // Kaiming-uniform as torch::nn::Conv2d
+
+  torch::Tensor weight, bias;
+
+ private:
+  ConvOptions options_;
+};
+TORCH_MODULE(Conv);
+
+}  // namespace saga::model

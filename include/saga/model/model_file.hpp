@@ -1,0 +1,22 @@
+#pragma once
+// Model files: the weights plus the architecture config (and free-form metadata) in one
+// LibTorch archive, so `--model FILE` alone rebuilds the network. Written atomically.
+#include <string>
+
+#include "saga/model/networks.hpp"
+
+namespace saga::model {
+
+constexpr int kModelFormatVersion = 1;
+
+struct LoadedModel {
+  PlannerNet net{nullptr};
+  std::string metadata_yaml;  // training provenance, when the file has it
+};
+
+void save_model(PlannerNet& net, const std::string& path, const std::string& metadata_yaml = "");
+// Throws saga::Error naming the file when it is missing, truncated, foreign or of another
+// format version; `make_hint` is appended to the missing-file message (the command that makes one).
+LoadedModel load_model(const std::string& path, const std::string& make_hint = "");
+
+}  // namespace saga::model

@@ -1,0 +1,107 @@
+#include "saga/model/backbone.hpp"
+
+#include "saga/core/error.hpp"
+#include "saga/model/conv.hpp"
+
+namespace saga::model {
+
+namespace {
+
+// Tracks the feature map through construction for the MAC count and the shape check.
+struct Shape {
+  int c, h, w;
+  std::int64_t macs = 0;
+  void conv(int out, int k, int stride, int pad) {
+    h = (h + 2 * pad - k) / stride + 1;
+    w = (w + 2 * pad - k) / stride + 1;
+    macs += static_cast<std::int64_t>(out) * h * w * c * k * k;
+    c = out;
+  }
+};
+
+void conv_bn_relu(torch::nn::Sequential& net, Shape& s, int out, int k, int stride) {
+  const int pad = k / 2;
+  const int in = s.c;
+  s.conv(out, k, stride, pad);
+  net->push_back(Conv(ConvOptions{in, out, k, stride, pad, /*bias=*/false}));
+  net->push_back(torch::nn::BatchNorm2d(out));
+  net->push_back(torch::nn::ReLU(torch::nn::ReLUOptions(/*inplace=*/true)));
+}
+
+class BasicBlockImpl : public torch::nn::Module {
+ public:
+  BasicBlockImpl(Shape& s, int out, int stride) {
+    const int in = s.c;
+    conv1_ = register_module("conv1", Conv(ConvOptions{in, out, 3, stride, 1, /*bias=*/false}));
+    bn1_ = register_module("bn1", torch::nn::BatchNorm2d(out));
+    conv2_ = register_module("conv2", Conv(ConvOptions{out, out, 3, 1, 1, /*bias=*/false}));
+    bn2_ = register_module("bn2", torch::nn::BatchNorm2d(out));
+    Shape shortcut{s.c, s.h, s.w};
+    s.conv(out, 3, stride, 1);
+    s.conv(out, 3, 1, 1);
+    if (stride != 1 || in != out) {
+      down_ = register_module("down", torch::nn::Sequential(
+          Conv(ConvOptions{in, out, 1, stride, 0, /*bias=*/false}), torch::nn::BatchNorm2d(out)));
+      shortcut.conv(out, 1, stride, 0);
+      s.macs += static_cast<std::int64_t>(out) * shortcut.h * shortcut.w * in;  // the 1x1 projection
+    }
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    auto y = torch::relu(bn1_(conv1_(x)));
+    y = bn2_(conv2_(y));
+    return torch::relu(y + (down_ ? down_->forward(x) : x));
+  }
+
+ private:
+  Conv conv1_{nullptr}, conv2_{nullptr};
+  torch::nn::BatchNorm2d bn1_{nullptr}, bn2_{nullptr};
+  torch::nn::Sequential down_{nullptr};
+};
+TORCH_MODULE(BasicBlock);
+
+void add_layer(torch::nn::Sequential& net, Shape& s, int out, int stride, int blocks) {
+  for (int b = 0; b < blocks; ++b) net->push_back(BasicBlock(s, out, b == 0 ? stride : 1));
+}
+
+}  // namespace
+
+BackboneImpl::BackboneImpl(const ModelConfig& config) {
+  Shape s{1, config.input_height, config.input_width};
+  net_ = torch::nn::Sequential();
+  switch (config.backbone) {
+    case BackboneKind::kCompact:
+      // Five stride-2 stages: 96x160 -> 3x5 with 16-32-64-96-128 channels (~15 M MACs).
+      for (int out : {16, 32, 64, 96, 128}) conv_bn_relu(net_, s, out, out == 16 ? 5 : 3, 2);
+      break;
+    case BackboneKind::kResNet14:
+      // 7x7/2 stem, 3x3/2 max-pool, three residual layers of stride 2 (total stride 32).
+      conv_bn_relu(net_, s, 64, 7, 2);
+      net_->push_back(torch::nn::MaxPool2d(torch::nn::MaxPool2dOptions(3).stride(2).padding(1)));
+      s.h = (s.h + 2 - 3) / 2 + 1;
+      s.w = (s.w + 2 - 3) / 2 + 1;
+      add_layer(net_, s, 64, 2, 2);
+      add_layer(net_, s, 128, 2, 2);
+      add_layer(net_, s, 256, 2, 2);
+      break;
+    case BackboneKind::kResNet18:
+      // YOPO's variant: 7x7/2 stem on one channel, no max-pool, layer1 of stride 2, no avg-pool.
+      conv_bn_relu(net_, s, 64, 7, 2);
+      add_layer(net_, s, 64, 2, 2);
+      add_layer(net_, s, 128, 2, 2);
+      add_layer(net_, s, 256, 2, 2);
+      add_layer(net_, s, 512, 2, 2);
+      break;
+  }
+  if (s.h != config.lattice.rows || s.w != config.lattice.cols)
+    throw error("backbone ", to_string(config.backbone), " maps a ", config.input_width, "x", config.input_height,
+                " input to a ", s.w, "x", s.h, " grid, but the lattice is ", config.lattice.cols, "x",
+                config.lattice.rows, " (use a ", 32 * config.lattice.cols, "x", 32 * config.lattice.rows,
+                " input for this backbone)");
+  register_module("net", net_);
+  out_channels_ = s.c;
+  macs_ = s.macs;
+}
+
+torch::Tensor BackboneImpl::forward(const torch::Tensor& depth) { return net_->forward(depth); }
+
+}  // namespace saga::model
