@@ -53,3 +53,13 @@ if(SAGA_WITH_TORCH)
   target_link_libraries(saga_model PUBLIC saga_core ${TORCH_LIBRARIES})
   target_include_directories(saga_model SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 endif()
+
+if(SAGA_WITH_TORCH)
+  saga_module(train
+    train/augment.cpp
+    train/cost.cpp
+    train/dataset.cpp
+    train/trainer.cpp
+  )
+  target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads)
+endif()

@@ -25,7 +25,8 @@ void write_png(const std::string& path, const cv::Mat& image) {
 
 }  // namespace
 
-void write_depth_png_mm(const DepthImage& image, const std::string& path) {
+namespace {
+cv::Mat depth_to_mm(const DepthImage& image) {
   cv::Mat m(image.height, image.width, CV_16UC1);
   for (int v = 0; v < image.height; ++v)
     for (int u = 0; u < image.width; ++u) {
@@ -33,16 +34,10 @@ void write_depth_png_mm(const DepthImage& image, const std::string& path) {
       m.at<std::uint16_t>(v, u) =
           DepthImage::is_hit(d) ? static_cast<std::uint16_t>(std::clamp(std::lround(d * 1000.0), 1L, 65535L)) : 0;
     }
-  write_png(path, m);
+  return m;
 }
 
-DepthImage read_depth_png_mm(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw error("depth image '", path, "' does not exist");
-  const cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (m.empty()) throw error("depth image '", path, "' cannot be decoded as an image");
-  if (m.type() != CV_16UC1)
-    throw error("depth image '", path, "' must be a single-channel 16-bit PNG in millimetres (ROS 16UC1), got ",
-                m.channels(), " channel(s) of ", m.elemSize1() * 8, " bit");
+DepthImage mm_to_depth(const cv::Mat& m) {
   DepthImage img;
   img.width = m.cols;
   img.height = m.rows;
@@ -53,6 +48,34 @@ DepthImage read_depth_png_mm(const std::string& path) {
       img.depth[static_cast<size_t>(v) * m.cols + u] = mm == 0 ? DepthImage::kNoHit : mm * 1e-3f;
     }
   return img;
+}
+}  // namespace
+
+void write_depth_png_mm(const DepthImage& image, const std::string& path) { write_png(path, depth_to_mm(image)); }
+
+std::string encode_depth_png_mm(const DepthImage& image, int compression) {
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", depth_to_mm(image), buf, {cv::IMWRITE_PNG_COMPRESSION, std::clamp(compression, 0, 9)}))
+    throw error("cannot encode a depth PNG");
+  return std::string(buf.begin(), buf.end());
+}
+
+DepthImage decode_depth_png_mm(const std::string& png, const std::string& what) {
+  const cv::Mat raw(1, static_cast<int>(png.size()), CV_8UC1, const_cast<char*>(png.data()));
+  const cv::Mat m = cv::imdecode(raw, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (m.empty()) throw error(what, ": cannot decode the depth PNG (corrupt data?)");
+  if (m.type() != CV_16UC1) throw error(what, ": depth PNG must be single-channel 16-bit");
+  return mm_to_depth(m);
+}
+
+DepthImage read_depth_png_mm(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw error("depth image '", path, "' does not exist");
+  const cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (m.empty()) throw error("depth image '", path, "' cannot be decoded as an image");
+  if (m.type() != CV_16UC1)
+    throw error("depth image '", path, "' must be a single-channel 16-bit PNG in millimetres (ROS 16UC1), got ",
+                m.channels(), " channel(s) of ", m.elemSize1() * 8, " bit");
+  return mm_to_depth(m);
 }
 
 void write_depth_preview(const DepthImage& image, double max_range_m, const std::string& path) {

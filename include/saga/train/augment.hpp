@@ -1,0 +1,33 @@
+#pragma once
+// The motion-state augmentation of REFERENCE.md section 1, drawn per sample at training time:
+// velocity, acceleration and goal in the yaw-aligned level frame, then rotated into the body
+// frame of the sample's (rolled and pitched) pose.
+#include "saga/core/config.hpp"
+#include "saga/core/decode.hpp"
+#include "saga/core/random.hpp"
+
+namespace saga::train {
+
+struct AugmentConfig {
+  double vx_offset = 1.2;              // vx = offset v_max - v_max LogNormal(ln mu, ln sigma)
+  double vx_lognormal_mu = 0.6;
+  double vx_lognormal_sigma = 2.0;
+  double vy_sigma = 0.45, vz_sigma = 0.3;      // x v_max
+  double a_sigma_xy = 0.5, a_sigma_z = 0.3;    // x a_max
+  double limit = 1.2;                          // |v| < limit v_max, |a| < limit a_max
+  double goal_length_m = 10.0;
+  double goal_yaw_sigma_deg = 20.0, goal_pitch_sigma_deg = 10.0;
+  double goal_pull_probability = 0.1;          // goal drawn closer, length U(1 m, goal_length)
+};
+
+AugmentConfig read_augment_config(const Config& config);
+
+struct MotionSample {
+  Vec3 velocity_body = Vec3::Zero();
+  Vec3 accel_body = Vec3::Zero();
+  Vec3 goal_body = Vec3::UnitX();
+};
+
+MotionSample draw_motion(Rng& rng, const Pose& pose, const MotionLimits& limits, const AugmentConfig& config);
+
+}  // namespace saga::train

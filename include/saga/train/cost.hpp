@@ -1,0 +1,90 @@
+#pragma once
+// The differentiable trajectory cost of the paper's Training Objective, batched in LibTorch:
+//   J = w_s * smoothness + w_c * safety + w_g * goal + w_a * acceleration      (per anchor)
+//   L_traj = mean J,  L_score = SmoothL1(score, J detached),  L = w_traj L_traj + w_score L_score
+// with the term definitions and default weights of REFERENCE.md section 1. Everything is in the
+// body frame of the sample, whose trajectory starts at the origin.
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "saga/core/anchor_lattice.hpp"
+#include "saga/core/config.hpp"
+#include "saga/core/decode.hpp"
+#include "saga/world/esdf.hpp"
+
+namespace saga::train {
+
+struct CostWeights {
+  double smoothness = 10.0 / 7776.0;  // 10 / s^5 at s = 6 m/s: integral of |jerk|^2
+  double acceleration = 1.0 / 216.0;  // 1 / s^3: integral of |acc|^2
+  double safety = 1.0;                // mean over samples of exp(-(d - d0) / sigma)
+  double goal = 0.15;                 // SmoothL1(|g|, p_T . g_hat)
+  double safety_d0_m = 1.2;
+  double safety_sigma_m = 0.6;
+  int safety_samples = 30;            // at t = T k / n, k = 1..n
+  double traj = 1.0;                  // w_traj
+  double score = 1.0;                 // w_score
+};
+
+CostWeights read_cost_weights(const Config& config);
+
+// ESDFs of several maps in one flat tensor for batched, differentiable trilinear sampling.
+class EsdfBank {
+ public:
+  explicit EsdfBank(const std::vector<world::EsdfGrid>& grids);
+  // points [B, M, 3] world frame, map index [B] (int64) -> distances [B, M], differentiable in
+  // the points. Outside a grid the point is clamped onto it (as EsdfGrid::sample).
+  torch::Tensor sample(const torch::Tensor& points, const torch::Tensor& map_index) const;
+  int size() const { return static_cast<int>(origins_.size(0)); }
+
+ private:
+  torch::Tensor values_;   // all grids, flattened, concatenated
+  torch::Tensor offsets_;  // [maps] start of each grid in values_
+  torch::Tensor origins_;  // [maps, 3]
+  torch::Tensor dims_;     // [maps, 3] (int64)
+  torch::Tensor resolution_;  // [maps]
+};
+
+struct TerminalStates {
+  torch::Tensor position, velocity, acceleration;  // [B, N, 3] body frame
+};
+
+// Batched geometric decoding, identical to saga::decode_anchor.
+TerminalStates decode_batch(const torch::Tensor& u, const LatticeConfig& lattice, const MotionLimits& limits);
+
+// Quintic coefficients [B, N, 3, 6] (increasing powers) from the start state (p = 0, v0, a0:
+// [B, 3]) to the terminal states, over T seconds; identical to saga::quintic_axis.
+torch::Tensor quintic_coefficients(const torch::Tensor& v0, const torch::Tensor& a0, const TerminalStates& end,
+                                   double T);
+
+// Exact integrals over [0, T] of |d^order/dt^order q|^2 summed over axes: [B, N].
+torch::Tensor squared_derivative_integral(const torch::Tensor& coeffs, double T, int order);
+
+struct CostInputs {
+  torch::Tensor velocity;      // [B, 3] body frame
+  torch::Tensor acceleration;  // [B, 3]
+  torch::Tensor goal;          // [B, 3] body frame goal vector
+  torch::Tensor R_wb;          // [B, 3, 3] world-from-body
+  torch::Tensor position;      // [B, 3] vehicle position, world
+  torch::Tensor map_index;     // [B] int64
+};
+
+struct CostTerms {
+  torch::Tensor smoothness, acceleration, safety, goal;  // [B, N], unweighted
+  torch::Tensor total;                                   // [B, N], weighted sum J
+};
+
+CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const EsdfBank& esdf,
+                          const LatticeConfig& lattice, const MotionLimits& limits, const CostWeights& w);
+
+struct LossTerms {
+  torch::Tensor loss, traj, score;                 // scalars
+  torch::Tensor smoothness, acceleration, safety, goal;  // scalars: batch means of the terms
+};
+
+LossTerms planner_loss(const torch::Tensor& u, const torch::Tensor& score, const CostInputs& in,
+                       const EsdfBank& esdf, const LatticeConfig& lattice, const MotionLimits& limits,
+                       const CostWeights& w);
+
+}  // namespace saga::train

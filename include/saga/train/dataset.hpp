@@ -1,0 +1,98 @@
+#pragma once
+// Training data: random maps from the world generators, random collision-free poses with
+// roll/pitch noise, the depth each pose sees, and each map's ESDF (REFERENCE.md section 1).
+//
+// Layout of a dataset folder:
+//   manifest.yaml            what was generated and how (written last)
+//   maps/map_NNNN.yaml       the exact map        maps/map_NNNN.esdf   its ESDF
+//   samples/map_NNNN.bin     the map's samples: poses + 16-bit PNG depth (mm), written atomically
+// Generation is deterministic for a seed (maps are seeded independently and may be built in
+// parallel) and resumable: maps whose sample file exists are kept.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "saga/core/config.hpp"
+#include "saga/core/types.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/esdf.hpp"
+#include "saga/world/map.hpp"
+
+namespace saga::train {
+
+struct DatasetConfig {
+  int maps = 10;
+  int samples_per_map = 10000;
+  std::uint64_t seed = 1;
+  double map_size_x_m = 60.0, map_size_y_m = 60.0;  // YOPO: 60 x 60 m maps
+  double z_max_m = 6.0;
+  double pillar_density_min = 0.06, pillar_density_max = 0.2;  // per m^2, drawn per map
+  double forest_density_min = 0.04, forest_density_max = 0.12;
+  double forest_fraction = 0.5;        // share of maps that are forests (alternating)
+  double pose_z_min_m = 0.5, pose_z_max_m = 4.0;
+  double min_clearance_m = 0.5;
+  double attitude_sigma_deg = 10.0;    // roll and pitch ~ N(0, sigma^2), yaw uniform
+  double esdf_resolution_m = 0.2;
+  int png_compression = 3;
+  int threads = 0;                     // 0 = all cores
+};
+
+DatasetConfig read_dataset_config(const Config& config);
+
+struct DatasetProgress {
+  int maps_done = 0, maps_total = 0;
+  std::int64_t samples_done = 0, samples_total = 0;
+  double elapsed_s = 0.0;
+};
+
+struct DatasetSummary {
+  std::int64_t samples = 0;
+  std::int64_t bytes = 0;
+  double seconds = 0.0;
+  int maps_reused = 0;  // kept from an interrupted run
+};
+
+// Writes (or completes) the dataset in `dir`. A folder holding a dataset of another config is
+// an error, never overwritten.
+DatasetSummary generate_dataset(const DatasetConfig& config, const world::CameraConfig& camera, const std::string& dir,
+                                const std::function<void(const DatasetProgress&)>& progress = {});
+
+struct Sample {
+  int map = 0;
+  Pose pose;
+  std::vector<float> depth;  // metres, +inf for no return
+};
+
+class Dataset {
+ public:
+  // Reads the manifest, every map's ESDF and the compressed samples into memory.
+  static Dataset open(const std::string& dir);
+
+  std::int64_t size() const { return static_cast<std::int64_t>(index_.size()); }
+  int map_count() const { return static_cast<int>(esdfs_.size()); }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  double max_range_m() const { return max_range_m_; }
+  const std::vector<world::EsdfGrid>& esdfs() const { return esdfs_; }
+  std::vector<std::uint64_t> map_seeds() const { return map_seeds_; }
+  // Decodes sample i (thread-safe).
+  Sample sample(std::int64_t i) const;
+  const std::string& manifest_yaml() const { return manifest_; }
+
+ private:
+  struct Entry {
+    int map;
+    Pose pose;
+    std::size_t offset, size;  // into blob_[map]
+  };
+  std::vector<world::EsdfGrid> esdfs_;
+  std::vector<std::string> blobs_;
+  std::vector<Entry> index_;
+  std::vector<std::uint64_t> map_seeds_;
+  int width_ = 0, height_ = 0;
+  double max_range_m_ = 20.0;
+  std::string manifest_;
+};
+
+}  // namespace saga::train

@@ -1,0 +1,54 @@
+#pragma once
+// Training through the differentiable trajectory cost: AdamW, a 10% validation split, gradient
+// clipping, a CSV log of every loss term, atomic checkpoints and --resume after an interruption
+// (kill -9 loses at most the interval since the last checkpoint).
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "saga/core/config.hpp"
+#include "saga/model/model_config.hpp"
+#include "saga/train/augment.hpp"
+#include "saga/train/cost.hpp"
+
+namespace saga::train {
+
+struct TrainConfig {
+  int epochs = 6;
+  int batch_size = 16;
+  double learning_rate = 1.5e-4;
+  double weight_decay = 1e-2;
+  double grad_clip_norm = 5.0;
+  double val_fraction = 0.1;
+  std::uint64_t seed = 0;
+  int threads = 0;                // 0 = all cores
+  int checkpoint_every_steps = 500;
+  int log_every_steps = 50;
+  std::int64_t max_samples = 0;   // use only the first N samples of the dataset (0 = all)
+};
+
+TrainConfig read_train_config(const Config& config);
+
+struct TrainProgress {
+  int epoch = 0, epochs = 0;
+  std::int64_t step = 0, steps_total = 0;
+  double samples_per_s = 0.0, eta_s = 0.0, loss = 0.0;
+};
+
+struct TrainSummary {
+  std::int64_t steps = 0;
+  double seconds = 0.0;             // wall time of this run (not counting earlier interrupted runs)
+  double samples_per_s = 0.0;
+  double final_train_loss = 0.0, final_val_loss = 0.0;
+  double final_val_safety = 0.0, final_val_goal = 0.0, final_val_smoothness = 0.0, final_val_acc = 0.0,
+         final_val_score = 0.0;
+  std::string model_path;
+};
+
+// Trains a network of `model` on the dataset in `data_dir`, writing into `run_dir`:
+// log.csv, checkpoint.pt, model.pt and manifest.yaml.
+TrainSummary train(const model::ModelConfig& model, const TrainConfig& config, const CostWeights& weights,
+                   const AugmentConfig& augment, const std::string& data_dir, const std::string& run_dir, bool resume,
+                   const std::string& command_line, const std::function<void(const TrainProgress&)>& progress = {});
+
+}  // namespace saga::train

@@ -1,0 +1,63 @@
+#include "saga/train/augment.hpp"
+
+#include <cmath>
+
+#include "saga/core/frames.hpp"
+
+namespace saga::train {
+
+AugmentConfig read_augment_config(const Config& config) {
+  AugmentConfig c;
+  SectionReader(config.section("augment"), config.source() + ": augment")
+      .field("vx_offset", c.vx_offset)
+      .field("vx_lognormal_mu", c.vx_lognormal_mu)
+      .field("vx_lognormal_sigma", c.vx_lognormal_sigma)
+      .field("vy_sigma", c.vy_sigma)
+      .field("vz_sigma", c.vz_sigma)
+      .field("a_sigma_xy", c.a_sigma_xy)
+      .field("a_sigma_z", c.a_sigma_z)
+      .field("limit", c.limit)
+      .field("goal_length_m", c.goal_length_m)
+      .field("goal_yaw_sigma_deg", c.goal_yaw_sigma_deg)
+      .field("goal_pitch_sigma_deg", c.goal_pitch_sigma_deg)
+      .field("goal_pull_probability", c.goal_pull_probability)
+      .finish();
+  return c;
+}
+
+MotionSample draw_motion(Rng& rng, const Pose& pose, const MotionLimits& limits, const AugmentConfig& c) {
+  const double vmax = limits.max_speed_mps, amax = limits.max_accel_mps2;
+  Vec3 v;
+  for (int tries = 0;; ++tries) {
+    double vx = 0.0;
+    for (int k = 0; k < 100; ++k) {  // "kept if > 0": redraw until positive
+      const double ln = std::exp(rng.normal(std::log(c.vx_lognormal_mu), std::log(c.vx_lognormal_sigma)));
+      vx = c.vx_offset * vmax - vmax * ln;
+      if (vx > 0.0) break;
+      vx = 0.0;
+    }
+    v = Vec3(vx, rng.normal(0.0, c.vy_sigma * vmax), rng.normal(0.0, c.vz_sigma * vmax));
+    if (v.norm() < c.limit * vmax || tries > 100) break;
+  }
+  if (v.norm() >= c.limit * vmax) v *= (c.limit * vmax * 0.999) / v.norm();
+  Vec3 a;
+  for (int tries = 0;; ++tries) {
+    a = Vec3(rng.normal(0.0, c.a_sigma_xy * amax), rng.normal(0.0, c.a_sigma_xy * amax),
+             rng.normal(0.0, c.a_sigma_z * amax));
+    if (a.norm() < c.limit * amax || tries > 100) break;
+  }
+  if (a.norm() >= c.limit * amax) a *= (c.limit * amax * 0.999) / a.norm();
+  const double gy = rng.normal(0.0, deg2rad(c.goal_yaw_sigma_deg));
+  const double gp = rng.normal(0.0, deg2rad(c.goal_pitch_sigma_deg));
+  double len = c.goal_length_m;
+  if (rng.bernoulli(c.goal_pull_probability)) len = rng.uniform(1.0, c.goal_length_m);
+  const Vec3 g = len * Vec3(std::cos(gp) * std::cos(gy), std::cos(gp) * std::sin(gy), std::sin(gp));
+  // Level (yaw-aligned) frame -> body frame: undo the pose's pitch and roll.
+  Pose level;
+  level.pitch_rad = pose.pitch_rad;
+  level.roll_rad = pose.roll_rad;
+  const Mat3 R_bl = world_from_body(level).transpose();
+  return {R_bl * v, R_bl * a, R_bl * g};
+}
+
+}  // namespace saga::train

@@ -1,0 +1,178 @@
+#include "saga/train/cost.hpp"
+
+#include <cmath>
+
+#include "saga/core/error.hpp"
+
+namespace saga::train {
+
+namespace F = torch::nn::functional;
+
+CostWeights read_cost_weights(const Config& config) {
+  CostWeights w;
+  SectionReader(config.section("cost"), config.source() + ": cost")
+      .field("smoothness", w.smoothness)
+      .field("acceleration", w.acceleration)
+      .field("safety", w.safety)
+      .field("goal", w.goal)
+      .field("safety_d0_m", w.safety_d0_m)
+      .field("safety_sigma_m", w.safety_sigma_m)
+      .field("safety_samples", w.safety_samples)
+      .field("traj", w.traj)
+      .field("score", w.score)
+      .finish();
+  if (w.safety_samples < 1) throw error(config.source(), ": cost.safety_samples must be >= 1");
+  if (!(w.safety_sigma_m > 0.0)) throw error(config.source(), ": cost.safety_sigma_m must be > 0");
+  return w;
+}
+
+EsdfBank::EsdfBank(const std::vector<world::EsdfGrid>& grids) {
+  if (grids.empty()) throw error("ESDF bank needs at least one grid");
+  std::vector<torch::Tensor> values;
+  std::vector<int64_t> offsets;
+  int64_t offset = 0;
+  origins_ = torch::empty({static_cast<int64_t>(grids.size()), 3}, torch::kFloat32);
+  dims_ = torch::empty({static_cast<int64_t>(grids.size()), 3}, torch::kInt64);
+  resolution_ = torch::empty({static_cast<int64_t>(grids.size())}, torch::kFloat32);
+  for (size_t m = 0; m < grids.size(); ++m) {
+    const auto& g = grids[m];
+    values.push_back(torch::from_blob(const_cast<float*>(g.data().data()), {static_cast<int64_t>(g.data().size())},
+                                      torch::kFloat32).clone());
+    offsets.push_back(offset);
+    offset += static_cast<int64_t>(g.data().size());
+    for (int k = 0; k < 3; ++k) {
+      origins_[m][k] = static_cast<float>(g.origin()(k));
+      dims_[m][k] = g.dims()(k);
+    }
+    resolution_[m] = static_cast<float>(g.resolution());
+  }
+  values_ = torch::cat(values);
+  offsets_ = torch::tensor(offsets, torch::kInt64);
+}
+
+torch::Tensor EsdfBank::sample(const torch::Tensor& points, const torch::Tensor& map_index) const {
+  const auto org = origins_.index_select(0, map_index).unsqueeze(1);        // [B, 1, 3]
+  const auto res = resolution_.index_select(0, map_index).view({-1, 1, 1});  // [B, 1, 1]
+  const auto dims = dims_.index_select(0, map_index).unsqueeze(1);           // [B, 1, 3]
+  const auto off = offsets_.index_select(0, map_index).unsqueeze(1);         // [B, 1]
+  const auto hi = (dims - 1).to(torch::kFloat32);
+  auto g = (points - org) / res;
+  g = torch::maximum(torch::minimum(g, hi), torch::zeros_like(hi));  // clamp onto the grid
+  const auto i0 = torch::minimum(g.detach().floor().to(torch::kInt64), dims - 2);
+  const auto f = g - i0.to(torch::kFloat32);  // [B, M, 3], carries the gradient
+  const auto nx = dims.select(2, 0), ny = dims.select(2, 1);
+  const auto ix = i0.select(2, 0), iy = i0.select(2, 1), iz = i0.select(2, 2);
+  const auto fx = f.select(2, 0), fy = f.select(2, 1), fz = f.select(2, 2);
+  torch::Tensor out = torch::zeros_like(fx);
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const auto idx = off + ((iz + dz) * ny + (iy + dy)) * nx + (ix + dx);
+    const auto v = values_.take(idx);
+    out = out + v * (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy) * (dz ? fz : 1 - fz);
+  }
+  return out;
+}
+
+TerminalStates decode_batch(const torch::Tensor& u, const LatticeConfig& lattice, const MotionLimits& limits) {
+  const AnchorLattice l(lattice);
+  const int N = l.size();
+  if (u.dim() != 3 || u.size(1) != N || u.size(2) != 9)
+    throw error("decode_batch expects [B, ", N, ", 9], got ", u.sizes());
+  auto yaw0 = torch::empty({N}, u.options()), pitch0 = torch::empty({N}, u.options());
+  auto R = torch::empty({N, 3, 3}, u.options());
+  {
+    auto yc = yaw0.to(torch::kCPU), pc = pitch0.to(torch::kCPU), Rc = R.to(torch::kCPU);
+    for (int i = 0; i < N; ++i) {
+      yc[i] = l.anchor(i).yaw_rad;
+      pc[i] = l.anchor(i).pitch_rad;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) Rc[i][r][c] = l.anchor(i).R_bp(r, c);
+    }
+    yaw0 = yc.to(u.device());
+    pitch0 = pc.to(u.device());
+    R = Rc.to(u.device());
+  }
+  const auto yaw = yaw0.unsqueeze(0) + u.select(2, 0) * deg2rad(lattice.refine_yaw_deg);
+  const auto pitch = pitch0.unsqueeze(0) + u.select(2, 1) * deg2rad(lattice.refine_pitch_deg);
+  const auto r = (u.select(2, 2) + 1.0) * lattice.radius_m;
+  TerminalStates s;
+  s.position = torch::stack({r * torch::cos(pitch) * torch::cos(yaw), r * torch::cos(pitch) * torch::sin(yaw),
+                             r * torch::sin(pitch)}, 2);
+  s.velocity = torch::einsum("nij,bnj->bni", {R, u.narrow(2, 3, 3) * limits.max_speed_mps});
+  s.acceleration = torch::einsum("nij,bnj->bni", {R, u.narrow(2, 6, 3) * limits.max_accel_mps2});
+  return s;
+}
+
+torch::Tensor quintic_coefficients(const torch::Tensor& v0, const torch::Tensor& a0, const TerminalStates& end,
+                                   double T) {
+  const auto v0e = v0.unsqueeze(1).expand_as(end.velocity), a0e = a0.unsqueeze(1).expand_as(end.acceleration);
+  const auto& dp = end.position;  // the trajectory starts at the body origin
+  const auto& v1 = end.velocity;
+  const auto& a1 = end.acceleration;
+  const double T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;
+  const auto c0 = torch::zeros_like(dp);
+  const auto c3 = (20.0 * dp - (8.0 * v1 + 12.0 * v0e) * T - (3.0 * a0e - a1) * T2) / (2.0 * T3);
+  const auto c4 = (-30.0 * dp + (14.0 * v1 + 16.0 * v0e) * T + (3.0 * a0e - 2.0 * a1) * T2) / (2.0 * T4);
+  const auto c5 = (12.0 * dp - 6.0 * (v1 + v0e) * T + (a1 - a0e) * T2) / (2.0 * T5);
+  return torch::stack({c0, v0e, 0.5 * a0e, c3, c4, c5}, 3);  // [B, N, 3, 6]
+}
+
+torch::Tensor squared_derivative_integral(const torch::Tensor& coeffs, double T, int order) {
+  const int L = 6 - order;
+  std::vector<double> factor(L);
+  for (int j = 0; j < L; ++j) {
+    double f = 1.0;
+    for (int k = 0; k < order; ++k) f *= (j + order - k);
+    factor[j] = f;
+  }
+  auto Q = torch::empty({L, L}, torch::kFloat64);
+  for (int i = 0; i < L; ++i)
+    for (int j = 0; j < L; ++j) Q[i][j] = std::pow(T, i + j + 1) / (i + j + 1);
+  const auto fac = torch::tensor(factor, torch::kFloat64).to(coeffs.options());
+  const auto d = coeffs.narrow(3, order, L) * fac;  // derivative coefficients
+  return torch::einsum("bnal,lm,bnam->bn", {d, Q.to(coeffs.options()), d});
+}
+
+CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const EsdfBank& esdf,
+                          const LatticeConfig& lattice, const MotionLimits& limits, const CostWeights& w) {
+  const double T = horizon_s(lattice, limits);
+  const auto coeffs = quintic_coefficients(in.velocity, in.acceleration, end, T);
+  CostTerms c;
+  c.smoothness = squared_derivative_integral(coeffs, T, 3);
+  c.acceleration = squared_derivative_integral(coeffs, T, 2);
+  // Safety: positions at t = T k / n, k = 1..n, taken to the world and looked up in the ESDF.
+  const int n = w.safety_samples;
+  auto basis = torch::empty({n, 6}, torch::kFloat64);
+  for (int k = 0; k < n; ++k) {
+    const double t = T * (k + 1) / n;
+    for (int m = 0; m < 6; ++m) basis[k][m] = std::pow(t, m);
+  }
+  const auto pos_b = torch::einsum("bnam,km->bnka", {coeffs, basis.to(coeffs.options())});  // [B, N, n, 3]
+  const auto pos_w = torch::einsum("bij,bnkj->bnki", {in.R_wb, pos_b}) + in.position.view({-1, 1, 1, 3});
+  const auto B = pos_w.size(0), N = pos_w.size(1);
+  const auto d = esdf.sample(pos_w.reshape({B, N * n, 3}), in.map_index).view({B, N, n});
+  c.safety = torch::exp(-(d - w.safety_d0_m) / w.safety_sigma_m).mean(2);
+  // Goal: progress along the goal direction against the distance to the goal.
+  const auto gn = in.goal.norm(2, 1, /*keepdim=*/true);                 // [B, 1]
+  const auto proj = (end.position * (in.goal / gn).unsqueeze(1)).sum(2);  // [B, N]
+  c.goal = F::smooth_l1_loss(proj, gn.expand_as(proj), F::SmoothL1LossFuncOptions().reduction(torch::kNone));
+  c.total = w.smoothness * c.smoothness + w.safety * c.safety + w.goal * c.goal + w.acceleration * c.acceleration;
+  return c;
+}
+
+LossTerms planner_loss(const torch::Tensor& u, const torch::Tensor& score, const CostInputs& in,
+                       const EsdfBank& esdf, const LatticeConfig& lattice, const MotionLimits& limits,
+                       const CostWeights& w) {
+  const CostTerms c = trajectory_cost(decode_batch(u, lattice, limits), in, esdf, lattice, limits, w);
+  LossTerms l;
+  l.traj = c.total.mean();
+  l.score = F::smooth_l1_loss(score, c.total.detach(), F::SmoothL1LossFuncOptions().reduction(torch::kMean));
+  l.loss = w.traj * l.traj + w.score * l.score;
+  l.smoothness = c.smoothness.mean().detach();
+  l.acceleration = c.acceleration.mean().detach();
+  l.safety = c.safety.mean().detach();
+  l.goal = c.goal.mean().detach();
+  return l;
+}
+
+}  // namespace saga::train

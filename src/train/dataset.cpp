@@ -1,0 +1,376 @@
+#include "saga/train/dataset.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "saga/core/error.hpp"
+#include "saga/core/random.hpp"
+#include "saga/world/generators.hpp"
+#include "saga/world/geometric_world.hpp"
+#include "saga/world/image_io.hpp"
+#include "saga/world/map_io.hpp"
+
+namespace saga::train {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kSampleMagic[8] = {'S', 'A', 'G', 'A', 'S', 'M', 'P', 'L'};
+constexpr std::uint32_t kSampleVersion = 1;
+
+struct SampleHeader {
+  char magic[8];
+  std::uint32_t version, count, width, height;
+  std::uint64_t map_seed;
+};
+static_assert(sizeof(SampleHeader) == 32, "sample header layout");
+
+std::string map_name(int m) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "map_%04d", m);
+  return buf;
+}
+
+std::string config_yaml(const DatasetConfig& c, const world::CameraConfig& cam) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "dataset" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "maps" << YAML::Value << c.maps;
+  out << YAML::Key << "samples_per_map" << YAML::Value << c.samples_per_map;
+  out << YAML::Key << "seed" << YAML::Value << c.seed;
+  out << YAML::Key << "map_size_x_m" << YAML::Value << c.map_size_x_m;
+  out << YAML::Key << "map_size_y_m" << YAML::Value << c.map_size_y_m;
+  out << YAML::Key << "z_max_m" << YAML::Value << c.z_max_m;
+  out << YAML::Key << "pillar_density_min" << YAML::Value << c.pillar_density_min;
+  out << YAML::Key << "pillar_density_max" << YAML::Value << c.pillar_density_max;
+  out << YAML::Key << "forest_density_min" << YAML::Value << c.forest_density_min;
+  out << YAML::Key << "forest_density_max" << YAML::Value << c.forest_density_max;
+  out << YAML::Key << "forest_fraction" << YAML::Value << c.forest_fraction;
+  out << YAML::Key << "pose_z_min_m" << YAML::Value << c.pose_z_min_m;
+  out << YAML::Key << "pose_z_max_m" << YAML::Value << c.pose_z_max_m;
+  out << YAML::Key << "min_clearance_m" << YAML::Value << c.min_clearance_m;
+  out << YAML::Key << "attitude_sigma_deg" << YAML::Value << c.attitude_sigma_deg;
+  out << YAML::Key << "esdf_resolution_m" << YAML::Value << c.esdf_resolution_m;
+  out << YAML::Key << "png_compression" << YAML::Value << c.png_compression;
+  out << YAML::EndMap;
+  out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "width" << YAML::Value << cam.intrinsics.width;
+  out << YAML::Key << "height" << YAML::Value << cam.intrinsics.height;
+  out << YAML::Key << "hfov_deg" << YAML::Value << cam.intrinsics.hfov_deg;
+  out << YAML::Key << "max_range_m" << YAML::Value << cam.max_range_m;
+  out << YAML::Key << "pitch_deg" << YAML::Value << cam.pitch_deg;
+  out << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+struct MapPlan {
+  std::string generator;
+  double density;
+  std::uint64_t generator_seed;
+  std::uint64_t pose_seed;
+};
+
+MapPlan plan_map(const DatasetConfig& c, int m) {
+  Rng rng(derive_seed(c.seed, static_cast<std::uint64_t>(m)));
+  MapPlan p;
+  const bool forest = rng.uniform() < c.forest_fraction;
+  p.generator = forest ? "forest" : "pillars";
+  p.density = forest ? rng.uniform(c.forest_density_min, c.forest_density_max)
+                     : rng.uniform(c.pillar_density_min, c.pillar_density_max);
+  p.generator_seed = rng.next_u64();
+  p.pose_seed = rng.next_u64();
+  return p;
+}
+
+world::MapSpec make_map(const DatasetConfig& c, const MapPlan& p) {
+  const double hx = 0.5 * c.map_size_x_m, hy = 0.5 * c.map_size_y_m;
+  if (p.generator == "forest") {
+    world::ForestConfig f;
+    f.x_min = -hx, f.x_max = hx, f.y_min = -hy, f.y_max = hy, f.z_max = c.z_max_m;
+    f.start_x = -hx + 3, f.goal_x = hx - 3, f.start_goal_y_range = 0.0;
+    f.density_per_m2 = p.density;
+    return world::generate_forest(f, p.generator_seed);
+  }
+  world::PillarsConfig f;
+  f.x_min = -hx, f.x_max = hx, f.y_min = -hy, f.y_max = hy, f.z_max = c.z_max_m;
+  f.start_x = -hx + 3, f.goal_x = hx - 3, f.start_goal_y_range = 0.0;
+  f.density_per_m2 = p.density;
+  return world::generate_pillars(f, p.generator_seed);
+}
+
+void append(std::string& s, const void* p, size_t n) { s.append(static_cast<const char*>(p), n); }
+
+// Builds one map's files; returns the bytes written.
+std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, const std::string& dir, int m,
+                       std::atomic<std::int64_t>& samples_done) {
+  const MapPlan plan = plan_map(c, m);
+  const world::MapSpec spec = make_map(c, plan);
+  const world::GeometricWorld world(spec);
+  world::EsdfConfig ec;
+  ec.resolution_m = c.esdf_resolution_m;
+  ec.threads = 1;  // maps already run in parallel
+  const world::EsdfGrid esdf = world::EsdfGrid::build(world, ec);
+  const std::string base = map_name(m);
+  world::save_map(spec, dir + "/maps/" + base + ".yaml");
+  esdf.save(dir + "/maps/" + base + ".esdf");
+
+  const world::DepthCamera camera(cam);
+  Rng rng(plan.pose_seed);
+  std::string blob;
+  SampleHeader h{};
+  std::memcpy(h.magic, kSampleMagic, 8);
+  h.version = kSampleVersion;
+  h.count = static_cast<std::uint32_t>(c.samples_per_map);
+  h.width = static_cast<std::uint32_t>(cam.intrinsics.width);
+  h.height = static_cast<std::uint32_t>(cam.intrinsics.height);
+  h.map_seed = plan.generator_seed;
+  append(blob, &h, sizeof(h));
+  world::DepthImage img;
+  const auto& b = spec.bounds;
+  long long tries = 0;
+  for (int s = 0; s < c.samples_per_map;) {
+    if (++tries > 1000LL * c.samples_per_map + 10000)
+      throw error("dataset map ", m, ": cannot find poses with ", c.min_clearance_m, " m clearance (map too dense?)");
+    Pose pose;
+    pose.position = Vec3(rng.uniform(b.min.x() + 1, b.max.x() - 1), rng.uniform(b.min.y() + 1, b.max.y() - 1),
+                         rng.uniform(c.pose_z_min_m, c.pose_z_max_m));
+    pose.yaw_rad = rng.uniform(-kPi, kPi);
+    pose.pitch_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));
+    pose.roll_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));
+    if (world.distance(pose.position) < c.min_clearance_m) continue;
+    camera.render_into(world, pose, img);
+    const std::string png = world::encode_depth_png_mm(img, c.png_compression);
+    const double p6[6] = {pose.position.x(), pose.position.y(), pose.position.z(),
+                          pose.yaw_rad,      pose.pitch_rad,    pose.roll_rad};
+    append(blob, p6, sizeof(p6));
+    const std::uint32_t n = static_cast<std::uint32_t>(png.size());
+    append(blob, &n, 4);
+    blob += png;
+    ++s;
+    ++samples_done;
+  }
+  world::write_file_atomically(dir + "/samples/" + base + ".bin", blob);
+  return static_cast<std::int64_t>(blob.size()) + static_cast<std::int64_t>(esdf.data().size() * 4);
+}
+
+// A complete sample file for map m (header intact and the size adds up).
+bool sample_file_complete(const std::string& path, int expected) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  SampleHeader h{};
+  in.read(reinterpret_cast<char*>(&h), sizeof(h));
+  return in.gcount() == sizeof(h) && std::memcmp(h.magic, kSampleMagic, 8) == 0 && h.version == kSampleVersion &&
+         static_cast<int>(h.count) == expected;
+}
+
+}  // namespace
+
+DatasetConfig read_dataset_config(const Config& config) {
+  DatasetConfig c;
+  SectionReader(config.section("dataset"), config.source() + ": dataset")
+      .field("maps", c.maps)
+      .field("samples_per_map", c.samples_per_map)
+      .field("seed", c.seed)
+      .field("map_size_x_m", c.map_size_x_m)
+      .field("map_size_y_m", c.map_size_y_m)
+      .field("z_max_m", c.z_max_m)
+      .field("pillar_density_min", c.pillar_density_min)
+      .field("pillar_density_max", c.pillar_density_max)
+      .field("forest_density_min", c.forest_density_min)
+      .field("forest_density_max", c.forest_density_max)
+      .field("forest_fraction", c.forest_fraction)
+      .field("pose_z_min_m", c.pose_z_min_m)
+      .field("pose_z_max_m", c.pose_z_max_m)
+      .field("min_clearance_m", c.min_clearance_m)
+      .field("attitude_sigma_deg", c.attitude_sigma_deg)
+      .field("esdf_resolution_m", c.esdf_resolution_m)
+      .field("png_compression", c.png_compression)
+      .field("threads", c.threads)
+      .finish();
+  return c;
+}
+
+DatasetSummary generate_dataset(const DatasetConfig& c, const world::CameraConfig& cam, const std::string& dir,
+                                const std::function<void(const DatasetProgress&)>& progress) {
+  if (c.maps < 1 || c.samples_per_map < 1)
+    throw error("dataset needs --maps >= 1 and --samples-per-map >= 1, got ", c.maps, " and ", c.samples_per_map);
+  if (!(c.pose_z_max_m > c.pose_z_min_m) || !(c.min_clearance_m >= 0.0))
+    throw error("dataset pose height range and clearance are invalid");
+  cam.validate();
+  fs::create_directories(dir + "/maps");
+  fs::create_directories(dir + "/samples");
+  const std::string cfg = config_yaml(c, cam);
+  const std::string cfg_path = dir + "/config.yaml";
+  if (fs::exists(cfg_path)) {
+    std::ifstream in(cfg_path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    if (ss.str() != cfg)
+      throw error("folder '", dir, "' holds a dataset made with another configuration (", cfg_path,
+                  "); use a new --out folder or delete it");
+  } else {
+    world::write_file_atomically(cfg_path, cfg);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  DatasetSummary summary;
+  std::vector<int> todo;
+  for (int m = 0; m < c.maps; ++m) {
+    if (sample_file_complete(dir + "/samples/" + map_name(m) + ".bin", c.samples_per_map) &&
+        fs::exists(dir + "/maps/" + map_name(m) + ".esdf")) {
+      ++summary.maps_reused;
+    } else {
+      todo.push_back(m);
+    }
+  }
+  std::atomic<std::int64_t> samples_done{static_cast<std::int64_t>(summary.maps_reused) * c.samples_per_map};
+  std::atomic<int> next{0}, maps_done{summary.maps_reused};
+  std::atomic<std::int64_t> bytes{0};
+  std::mutex error_mutex;
+  std::string first_error;
+  auto worker = [&]() {
+    for (int k; (k = next.fetch_add(1)) < static_cast<int>(todo.size());) {
+      try {
+        bytes += build_map(c, cam, dir, todo[k], samples_done);
+        ++maps_done;
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (first_error.empty()) first_error = e.what();
+        next = static_cast<int>(todo.size());
+      }
+    }
+  };
+  const int threads = c.threads > 0 ? c.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::min<int>(threads, static_cast<int>(todo.size())); ++t) pool.emplace_back(worker);
+  const std::int64_t total = static_cast<std::int64_t>(c.maps) * c.samples_per_map;
+  while (true) {
+    bool finished = true;
+    for (auto& th : pool) finished = finished && !th.joinable();
+    if (progress) {
+      progress({maps_done.load(), c.maps, samples_done.load(), total,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+    }
+    if (maps_done.load() + (first_error.empty() ? 0 : c.maps) >= c.maps) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    (void)finished;
+  }
+  for (auto& th : pool) th.join();
+  if (!first_error.empty()) throw error("dataset generation failed: ", first_error);
+
+  // Manifest: everything a reader needs to know, written last.
+  std::int64_t total_bytes = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) total_bytes += static_cast<std::int64_t>(e.file_size());
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap << YAML::Key << "format" << YAML::Value << "saga-dataset";
+  out << YAML::Key << "version" << YAML::Value << 1;
+  out << YAML::Key << "samples" << YAML::Value << total;
+  out << YAML::Key << "bytes" << YAML::Value << total_bytes;
+  out << YAML::Key << "depth" << YAML::Value << "16-bit PNG, millimetres, 0 = no return";
+  out << YAML::Key << "maps" << YAML::Value << YAML::BeginSeq;
+  for (int m = 0; m < c.maps; ++m) {
+    const MapPlan p = plan_map(c, m);
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << map_name(m);
+    out << YAML::Key << "generator" << YAML::Value << p.generator;
+    out << YAML::Key << "seed" << YAML::Value << p.generator_seed;
+    out << YAML::Key << "density_per_m2" << YAML::Value << p.density;
+    out << YAML::Key << "samples" << YAML::Value << c.samples_per_map << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  world::write_file_atomically(dir + "/manifest.yaml", cfg + std::string(out.c_str()) + "\n");
+  summary.samples = total;
+  summary.bytes = total_bytes;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return summary;
+}
+
+Dataset Dataset::open(const std::string& dir) {
+  const std::string mpath = dir + "/manifest.yaml";
+  if (!fs::exists(mpath))
+    throw error("dataset '", dir, "' has no manifest.yaml (not a dataset, or its generation did not finish: rerun "
+                "saga dataset with the same arguments to complete it)");
+  Dataset d;
+  YAML::Node root;
+  try {
+    std::ifstream in(mpath);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    d.manifest_ = ss.str();
+    root = YAML::Load(d.manifest_);
+  } catch (const YAML::Exception& e) {
+    throw error("dataset manifest '", mpath, "' is not valid YAML: ", e.what());
+  }
+  if (!root["format"] || root["format"].as<std::string>("") != "saga-dataset")
+    throw error("'", mpath, "' is not a saga dataset manifest");
+  d.width_ = root["camera"]["width"].as<int>(0);
+  d.height_ = root["camera"]["height"].as<int>(0);
+  d.max_range_m_ = root["camera"]["max_range_m"].as<double>(20.0);
+  const YAML::Node maps = root["maps"];
+  if (!maps || !maps.IsSequence() || maps.size() == 0) throw error("dataset manifest '", mpath, "' lists no maps");
+  for (size_t m = 0; m < maps.size(); ++m) {
+    const std::string name = maps[m]["name"].as<std::string>();
+    d.map_seeds_.push_back(maps[m]["seed"].as<std::uint64_t>());
+    d.esdfs_.push_back(world::EsdfGrid::load(dir + "/maps/" + name + ".esdf"));
+    const std::string spath = dir + "/samples/" + name + ".bin";
+    std::ifstream in(spath, std::ios::binary);
+    if (!in) throw error("dataset sample file '", spath, "' is missing");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string blob = ss.str();
+    SampleHeader h{};
+    if (blob.size() < sizeof(h)) throw error("dataset sample file '", spath, "' is truncated");
+    std::memcpy(&h, blob.data(), sizeof(h));
+    if (std::memcmp(h.magic, kSampleMagic, 8) != 0 || h.version != kSampleVersion)
+      throw error("'", spath, "' is not a saga sample file of version ", kSampleVersion);
+    if (static_cast<int>(h.width) != d.width_ || static_cast<int>(h.height) != d.height_)
+      throw error("'", spath, "' holds ", h.width, "x", h.height, " images, the manifest says ", d.width_, "x", d.height_);
+    size_t pos = sizeof(h);
+    for (std::uint32_t s = 0; s < h.count; ++s) {
+      if (pos + 52 > blob.size()) throw error("dataset sample file '", spath, "' is truncated at sample ", s);
+      double p6[6];
+      std::memcpy(p6, blob.data() + pos, 48);
+      std::uint32_t n;
+      std::memcpy(&n, blob.data() + pos + 48, 4);
+      pos += 52;
+      if (pos + n > blob.size()) throw error("dataset sample file '", spath, "' is truncated at sample ", s);
+      Entry e;
+      e.map = static_cast<int>(m);
+      e.pose.position = Vec3(p6[0], p6[1], p6[2]);
+      e.pose.yaw_rad = p6[3];
+      e.pose.pitch_rad = p6[4];
+      e.pose.roll_rad = p6[5];
+      e.offset = pos;
+      e.size = n;
+      d.index_.push_back(e);
+      pos += n;
+    }
+    d.blobs_.push_back(std::move(blob));
+  }
+  return d;
+}
+
+Sample Dataset::sample(std::int64_t i) const {
+  if (i < 0 || i >= size()) throw error("sample index ", i, " outside [0, ", size(), ")");
+  const Entry& e = index_[static_cast<size_t>(i)];
+  Sample s;
+  s.map = e.map;
+  s.pose = e.pose;
+  s.depth = world::decode_depth_png_mm(blobs_[static_cast<size_t>(e.map)].substr(e.offset, e.size),
+                                       "dataset sample " + std::to_string(i))
+                .depth;
+  return s;
+}
+
+}  // namespace saga::train
