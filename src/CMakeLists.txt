@@ -63,3 +63,10 @@ if(SAGA_WITH_TORCH)
   )
   target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads)
 endif()
+
+if(SAGA_WITH_TORCH)
+  saga_module(plan
+    plan/learned_planner.cpp
+  )
+  target_link_libraries(saga_plan PUBLIC saga_model saga_world)
+endif()

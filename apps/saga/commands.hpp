@@ -7,5 +7,10 @@ namespace saga::cli {
 void register_map(CLI::App& app);
 void register_render(CLI::App& app);
 void register_demo(CLI::App& app);
+#ifdef SAGA_WITH_TORCH
+void register_dataset(CLI::App& app);
+void register_train(CLI::App& app, int argc, char** argv);
+void register_plan(CLI::App& app);
+#endif
 
 }  // namespace saga::cli

@@ -14,6 +14,11 @@ int main(int argc, char** argv) {
   saga::cli::register_demo(app);
   saga::cli::register_map(app);
   saga::cli::register_render(app);
+#ifdef SAGA_WITH_TORCH
+  saga::cli::register_dataset(app);
+  saga::cli::register_train(app, argc, argv);
+  saga::cli::register_plan(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,204 @@
+// saga dataset, saga train, saga plan.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "saga/core/error.hpp"
+#include "saga/model/model_config.hpp"
+#include "saga/plan/learned_planner.hpp"
+#include "saga/train/dataset.hpp"
+#include "saga/train/trainer.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/image_io.hpp"
+
+namespace saga::cli {
+
+namespace {
+
+std::string eta(double s) {
+  if (!std::isfinite(s) || s < 0 || s > 1e7) return "--";
+  std::ostringstream os;
+  const long t = static_cast<long>(std::max(0.0, s));
+  if (t >= 3600) os << t / 3600 << "h";
+  os << std::setw(t >= 3600 ? 2 : 1) << std::setfill('0') << (t / 60) % 60 << "m" << std::setw(2) << t % 60 << "s";
+  return os.str();
+}
+
+struct DatasetArgs {
+  int maps = 10;
+  int samples_per_map = 10000;
+  std::uint64_t seed = 1;
+  std::string out;
+  ConfigOptions config;
+};
+
+void run_dataset(const DatasetArgs& a) {
+  const Config config = load_config(a.config);
+  train::DatasetConfig dc = train::read_dataset_config(config);
+  dc.maps = a.maps;
+  dc.samples_per_map = a.samples_per_map;
+  dc.seed = a.seed;
+  const auto summary = train::generate_dataset(dc, world::read_camera(config), a.out, [](const train::DatasetProgress& p) {
+    const double rate = p.samples_done / std::max(p.elapsed_s, 1e-9);
+    std::fprintf(stderr, "\rdataset: %d/%d maps  %lld/%lld samples  %.0f samples/s  ETA %s   ", p.maps_done,
+                 p.maps_total, static_cast<long long>(p.samples_done), static_cast<long long>(p.samples_total), rate,
+                 eta(rate > 0 ? (p.samples_total - p.samples_done) / rate : -1.0).c_str());
+  });
+  std::fprintf(stderr, "\n");
+  std::cout << "dataset: " << summary.samples << " samples in " << a.out << " (" << summary.bytes / 1e6 << " MB, "
+            << summary.seconds << " s" << (summary.maps_reused ? ", " + std::to_string(summary.maps_reused) + " maps kept from an earlier run" : "")
+            << ")\n";
+}
+
+struct TrainArgs {
+  std::string arch = "saga";
+  std::string backbone = "compact";
+  std::string data;
+  std::string out;
+  bool resume = false;
+  int epochs = 0;
+  int batch = 0;
+  std::int64_t max_samples = -1;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+  ConfigOptions config;
+  std::string command_line;
+};
+
+void run_train(const TrainArgs& a) {
+  Config config = load_config(a.config);
+  config.set("model.arch=" + a.arch);
+  config.set("model.backbone=" + a.backbone);
+  model::ModelConfig mc = model::read_model_config(config);
+  train::TrainConfig tc = train::read_train_config(config);
+  if (a.epochs > 0) tc.epochs = a.epochs;
+  if (a.batch > 0) tc.batch_size = a.batch;
+  if (a.max_samples >= 0) tc.max_samples = a.max_samples;
+  if (a.seed_given) tc.seed = a.seed;
+  const auto summary = train::train(mc, tc, train::read_cost_weights(config), train::read_augment_config(config), a.data,
+                                    a.out, a.resume, a.command_line, [](const train::TrainProgress& p) {
+    static auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(250) && p.step < p.steps_total) return;
+    last = now;
+    const int width = 24;
+    const int filled = static_cast<int>(width * p.step / std::max<std::int64_t>(1, p.steps_total));
+    std::fprintf(stderr, "\r[%s%s] epoch %d/%d  step %lld/%lld  %.0f samples/s  loss %.4f  ETA %s   ",
+                 std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), p.epoch, p.epochs,
+                 static_cast<long long>(p.step), static_cast<long long>(p.steps_total), p.samples_per_s, p.loss,
+                 eta(p.eta_s).c_str());
+  });
+  std::fprintf(stderr, "\n");
+  std::cout << "train: " << a.arch << " (" << a.backbone << "), " << summary.steps << " steps, "
+            << summary.samples_per_s << " samples/s, " << summary.seconds << " s\n"
+            << "  final train loss " << summary.final_train_loss << ", validation loss " << summary.final_val_loss
+            << " (safety " << summary.final_val_safety << ", goal " << summary.final_val_goal << ")\n"
+            << "  model -> " << summary.model_path << "\n";
+}
+
+struct PlanArgs {
+  std::string model;
+  std::string depth;
+  std::string state = "0,0,0,0,0,0";
+  std::string goal;
+  double speed = 0.0;
+};
+
+std::string json_vec(const Vec3& v) {
+  std::ostringstream os;
+  os.precision(9);
+  os << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return os.str();
+}
+
+void run_plan(const PlanArgs& a) {
+  const auto s = parse_numbers(a.state, "--state VX,VY,VZ,AX,AY,AZ", 6, 6);
+  const auto g = parse_numbers(a.goal, "--goal GX,GY,GZ", 3, 3);
+  plan::LearnedPlannerOptions opt;
+  opt.speed_mps = a.speed;
+  auto planner = plan::LearnedPlanner::from_file(a.model, opt);
+  const world::DepthImage depth = world::read_depth_png_mm(a.depth);
+  plan::PlanRequest req;
+  req.depth = &depth;
+  req.velocity_body = Vec3(s[0], s[1], s[2]);
+  req.accel_body = Vec3(s[3], s[4], s[5]);
+  req.goal_body = Vec3(g[0], g[1], g[2]);
+  planner->plan(req);  // warm-up: the first call allocates
+  const plan::PlanResult r = planner->plan(req);
+  std::ostringstream os;
+  os.precision(9);
+  os << "{\n  \"planner\": \"" << planner->name() << "\",\n  \"status\": \"" << plan::to_string(r.status) << "\",\n"
+     << "  \"speed_mps\": " << planner->limits().max_speed_mps << ",\n  \"horizon_s\": " << planner->horizon() << ",\n"
+     << "  \"latency_ms\": " << r.latency_ms << ",\n  \"chosen\": " << r.chosen << ",\n  \"candidates\": [\n";
+  for (size_t i = 0; i < r.candidates.size(); ++i) {
+    const auto& c = r.candidates[i];
+    os << "    {\"anchor\": " << c.anchor << ", \"row\": " << c.anchor / planner->model_config().lattice.cols
+       << ", \"col\": " << c.anchor % planner->model_config().lattice.cols << ", \"score\": " << c.score
+       << ", \"position\": " << json_vec(c.terminal_body.position) << ", \"velocity\": "
+       << json_vec(c.terminal_body.velocity) << ", \"acceleration\": " << json_vec(c.terminal_body.acceleration) << "}"
+       << (i + 1 < r.candidates.size() ? "," : "") << "\n";
+  }
+  os << "  ]";
+  if (r.chosen >= 0) {
+    const auto& q = r.best().trajectory;
+    os << ",\n  \"trajectory\": {\"frame\": \"body\", \"duration_s\": " << q.duration()
+       << ", \"coefficients_increasing_powers\": [";
+    for (int k = 0; k < 3; ++k) {
+      os << (k ? ", " : "") << "[";
+      for (int m = 0; m < 6; ++m) os << (m ? ", " : "") << q.coeffs()(k, m);
+      os << "]";
+    }
+    os << "]}";
+  }
+  os << "\n}\n";
+  std::cout << os.str();
+}
+
+}  // namespace
+
+void register_dataset(CLI::App& app) {
+  auto a = std::make_shared<DatasetArgs>();
+  auto* cmd = app.add_subcommand("dataset", "generate a training set: maps, ESDFs, poses and depth images");
+  cmd->add_option("--maps", a->maps, "number of random maps")->capture_default_str();
+  cmd->add_option("--samples-per-map", a->samples_per_map, "poses per map")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "seed (same seed, same dataset)")->capture_default_str();
+  cmd->add_option("--out", a->out, "output folder (an interrupted run is completed)")->required();
+  add_config_options(*cmd, a->config);
+  cmd->callback([a]() { run_dataset(*a); });
+}
+
+void register_train(CLI::App& app, int argc, char** argv) {
+  auto a = std::make_shared<TrainArgs>();
+  for (int i = 0; i < argc; ++i) a->command_line += (i ? " " : "") + std::string(argv[i]);
+  auto* cmd = app.add_subcommand("train", "train a planner network through the differentiable trajectory cost");
+  cmd->add_option("--arch", a->arch, "saga, saga-noppe or yopo")->capture_default_str();
+  cmd->add_option("--backbone", a->backbone, "compact, resnet14 or resnet18")->capture_default_str();
+  cmd->add_option("--data", a->data, "dataset folder (saga dataset)")->required();
+  cmd->add_option("--out", a->out, "run folder: log.csv, checkpoint.pt, model.pt, manifest.yaml")->required();
+  cmd->add_flag("--resume", a->resume, "continue from the run folder's checkpoint");
+  cmd->add_option("--epochs", a->epochs, "epochs (default: train.epochs)");
+  cmd->add_option("--batch", a->batch, "batch size (default: train.batch_size)");
+  cmd->add_option("--max-samples", a->max_samples, "use only the first N samples");
+  cmd->add_option("--seed", a->seed, "training seed")->each([a](const std::string&) { a->seed_given = true; });
+  add_config_options(*cmd, a->config);
+  cmd->callback([a]() { run_train(*a); });
+}
+
+void register_plan(CLI::App& app) {
+  auto a = std::make_shared<PlanArgs>();
+  auto* cmd = app.add_subcommand("plan", "one planning step on a depth image; prints the candidates as JSON");
+  cmd->add_option("--model", a->model, "model file (saga train)")->required();
+  cmd->add_option("--depth", a->depth, "16-bit depth PNG in millimetres (saga render)")->required();
+  cmd->add_option("--state", a->state, "VX,VY,VZ,AX,AY,AZ in the body frame")->capture_default_str();
+  cmd->add_option("--goal", a->goal, "GX,GY,GZ: goal relative to the vehicle, body frame (m)")->required();
+  cmd->add_option("--speed", a->speed, "flight speed (m/s); default the training speed");
+  cmd->callback([a]() { run_plan(*a); });
+}
+
+}  // namespace saga::cli

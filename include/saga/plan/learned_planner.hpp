@@ -1,0 +1,40 @@
+#pragma once
+// SAGA, SAGA w/o PPE and YOPO as planners: depth + body-frame state + goal -> 15 candidates,
+// the lowest predicted score wins and becomes a quintic. Speeds other than the training speed
+// use REFERENCE.md's time scaling (v_max *= r, a_max *= r^2, T /= r).
+#include <memory>
+#include <string>
+
+#include "saga/model/networks.hpp"
+#include "saga/plan/planner.hpp"
+
+namespace saga::plan {
+
+struct LearnedPlannerOptions {
+  double speed_mps = 0.0;  // flight speed; 0 = the model's training speed
+  int threads = 1;         // intra-op threads for inference
+};
+
+class LearnedPlanner final : public Planner {
+ public:
+  LearnedPlanner(model::PlannerNet net, const LearnedPlannerOptions& options = {});
+  // Loads a model file; a missing file's message names the command that makes one.
+  static std::unique_ptr<LearnedPlanner> from_file(const std::string& path, const LearnedPlannerOptions& options = {});
+
+  PlanResult plan(const PlanRequest& request) override;
+  std::string name() const override;
+
+  const model::ModelConfig& model_config() const { return net_->config(); }
+  const MotionLimits& limits() const { return limits_; }  // at the flight speed
+  double horizon() const { return horizon_s_; }
+
+ private:
+  model::PlannerNet net_;
+  LearnedPlannerOptions options_;
+  AnchorLattice lattice_;
+  MotionLimits limits_;
+  double horizon_s_;
+  torch::Tensor depth_buffer_;
+};
+
+}  // namespace saga::plan

@@ -1,0 +1,47 @@
+#pragma once
+// The one Planner interface for the learned planners and, later, the classical baselines, so that
+// the benchmark treats them alike (OMPL's solve(), ruckig's Result).
+#include <string>
+#include <vector>
+
+#include "saga/core/quintic.hpp"
+#include "saga/core/types.hpp"
+#include "saga/world/camera.hpp"
+
+namespace saga::plan {
+
+enum class PlanStatus { kOk, kNoFeasibleCandidate };
+std::string to_string(PlanStatus s);
+
+struct PlanRequest {
+  const world::DepthImage* depth = nullptr;  // the camera's latest frame
+  Vec3 velocity_body = Vec3::Zero();         // m/s, body frame
+  Vec3 accel_body = Vec3::Zero();            // m/s^2, body frame
+  Vec3 goal_body = Vec3::UnitX();            // m, goal relative to the vehicle, body frame
+};
+
+struct Candidate {
+  int anchor = 0;          // token index (row-major)
+  State terminal_body;     // decoded terminal state
+  double score = 0.0;      // predicted cost, lower is better
+  Quintic trajectory;      // body frame, from the vehicle at t = 0
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kOk;
+  int chosen = -1;                   // index into candidates
+  std::vector<Candidate> candidates; // every anchor's candidate
+  double latency_ms = 0.0;           // the whole planning step
+  const Candidate& best() const { return candidates.at(static_cast<size_t>(chosen)); }
+};
+
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  // Throws saga::Error for invalid input (wrong image size, NaN/inf, goal at the vehicle);
+  // expected outcomes come back in PlanResult::status.
+  virtual PlanResult plan(const PlanRequest& request) = 0;
+  virtual std::string name() const = 0;
+};
+
+}  // namespace saga::plan

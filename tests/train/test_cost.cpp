@@ -1,0 +1,175 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "saga/core/anchor_lattice.hpp"
+#include "saga/core/frames.hpp"
+#include "saga/core/quintic.hpp"
+#include "saga/core/random.hpp"
+#include "saga/train/cost.hpp"
+#include "saga/world/generators.hpp"
+#include "saga/world/geometric_world.hpp"
+
+namespace saga::train {
+namespace {
+
+struct Fixture {
+  std::vector<world::EsdfGrid> grids;
+  std::vector<Pose> poses;
+  std::vector<Vec3> v0, a0, goal;
+  std::vector<int> map;
+  torch::Tensor u;  // [B, 15, 9] double
+
+  explicit Fixture(int B) {
+    for (std::uint64_t seed : {1, 2}) {
+      world::PillarsConfig pc;
+      pc.x_min = -10, pc.x_max = 10, pc.y_min = -10, pc.y_max = 10, pc.start_x = -8, pc.goal_x = 8;
+      pc.start_goal_y_range = 2;
+      world::EsdfConfig ec;
+      ec.resolution_m = 0.2;
+      grids.push_back(world::EsdfGrid::build(world::GeometricWorld(world::generate_pillars(pc, seed)), ec));
+    }
+    Rng rng(3);
+    for (int b = 0; b < B; ++b) {
+      Pose p;
+      p.position = Vec3(rng.uniform(-6, 6), rng.uniform(-6, 6), rng.uniform(1, 3));
+      p.yaw_rad = rng.uniform(-3, 3);
+      p.pitch_rad = rng.normal(0, 0.15);
+      p.roll_rad = rng.normal(0, 0.15);
+      poses.push_back(p);
+      v0.push_back(Vec3(rng.uniform(0, 5), rng.uniform(-1, 1), rng.uniform(-1, 1)));
+      a0.push_back(Vec3(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1)));
+      goal.push_back(Vec3(rng.uniform(2, 12), rng.uniform(-4, 4), rng.uniform(-1, 1)));
+      map.push_back(b % 2);
+    }
+    u = torch::rand({B, 15, 9}, torch::kFloat64) * 1.8 - 0.9;
+  }
+
+  CostInputs inputs() const {
+    const int B = static_cast<int>(poses.size());
+    CostInputs in;
+    in.velocity = torch::empty({B, 3}, torch::kFloat64);
+    in.acceleration = torch::empty({B, 3}, torch::kFloat64);
+    in.goal = torch::empty({B, 3}, torch::kFloat64);
+    in.position = torch::empty({B, 3}, torch::kFloat64);
+    in.R_wb = torch::empty({B, 3, 3}, torch::kFloat64);
+    in.map_index = torch::empty({B}, torch::kInt64);
+    for (int b = 0; b < B; ++b) {
+      const Mat3 R = world_from_body(poses[b]);
+      for (int j = 0; j < 3; ++j) {
+        in.velocity[b][j] = v0[b](j);
+        in.acceleration[b][j] = a0[b](j);
+        in.goal[b][j] = goal[b](j);
+        in.position[b][j] = poses[b].position(j);
+        for (int i = 0; i < 3; ++i) in.R_wb[b][j][i] = R(j, i);
+      }
+      in.map_index[b] = map[b];
+    }
+    return in;
+  }
+};
+
+double smooth_l1(double x, double y) {
+  const double d = std::abs(x - y);
+  return d < 1.0 ? 0.5 * d * d : d - 0.5;
+}
+
+TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
+  const Fixture f(6);
+  const LatticeConfig lc;
+  const MotionLimits lim;
+  const CostWeights w;
+  const AnchorLattice lattice(lc);
+  const EsdfBank bank(f.grids);
+  const CostTerms c = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w);
+  const double T = horizon_s(lc, lim);
+  for (int b = 0; b < 6; ++b) {
+    for (int n = 0; n < 15; ++n) {
+      AnchorOutput un;
+      for (int k = 0; k < 9; ++k) un(k) = f.u[b][n][k].item<double>();
+      State start;
+      start.velocity = f.v0[b];
+      start.acceleration = f.a0[b];
+      const State end = decode_anchor(lattice.anchor(n), un, lc, lim);
+      const Quintic q(start, end, T);
+      double safety = 0;
+      const Mat3 R = world_from_body(f.poses[b]);
+      for (int k = 1; k <= w.safety_samples; ++k) {
+        const double d = f.grids[f.map[b]].sample(R * q.position(T * k / w.safety_samples) + f.poses[b].position).distance;
+        safety += std::exp(-(d - w.safety_d0_m) / w.safety_sigma_m) / w.safety_samples;
+      }
+      const double goal = smooth_l1(end.position.dot(f.goal[b].normalized()), f.goal[b].norm());
+      const double J = w.smoothness * q.jerk_integral() + w.acceleration * q.acceleration_integral() +
+                       w.safety * safety + w.goal * goal;
+      EXPECT_NEAR(c.smoothness[b][n].item<double>(), q.jerk_integral(), 1e-5 * (1 + q.jerk_integral()));
+      EXPECT_NEAR(c.acceleration[b][n].item<double>(), q.acceleration_integral(), 1e-5 * (1 + q.acceleration_integral()));
+      EXPECT_NEAR(c.safety[b][n].item<double>(), safety, 1e-5 * (1 + safety));
+      EXPECT_NEAR(c.goal[b][n].item<double>(), goal, 1e-5 * (1 + goal));
+      EXPECT_NEAR(c.total[b][n].item<double>(), J, 1e-5 * (1 + J));
+    }
+  }
+}
+
+TEST(Cost, GradientEqualsFiniteDifferences) {
+  const Fixture f(3);
+  const LatticeConfig lc;
+  const MotionLimits lim;
+  const CostWeights w;
+  const EsdfBank bank(f.grids);
+  const CostInputs in = f.inputs();
+  auto u = f.u.clone().requires_grad_(true);
+  auto loss_of = [&](const torch::Tensor& x) {
+    return trajectory_cost(decode_batch(x, lc, lim), in, bank, lc, lim, w).total.sum();
+  };
+  loss_of(u).backward();
+  const auto grad = u.grad();
+  Rng rng(4);
+  int checked = 0, agree = 0;
+  for (int t = 0; t < 60; ++t) {
+    const int b = static_cast<int>(rng.below(3)), n = static_cast<int>(rng.below(15)), k = static_cast<int>(rng.below(9));
+    const double h = 1e-6;
+    auto up = f.u.clone(), dn = f.u.clone();
+    up[b][n][k] += h;
+    dn[b][n][k] -= h;
+    torch::NoGradGuard ng;
+    const double fd = (loss_of(up).item<double>() - loss_of(dn).item<double>()) / (2 * h);
+    const double g = grad[b][n][k].item<double>();
+    ++checked;
+    // Trilinear interpolation has kinks on cell faces: a central difference straddling one may
+    // differ, so require agreement almost everywhere rather than everywhere.
+    agree += std::abs(fd - g) <= 1e-4 * (1 + std::abs(fd));
+  }
+  EXPECT_GE(agree, checked - 2) << agree << " of " << checked;
+}
+
+TEST(Cost, EsdfBankMatchesGridSampling) {
+  const Fixture f(1);
+  const EsdfBank bank(f.grids);
+  Rng rng(5);
+  auto pts = torch::empty({2, 200, 3}, torch::kFloat64);
+  for (int b = 0; b < 2; ++b)
+    for (int m = 0; m < 200; ++m)
+      for (int k = 0; k < 3; ++k) pts[b][m][k] = k < 2 ? rng.uniform(-13, 13) : rng.uniform(-1, 7);  // some outside
+  const auto d = bank.sample(pts, torch::tensor({0, 1}, torch::kInt64));
+  for (int b = 0; b < 2; ++b)
+    for (int m = 0; m < 200; ++m) {
+      const Vec3 p(pts[b][m][0].item<double>(), pts[b][m][1].item<double>(), pts[b][m][2].item<double>());
+      EXPECT_NEAR(d[b][m].item<double>(), f.grids[b].sample(p).distance, 1e-5);
+    }
+}
+
+TEST(Cost, LossCombinesTrajectoryAndScoreTerms) {
+  const Fixture f(4);
+  const EsdfBank bank(f.grids);
+  const CostWeights w;
+  const auto score = torch::rand({4, 15}, torch::kFloat64);
+  const LossTerms l = planner_loss(f.u, score, f.inputs(), bank, {}, {}, w);
+  const CostTerms c = trajectory_cost(decode_batch(f.u, {}, {}), f.inputs(), bank, {}, {}, w);
+  EXPECT_NEAR(l.traj.item<double>(), c.total.mean().item<double>(), 1e-12);
+  const double s = torch::nn::functional::smooth_l1_loss(score, c.total).item<double>();
+  EXPECT_NEAR(l.score.item<double>(), s, 1e-12);
+  EXPECT_NEAR(l.loss.item<double>(), l.traj.item<double>() + s, 1e-12);
+}
+
+}  // namespace
+}  // namespace saga::train

@@ -1,0 +1,143 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "saga/core/error.hpp"
+#include "saga/core/frames.hpp"
+#include "saga/train/augment.hpp"
+#include "saga/train/dataset.hpp"
+#include "saga/world/geometric_world.hpp"
+#include "saga/world/map_io.hpp"
+
+namespace saga::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string temp_dir(const char* name) {
+  const auto d = fs::temp_directory_path() / ("saga_ds_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d.string();
+}
+
+DatasetConfig small() {
+  DatasetConfig c;
+  c.maps = 3;
+  c.samples_per_map = 30;
+  c.map_size_x_m = 20;
+  c.map_size_y_m = 20;
+  c.seed = 5;
+  return c;
+}
+
+std::string read(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(Dataset, DeterministicCompleteAndCorrect) {
+  const std::string a = temp_dir("a"), b = temp_dir("b");
+  DatasetConfig ca = small(), cb = small();
+  ca.threads = 1;
+  cb.threads = 2;
+  const auto sa = generate_dataset(ca, {}, a);
+  generate_dataset(cb, {}, b);
+  EXPECT_EQ(sa.samples, 90);
+  for (int m = 0; m < 3; ++m) {
+    const std::string f = "/samples/map_000" + std::to_string(m) + ".bin";
+    EXPECT_EQ(read(a + f), read(b + f)) << "same seed, same bytes, whatever the thread count";
+  }
+  const Dataset ds = Dataset::open(a);
+  ASSERT_EQ(ds.size(), 90);
+  EXPECT_EQ(ds.width(), 160);
+  EXPECT_EQ(ds.map_count(), 3);
+  // Every sample: clearance, attitude noise, and the depth equals a fresh render (to the mm).
+  const world::DepthCamera cam;
+  for (std::int64_t i = 0; i < ds.size(); i += 7) {
+    const Sample s = ds.sample(i);
+    const world::GeometricWorld w(world::load_map(a + "/maps/map_000" + std::to_string(s.map) + ".yaml"));
+    EXPECT_GE(w.distance(s.pose.position), 0.5);
+    EXPECT_GE(s.pose.position.z(), 0.5);
+    EXPECT_LE(s.pose.position.z(), 4.0);
+    const world::DepthImage img = cam.render(w, s.pose);
+    for (size_t k = 0; k < img.depth.size(); k += 13) {
+      if (world::DepthImage::is_hit(img.depth[k])) {
+        EXPECT_NEAR(s.depth[k], img.depth[k], 0.0006);
+      } else {
+        EXPECT_FALSE(world::DepthImage::is_hit(s.depth[k]));
+      }
+    }
+    // The stored ESDF is that map's.
+    EXPECT_NEAR(ds.esdfs()[s.map].sample(s.pose.position).distance, w.distance(s.pose.position), 0.15);
+  }
+}
+
+TEST(Dataset, ResumesAndRefusesAnotherConfig) {
+  const std::string a = temp_dir("r");
+  const DatasetConfig c = small();
+  generate_dataset(c, {}, a);
+  const std::string before = read(a + "/samples/map_0001.bin");
+  fs::remove(a + "/samples/map_0001.bin");  // as if killed before this map finished
+  fs::remove(a + "/manifest.yaml");
+  const auto s = generate_dataset(c, {}, a);
+  EXPECT_EQ(s.maps_reused, 2);
+  EXPECT_EQ(read(a + "/samples/map_0001.bin"), before);
+  DatasetConfig other = c;
+  other.seed = 6;
+  try {
+    generate_dataset(other, {}, a);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("another configuration"), std::string::npos);
+  }
+  EXPECT_THROW(Dataset::open(temp_dir("missing")), Error);
+  // A truncated sample file is an error naming it.
+  const std::string bin = read(a + "/samples/map_0002.bin");
+  std::ofstream(a + "/samples/map_0002.bin", std::ios::binary) << bin.substr(0, bin.size() - 100);
+  try {
+    Dataset::open(a);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("map_0002.bin"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Augment, DistributionsFollowTheReference) {
+  Rng rng(1);
+  const MotionLimits lim;
+  const AugmentConfig c;
+  double vy2 = 0, gx = 0;
+  int n = 20000, pulled = 0;
+  for (int i = 0; i < n; ++i) {
+    const MotionSample m = draw_motion(rng, Pose{}, lim, c);
+    EXPECT_GT(m.velocity_body.x(), 0.0);
+    EXPECT_LT(m.velocity_body.norm(), 1.2 * lim.max_speed_mps);
+    EXPECT_LT(m.accel_body.norm(), 1.2 * lim.max_accel_mps2);
+    vy2 += m.velocity_body.y() * m.velocity_body.y();
+    gx += m.goal_body.x();
+    pulled += m.goal_body.norm() < 9.999;
+  }
+  // The |v| limit truncates the draw: lateral spread is below the untruncated 0.45 v_max...
+  EXPECT_LT(std::sqrt(vy2 / n), 0.45 * 6.0);
+  // ...and equals it when the limit is lifted.
+  AugmentConfig loose = c;
+  loose.limit = 1e9;
+  double vy2_loose = 0;
+  for (int i = 0; i < n; ++i) {
+    const double vy = draw_motion(rng, Pose{}, lim, loose).velocity_body.y();
+    vy2_loose += vy * vy;
+  }
+  EXPECT_NEAR(std::sqrt(vy2_loose / n), 0.45 * 6.0, 0.06);
+  EXPECT_NEAR(pulled / static_cast<double>(n), 0.1, 0.01);
+  EXPECT_GT(gx / n, 8.0);
+  // With attitude, the level-frame draw is rotated into the body frame.
+  Pose tilted;
+  tilted.pitch_rad = 0.3;
+  Rng r1(2), r2(2);
+  const MotionSample level = draw_motion(r1, Pose{}, lim, c), body = draw_motion(r2, tilted, lim, c);
+  EXPECT_LT((world_from_body(tilted) * body.goal_body - level.goal_body).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace saga::train

@@ -1,0 +1,119 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "saga/core/error.hpp"
+#include "saga/model/model_file.hpp"
+#include "saga/train/dataset.hpp"
+#include "saga/train/trainer.hpp"
+
+namespace saga::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string temp_dir(const char* name) {
+  const auto d = fs::temp_directory_path() / ("saga_tr_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d.string();
+}
+
+const std::string& dataset() {
+  static const std::string dir = [] {
+    const std::string d = temp_dir("data");
+    DatasetConfig c;
+    c.maps = 2;
+    c.samples_per_map = 40;
+    c.map_size_x_m = 20;
+    c.map_size_y_m = 20;
+    generate_dataset(c, {}, d);
+    return d;
+  }();
+  return dir;
+}
+
+TrainConfig tiny() {
+  TrainConfig t;
+  t.epochs = 2;
+  t.batch_size = 8;
+  t.threads = 1;  // bit-for-bit reproducible
+  t.checkpoint_every_steps = 3;
+  t.log_every_steps = 2;
+  t.seed = 3;
+  return t;
+}
+
+std::vector<torch::Tensor> weights_of(const std::string& model) {
+  auto m = model::load_model(model);
+  std::vector<torch::Tensor> w;
+  for (const auto& p : m.net->parameters()) w.push_back(p.detach().clone());
+  return w;
+}
+
+TEST(Trainer, WritesLogModelAndManifestAndLearns) {
+  const std::string run = temp_dir("a");
+  TrainConfig t = tiny();
+  t.epochs = 3;
+  const TrainSummary s = train({}, t, {}, {}, dataset(), run, false, "test");
+  EXPECT_EQ(s.steps, 3 * (72 / 8));  // 80 samples, 8 for validation
+  EXPECT_TRUE(fs::exists(run + "/model.pt"));
+  EXPECT_TRUE(fs::exists(run + "/manifest.yaml"));
+  std::ifstream log(run + "/log.csv");
+  std::string header, line;
+  std::getline(log, header);
+  EXPECT_EQ(header.rfind("epoch,step,split,samples,loss", 0), 0u);
+  int train_rows = 0, val_rows = 0;
+  double first_loss = -1, last_loss = 0;
+  while (std::getline(log, line)) {
+    if (line.find(",train,") != std::string::npos) {
+      ++train_rows;
+      std::stringstream ls(line);
+      std::string cell;
+      for (int c = 0; c < 5; ++c) std::getline(ls, cell, ',');
+      if (first_loss < 0) first_loss = std::stod(cell);
+      last_loss = std::stod(cell);
+    }
+    val_rows += line.find(",val,") != std::string::npos;
+  }
+  EXPECT_EQ(val_rows, 3);
+  EXPECT_GT(train_rows, 5);
+  EXPECT_LT(last_loss, first_loss) << "the loss goes down";
+  const auto m = model::load_model(run + "/model.pt");
+  EXPECT_NE(m.metadata_yaml.find("final_val"), std::string::npos);
+  // A second run into the same folder without --resume is refused.
+  EXPECT_THROW(train({}, t, {}, {}, dataset(), run, false, "test"), Error);
+}
+
+TEST(Trainer, SameSeedSameModelAndResumeContinuesExactly) {
+  const std::string a = temp_dir("b"), b = temp_dir("c"), c = temp_dir("d");
+  train({}, tiny(), {}, {}, dataset(), a, false, "test");
+  train({}, tiny(), {}, {}, dataset(), b, false, "test");
+  const auto wa = weights_of(a + "/model.pt"), wb = weights_of(b + "/model.pt");
+  for (size_t i = 0; i < wa.size(); ++i) ASSERT_TRUE(torch::equal(wa[i], wb[i]));
+  // Interrupted after the first epoch, then resumed: the same weights as the run in one go.
+  TrainConfig first = tiny();
+  first.epochs = 1;
+  train({}, first, {}, {}, dataset(), c, false, "test");
+  train({}, tiny(), {}, {}, dataset(), c, true, "test");
+  const auto wc = weights_of(c + "/model.pt");
+  for (size_t i = 0; i < wa.size(); ++i) ASSERT_TRUE(torch::equal(wa[i], wc[i])) << "parameter " << i;
+}
+
+TEST(Trainer, BadInputNamesTheProblem) {
+  model::ModelConfig wrong;
+  wrong.input_width = 320;
+  wrong.input_height = 192;
+  wrong.lattice.rows = 6;
+  wrong.lattice.cols = 10;
+  try {
+    train(wrong, tiny(), {}, {}, dataset(), temp_dir("e"), false, "test");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("160x96"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(train({}, tiny(), {}, {}, temp_dir("none"), temp_dir("f"), false, "test"), Error);
+}
+
+}  // namespace
+}  // namespace saga::train
