@@ -101,3 +101,75 @@ esdf:
   margin_m: 1.0
   z_margin_m: 0.5
   threads: 0             # 0 = all cores
+
+model:                   # the planner network (stored inside every model file)
+  arch: saga             # saga | saga-noppe | yopo
+  backbone: compact      # compact | resnet14 | resnet18
+  input_height: 96
+  input_width: 160
+  hidden_dim: 256        # C_h
+  heads: 8
+  modulation_hidden: 128
+  yopo_feature_dim: 64
+  yopo_hidden: 256
+  max_depth_m: 20.0      # depth / max_depth, no return -> 1 (the dataset's camera range wins)
+  goal_scale_m: 10.0     # g / max(|g|, goal_scale)
+  seed: 0
+
+cost:                    # training objective (REFERENCE.md 1, de-normalised at 6 m/s)
+  smoothness: 0.0012860082304526749   # 10 / 6^5
+  acceleration: 0.0046296296296296294 # 1 / 6^3
+  safety: 1.0
+  goal: 0.15
+  safety_d0_m: 1.2
+  safety_sigma_m: 0.6
+  safety_samples: 30
+  traj: 1.0
+  score: 1.0
+
+augment:                 # motion-state augmentation per sample (REFERENCE.md 1)
+  vx_offset: 1.2
+  vx_lognormal_mu: 0.6
+  vx_lognormal_sigma: 2.0
+  vy_sigma: 0.45
+  vz_sigma: 0.3
+  a_sigma_xy: 0.5
+  a_sigma_z: 0.3
+  limit: 1.2
+  goal_length_m: 10.0
+  goal_yaw_sigma_deg: 20.0
+  goal_pitch_sigma_deg: 10.0
+  goal_pull_probability: 0.1
+
+dataset:                 # saga dataset (--maps, --samples-per-map, --seed override these)
+  maps: 10
+  samples_per_map: 10000
+  seed: 1
+  map_size_x_m: 60.0
+  map_size_y_m: 60.0
+  z_max_m: 6.0
+  pillar_density_min: 0.06
+  pillar_density_max: 0.2
+  forest_density_min: 0.04
+  forest_density_max: 0.12
+  forest_fraction: 0.5
+  pose_z_min_m: 0.5
+  pose_z_max_m: 4.0
+  min_clearance_m: 0.5
+  attitude_sigma_deg: 10.0
+  esdf_resolution_m: 0.2
+  png_compression: 3
+  threads: 0
+
+train:
+  epochs: 10
+  batch_size: 16
+  learning_rate: 0.00015
+  weight_decay: 0.01
+  grad_clip_norm: 5.0
+  val_fraction: 0.1
+  seed: 0
+  threads: 0
+  checkpoint_every_steps: 500
+  log_every_steps: 50
+  max_samples: 0

@@ -30,10 +30,16 @@ if(SAGA_WITH_TORCH)
 endif()
 
 if(SAGA_WITH_TORCH)
-  add_executable(test_train train/test_cost.cpp train/test_dataset.cpp train/test_trainer.cpp)
+  add_executable(test_train train/test_cost.cpp train/test_dataset.cpp train/test_trainer.cpp train/test_config_train.cpp)
   target_link_libraries(test_train PRIVATE saga::train GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_train PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
   gtest_discover_tests(test_train DISCOVERY_TIMEOUT 120)
   add_executable(test_plan plan/test_planner.cpp)
   target_link_libraries(test_plan PRIVATE saga::plan GTest::gtest GTest::gtest_main)
   gtest_discover_tests(test_plan DISCOVERY_TIMEOUT 120)
+endif()
+
+if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
+  add_test(NAME cli_learn COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/learn_test.sh $<TARGET_FILE:saga_cli>
+    ${CMAKE_CURRENT_BINARY_DIR}/learn_work)
 endif()

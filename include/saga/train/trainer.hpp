@@ -14,7 +14,7 @@
 namespace saga::train {
 
 struct TrainConfig {
-  int epochs = 6;
+  int epochs = 10;
   int batch_size = 16;
   double learning_rate = 1.5e-4;
   double weight_decay = 1e-2;

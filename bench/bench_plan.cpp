@@ -1,0 +1,160 @@
+// Planning and training speed of the learned planners. Run:
+//   build/bench/bench_plan --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Targets (issue 3): one full planning step (depth normalisation, forward, decode, selection,
+// quintics) at batch 1 on one thread, default backbone: median <= 1.5 ms. Reported with the
+// network's MAC count and the fraction of this core's measured FP32 peak it reaches.
+#include <benchmark/benchmark.h>
+#include <immintrin.h>
+
+#include <thread>
+
+#include "saga/model/conv.hpp"
+#include "saga/model/networks.hpp"
+#include "saga/plan/learned_planner.hpp"
+#include "saga/train/cost.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/generators.hpp"
+#include "saga/world/geometric_world.hpp"
+
+namespace {
+
+using namespace saga;
+
+model::Arch arch_of(int64_t i) {
+  return i == 0 ? model::Arch::kSaga : i == 1 ? model::Arch::kSagaNoPpe : model::Arch::kYopo;
+}
+
+const world::DepthImage& start_depth() {
+  static const world::DepthImage d = [] {
+    const world::GeometricWorld w(world::generate_pillars({}, 7));
+    Pose p;
+    p.position = w.spec().start;
+    return world::DepthCamera().render(w, p);
+  }();
+  return d;
+}
+
+// Measured single-core FP32 peak: 12 independent 8-wide FMA chains (2 FLOPs per lane).
+__attribute__((target("avx2,fma"))) double fma_loop(int64_t iters) {
+  __m256 acc[12];
+  for (int k = 0; k < 12; ++k) acc[k] = _mm256_set1_ps(1.0f + k * 1e-3f);
+  const __m256 a = _mm256_set1_ps(0.999999f), b = _mm256_set1_ps(1e-7f);
+  for (int64_t i = 0; i < iters; ++i)
+    for (int k = 0; k < 12; ++k) acc[k] = _mm256_fmadd_ps(acc[k], a, b);
+  __m256 s = acc[0];
+  for (int k = 1; k < 12; ++k) s = _mm256_add_ps(s, acc[k]);
+  float out[8];
+  _mm256_storeu_ps(out, s);
+  return out[0];
+}
+
+void BM_Fp32PeakOneCore(benchmark::State& state) {
+  const int64_t iters = 1 << 20;
+  double sink = 0;
+  for (auto _ : state) sink += fma_loop(iters);
+  benchmark::DoNotOptimize(sink);
+  state.counters["GFLOPs"] = benchmark::Counter(static_cast<double>(state.iterations()) * iters * 12 * 8 * 2 / 1e9,
+                                                benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Fp32PeakOneCore)->Unit(benchmark::kMillisecond);
+
+void BM_PlanningStep(benchmark::State& state) {
+  torch::set_num_threads(1);
+  model::ModelConfig c;
+  c.arch = arch_of(state.range(0));
+  plan::LearnedPlanner planner(model::make_network(c));
+  plan::PlanRequest r;
+  r.depth = &start_depth();
+  r.velocity_body = Vec3(3, 0, 0);
+  r.goal_body = Vec3(30, 5, 0);
+  for (int i = 0; i < 5; ++i) planner.plan(r);
+  for (auto _ : state) benchmark::DoNotOptimize(planner.plan(r).chosen);
+  const double macs = static_cast<double>(model::make_network(c)->macs());
+  state.SetLabel(model::to_string(c.arch));
+  state.counters["MMACs"] = macs / 1e6;
+  // Achieved network FLOP rate over the whole step: 2 FLOPs per MAC.
+  state.counters["GFLOPs"] = benchmark::Counter(static_cast<double>(state.iterations()) * 2 * macs / 1e9,
+                                                benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlanningStep)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+// The batch-1 question: per-sample forward time at batch 1 and 4 (one thread).
+void BM_ForwardPerSample(benchmark::State& state) {
+  torch::set_num_threads(1);
+  torch::NoGradGuard no_grad;
+  model::ModelConfig c;
+  c.backbone = static_cast<model::BackboneKind>(state.range(1));
+  auto net = model::make_network(c);
+  net->eval();
+  const int B = static_cast<int>(state.range(0));
+  const auto x = torch::rand({B, 1, 96, 160}), o = torch::rand({B, 9});
+  for (int i = 0; i < 3; ++i) net->forward(x, o);
+  for (auto _ : state) benchmark::DoNotOptimize(net->forward(x, o).score.data_ptr());
+  state.SetLabel(model::to_string(c.backbone) + " batch " + std::to_string(B));
+  // Rate of (samples / 1e6) inverted: microseconds per sample.
+  state.counters["us_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()) * B / 1e6,
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ForwardPerSample)
+    ->Args({1, 0})->Args({4, 0})->Args({1, 1})->Args({4, 1})->Args({1, 2})->Args({4, 2})
+    ->Unit(benchmark::kMicrosecond);
+
+// The cause, layer by layer: LibTorch's native batch-1 path against oneDNN for a late 3x3 layer.
+void BM_LateConvBatch1(benchmark::State& state) {
+  torch::set_num_threads(1);
+  torch::NoGradGuard no_grad;
+  model::Conv conv(model::ConvOptions{64, 96, 3, 2, 1, false});
+  const auto x = torch::rand({1, 64, 12, 20});
+  const bool onednn = state.range(0) == 1;
+  for (auto _ : state) {
+    if (onednn) {
+      benchmark::DoNotOptimize(conv->forward(x).data_ptr());
+    } else {
+      benchmark::DoNotOptimize(torch::conv2d(x, conv->weight, {}, {2, 2}, {1, 1}).data_ptr());
+    }
+  }
+  state.SetLabel(onednn ? "saga::model::Conv (oneDNN)" : "torch::conv2d (native heuristic)");
+}
+BENCHMARK(BM_LateConvBatch1)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// Training throughput, side by side: forward + cost + backward + AdamW at batch 16, all cores.
+void BM_TrainStep(benchmark::State& state) {
+  torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  model::ModelConfig c;
+  c.arch = arch_of(state.range(0));
+  auto net = model::make_network(c);
+  net->train();
+  torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1.5e-4));
+  static const std::vector<world::EsdfGrid> grids = [] {
+    world::PillarsConfig pc;
+    pc.x_min = -10, pc.x_max = 10, pc.y_min = -10, pc.y_max = 10, pc.start_x = -8, pc.goal_x = 8;
+    world::EsdfConfig ec;
+    ec.resolution_m = 0.2;
+    return std::vector<world::EsdfGrid>{world::EsdfGrid::build(world::GeometricWorld(world::generate_pillars(pc, 1)), ec)};
+  }();
+  const train::EsdfBank bank(grids);
+  const int B = 16;
+  const auto depth = torch::rand({B, 1, 96, 160}), obs = torch::rand({B, 9}) - 0.5;
+  train::CostInputs in;
+  in.velocity = torch::rand({B, 3});
+  in.acceleration = torch::rand({B, 3});
+  in.goal = torch::rand({B, 3}) * 10 + 1;
+  in.R_wb = torch::eye(3).expand({B, 3, 3}).contiguous();
+  in.position = torch::rand({B, 3}) * 4;
+  in.map_index = torch::zeros({B}, torch::kInt64);
+  for (auto _ : state) {
+    const auto out = net->forward(depth, obs);
+    const auto l = train::planner_loss(out.u, out.score, in, bank, c.lattice, c.limits, {});
+    opt.zero_grad();
+    l.loss.backward();
+    opt.step();
+  }
+  state.SetLabel(model::to_string(c.arch));
+  state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * B,
+                                                       benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrainStep)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

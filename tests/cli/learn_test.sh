@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# saga dataset / train / plan as a user runs them, including a kill -9 in the middle of training
+# and --resume. Usage: learn_test.sh SAGA_EXECUTABLE WORK_DIR
+set -euo pipefail
+saga=$1
+work=$2
+rm -rf "$work"
+mkdir -p "$work"
+small=(--set dataset.map_size_x_m=20 --set dataset.map_size_y_m=20)
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$saga" dataset --maps 2 --samples-per-map 40 --seed 3 --out "$work/data" "${small[@]}" > "$work/ds.out" 2> "$work/ds.err"
+grep -q "80 samples" "$work/ds.out" || fail "dataset summary: $(cat "$work/ds.out")"
+"$saga" dataset --maps 2 --samples-per-map 40 --seed 3 --out "$work/data2" "${small[@]}" > /dev/null 2>&1
+cmp -s "$work/data/samples/map_0001.bin" "$work/data2/samples/map_0001.bin" || fail "same seed gave different samples"
+if "$saga" dataset --maps 2 --samples-per-map 40 --seed 4 --out "$work/data" "${small[@]}" 2> "$work/err" > /dev/null; then
+  fail "a dataset folder of another seed was overwritten"
+fi
+grep -q "another configuration" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+
+train=(train --arch saga --data "$work/data" --batch 8 --set train.threads=1 --set train.checkpoint_every_steps=3)
+"$saga" "${train[@]}" --epochs 2 --out "$work/run" > "$work/train.out" 2> "$work/train.err"
+grep -q "model ->" "$work/train.out" || fail "train output: $(cat "$work/train.out")"
+for f in model.pt log.csv checkpoint.pt manifest.yaml; do [ -f "$work/run/$f" ] || fail "train did not write $f"; done
+head -1 "$work/run/log.csv" | grep -q "^epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration" \
+  || fail "log header: $(head -1 "$work/run/log.csv")"
+"$saga" train --arch yopo --data "$work/data" --batch 8 --epochs 1 --out "$work/run_yopo" > /dev/null 2>&1 \
+  || fail "yopo training failed"
+"$saga" train --arch saga-noppe --data "$work/data" --batch 8 --epochs 1 --out "$work/run_noppe" > /dev/null 2>&1 \
+  || fail "saga-noppe training failed"
+
+# kill -9 after the first checkpoint, resume, and compare with a run that was never interrupted.
+"$saga" "${train[@]}" --epochs 12 --out "$work/full" > /dev/null 2>&1
+"$saga" "${train[@]}" --epochs 12 --out "$work/killed" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  [ -f "$work/killed/checkpoint.pt" ] && break
+  sleep 0.02
+done
+kill -9 "$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
+[ -f "$work/killed/model.pt" ] && echo "note: training finished before the kill; resume still checked"
+"$saga" "${train[@]}" --epochs 12 --out "$work/killed" --resume > /dev/null 2> "$work/resume.err" \
+  || fail "resume failed: $(cat "$work/resume.err")"
+grep -A7 "final_val" "$work/full/manifest.yaml" > "$work/full.val"
+grep -A7 "final_val" "$work/killed/manifest.yaml" > "$work/killed.val"
+cmp -s "$work/full.val" "$work/killed.val" || fail "resumed run differs: $(cat "$work/full.val") vs $(cat "$work/killed.val")"
+if "$saga" "${train[@]}" --epochs 12 --out "$work/killed" > /dev/null 2> "$work/err"; then fail "retrain over a run folder"; fi
+grep -q -- "--resume" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+
+# One planning step on a rendered depth image.
+"$saga" map --seed 7 --out "$work/map.yaml" > /dev/null
+"$saga" render --map "$work/map.yaml" --pose -35,0,1.5,0 --out "$work/depth.png" > /dev/null
+"$saga" plan --model "$work/run/model.pt" --depth "$work/depth.png" --state 2,0,0,0,0,0 --goal 20,0,0 --speed 3 \
+  > "$work/plan.json" 2> "$work/plan.err" || fail "plan: $(cat "$work/plan.err")"
+for key in '"chosen"' '"candidates"' '"coefficients_increasing_powers"' '"latency_ms"' '"score"'; do
+  grep -q "$key" "$work/plan.json" || fail "plan JSON lacks $key"
+done
+[ "$(grep -c '"anchor"' "$work/plan.json")" -eq 15 ] || fail "plan JSON must list 15 candidates"
+grep -q '"speed_mps": 3' "$work/plan.json" || fail "speed not applied"
+if "$saga" plan --model "$work/none.pt" --depth "$work/depth.png" --goal 20,0,0 2> "$work/err" > /dev/null; then
+  fail "missing model accepted"
+fi
+grep -q "saga train" "$work/err" || fail "missing-model message should name the command: $(cat "$work/err")"
+if "$saga" plan --model "$work/run/model.pt" --depth "$work/depth.png" --goal 0,0,0 2> "$work/err" > /dev/null; then
+  fail "goal at the vehicle accepted"
+fi
+grep -q "goal is at the vehicle" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+if "$saga" plan --model "$work/run/model.pt" --depth "$work/map.yaml" --goal 5,0,0 2> "$work/err" > /dev/null; then
+  fail "a YAML file accepted as depth"
+fi
+echo "learn cli: all checks passed"

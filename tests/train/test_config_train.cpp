@@ -1,0 +1,41 @@
+#include <gtest/gtest.h>
+
+#include "saga/core/config.hpp"
+#include "saga/model/model_config.hpp"
+#include "saga/train/augment.hpp"
+#include "saga/train/cost.hpp"
+#include "saga/train/dataset.hpp"
+#include "saga/train/trainer.hpp"
+
+namespace saga::train {
+namespace {
+
+TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
+  const Config file = Config::load(std::string(SAGA_TEST_CONFIG_DIR) + "/default.yaml");
+  const Config none;
+  EXPECT_EQ(model::read_model_config(file).to_yaml(), model::read_model_config(none).to_yaml());
+  const CostWeights a = read_cost_weights(file), b = read_cost_weights(none);
+  EXPECT_DOUBLE_EQ(a.smoothness, b.smoothness);
+  EXPECT_DOUBLE_EQ(a.acceleration, b.acceleration);
+  EXPECT_EQ(a.safety, b.safety);
+  EXPECT_EQ(a.goal, b.goal);
+  EXPECT_EQ(a.safety_samples, b.safety_samples);
+  const AugmentConfig ga = read_augment_config(file), gb = read_augment_config(none);
+  EXPECT_EQ(ga.vy_sigma, gb.vy_sigma);
+  EXPECT_EQ(ga.goal_pull_probability, gb.goal_pull_probability);
+  const DatasetConfig da = read_dataset_config(file), db = read_dataset_config(none);
+  EXPECT_EQ(da.maps, db.maps);
+  EXPECT_EQ(da.samples_per_map, db.samples_per_map);
+  EXPECT_EQ(da.pillar_density_max, db.pillar_density_max);
+  EXPECT_EQ(da.esdf_resolution_m, db.esdf_resolution_m);
+  const TrainConfig ta = read_train_config(file), tb = read_train_config(none);
+  EXPECT_EQ(ta.epochs, tb.epochs);
+  EXPECT_EQ(ta.batch_size, tb.batch_size);
+  EXPECT_EQ(ta.learning_rate, tb.learning_rate);
+  EXPECT_EQ(ta.checkpoint_every_steps, tb.checkpoint_every_steps);
+  EXPECT_THROW(model::read_model_config(Config::from_string("model: {arch: transformer}", "t")), Error);
+  EXPECT_THROW(read_train_config(Config::from_string("train: {val_fraction: 1.5}", "t")), Error);
+}
+
+}  // namespace
+}  // namespace saga::train
