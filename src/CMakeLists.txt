@@ -70,3 +70,9 @@ if(SAGA_WITH_TORCH)
   )
   target_link_libraries(saga_plan PUBLIC saga_model saga_world)
 endif()
+
+saga_module(sim
+  sim/metrics.cpp
+  sim/quadrotor.cpp
+)
+target_link_libraries(saga_sim PUBLIC saga_world)

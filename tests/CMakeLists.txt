@@ -43,3 +43,7 @@ if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
   add_test(NAME cli_learn COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/learn_test.sh $<TARGET_FILE:saga_cli>
     ${CMAKE_CURRENT_BINARY_DIR}/learn_work)
 endif()
+
+add_executable(test_sim sim/test_quadrotor.cpp)
+target_link_libraries(test_sim PRIVATE saga::sim GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
