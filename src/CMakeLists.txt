@@ -71,8 +71,11 @@ if(SAGA_WITH_TORCH)
   target_link_libraries(saga_plan PUBLIC saga_model saga_world)
 endif()
 
-saga_module(sim
-  sim/metrics.cpp
-  sim/quadrotor.cpp
-)
-target_link_libraries(saga_sim PUBLIC saga_world)
+if(SAGA_WITH_TORCH)
+  saga_module(sim
+    sim/episode.cpp
+    sim/metrics.cpp
+    sim/quadrotor.cpp
+  )
+  target_link_libraries(saga_sim PUBLIC saga_world saga_plan)
+endif()

@@ -1,0 +1,54 @@
+#pragma once
+// The receding-horizon episode (DESIGN.md benchmark protocol): on every depth frame the planner
+// plans from the reference state; the new trajectory replaces the current one; commands are
+// sampled at the control rate and tracked by the SO3 controller (or followed exactly in the
+// ideal mode). When a planner returns no usable trajectory the vehicle keeps the previous one and
+// brakes when that runs out. Ends on success, collision, timeout or leaving the map.
+#include <string>
+#include <vector>
+
+#include "saga/core/config.hpp"
+#include "saga/plan/planner.hpp"
+#include "saga/sim/metrics.hpp"
+#include "saga/sim/quadrotor.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/geometric_world.hpp"
+
+namespace saga::sim {
+
+enum class EpisodeOutcome { kSuccess, kCollision, kTimeout, kLeftMap };
+std::string to_string(EpisodeOutcome o);
+
+struct EpisodeConfig {
+  double max_speed_mps = 4.0;        // the tested speed (nominal flight time = route / speed)
+  double camera_rate_hz = 30.0;      // a plan per depth frame
+  double control_rate_hz = 50.0;     // command sampling
+  bool ideal_tracking = false;       // the vehicle follows the reference exactly
+  bool plan_from_odometry = false;   // plan from the measured state instead of the reference
+  double goal_radius_m = 1.5;
+  double collision_distance_m = 0.25;
+  double timeout_factor = 3.0;       // timeout = factor x nominal time + extra
+  double timeout_extra_s = 10.0;
+  double map_margin_m = 5.0;         // leaving the map's bounds by more than this ends the episode
+  double yaw_rate_limit_rps = 0.5 * kPi;
+  double goal_yaw_weight = 0.5;      // yaw target blends velocity (1 - w) and goal (w) directions
+
+  void validate() const;
+};
+
+EpisodeConfig read_episode_config(const Config& config);
+
+struct EpisodeResult {
+  EpisodeOutcome outcome = EpisodeOutcome::kTimeout;
+  double end_time_s = 0.0;
+  int plans = 0;
+  int failed_plans = 0;
+  std::vector<TracePoint> trace;  // at the control rate
+  FlightMetrics metrics;
+};
+
+EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& planner, const EpisodeConfig& config,
+                          const world::CameraConfig& camera = {}, const QuadrotorParams& vehicle = {},
+                          const ControllerGains& gains = {});
+
+}  // namespace saga::sim

@@ -1,0 +1,230 @@
+#include "saga/sim/episode.hpp"
+
+#include <cmath>
+
+#include "saga/core/error.hpp"
+#include "saga/core/frames.hpp"
+
+namespace saga::sim {
+
+std::string to_string(EpisodeOutcome o) {
+  switch (o) {
+    case EpisodeOutcome::kSuccess: return "success";
+    case EpisodeOutcome::kCollision: return "collision";
+    case EpisodeOutcome::kTimeout: return "timeout";
+    case EpisodeOutcome::kLeftMap: return "left_map";
+  }
+  return "?";
+}
+
+void EpisodeConfig::validate() const {
+  if (!(max_speed_mps > 0) || !(camera_rate_hz > 0) || !(control_rate_hz > 0) || !(goal_radius_m > 0) ||
+      !(collision_distance_m >= 0) || !(timeout_factor > 0) || !(yaw_rate_limit_rps > 0))
+    throw error("episode config: speeds, rates, goal radius, timeout factor and yaw rate limit must be > 0");
+}
+
+EpisodeConfig read_episode_config(const Config& config) {
+  EpisodeConfig c;
+  SectionReader(config.section("episode"), config.source() + ": episode")
+      .field("max_speed_mps", c.max_speed_mps)
+      .field("camera_rate_hz", c.camera_rate_hz)
+      .field("control_rate_hz", c.control_rate_hz)
+      .field("ideal_tracking", c.ideal_tracking)
+      .field("plan_from_odometry", c.plan_from_odometry)
+      .field("goal_radius_m", c.goal_radius_m)
+      .field("collision_distance_m", c.collision_distance_m)
+      .field("timeout_factor", c.timeout_factor)
+      .field("timeout_extra_s", c.timeout_extra_s)
+      .field("map_margin_m", c.map_margin_m)
+      .field("yaw_rate_limit_rps", c.yaw_rate_limit_rps)
+      .field("goal_yaw_weight", c.goal_yaw_weight)
+      .finish();
+  c.validate();
+  return c;
+}
+
+namespace {
+
+// The trajectory being flown: a body-frame quintic anchored at the state it was planned from.
+struct ActiveTrajectory {
+  bool valid = false;
+  Quintic body;
+  Mat3 R_wb = Mat3::Identity();
+  Vec3 origin = Vec3::Zero();
+  double t0 = 0.0;
+
+  TrackingCommand sample(double t) const {
+    TrackingCommand c;
+    const double tau = std::min(t - t0, body.duration());
+    c.position = origin + R_wb * body.position(tau);
+    if (t - t0 <= body.duration()) {
+      c.velocity = R_wb * body.velocity(tau);
+      c.acceleration = R_wb * body.acceleration(tau);
+    }  // past the end: hold the last point at rest (brake)
+    return c;
+  }
+};
+
+double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
+
+// Attitude of the ideal vehicle: thrust along a + g, heading from yaw (differential flatness).
+Mat3 flat_attitude(const Vec3& acceleration, double yaw) {
+  const Vec3 b3 = (acceleration + Vec3(0, 0, kGravity)).normalized();
+  Vec3 b2 = b3.cross(Vec3(std::cos(yaw), std::sin(yaw), 0.0));
+  if (b2.norm() < 1e-6) b2 = Vec3::UnitY();
+  b2.normalize();
+  Mat3 R;
+  R.col(0) = b2.cross(b3);
+  R.col(1) = b2;
+  R.col(2) = b3;
+  return R;
+}
+
+Pose pose_of(const Vec3& p, const Mat3& R) {
+  Pose pose;
+  pose.position = p;
+  // ZYX Euler angles with nose-up pitch positive (saga::world_from_body).
+  pose.yaw_rad = std::atan2(R(1, 0), R(0, 0));
+  pose.pitch_rad = std::asin(std::clamp(R(2, 0), -1.0, 1.0));
+  pose.roll_rad = std::atan2(R(2, 1), R(2, 2));
+  return pose;
+}
+
+}  // namespace
+
+EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& planner, const EpisodeConfig& cfg,
+                          const world::CameraConfig& camera_cfg, const QuadrotorParams& vehicle,
+                          const ControllerGains& gains) {
+  cfg.validate();
+  const world::MapSpec& map = world.spec();
+  const world::DepthCamera camera(camera_cfg);
+  const So3Controller controller(vehicle, gains);
+  const Vec3 route = map.goal - map.start;
+  double yaw = std::atan2(route.y(), route.x());
+  Quadrotor quad(vehicle, Quadrotor::hovering_at(map.start, yaw, vehicle));
+  const double dt = 1.0 / cfg.control_rate_hz, camera_dt = 1.0 / cfg.camera_rate_hz;
+  const double timeout = cfg.timeout_factor * route.norm() / cfg.max_speed_mps + cfg.timeout_extra_s;
+  const world::Aabb region = map.bounds.expanded(cfg.map_margin_m);
+
+  EpisodeResult result;
+  ActiveTrajectory active;
+  TrackingCommand hold;  // before the first plan: hover at the start
+  hold.position = map.start;
+  hold.yaw_rad = yaw;
+  double next_frame = 0.0;
+  world::DepthImage depth;
+  const int substeps = std::max(1, static_cast<int>(std::lround(dt / vehicle.integration_dt_s)));
+  Vec3 ideal_p = map.start, ideal_v = Vec3::Zero(), ideal_a = Vec3::Zero();
+  Mat3 ideal_R = rot_z(yaw);
+
+  for (int k = 0;; ++k) {
+    const double t = k * dt;
+    const TrackingCommand ref_now = active.valid ? active.sample(t) : hold;
+    const Vec3 p_true = cfg.ideal_tracking ? ideal_p : quad.state().position;
+    const Vec3 v_true = cfg.ideal_tracking ? ideal_v : quad.state().velocity;
+    const Mat3 R_true = cfg.ideal_tracking ? ideal_R : quad.state().R_wb;
+
+    TracePoint tp;
+    tp.t = t;
+    tp.position = p_true;
+    tp.velocity = v_true;
+
+    // A depth frame: plan from the reference (or the measured) state in the vehicle's body frame.
+    if (t + 1e-9 >= next_frame) {
+      next_frame += camera_dt;
+      camera.render_into(world, pose_of(p_true, R_true), depth);
+      const Vec3 p0 = cfg.plan_from_odometry ? p_true : ref_now.position;
+      const Vec3 v0 = cfg.plan_from_odometry ? v_true : ref_now.velocity;
+      const Vec3 a0 = cfg.plan_from_odometry ? (cfg.ideal_tracking ? ideal_a : quad.state().acceleration)
+                                              : ref_now.acceleration;
+      plan::PlanRequest req;
+      req.depth = &depth;
+      req.velocity_body = R_true.transpose() * v0;
+      req.accel_body = R_true.transpose() * a0;
+      req.goal_body = R_true.transpose() * (map.goal - p0);
+      if (req.goal_body.norm() > 1e-3) {
+        const plan::PlanResult r = planner.plan(req);
+        ++result.plans;
+        if (r.status == plan::PlanStatus::kOk) {
+          active.valid = true;
+          active.body = r.best().trajectory;
+          active.R_wb = R_true;
+          active.origin = p0;
+          active.t0 = t;
+          tp.chosen_anchor = r.best().anchor;
+          tp.planning_latency_ms = r.latency_ms;
+        } else {
+          ++result.failed_plans;
+        }
+      }
+    }
+
+    TrackingCommand cmd = active.valid ? active.sample(t) : hold;
+    // Yaw: towards a blend of the velocity and goal directions, rate limited.
+    const Vec3 to_goal = map.goal - p_true;
+    Vec3 dir = cfg.goal_yaw_weight * Vec3(to_goal.x(), to_goal.y(), 0).normalized();
+    if (cmd.velocity.head<2>().norm() > 0.1) dir += (1.0 - cfg.goal_yaw_weight) * Vec3(cmd.velocity.x(), cmd.velocity.y(), 0).normalized();
+    if (dir.head<2>().norm() > 1e-6) {
+      const double target = std::atan2(dir.y(), dir.x());
+      const double step = std::clamp(wrap(target - yaw), -cfg.yaw_rate_limit_rps * dt, cfg.yaw_rate_limit_rps * dt);
+      yaw = wrap(yaw + step);
+    }
+    cmd.yaw_rad = yaw;
+    tp.command_position = cmd.position;
+    tp.command_velocity = cmd.velocity;
+    tp.command_acceleration = cmd.acceleration;
+    tp.yaw_rad = yaw;
+    result.trace.push_back(tp);
+
+    // Outcomes, checked on the state at this control tick.
+    if ((p_true - map.goal).norm() <= cfg.goal_radius_m) {
+      result.outcome = EpisodeOutcome::kSuccess;
+      break;
+    }
+    if (!region.contains(p_true)) {
+      result.outcome = EpisodeOutcome::kLeftMap;
+      break;
+    }
+    if (t >= timeout) {
+      result.outcome = EpisodeOutcome::kTimeout;
+      break;
+    }
+
+    // Advance to the next tick, checking for collisions at the physics rate.
+    bool collided = false;
+    if (cfg.ideal_tracking) {
+      for (int s = 1; s <= substeps && !collided; ++s) {
+        const double ts = t + dt * s / substeps;
+        const TrackingCommand c = active.valid ? active.sample(ts) : hold;
+        ideal_p = c.position;
+        ideal_v = c.velocity;
+        ideal_a = c.acceleration;
+        collided = world.distance(ideal_p) < cfg.collision_distance_m;
+      }
+      ideal_R = flat_attitude(ideal_a, yaw);
+    } else {
+      for (int s = 0; s < substeps && !collided; ++s) {
+        const double ts = t + dt * s / substeps;
+        TrackingCommand c = active.valid ? active.sample(ts) : hold;
+        c.yaw_rad = yaw;
+        quad.step(controller.compute(quad.state(), c), dt / substeps);
+        collided = world.distance(quad.state().position) < cfg.collision_distance_m;
+      }
+    }
+    if (collided) {
+      TracePoint last = result.trace.back();
+      last.t = t + dt;
+      last.position = cfg.ideal_tracking ? ideal_p : quad.state().position;
+      last.velocity = cfg.ideal_tracking ? ideal_v : quad.state().velocity;
+      last.chosen_anchor = -1;
+      result.trace.push_back(last);
+      result.outcome = EpisodeOutcome::kCollision;
+      break;
+    }
+  }
+  result.end_time_s = result.trace.back().t;
+  result.metrics = compute_metrics(result.trace, world);
+  return result;
+}
+
+}  // namespace saga::sim

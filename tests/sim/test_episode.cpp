@@ -1,0 +1,127 @@
+#include <gtest/gtest.h>
+
+#include "saga/core/frames.hpp"
+#include "saga/sim/episode.hpp"
+
+namespace saga::sim {
+namespace {
+
+// Test planners: one heads for the goal at a given speed (from the state it is given); a
+// scripted one flies a fixed body-frame direction at constant speed, whatever the state.
+class GoalPlanner final : public plan::Planner {
+ public:
+  explicit GoalPlanner(double speed) : speed_(speed) {}
+  GoalPlanner(double speed, const Vec3& scripted_direction) : speed_(speed), scripted_(true), dir_(scripted_direction) {}
+  plan::PlanResult plan(const plan::PlanRequest& r) override {
+    const double T = 2.0;
+    State start, end;
+    if (scripted_) {
+      start.velocity = speed_ * dir_;
+      end.position = speed_ * T * dir_;
+      end.velocity = speed_ * dir_;
+    } else {
+      start.velocity = r.velocity_body;
+      start.acceleration = r.accel_body;
+      const Vec3 dir = r.goal_body.normalized();
+      const double reach = std::min(speed_ * T, r.goal_body.norm());
+      end.position = reach * dir;
+      end.velocity = reach < speed_ * T ? Vec3(Vec3::Zero()) : Vec3(speed_ * dir);
+    }
+    plan::PlanResult res;
+    plan::Candidate c;
+    c.anchor = 7;
+    c.terminal_body = end;
+    c.trajectory = Quintic(start, end, T);
+    res.candidates.push_back(c);
+    res.chosen = 0;
+    res.latency_ms = 0.01;
+    return res;
+  }
+  std::string name() const override { return "goal"; }
+
+ private:
+  double speed_;
+  bool scripted_ = false;
+  Vec3 dir_ = Vec3::UnitX();
+};
+
+world::MapSpec open_map() {
+  world::MapSpec m;
+  m.bounds = {Vec3(-40, -20, 0), Vec3(40, 20, 6)};
+  m.start = Vec3(-35, 0, 1.5);
+  m.goal = Vec3(35, 0, 1.5);
+  return m;
+}
+
+TEST(Episode, ReachesTheGoalOnAnEmptyMap) {
+  const world::GeometricWorld w(open_map());
+  for (bool ideal : {true, false}) {
+    GoalPlanner p(3.0);
+    EpisodeConfig c;
+    c.max_speed_mps = 3.0;
+    c.ideal_tracking = ideal;
+    const EpisodeResult r = run_episode(w, p, c);
+    EXPECT_EQ(r.outcome, EpisodeOutcome::kSuccess) << (ideal ? "ideal" : "dynamics");
+    // A path is never shorter than the straight line to the goal radius.
+    EXPECT_GE(r.metrics.length_m, 70.0 - 1.5 - 1e-9);
+    EXPECT_LT(r.metrics.length_m, 70.5);
+    EXPECT_NEAR(r.metrics.avg_clearance_m, 1.5, 0.1);  // the ground, 1.5 m below
+    EXPECT_GT(r.plans, 600);                           // 30 Hz over ~23 s
+    EXPECT_LT(r.metrics.max_speed_mps, 3.0 * 1.4);  // the test planner's quintics overshoot a little
+    EXPECT_GT(r.end_time_s, 68.5 / 3.0);
+  }
+}
+
+TEST(Episode, FlyingIntoAPillarIsACollisionAtTheRightTime) {
+  world::MapSpec m = open_map();
+  m.obstacles.emplace_back(world::Cylinder{Vec3(-20, 0, 0), Vec3(-20, 0, 8), 0.5});
+  const world::GeometricWorld w(m);
+  GoalPlanner p(2.0, Vec3::UnitX());
+  EpisodeConfig c;
+  c.ideal_tracking = true;
+  c.max_speed_mps = 2.0;
+  const EpisodeResult r = run_episode(w, p, c);
+  ASSERT_EQ(r.outcome, EpisodeOutcome::kCollision);
+  // At 2 m/s from x = -35 the centre comes within 0.25 m of the surface (x = -20.75) at
+  // t = 14.25 / 2 s; collisions are checked every millisecond and reported at the next tick.
+  const Vec3 end = r.trace.back().position;
+  EXPECT_NEAR(end.x(), -20.75, 0.003);
+  EXPECT_GE(r.end_time_s, 7.125);
+  EXPECT_LE(r.end_time_s, 7.125 + 0.02 + 1e-9);
+}
+
+TEST(Episode, TimeoutAndLeavingTheMap) {
+  const world::GeometricWorld w(open_map());
+  class Still final : public plan::Planner {
+   public:
+    plan::PlanResult plan(const plan::PlanRequest&) override {
+      plan::PlanResult r;
+      r.status = plan::PlanStatus::kNoFeasibleCandidate;
+      return r;
+    }
+    std::string name() const override { return "still"; }
+  } still;
+  EpisodeConfig c;
+  c.ideal_tracking = true;
+  c.timeout_factor = 0.01;
+  c.timeout_extra_s = 1.0;
+  const EpisodeResult r = run_episode(w, still, c);
+  EXPECT_EQ(r.outcome, EpisodeOutcome::kTimeout);
+  EXPECT_EQ(r.failed_plans, r.plans);
+  EXPECT_NEAR(r.trace.back().position.x(), -35.0, 1e-9);  // hovered in place
+  // Flying sideways (body +y; the yaw follows the velocity, so the vehicle turns away) leaves the map.
+  world::MapSpec m = open_map();
+  m.start = Vec3(-35, 15, 1.5);
+  m.goal = Vec3(35, 15, 1.5);
+  GoalPlanner sideways(3.0, Vec3::UnitY());
+  EpisodeConfig c2;
+  c2.ideal_tracking = true;
+  c2.map_margin_m = 1.0;
+  const EpisodeResult out = run_episode(world::GeometricWorld(m), sideways, c2);
+  EXPECT_EQ(out.outcome, EpisodeOutcome::kLeftMap);
+  EXPECT_FALSE(m.bounds.expanded(1.0).contains(out.trace.back().position));
+  EXPECT_TRUE(m.bounds.expanded(1.0).contains(out.trace[out.trace.size() - 2].position));
+}
+
+}  // namespace
+}  // namespace saga::sim
