@@ -173,3 +173,33 @@ train:
   checkpoint_every_steps: 500
   log_every_steps: 50
   max_samples: 0
+
+episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
+  max_speed_mps: 4.0
+  camera_rate_hz: 30.0   # a plan per depth frame
+  control_rate_hz: 50.0
+  ideal_tracking: false
+  plan_from_odometry: false
+  goal_radius_m: 1.5
+  collision_distance_m: 0.25
+  timeout_factor: 3.0    # timeout = 3 x nominal time + 10 s
+  timeout_extra_s: 10.0
+  map_margin_m: 5.0
+  yaw_rate_limit_rps: 1.5707963267948966
+  goal_yaw_weight: 0.5
+
+quadrotor:               # REFERENCE.md 4 (so3 simulator)
+  mass_kg: 0.98
+  inertia: [0.00264, 0.00264, 0.00496]
+  arm_m: 0.26
+  motor_time_constant_s: 0.03333333333333333
+  drag_coefficient: 0.021237166338267002   # 0.1 pi 0.26^2
+  max_thrust_n: 38.4552
+  max_torque_nm: 0.5
+  integration_dt_s: 0.001
+
+controller:              # SO3 controller gains (REFERENCE.md 4)
+  kx: [5.7, 5.7, 6.2]
+  kv: [3.4, 3.4, 4.0]
+  kR: [1.0, 1.0, 1.0]
+  kOm: [0.07, 0.07, 0.1]

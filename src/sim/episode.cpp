@@ -94,7 +94,7 @@ Pose pose_of(const Vec3& p, const Mat3& R) {
 
 EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& planner, const EpisodeConfig& cfg,
                           const world::CameraConfig& camera_cfg, const QuadrotorParams& vehicle,
-                          const ControllerGains& gains) {
+                          const ControllerGains& gains, const PlanObserver& observer) {
   cfg.validate();
   const world::MapSpec& map = world.spec();
   const world::DepthCamera camera(camera_cfg);
@@ -153,6 +153,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
           active.t0 = t;
           tp.chosen_anchor = r.best().anchor;
           tp.planning_latency_ms = r.latency_ms;
+          if (observer) observer(t, r, p0, R_true);
         } else {
           ++result.failed_plans;
         }

@@ -140,6 +140,33 @@ void write_top_view(const MapSpec& spec, const std::string& path, const TopViewO
                cv::Scalar(200, 120, 0), t, cv::LINE_AA);
     }
   }
+  for (const auto& fan : opt.fans) {
+    for (size_t k = 1; k < fan.size(); ++k)
+      cv::line(img, px(fan[k - 1]), px(fan[k]), cv::Scalar(185, 185, 185), 1, cv::LINE_AA);
+  }
+  if (opt.speed_path.size() >= 2 && opt.speeds.size() == opt.speed_path.size()) {
+    double vmax = opt.max_speed;
+    for (double v : opt.speeds) vmax = std::max(vmax, v);
+    cv::Mat lut(1, 256, CV_8UC1);
+    for (int i = 0; i < 256; ++i) lut.at<uchar>(0, i) = static_cast<uchar>(i);
+    cv::Mat colours;
+    cv::applyColorMap(lut, colours, cv::COLORMAP_TURBO);
+    auto colour_of = [&](double v) {
+      const int i = std::clamp(static_cast<int>(255.0 * v / std::max(vmax, 1e-9)), 0, 255);
+      const cv::Vec3b c = colours.at<cv::Vec3b>(0, i);
+      return cv::Scalar(c[0], c[1], c[2]);
+    };
+    for (size_t k = 1; k < opt.speed_path.size(); ++k)
+      cv::line(img, px(opt.speed_path[k - 1]), px(opt.speed_path[k]), colour_of(opt.speeds[k]), 3, cv::LINE_AA);
+    // Colour bar, bottom right.
+    const int x0 = W - 260, y0 = H - margin / 2 - 6;
+    for (int i = 0; i < 200; ++i)
+      cv::line(img, cv::Point(x0 + i, y0), cv::Point(x0 + i, y0 + 10), colour_of(vmax * i / 199.0), 1);
+    char label[64];
+    std::snprintf(label, sizeof(label), "0 - %.1f m/s", vmax);
+    cv::putText(img, label, cv::Point(x0 + 205, y0 + 10), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
   for (const auto& path_pts : opt.paths) {
     for (size_t k = 1; k < path_pts.size(); ++k)
       cv::line(img, px(path_pts[k - 1]), px(path_pts[k]), cv::Scalar(200, 60, 0), 2, cv::LINE_AA);

@@ -125,3 +125,25 @@ TEST(Episode, TimeoutAndLeavingTheMap) {
 
 }  // namespace
 }  // namespace saga::sim
+
+namespace saga::sim {
+namespace {
+TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
+  const Config file = Config::load(std::string(SAGA_TEST_CONFIG_DIR) + "/default.yaml");
+  const Config none;
+  const EpisodeConfig a = read_episode_config(file), b = read_episode_config(none);
+  EXPECT_EQ(a.max_speed_mps, b.max_speed_mps);
+  EXPECT_EQ(a.collision_distance_m, b.collision_distance_m);
+  EXPECT_DOUBLE_EQ(a.yaw_rate_limit_rps, b.yaw_rate_limit_rps);
+  const QuadrotorParams qa = read_quadrotor_params(file), qb = read_quadrotor_params(none);
+  EXPECT_EQ(qa.mass_kg, qb.mass_kg);
+  EXPECT_EQ(qa.inertia, qb.inertia);
+  EXPECT_DOUBLE_EQ(qa.drag_coefficient, qb.drag_coefficient);
+  EXPECT_DOUBLE_EQ(qa.max_thrust_n, qb.max_thrust_n);
+  EXPECT_DOUBLE_EQ(qa.motor_time_constant_s, qb.motor_time_constant_s);
+  const ControllerGains ga = read_controller_gains(file), gb = read_controller_gains(none);
+  EXPECT_EQ(ga.kx, gb.kx);
+  EXPECT_EQ(ga.kOm, gb.kOm);
+}
+}  // namespace
+}  // namespace saga::sim

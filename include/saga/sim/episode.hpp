@@ -4,6 +4,7 @@
 // sampled at the control rate and tracked by the SO3 controller (or followed exactly in the
 // ideal mode). When a planner returns no usable trajectory the vehicle keeps the previous one and
 // brakes when that runs out. Ends on success, collision, timeout or leaving the map.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,8 +48,12 @@ struct EpisodeResult {
   FlightMetrics metrics;
 };
 
+// Called after every successful plan with the result and the frame it is in (world position of
+// the body origin and R_wb), e.g. to draw candidate fans.
+using PlanObserver = std::function<void(double t, const plan::PlanResult&, const Vec3& origin, const Mat3& R_wb)>;
+
 EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& planner, const EpisodeConfig& config,
                           const world::CameraConfig& camera = {}, const QuadrotorParams& vehicle = {},
-                          const ControllerGains& gains = {});
+                          const ControllerGains& gains = {}, const PlanObserver& observer = {});
 
 }  // namespace saga::sim

@@ -21,6 +21,10 @@ void write_depth_preview(const DepthImage& image, double max_range_m, const std:
 struct TopViewOptions {
   double pixels_per_m = 10.0;
   std::vector<std::vector<Vec3>> paths;  // optional polylines to draw (world, m)
+  std::vector<std::vector<Vec3>> fans;   // thin grey polylines under the paths (candidate fans)
+  std::vector<Vec3> speed_path;          // a path coloured by speed (with a colour bar)
+  std::vector<double> speeds;            // m/s, one per speed_path point
+  double max_speed = 0.0;                // colour bar range; 0 = the largest speed
 };
 void write_top_view(const MapSpec& spec, const std::string& path, const TopViewOptions& options = {});
 

@@ -1,0 +1,100 @@
+// saga demo: fly the shipped SAGA model through one seeded pillar map.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "saga/core/error.hpp"
+#include "saga/plan/learned_planner.hpp"
+#include "saga/sim/episode.hpp"
+#include "saga/world/generators.hpp"
+#include "saga/world/image_io.hpp"
+#include "saga/world/map_io.hpp"
+
+namespace saga::cli {
+
+namespace {
+
+struct FlyArgs {
+  std::string model = "models/saga.pt";
+  std::uint64_t seed = 7;
+  double speed = 4.0;
+  std::string out_dir = "out/demo";
+  bool ideal = false;
+  ConfigOptions config;
+};
+
+std::string find_model(const std::string& path) {
+  if (std::filesystem::exists(path)) return path;
+#ifdef SAGA_SOURCE_DIR
+  const std::string in_source = std::string(SAGA_SOURCE_DIR) + "/" + path;
+  if (std::filesystem::exists(in_source)) return in_source;
+#endif
+  return path;  // load_model reports it missing, with the command that makes one
+}
+
+void run_fly(const FlyArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Config config = load_config(a.config);
+  plan::LearnedPlannerOptions po;
+  po.speed_mps = a.speed;
+  auto planner = plan::LearnedPlanner::from_file(find_model(a.model), po);
+  const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
+  const world::GeometricWorld world(spec);
+  sim::EpisodeConfig ec = sim::read_episode_config(config);
+  ec.max_speed_mps = a.speed;
+  if (a.ideal) ec.ideal_tracking = true;
+  std::vector<std::vector<Vec3>> fans;
+  int plan_count = 0;
+  const auto observer = [&](double, const plan::PlanResult& r, const Vec3& origin, const Mat3& R) {
+    if (plan_count++ % 20 != 0) return;  // a fan every ~0.7 s
+    for (const auto& c : r.candidates) {
+      std::vector<Vec3> line;
+      for (int k = 0; k <= 10; ++k) line.push_back(origin + R * c.trajectory.position(c.trajectory.duration() * k / 10));
+      fans.push_back(line);
+    }
+  };
+  const sim::EpisodeResult r = sim::run_episode(world, *planner, ec, world::read_camera(config),
+                                                sim::read_quadrotor_params(config), sim::read_controller_gains(config),
+                                                observer);
+  std::filesystem::create_directories(a.out_dir);
+  world::TopViewOptions opt;
+  opt.fans = fans;
+  for (const auto& p : r.trace) {
+    opt.speed_path.push_back(p.position);
+    opt.speeds.push_back(p.velocity.norm());
+  }
+  opt.max_speed = a.speed * 1.2;
+  const std::string png = a.out_dir + "/demo.png";
+  world::write_top_view(spec, png, opt);
+  const auto& m = r.metrics;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "saga demo: " << planner->name() << " at " << a.speed << " m/s through pillar map seed " << a.seed
+            << " (" << spec.obstacles.size() << " pillars), " << (ec.ideal_tracking ? "ideal tracking" : "SO3 controller")
+            << "\n  outcome        " << sim::to_string(r.outcome) << " after " << r.end_time_s << " s"
+            << "\n  path length    " << m.length_m << " m"
+            << "\n  avg safety     " << m.avg_clearance_m << " m"
+            << "\n  min safety     " << m.min_clearance_m << " m"
+            << "\n  smoothness     " << m.smoothness << " m^2/s^5"
+            << "\n  max speed      " << m.max_speed_mps << " m/s"
+            << "\n  planning       " << r.plans << " plans, mean " << m.mean_latency_ms << " ms"
+            << "\n  picture        " << png << "\n  done in " << wall << " s\n";
+}
+
+}  // namespace
+
+void register_fly_demo(CLI::App& app) {
+  auto a = std::make_shared<FlyArgs>();
+  auto* cmd = app.add_subcommand("demo", "fly the shipped SAGA model through a seeded pillar map and draw the flight");
+  cmd->add_option("--model", a->model, "model file")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "map seed")->capture_default_str();
+  cmd->add_option("--speed", a->speed, "maximum speed (m/s)")->capture_default_str();
+  cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();
+  cmd->add_flag("--ideal", a->ideal, "follow the reference exactly instead of flying the quadrotor model");
+  add_config_options(*cmd, a->config);
+  cmd->callback([a]() { run_fly(*a); });
+}
+
+}  // namespace saga::cli
