@@ -10,6 +10,17 @@ namespace saga::world {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The plane z = 0 hit before `best` (which it then lowers).
+bool ground_hit(const Vec3& o, const Vec3& d, double& best) {
+  if (d.z() >= 0.0) return false;
+  const double t = -o.z() / d.z();
+  if (t > 0.0 && t < best) {
+    best = t;
+    return true;
+  }
+  return false;
+}
 }
 
 GeometricWorld::GeometricWorld(MapSpec spec, const GridIndexConfig& index) : spec_(std::move(spec)) {
@@ -93,14 +104,7 @@ double GeometricWorld::distance(const Vec3& p) const {
 
 std::optional<double> GeometricWorld::raycast(const Vec3& o, const Vec3& d, double t_max) const {
   double best = t_max;
-  bool hit = false;
-  if (spec_.ground && d.z() < 0.0) {
-    const double t = -o.z() / d.z();
-    if (t > 0.0 && t < best) {
-      best = t;
-      hit = true;
-    }
-  }
+  bool hit = spec_.ground && ground_hit(o, d, best);
   // Clip the ray's x-y projection to the grid rectangle.
   const Aabb rect{Vec3(x0_, y0_, -kInf), Vec3(x0_ + nx_ * cell_, y0_ + ny_ * cell_, kInf)};
   const auto span = ray_box(rect, o, Vec3(d.x(), d.y(), 0.0), 0.0, best);
@@ -147,14 +151,7 @@ double GeometricWorld::distance_brute_force(const Vec3& p) const {
 
 std::optional<double> GeometricWorld::raycast_brute_force(const Vec3& o, const Vec3& d, double t_max) const {
   double best = t_max;
-  bool hit = false;
-  if (spec_.ground && d.z() < 0.0) {
-    const double t = -o.z() / d.z();
-    if (t > 0.0 && t < best) {
-      best = t;
-      hit = true;
-    }
-  }
+  bool hit = spec_.ground && ground_hit(o, d, best);
   for (const auto& ob : spec_.obstacles) {
     if (auto th = world::intersect(ob, o, d, 0.0, best)) {
       best = *th;
@@ -195,12 +192,7 @@ void GeometricWorld::render_depth(const PinholeView& view, std::vector<float>& d
   const Vec3& o = view.origin;
 
   if (spec_.ground && o.z() > 0.0) {
-    for (size_t k = 0; k < dirs.size(); ++k) {
-      if (dirs[k].z() < 0.0) {
-        const double t = -o.z() / dirs[k].z();
-        if (t < buffer[k]) buffer[k] = t;
-      }
-    }
+    for (size_t k = 0; k < dirs.size(); ++k) ground_hit(o, dirs[k], buffer[k]);
   }
 
   // The farthest point a ray of z-depth `far` can reach: the longest (corner) ray.
