@@ -39,8 +39,12 @@ __attribute__((target("avx2,fma"))) double fma_loop(int64_t iters) {
   __m256 acc[12];
   for (int k = 0; k < 12; ++k) acc[k] = _mm256_set1_ps(1.0f + k * 1e-3f);
   const __m256 a = _mm256_set1_ps(0.999999f), b = _mm256_set1_ps(1e-7f);
-  for (int64_t i = 0; i < iters; ++i)
+  for (int64_t i = 0; i < iters; ++i) {
     for (int k = 0; k < 12; ++k) acc[k] = _mm256_fmadd_ps(acc[k], a, b);
+    // Keep the chains in registers and stop the compiler from folding the loop.
+    asm volatile("" : "+x"(acc[0]), "+x"(acc[1]), "+x"(acc[2]), "+x"(acc[3]), "+x"(acc[4]), "+x"(acc[5]));
+    asm volatile("" : "+x"(acc[6]), "+x"(acc[7]), "+x"(acc[8]), "+x"(acc[9]), "+x"(acc[10]), "+x"(acc[11]));
+  }
   __m256 s = acc[0];
   for (int k = 1; k < 12; ++k) s = _mm256_add_ps(s, acc[k]);
   float out[8];
@@ -128,6 +132,7 @@ void BM_TrainStep(benchmark::State& state) {
   static const std::vector<world::EsdfGrid> grids = [] {
     world::PillarsConfig pc;
     pc.x_min = -10, pc.x_max = 10, pc.y_min = -10, pc.y_max = 10, pc.start_x = -8, pc.goal_x = 8;
+    pc.start_goal_y_range = 2;
     world::EsdfConfig ec;
     ec.resolution_m = 0.2;
     return std::vector<world::EsdfGrid>{world::EsdfGrid::build(world::GeometricWorld(world::generate_pillars(pc, 1)), ec)};

@@ -79,3 +79,11 @@ if(SAGA_WITH_TORCH)
   )
   target_link_libraries(saga_sim PUBLIC saga_world saga_plan)
 endif()
+
+if(SAGA_WITH_TORCH)
+  saga_module(bench
+    bench/evaluation.cpp
+    bench/figures.cpp
+  )
+  target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs)
+endif()

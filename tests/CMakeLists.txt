@@ -14,7 +14,7 @@ saga_test(test_world world/test_obstacles.cpp world/test_geometric_world.cpp wor
   world/test_map_io.cpp world/test_point_cloud.cpp world/test_esdf.cpp world/test_camera.cpp)
 
 if(SAGA_BUILD_APPS)
-  add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DSAGA=$<TARGET_FILE:saga_cli>
+  add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DSAGA=$<TARGET_FILE:saga_cli> -DWITH_TORCH=${SAGA_WITH_TORCH}
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cmake)
 endif()
 
@@ -49,4 +49,10 @@ if(SAGA_WITH_TORCH)
   target_link_libraries(test_sim PRIVATE saga::sim GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_sim PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
   gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
+endif()
+
+if(SAGA_WITH_TORCH)
+  add_executable(test_bench bench/test_evaluation.cpp)
+  target_link_libraries(test_bench PRIVATE saga::bench GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(test_bench DISCOVERY_TIMEOUT 60)
 endif()

@@ -167,9 +167,18 @@ void write_top_view(const MapSpec& spec, const std::string& path, const TopViewO
     cv::putText(img, label, cv::Point(x0 + 205, y0 + 10), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
-  for (const auto& path_pts : opt.paths) {
-    for (size_t k = 1; k < path_pts.size(); ++k)
-      cv::line(img, px(path_pts[k - 1]), px(path_pts[k]), cv::Scalar(200, 60, 0), 2, cv::LINE_AA);
+  for (size_t n = 0; n < opt.paths.size(); ++n) {
+    const auto& path_pts = opt.paths[n];
+    const cv::Scalar col = n < opt.path_colours.size()
+                               ? cv::Scalar(opt.path_colours[n].x(), opt.path_colours[n].y(), opt.path_colours[n].z())
+                               : cv::Scalar(200, 60, 0);
+    for (size_t k = 1; k < path_pts.size(); ++k) cv::line(img, px(path_pts[k - 1]), px(path_pts[k]), col, 2, cv::LINE_AA);
+    if (n < opt.path_labels.size()) {
+      const cv::Point at(W - 300, H - margin / 2 - 16 * static_cast<int>(opt.paths.size() - n) + 4);
+      cv::line(img, at + cv::Point(0, -4), at + cv::Point(20, -4), col, 3);
+      cv::putText(img, opt.path_labels[n], at + cv::Point(26, 0), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+                  cv::LINE_AA);
+    }
   }
   cv::circle(img, px(spec.start), 7, cv::Scalar(0, 170, 0), cv::FILLED, cv::LINE_AA);
   cv::putText(img, "start", px(spec.start) + cv::Point(-18, -12), cv::FONT_HERSHEY_SIMPLEX, 0.45,

@@ -69,4 +69,27 @@ grep -q "goal is at the vehicle" "$work/err" || fail "unexpected message: $(cat 
 if "$saga" plan --model "$work/run/model.pt" --depth "$work/map.yaml" --goal 5,0,0 2> "$work/err" > /dev/null; then
   fail "a YAML file accepted as depth"
 fi
+# The benchmark over the tiny models, whole and in two shards merged.
+mkdir -p "$work/models"
+cp "$work/run/model.pt" "$work/models/saga.pt"
+cp "$work/run_yopo/model.pt" "$work/models/yopo.pt"
+ev=(eval --planners saga,yopo --speeds 2,4 --episodes 2 --seed 1000 --models-dir "$work/models" --set episode.ideal_tracking=true)
+"$saga" "${ev[@]}" --out "$work/eval" > "$work/eval.out" 2> /dev/null || fail "eval failed"
+for f in episodes.jsonl results.csv table.md success_rate.png trajectories_2.png trajectories_4.png; do
+  [ -f "$work/eval/$f" ] || fail "eval did not write $f"
+done
+[ "$(wc -l < "$work/eval/episodes.jsonl")" -eq 8 ] || fail "eval: expected 8 episode lines"
+grep -q "| Velocity | Metric | saga | yopo |" "$work/eval/table.md" || fail "table header: $(head -1 "$work/eval/table.md")"
+"$saga" "${ev[@]}" --shard 0/2 --out "$work/shard0" > /dev/null 2>&1 || fail "shard 0"
+"$saga" "${ev[@]}" --shard 1/2 --out "$work/shard1" > /dev/null 2>&1 || fail "shard 1"
+"$saga" eval merge --out "$work/merged" "$work/shard0" "$work/shard1" > /dev/null 2>&1 || fail "merge"
+# Everything but the measured planning latency is deterministic.
+cmp -s <(cut -d, -f1-10 "$work/eval/results.csv") <(cut -d, -f1-10 "$work/merged/results.csv") || fail "merged shards differ from the whole run"
+if "$saga" eval merge --out "$work/merged2" "$work/shard0" "$work/shard0" > /dev/null 2> "$work/err"; then
+  fail "merging a shard twice was accepted"
+fi
+if "$saga" eval --planners nothere --out "$work/x" --models-dir "$work/models" > /dev/null 2> "$work/err"; then
+  fail "a missing model was accepted"
+fi
+grep -q "nothere.pt" "$work/err" || fail "missing-model message: $(cat "$work/err")"
 echo "learn cli: all checks passed"

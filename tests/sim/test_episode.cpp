@@ -2,48 +2,12 @@
 
 #include "saga/core/frames.hpp"
 #include "saga/sim/episode.hpp"
+#include "test_planners.hpp"
 
 namespace saga::sim {
 namespace {
 
-// Test planners: one heads for the goal at a given speed (from the state it is given); a
-// scripted one flies a fixed body-frame direction at constant speed, whatever the state.
-class GoalPlanner final : public plan::Planner {
- public:
-  explicit GoalPlanner(double speed) : speed_(speed) {}
-  GoalPlanner(double speed, const Vec3& scripted_direction) : speed_(speed), scripted_(true), dir_(scripted_direction) {}
-  plan::PlanResult plan(const plan::PlanRequest& r) override {
-    const double T = 2.0;
-    State start, end;
-    if (scripted_) {
-      start.velocity = speed_ * dir_;
-      end.position = speed_ * T * dir_;
-      end.velocity = speed_ * dir_;
-    } else {
-      start.velocity = r.velocity_body;
-      start.acceleration = r.accel_body;
-      const Vec3 dir = r.goal_body.normalized();
-      const double reach = std::min(speed_ * T, r.goal_body.norm());
-      end.position = reach * dir;
-      end.velocity = reach < speed_ * T ? Vec3(Vec3::Zero()) : Vec3(speed_ * dir);
-    }
-    plan::PlanResult res;
-    plan::Candidate c;
-    c.anchor = 7;
-    c.terminal_body = end;
-    c.trajectory = Quintic(start, end, T);
-    res.candidates.push_back(c);
-    res.chosen = 0;
-    res.latency_ms = 0.01;
-    return res;
-  }
-  std::string name() const override { return "goal"; }
-
- private:
-  double speed_;
-  bool scripted_ = false;
-  Vec3 dir_ = Vec3::UnitX();
-};
+using testing::GoalPlanner;
 
 world::MapSpec open_map() {
   world::MapSpec m;

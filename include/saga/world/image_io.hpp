@@ -21,6 +21,8 @@ void write_depth_preview(const DepthImage& image, double max_range_m, const std:
 struct TopViewOptions {
   double pixels_per_m = 10.0;
   std::vector<std::vector<Vec3>> paths;  // optional polylines to draw (world, m)
+  std::vector<Eigen::Vector3i> path_colours;  // BGR 0-255 per path (default blue)
+  std::vector<std::string> path_labels;       // legend entries per path
   std::vector<std::vector<Vec3>> fans;   // thin grey polylines under the paths (candidate fans)
   std::vector<Vec3> speed_path;          // a path coloured by speed (with a colour bar)
   std::vector<double> speeds;            // m/s, one per speed_path point

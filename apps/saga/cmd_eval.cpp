@@ -1,0 +1,149 @@
+// saga eval: the closed-loop benchmark; saga eval merge: join shards.
+#include <algorithm>
+#include <cstdio>
+#include <tuple>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "saga/bench/evaluation.hpp"
+#include "saga/bench/figures.hpp"
+#include "saga/core/error.hpp"
+#include "saga/plan/learned_planner.hpp"
+#include "saga/world/generators.hpp"
+#include "saga/world/map_io.hpp"
+
+namespace saga::cli {
+
+namespace {
+
+struct EvalArgs {
+  std::string planners = "saga,saga-noppe,yopo";
+  std::string speeds = "2,3,4";
+  int episodes = 50;
+  std::uint64_t seed = 1000;
+  std::string out;
+  std::string models_dir = "models";
+  std::string shard = "0/1";
+  int threads = 0;
+  ConfigOptions config;
+  std::vector<std::string> merge_inputs;
+  std::string merge_out;
+};
+
+std::vector<std::string> split_names(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  if (out.empty()) throw error("--planners must name at least one planner");
+  return out;
+}
+
+void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::string& dir, const Config& config,
+                   std::uint64_t seed) {
+  std::filesystem::create_directories(dir);
+  std::string jsonl;
+  for (const auto& r : records) jsonl += bench::to_json_line(r) + "\n";
+  world::write_file_atomically(dir + "/episodes.jsonl", jsonl);
+  world::write_file_atomically(dir + "/results.csv", bench::results_csv(records));
+  world::write_file_atomically(dir + "/table.md", bench::results_table_markdown(records));
+  bench::write_success_rate_png(records, dir + "/success_rate.png");
+  std::vector<double> speeds;
+  int first_episode = -1;
+  for (const auto& r : records) {
+    if (std::find(speeds.begin(), speeds.end(), r.speed) == speeds.end()) speeds.push_back(r.speed);
+    if (first_episode < 0 || r.episode < first_episode) first_episode = r.episode;
+  }
+  const world::PillarsConfig pillars = world::read_pillars(config.section("pillars"), config.source() + ": pillars");
+  const world::MapSpec map = world::generate_pillars(pillars, seed + static_cast<std::uint64_t>(first_episode));
+  for (double v : speeds) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "/trajectories_%g.png", v);
+    bench::write_trajectories_png(records, map, v, first_episode, dir + name);
+  }
+}
+
+void run_eval(const EvalArgs& a) {
+  if (a.out.empty()) throw error("saga eval: --out DIR is required");
+  const Config config = load_config(a.config);
+  bench::EvalConfig c;
+  c.planners = split_names(a.planners);
+  c.speeds = parse_numbers(a.speeds, "--speeds", 1, 100);
+  c.episodes = a.episodes;
+  c.seed = a.seed;
+  c.threads = a.threads;
+  if (std::sscanf(a.shard.c_str(), "%d/%d", &c.shard_index, &c.shard_count) != 2)
+    throw error("--shard must look like I/N, got '", a.shard, "'");
+  const auto factory = [&](const std::string& name, double speed) -> std::unique_ptr<plan::Planner> {
+    plan::LearnedPlannerOptions o;
+    o.speed_mps = speed;
+    return plan::LearnedPlanner::from_file(a.models_dir + "/" + name + ".pt", o);
+  };
+  // Fail early on a missing model, before any worker starts.
+  for (const auto& n : c.planners) factory(n, c.speeds.front());
+  const auto records = bench::run_evaluation(c, config, factory, [](const bench::EvalProgress& p) {
+    const double rate = p.done / std::max(p.elapsed_s, 1e-9);
+    std::fprintf(stderr, "\reval: %d/%d episodes  %.1f s  ETA %s   ", p.done, p.total, p.elapsed_s,
+                 p.done > 0 ? (std::to_string(static_cast<int>((p.total - p.done) / rate)) + " s").c_str() : "--");
+  });
+  std::fprintf(stderr, "\n");
+  write_outputs(records, a.out, config, c.seed);
+  double sim_s = 0, wall_s = 0;
+  for (const auto& r : records) sim_s += r.sim_time_s, wall_s += r.wall_s;
+  std::cout << bench::results_table_markdown(records) << "\n"
+            << records.size() << " episodes -> " << a.out << " (episodes.jsonl, results.csv, table.md, figures); "
+            << sim_s / std::max(wall_s, 1e-9) << " simulated s per wall s per core\n";
+}
+
+void run_merge(const EvalArgs& a) {
+  if (a.merge_out.empty() || a.merge_inputs.empty()) throw error("saga eval merge: give --out DIR and shard folders");
+  std::vector<bench::EpisodeRecord> records;
+  for (const auto& dir : a.merge_inputs) {
+    std::ifstream in(dir + "/episodes.jsonl");
+    if (!in) throw error("shard '", dir, "' has no episodes.jsonl");
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty()) records.push_back(bench::from_json_line(line));
+  }
+  std::sort(records.begin(), records.end(), [](const auto& x, const auto& y) {
+    return std::tie(x.episode, x.speed, x.planner) < std::tie(y.episode, y.speed, y.planner);
+  });
+  for (size_t k = 1; k < records.size(); ++k)
+    if (records[k].episode == records[k - 1].episode && records[k].speed == records[k - 1].speed &&
+        records[k].planner == records[k - 1].planner)
+      throw error("episode ", records[k].episode, " of ", records[k].planner, " at ", records[k].speed,
+                  " m/s appears in two shards");
+  std::uint64_t seed = records.empty() ? 0 : records.front().map_seed - static_cast<std::uint64_t>(records.front().episode);
+  write_outputs(records, a.merge_out, load_config(a.config), seed);
+  std::cout << bench::results_table_markdown(records) << "\n" << records.size() << " episodes merged -> " << a.merge_out << "\n";
+}
+
+}  // namespace
+
+void register_eval(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  auto* cmd = app.add_subcommand("eval", "closed-loop benchmark: planners x speeds x seeded pillar maps");
+  cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt")->capture_default_str();
+  cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();
+  cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str();
+  cmd->add_option("--out", a->out, "output folder");
+  cmd->add_option("--models-dir", a->models_dir, "folder of the model files")->capture_default_str();
+  cmd->add_option("--shard", a->shard, "I/N: run every N-th episode starting at I")->capture_default_str();
+  cmd->add_option("--threads", a->threads, "parallel episodes (0 = all cores)")->capture_default_str();
+  add_config_options(*cmd, a->config);
+  auto* merge = cmd->add_subcommand("merge", "join the episodes of several shards and write the results");
+  merge->add_option("--out", a->merge_out, "output folder")->required();
+  merge->add_option("shards", a->merge_inputs, "shard output folders")->required();
+  add_config_options(*merge, a->config);
+  merge->callback([a]() { run_merge(*a); });
+  cmd->callback([a, merge]() {
+    if (!merge->parsed()) run_eval(*a);
+  });
+}
+
+}  // namespace saga::cli

@@ -1,0 +1,284 @@
+#include "saga/bench/evaluation.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "saga/core/error.hpp"
+#include "saga/world/generators.hpp"
+
+namespace saga::bench {
+
+std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim_config, const PlannerFactory& factory,
+                                          const std::function<void(const EvalProgress&)>& progress) {
+  if (c.planners.empty() || c.speeds.empty() || c.episodes < 1)
+    throw error("evaluation needs at least one planner, one speed and one episode");
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
+    throw error("--shard I/N needs 0 <= I < N, got ", c.shard_index, "/", c.shard_count);
+  struct Job {
+    std::string planner;
+    double speed;
+    int episode;
+  };
+  std::vector<Job> jobs;
+  for (int e = 0; e < c.episodes; ++e) {
+    if (e % c.shard_count != c.shard_index) continue;
+    for (double v : c.speeds)
+      for (const auto& p : c.planners) jobs.push_back({p, v, e});
+  }
+  const sim::EpisodeConfig base = sim::read_episode_config(sim_config);
+  const world::CameraConfig camera = world::read_camera(sim_config);
+  const sim::QuadrotorParams vehicle = sim::read_quadrotor_params(sim_config);
+  const sim::ControllerGains gains = sim::read_controller_gains(sim_config);
+  const world::PillarsConfig pillars = world::read_pillars(sim_config.section("pillars"), sim_config.source() + ": pillars");
+  std::vector<EpisodeRecord> records(jobs.size());
+  std::atomic<int> next{0}, done{0};
+  std::mutex error_mutex;
+  std::string first_error;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&]() {
+    // One planner per (name, speed) and thread: networks are not shared between threads.
+    std::map<std::pair<std::string, double>, std::unique_ptr<plan::Planner>> planners;
+    for (int k; (k = next.fetch_add(1)) < static_cast<int>(jobs.size());) {
+      const Job& j = jobs[static_cast<size_t>(k)];
+      try {
+        auto& planner = planners[{j.planner, j.speed}];
+        if (!planner) planner = factory(j.planner, j.speed);
+        const auto w0 = std::chrono::steady_clock::now();
+        EpisodeRecord r;
+        r.planner = j.planner;
+        r.speed = j.speed;
+        r.episode = j.episode;
+        r.map_seed = c.seed + static_cast<std::uint64_t>(j.episode);
+        const world::GeometricWorld world(world::generate_pillars(pillars, r.map_seed));
+        sim::EpisodeConfig ec = base;
+        ec.max_speed_mps = j.speed;
+        const sim::EpisodeResult res = sim::run_episode(world, *planner, ec, camera, vehicle, gains);
+        r.outcome = res.outcome;
+        r.metrics = res.metrics;
+        r.sim_time_s = res.end_time_s;
+        r.plans = res.plans;
+        const int stride = std::max(1, static_cast<int>(std::lround(ec.control_rate_hz / 5.0)));
+        for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);
+        r.path.push_back(res.trace.back().position);
+        r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+        records[static_cast<size_t>(k)] = std::move(r);
+        ++done;
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (first_error.empty()) first_error = j.planner + " at " + std::to_string(j.speed) + " m/s: " + e.what();
+        next = static_cast<int>(jobs.size());
+      }
+    }
+  };
+  const int threads = c.threads > 0 ? c.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::min<int>(threads, static_cast<int>(jobs.size())); ++t) pool.emplace_back(worker);
+  while (progress && done.load() < static_cast<int>(jobs.size()) && first_error.empty()) {
+    progress({done.load(), static_cast<int>(jobs.size()),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  for (auto& t : pool) t.join();
+  if (!first_error.empty()) throw error("evaluation failed: ", first_error);
+  if (progress)
+    progress({done.load(), static_cast<int>(jobs.size()),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+  return records;
+}
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+// Value of "key": in a flat JSON object written by to_json_line.
+std::string field(const std::string& line, const std::string& key) {
+  const std::string k = "\"" + key + "\": ";
+  const auto p = line.find(k);
+  if (p == std::string::npos) throw error("episode record lacks '", key, "': ", line.substr(0, 80));
+  size_t s = p + k.size(), e = s;
+  if (line[s] == '"') {
+    e = line.find('"', s + 1);
+    return line.substr(s + 1, e - s - 1);
+  }
+  if (line[s] == '[') {
+    e = line.find("]]", s);
+    return line.substr(s, e + 2 - s);
+  }
+  while (e < line.size() && line[e] != ',' && line[e] != '}') ++e;
+  return line.substr(s, e - s);
+}
+
+double to_d(const std::string& s, const std::string& line) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str()) throw error("episode record: '", s, "' is not a number in ", line.substr(0, 80));
+  return v;
+}
+
+}  // namespace
+
+std::string to_json_line(const EpisodeRecord& r) {
+  std::ostringstream os;
+  os << "{\"planner\": \"" << r.planner << "\", \"speed\": " << num(r.speed) << ", \"episode\": " << r.episode
+     << ", \"map_seed\": " << r.map_seed << ", \"outcome\": \"" << sim::to_string(r.outcome) << "\""
+     << ", \"time_s\": " << num(r.metrics.time_s) << ", \"length_m\": " << num(r.metrics.length_m)
+     << ", \"avg_safety_m\": " << num(r.metrics.avg_clearance_m) << ", \"min_safety_m\": "
+     << num(r.metrics.min_clearance_m) << ", \"smoothness\": " << num(r.metrics.smoothness)
+     << ", \"latency_ms\": " << num(r.metrics.mean_latency_ms) << ", \"max_speed_mps\": "
+     << num(r.metrics.max_speed_mps) << ", \"plans\": " << r.plans << ", \"sim_time_s\": " << num(r.sim_time_s)
+     << ", \"wall_s\": " << num(r.wall_s) << ", \"path\": [";
+  for (size_t i = 0; i < r.path.size(); ++i)
+    os << (i ? ", " : "") << "[" << num(r.path[i].x()) << ", " << num(r.path[i].y()) << ", " << num(r.path[i].z()) << "]";
+  os << (r.path.empty() ? "[]]" : "]") << "}";
+  return os.str();
+}
+
+EpisodeRecord from_json_line(const std::string& line) {
+  EpisodeRecord r;
+  r.planner = field(line, "planner");
+  r.speed = to_d(field(line, "speed"), line);
+  r.episode = static_cast<int>(to_d(field(line, "episode"), line));
+  r.map_seed = std::stoull(field(line, "map_seed"));
+  const std::string o = field(line, "outcome");
+  bool known = false;
+  for (auto oc : {sim::EpisodeOutcome::kSuccess, sim::EpisodeOutcome::kCollision, sim::EpisodeOutcome::kTimeout,
+                  sim::EpisodeOutcome::kLeftMap})
+    if (sim::to_string(oc) == o) r.outcome = oc, known = true;
+  if (!known) throw error("episode record: unknown outcome '", o, "'");
+  r.metrics.time_s = to_d(field(line, "time_s"), line);
+  r.metrics.length_m = to_d(field(line, "length_m"), line);
+  r.metrics.avg_clearance_m = to_d(field(line, "avg_safety_m"), line);
+  r.metrics.min_clearance_m = to_d(field(line, "min_safety_m"), line);
+  r.metrics.smoothness = to_d(field(line, "smoothness"), line);
+  r.metrics.mean_latency_ms = to_d(field(line, "latency_ms"), line);
+  r.metrics.max_speed_mps = to_d(field(line, "max_speed_mps"), line);
+  r.plans = static_cast<int>(to_d(field(line, "plans"), line));
+  r.sim_time_s = to_d(field(line, "sim_time_s"), line);
+  r.wall_s = to_d(field(line, "wall_s"), line);
+  std::string path = field(line, "path");
+  for (size_t p = path.find('[', 1); p != std::string::npos; p = path.find('[', p + 1)) {
+    double x, y, z;
+    if (std::sscanf(path.c_str() + p, "[%lf, %lf, %lf]", &x, &y, &z) == 3) r.path.emplace_back(x, y, z);
+  }
+  return r;
+}
+
+namespace {
+
+struct Aggregate {
+  int episodes = 0, successes = 0;
+  double time = 0, length = 0, avg_safety = 0, min_safety = 0, smoothness = 0, latency = 0;
+};
+
+std::map<std::pair<double, std::string>, Aggregate> aggregate(const std::vector<EpisodeRecord>& records) {
+  std::map<std::pair<double, std::string>, Aggregate> m;
+  for (const auto& r : records) {
+    Aggregate& a = m[{r.speed, r.planner}];
+    ++a.episodes;
+    a.latency += r.metrics.mean_latency_ms;
+    if (r.outcome != sim::EpisodeOutcome::kSuccess) continue;
+    ++a.successes;
+    a.time += r.metrics.time_s;
+    a.length += r.metrics.length_m;
+    a.avg_safety += r.metrics.avg_clearance_m;
+    a.min_safety += r.metrics.min_clearance_m;
+    a.smoothness += r.metrics.smoothness;
+  }
+  for (auto& [k, a] : m) {
+    const double s = a.successes > 0 ? 1.0 / a.successes : std::nan("");
+    a.time *= s, a.length *= s, a.avg_safety *= s, a.min_safety *= s, a.smoothness *= s;
+    a.latency /= std::max(1, a.episodes);
+  }
+  return m;
+}
+
+std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records) {
+  std::vector<std::string> names;
+  for (const auto& r : records)
+    if (std::find(names.begin(), names.end(), r.planner) == names.end()) names.push_back(r.planner);
+  return names;
+}
+
+}  // namespace
+
+std::string results_csv(const std::vector<EpisodeRecord>& records) {
+  std::ostringstream os;
+  os << "speed_mps,planner,episodes,successes,success_rate,time_s,length_m,avg_safety_m,min_safety_m,smoothness,"
+        "latency_ms\n";
+  for (const auto& [key, a] : aggregate(records)) {
+    os << num(key.first) << "," << key.second << "," << a.episodes << "," << a.successes << ","
+       << num(static_cast<double>(a.successes) / a.episodes) << "," << num(a.time) << "," << num(a.length) << ","
+       << num(a.avg_safety) << "," << num(a.min_safety) << "," << num(a.smoothness) << "," << num(a.latency) << "\n";
+  }
+  return os.str();
+}
+
+std::string results_table_markdown(const std::vector<EpisodeRecord>& records) {
+  const auto agg = aggregate(records);
+  const auto names = planner_order(records);
+  std::vector<double> speeds;
+  for (const auto& [k, a] : agg)
+    if (std::find(speeds.begin(), speeds.end(), k.first) == speeds.end()) speeds.push_back(k.first);
+  struct Row {
+    const char* label;
+    bool higher_better;
+    std::function<double(const Aggregate&)> value;
+    bool percent;
+  };
+  const std::vector<Row> rows = {
+      {"Time Consumption (s) ↓", false, [](const Aggregate& a) { return a.time; }, false},
+      {"Traj. Length (m) ↓", false, [](const Aggregate& a) { return a.length; }, false},
+      {"Avg. Safety (m) ↑", true, [](const Aggregate& a) { return a.avg_safety; }, false},
+      {"Min. Safety (m) ↑", true, [](const Aggregate& a) { return a.min_safety; }, false},
+      {"Smoothness (m²/s⁵) ↓", false, [](const Aggregate& a) { return a.smoothness; }, false},
+      {"Planning latency (ms) ↓", false, [](const Aggregate& a) { return a.latency; }, false},
+      {"Success Rate ↑", true, [](const Aggregate& a) { return static_cast<double>(a.successes) / a.episodes; }, true},
+  };
+  std::ostringstream os;
+  os << "| Velocity | Metric |";
+  for (const auto& n : names) os << " " << n << " |";
+  os << "\n|---|---|";
+  for (size_t i = 0; i < names.size(); ++i) os << "---:|";
+  os << "\n";
+  for (double v : speeds) {
+    for (size_t ri = 0; ri < rows.size(); ++ri) {
+      const Row& row = rows[ri];
+      std::vector<double> vals;
+      for (const auto& n : names) {
+        const auto it = agg.find({v, n});
+        vals.push_back(it == agg.end() ? std::nan("") : row.value(it->second));
+      }
+      double best = std::nan("");
+      for (double x : vals)
+        if (std::isfinite(x) && (!std::isfinite(best) || (row.higher_better ? x > best : x < best))) best = x;
+      os << "| " << (ri == 0 ? num(v) + " m/s" : "") << " | " << row.label << " |";
+      for (double x : vals) {
+        char buf[64];
+        if (!std::isfinite(x)) {
+          std::snprintf(buf, sizeof(buf), "–");
+        } else if (row.percent) {
+          std::snprintf(buf, sizeof(buf), "%.2f%%", 100.0 * x);
+        } else {
+          std::snprintf(buf, sizeof(buf), "%.4f", x);
+        }
+        const bool bold = std::isfinite(x) && x == best && names.size() > 1;
+        os << " " << (bold ? "**" : "") << buf << (bold ? "**" : "") << " |";
+      }
+      os << "\n";
+    }
+  }
+  return os.str();
+}
+
+}  // namespace saga::bench
