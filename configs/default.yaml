@@ -187,6 +187,11 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   map_margin_m: 5.0
   yaw_rate_limit_rps: 1.5707963267948966
   goal_yaw_weight: 0.5
+  odometry_rate_hz: 100.0
+  odometry_position_sigma_m: 0.0
+  odometry_velocity_sigma_mps: 0.0
+  depth_noise: false     # the camera section's noise model on every frame
+  noise_seed: 0
 
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98

@@ -4,6 +4,7 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
+#include "saga/core/random.hpp"
 
 namespace saga::sim {
 
@@ -19,8 +20,10 @@ std::string to_string(EpisodeOutcome o) {
 
 void EpisodeConfig::validate() const {
   if (!(max_speed_mps > 0) || !(camera_rate_hz > 0) || !(control_rate_hz > 0) || !(goal_radius_m > 0) ||
-      !(collision_distance_m >= 0) || !(timeout_factor > 0) || !(yaw_rate_limit_rps > 0))
-    throw error("episode config: speeds, rates, goal radius, timeout factor and yaw rate limit must be > 0");
+      !(collision_distance_m >= 0) || !(timeout_factor > 0) || !(yaw_rate_limit_rps > 0) ||
+      !(odometry_rate_hz > 0) || !(odometry_position_sigma_m >= 0) || !(odometry_velocity_sigma_mps >= 0))
+    throw error("episode config: speeds, rates, goal radius, timeout factor and yaw rate limit must be > 0, "
+                "noise sigmas >= 0");
 }
 
 EpisodeConfig read_episode_config(const Config& config) {
@@ -38,6 +41,11 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("map_margin_m", c.map_margin_m)
       .field("yaw_rate_limit_rps", c.yaw_rate_limit_rps)
       .field("goal_yaw_weight", c.goal_yaw_weight)
+      .field("odometry_rate_hz", c.odometry_rate_hz)
+      .field("odometry_position_sigma_m", c.odometry_position_sigma_m)
+      .field("odometry_velocity_sigma_mps", c.odometry_velocity_sigma_mps)
+      .field("depth_noise", c.depth_noise)
+      .field("noise_seed", c.noise_seed)
       .finish();
   c.validate();
   return c;
@@ -97,7 +105,15 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
                           const ControllerGains& gains, const PlanObserver& observer) {
   cfg.validate();
   const world::MapSpec& map = world.spec();
-  const world::DepthCamera camera(camera_cfg);
+  world::CameraConfig cam_cfg = camera_cfg;
+  if (cfg.depth_noise) cam_cfg.noise.enabled = true;
+  const world::DepthCamera camera(cam_cfg);
+  Rng depth_rng(derive_seed(cfg.noise_seed, 1)), odom_rng(derive_seed(cfg.noise_seed, 2));
+  struct Odometry {
+    Vec3 position, velocity, acceleration;
+  } odom{map.start, Vec3::Zero(), Vec3::Zero()};
+  const double odom_dt = 1.0 / cfg.odometry_rate_hz;
+  double next_odom = 0.0;
   const So3Controller controller(vehicle, gains);
   const Vec3 route = map.goal - map.start;
   double yaw = std::atan2(route.y(), route.x());
@@ -132,11 +148,10 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     // A depth frame: plan from the reference (or the measured) state in the vehicle's body frame.
     if (t + 1e-9 >= next_frame) {
       next_frame += camera_dt;
-      camera.render_into(world, pose_of(p_true, R_true), depth);
-      const Vec3 p0 = cfg.plan_from_odometry ? p_true : ref_now.position;
-      const Vec3 v0 = cfg.plan_from_odometry ? v_true : ref_now.velocity;
-      const Vec3 a0 = cfg.plan_from_odometry ? (cfg.ideal_tracking ? ideal_a : quad.state().acceleration)
-                                              : ref_now.acceleration;
+      depth = camera.render(world, pose_of(p_true, R_true), cfg.depth_noise ? &depth_rng : nullptr);
+      const Vec3 p0 = cfg.plan_from_odometry ? odom.position : ref_now.position;
+      const Vec3 v0 = cfg.plan_from_odometry ? odom.velocity : ref_now.velocity;
+      const Vec3 a0 = cfg.plan_from_odometry ? odom.acceleration : ref_now.acceleration;
       plan::PlanRequest req;
       req.depth = &depth;
       req.velocity_body = R_true.transpose() * v0;
@@ -193,6 +208,17 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
 
     // Advance to the next tick, checking for collisions at the physics rate.
     bool collided = false;
+    const auto sample_odometry = [&](double ts, const Vec3& p, const Vec3& v, const Vec3& a) {
+      while (ts + 1e-9 >= next_odom) {
+        next_odom += odom_dt;
+        odom.position = p + Vec3(odom_rng.normal(0, cfg.odometry_position_sigma_m), odom_rng.normal(0, cfg.odometry_position_sigma_m),
+                                 odom_rng.normal(0, cfg.odometry_position_sigma_m));
+        odom.velocity = v + Vec3(odom_rng.normal(0, cfg.odometry_velocity_sigma_mps),
+                                 odom_rng.normal(0, cfg.odometry_velocity_sigma_mps),
+                                 odom_rng.normal(0, cfg.odometry_velocity_sigma_mps));
+        odom.acceleration = a;
+      }
+    };
     if (cfg.ideal_tracking) {
       for (int s = 1; s <= substeps && !collided; ++s) {
         const double ts = t + dt * s / substeps;
@@ -200,6 +226,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
         ideal_p = c.position;
         ideal_v = c.velocity;
         ideal_a = c.acceleration;
+        sample_odometry(ts, ideal_p, ideal_v, ideal_a);
         collided = world.distance(ideal_p) < cfg.collision_distance_m;
       }
       ideal_R = flat_attitude(ideal_a, yaw);
@@ -209,6 +236,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
         TrackingCommand c = active.valid ? active.sample(ts) : hold;
         c.yaw_rad = yaw;
         quad.step(controller.compute(quad.state(), c), dt / substeps);
+        sample_odometry(ts + dt / substeps, quad.state().position, quad.state().velocity, quad.state().acceleration);
         collided = world.distance(quad.state().position) < cfg.collision_distance_m;
       }
     }

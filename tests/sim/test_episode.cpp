@@ -54,6 +54,30 @@ TEST(Episode, FlyingIntoAPillarIsACollisionAtTheRightTime) {
   EXPECT_LE(r.end_time_s, 7.125 + 0.02 + 1e-9);
 }
 
+TEST(Episode, SeededSensorNoiseIsDeterministicAndChangesTheFlight) {
+  const world::GeometricWorld w(open_map());
+  EpisodeConfig c;
+  c.max_speed_mps = 3.0;
+  c.plan_from_odometry = true;
+  c.timeout_factor = 0.1;  // a 10 s flight is enough
+  GoalPlanner p(3.0);
+  const EpisodeResult clean = run_episode(w, p, c);
+  c.odometry_position_sigma_m = 0.05;
+  c.odometry_velocity_sigma_mps = 0.05;
+  c.depth_noise = true;
+  c.noise_seed = 3;
+  const EpisodeResult a = run_episode(w, p, c), b = run_episode(w, p, c);
+  c.noise_seed = 4;
+  const EpisodeResult other = run_episode(w, p, c);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (size_t k = 0; k < a.trace.size(); ++k) ASSERT_EQ(a.trace[k].position, b.trace[k].position);
+  EXPECT_NE(a.trace.back().position, clean.trace.back().position);
+  EXPECT_NE(a.trace.back().position, other.trace.back().position);
+  // Every plan starts at a noisy position, so 5 cm of noise random-walks over ~370 plans:
+  // about 5 cm x sqrt(370) = 1 m, not tens of metres.
+  EXPECT_LT((a.trace.back().position - clean.trace.back().position).norm(), 3.0);
+}
+
 TEST(Episode, TimeoutAndLeavingTheMap) {
   const world::GeometricWorld w(open_map());
   class Still final : public plan::Planner {
@@ -99,6 +123,8 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(a.max_speed_mps, b.max_speed_mps);
   EXPECT_EQ(a.collision_distance_m, b.collision_distance_m);
   EXPECT_DOUBLE_EQ(a.yaw_rate_limit_rps, b.yaw_rate_limit_rps);
+  EXPECT_EQ(a.odometry_rate_hz, b.odometry_rate_hz);
+  EXPECT_EQ(a.depth_noise, b.depth_noise);
   const QuadrotorParams qa = read_quadrotor_params(file), qb = read_quadrotor_params(none);
   EXPECT_EQ(qa.mass_kg, qb.mass_kg);
   EXPECT_EQ(qa.inertia, qb.inertia);

@@ -4,6 +4,7 @@
 // sampled at the control rate and tracked by the SO3 controller (or followed exactly in the
 // ideal mode). When a planner returns no usable trajectory the vehicle keeps the previous one and
 // brakes when that runs out. Ends on success, collision, timeout or leaving the map.
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -33,6 +34,13 @@ struct EpisodeConfig {
   double map_margin_m = 5.0;         // leaving the map's bounds by more than this ends the episode
   double yaw_rate_limit_rps = 0.5 * kPi;
   double goal_yaw_weight = 0.5;      // yaw target blends velocity (1 - w) and goal (w) directions
+  // Sensors: odometry at its own rate with optional Gaussian noise (used when planning from
+  // odometry), and the camera's noise model on the depth frames; all seeded by noise_seed.
+  double odometry_rate_hz = 100.0;
+  double odometry_position_sigma_m = 0.0;
+  double odometry_velocity_sigma_mps = 0.0;
+  bool depth_noise = false;
+  std::uint64_t noise_seed = 0;
 
   void validate() const;
 };
