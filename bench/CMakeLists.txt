@@ -4,5 +4,5 @@ target_link_libraries(bench_world PRIVATE saga::world benchmark::benchmark)
 
 if(SAGA_WITH_TORCH)
   add_executable(bench_plan bench_plan.cpp)
-  target_link_libraries(bench_plan PRIVATE saga::plan saga::train benchmark::benchmark)
+  target_link_libraries(bench_plan PRIVATE saga::learned saga::train benchmark::benchmark)
 endif()

@@ -58,7 +58,8 @@ dataset_map_seeds_note: >-
   The training maps are 60 x 60 m pillar and forest maps whose generator seeds (listed above) are
   derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1019.
 evaluation:
-  command: ./build/apps/saga/saga eval --planners saga --speeds 2,3,4,5,6 --episodes 20 --seed 1000 --out results/saga_only
+  command: ./build/apps/saga/saga eval --planners saga,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
   protocol: DESIGN.md pillars benchmark, SO3 controller, planning from the reference state at 30 Hz
-  success_rate: {2: 0.00, 3: 0.00, 4: 0.00, 5: 0.10, 6: 0.10}
-  table: results/saga_only/table.md
+  success_rate: {2: 0.00, 3: 0.00, 4: 0.02, 5: 0.08, 6: 0.10}
+  table: results/main/table.md
+  earlier_run: results/saga_only (20 episodes per speed, the same maps as episodes 0-19)

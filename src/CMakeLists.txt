@@ -64,26 +64,29 @@ if(SAGA_WITH_TORCH)
   target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads)
 endif()
 
+# The Planner interface carries no LibTorch, so that the simulator, the benchmark and the
+# classical baselines build without it; the learned planners live in saga::learned.
+saga_module(plan
+  plan/planner.cpp
+)
+target_link_libraries(saga_plan PUBLIC saga_world)
+
 if(SAGA_WITH_TORCH)
-  saga_module(plan
+  saga_module(learned
     plan/learned_planner.cpp
   )
-  target_link_libraries(saga_plan PUBLIC saga_model saga_world)
+  target_link_libraries(saga_learned PUBLIC saga_plan saga_model)
 endif()
 
-if(SAGA_WITH_TORCH)
-  saga_module(sim
-    sim/episode.cpp
-    sim/metrics.cpp
-    sim/quadrotor.cpp
-  )
-  target_link_libraries(saga_sim PUBLIC saga_world saga_plan)
-endif()
+saga_module(sim
+  sim/episode.cpp
+  sim/metrics.cpp
+  sim/quadrotor.cpp
+)
+target_link_libraries(saga_sim PUBLIC saga_world saga_plan)
 
-if(SAGA_WITH_TORCH)
-  saga_module(bench
-    bench/evaluation.cpp
-    bench/figures.cpp
-  )
-  target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs)
-endif()
+saga_module(bench
+  bench/evaluation.cpp
+  bench/figures.cpp
+)
+target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs)

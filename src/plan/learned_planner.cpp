@@ -9,14 +9,6 @@
 
 namespace saga::plan {
 
-std::string to_string(PlanStatus s) {
-  switch (s) {
-    case PlanStatus::kOk: return "ok";
-    case PlanStatus::kNoFeasibleCandidate: return "no_feasible_candidate";
-  }
-  return "?";
-}
-
 LearnedPlanner::LearnedPlanner(model::PlannerNet net, const LearnedPlannerOptions& options)
     : net_(std::move(net)), options_(options), lattice_(net_->config().lattice) {
   const auto& mc = net_->config();
