@@ -1,5 +1,7 @@
 #include "cli_common.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -45,6 +47,15 @@ Pose parse_pose_deg(const std::string& text) {
   if (v.size() > 4) p.pitch_rad = deg2rad(v[4]);
   if (v.size() > 5) p.roll_rad = deg2rad(v[5]);
   return p;
+}
+
+bool progress_due(std::chrono::steady_clock::time_point& last, bool final_update) {
+  static const bool terminal = ::isatty(2) != 0;
+  const auto now = std::chrono::steady_clock::now();
+  if (!final_update && now - last < (terminal ? std::chrono::milliseconds(250) : std::chrono::milliseconds(10000)))
+    return false;
+  last = now;
+  return true;
 }
 
 void ensure_parent(const std::string& path) {

@@ -3,6 +3,7 @@
 // and messages.
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ Config load_config(const ConfigOptions& options);
 // "1,2,3" -> {1, 2, 3}; throws saga::Error naming `what` with the expected count.
 std::vector<double> parse_numbers(const std::string& text, const char* what, size_t min_count, size_t max_count);
 Pose parse_pose_deg(const std::string& text);
+
+// Rate limit for progress lines: true at most every 0.25 s on a terminal and every 10 s when
+// stderr is a file or pipe (logs stay readable); `last` is the caller's clock.
+bool progress_due(std::chrono::steady_clock::time_point& last, bool final_update);
 
 // Creates the folder of a file about to be written, when it has one.
 void ensure_parent(const std::string& path);

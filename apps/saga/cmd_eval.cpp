@@ -86,7 +86,9 @@ void run_eval(const EvalArgs& a) {
   };
   // Fail early on a missing model, before any worker starts.
   for (const auto& n : c.planners) factory(n, c.speeds.front());
-  const auto records = bench::run_evaluation(c, config, factory, [](const bench::EvalProgress& p) {
+  auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  const auto records = bench::run_evaluation(c, config, factory, [&last](const bench::EvalProgress& p) {
+    if (!progress_due(last, p.done >= p.total)) return;
     const double rate = p.done / std::max(p.elapsed_s, 1e-9);
     std::fprintf(stderr, "\reval: %d/%d episodes  %.1f s  ETA %s   ", p.done, p.total, p.elapsed_s,
                  p.done > 0 ? (std::to_string(static_cast<int>((p.total - p.done) / rate)) + " s").c_str() : "--");

@@ -44,7 +44,9 @@ void run_dataset(const DatasetArgs& a) {
   dc.maps = a.maps;
   dc.samples_per_map = a.samples_per_map;
   dc.seed = a.seed;
-  const auto summary = train::generate_dataset(dc, world::read_camera(config), a.out, [](const train::DatasetProgress& p) {
+  auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  const auto summary = train::generate_dataset(dc, world::read_camera(config), a.out, [&last](const train::DatasetProgress& p) {
+    if (!progress_due(last, p.samples_done >= p.samples_total)) return;
     const double rate = p.samples_done / std::max(p.elapsed_s, 1e-9);
     std::fprintf(stderr, "\rdataset: %d/%d maps  %lld/%lld samples  %.0f samples/s  ETA %s   ", p.maps_done,
                  p.maps_total, static_cast<long long>(p.samples_done), static_cast<long long>(p.samples_total), rate,
@@ -83,10 +85,8 @@ void run_train(const TrainArgs& a) {
   if (a.seed_given) tc.seed = a.seed;
   const auto summary = train::train(mc, tc, train::read_cost_weights(config), train::read_augment_config(config), a.data,
                                     a.out, a.resume, a.command_line, [](const train::TrainProgress& p) {
-    static auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last < std::chrono::milliseconds(250) && p.step < p.steps_total) return;
-    last = now;
+    static auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
+    if (!progress_due(last, p.step >= p.steps_total)) return;
     const int width = 24;
     const int filled = static_cast<int>(width * p.step / std::max<std::int64_t>(1, p.steps_total));
     std::fprintf(stderr, "\r[%s%s] epoch %d/%d  step %lld/%lld  %.0f samples/s  loss %.4f  ETA %s   ",
