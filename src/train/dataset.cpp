@@ -255,15 +255,12 @@ DatasetSummary generate_dataset(const DatasetConfig& c, const world::CameraConfi
   for (int t = 0; t < std::min<int>(threads, static_cast<int>(todo.size())); ++t) pool.emplace_back(worker);
   const std::int64_t total = static_cast<std::int64_t>(c.maps) * c.samples_per_map;
   while (true) {
-    bool finished = true;
-    for (auto& th : pool) finished = finished && !th.joinable();
     if (progress) {
       progress({maps_done.load(), c.maps, samples_done.load(), total,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
     }
     if (maps_done.load() + (first_error.empty() ? 0 : c.maps) >= c.maps) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
-    (void)finished;
   }
   for (auto& th : pool) th.join();
   if (!first_error.empty()) throw error("dataset generation failed: ", first_error);
@@ -367,7 +364,7 @@ Sample Dataset::sample(std::int64_t i) const {
   Sample s;
   s.map = e.map;
   s.pose = e.pose;
-  s.depth = world::decode_depth_png_mm(blobs_[static_cast<size_t>(e.map)].substr(e.offset, e.size),
+  s.depth = world::decode_depth_png_mm(blobs_[static_cast<size_t>(e.map)].data() + e.offset, e.size,
                                        "dataset sample " + std::to_string(i))
                 .depth;
   return s;

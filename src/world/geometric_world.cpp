@@ -10,17 +10,6 @@ namespace saga::world {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// The plane z = 0 hit before `best` (which it then lowers).
-bool ground_hit(const Vec3& o, const Vec3& d, double& best) {
-  if (d.z() >= 0.0) return false;
-  const double t = -o.z() / d.z();
-  if (t > 0.0 && t < best) {
-    best = t;
-    return true;
-  }
-  return false;
-}
 }
 
 GeometricWorld::GeometricWorld(MapSpec spec, const GridIndexConfig& index) : spec_(std::move(spec)) {
@@ -109,9 +98,8 @@ std::optional<double> GeometricWorld::raycast(const Vec3& o, const Vec3& d, doub
   const Aabb rect{Vec3(x0_, y0_, -kInf), Vec3(x0_ + nx_ * cell_, y0_ + ny_ * cell_, kInf)};
   const auto span = ray_box(rect, o, Vec3(d.x(), d.y(), 0.0), 0.0, best);
   if (!span) return hit ? std::optional<double>(best) : std::nullopt;
-  double t = span->first;
   const double t_end = span->second;
-  const Vec3 start = o + t * d;
+  const Vec3 start = o + span->first * d;
   int i = std::clamp(static_cast<int>(std::floor((start.x() - x0_) / cell_)), 0, nx_ - 1);
   int j = std::clamp(static_cast<int>(std::floor((start.y() - y0_) / cell_)), 0, ny_ - 1);
   const int step_i = d.x() > 0 ? 1 : -1, step_j = d.y() > 0 ? 1 : -1;
@@ -137,9 +125,7 @@ std::optional<double> GeometricWorld::raycast(const Vec3& o, const Vec3& d, doub
       ty += dty;
     }
     if (i < 0 || j < 0 || i >= nx_ || j >= ny_) break;
-    t = t_exit;
   }
-  (void)t;
   return hit ? std::optional<double>(best) : std::nullopt;
 }
 

@@ -60,8 +60,8 @@ std::string encode_depth_png_mm(const DepthImage& image, int compression) {
   return std::string(buf.begin(), buf.end());
 }
 
-DepthImage decode_depth_png_mm(const std::string& png, const std::string& what) {
-  const cv::Mat raw(1, static_cast<int>(png.size()), CV_8UC1, const_cast<char*>(png.data()));
+DepthImage decode_depth_png_mm(const char* png, std::size_t size, const std::string& what) {
+  const cv::Mat raw(1, static_cast<int>(size), CV_8UC1, const_cast<char*>(png));
   const cv::Mat m = cv::imdecode(raw, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (m.empty()) throw error(what, ": cannot decode the depth PNG (corrupt data?)");
   if (m.type() != CV_16UC1) throw error(what, ": depth PNG must be single-channel 16-bit");

@@ -90,14 +90,7 @@ bool PointCloudWorld::occupied(const Vec3& p) const {
 
 std::optional<double> PointCloudWorld::raycast(const Vec3& o, const Vec3& d, double t_max) const {
   double best = t_max;
-  bool hit = false;
-  if (ground_ && d.z() < 0.0) {
-    const double t = -o.z() / d.z();
-    if (t > 0.0 && t < best) {
-      best = t;
-      hit = true;
-    }
-  }
+  const bool hit = ground_ && ground_hit(o, d, best);
   const Aabb grid{voxel_origin_, voxel_origin_ + voxel_ * dims_.cast<double>()};
   const auto span = ray_box(grid, o, d, 0.0, best);
   if (!span) return hit ? std::optional<double>(best) : std::nullopt;

@@ -12,7 +12,7 @@ namespace saga::world {
 void write_depth_png_mm(const DepthImage& image, const std::string& path);
 // The same PNG in memory (datasets store many of them); compression 0-9.
 std::string encode_depth_png_mm(const DepthImage& image, int compression = 3);
-DepthImage decode_depth_png_mm(const std::string& png, const std::string& what);
+DepthImage decode_depth_png_mm(const char* png, std::size_t size, const std::string& what);
 // Reads a 16UC1 PNG (millimetres) back; 0 becomes kNoHit. Throws on a missing or 8-bit file.
 DepthImage read_depth_png_mm(const std::string& path);
 // Turbo colour map from near (red) to far (blue), no-hit pixels black.
