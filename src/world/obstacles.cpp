@@ -13,16 +13,6 @@ double Aabb::distance(const Vec3& p) const {
   return d.norm();
 }
 
-bool ground_hit(const Vec3& o, const Vec3& d, double& best) {
-  if (d.z() >= 0.0) return false;
-  const double t = -o.z() / d.z();
-  if (t > 0.0 && t < best) {
-    best = t;
-    return true;
-  }
-  return false;
-}
-
 std::optional<std::pair<double, double>> ray_box(const Aabb& box, const Vec3& o, const Vec3& d,
                                                  double t_min, double t_max) {
   double tn = t_min, tf = t_max;

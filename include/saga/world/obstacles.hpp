@@ -75,8 +75,17 @@ void validate(const Obstacle& o);
 // positions including the axes and the centre.
 double distance_to_ellipse(double e0, double e1, double x, double y);
 
-// The ground plane z = 0 hit at t in (0, best): lowers `best` and returns true.
-bool ground_hit(const Vec3& origin, const Vec3& dir, double& best);
+// The ground plane z = 0 hit at t in (0, best): lowers `best` and returns true. Inline: the
+// renderer calls it once per pixel.
+inline bool ground_hit(const Vec3& origin, const Vec3& dir, double& best) {
+  if (dir.z() >= 0.0) return false;
+  const double t = -origin.z() / dir.z();
+  if (t > 0.0 && t < best) {
+    best = t;
+    return true;
+  }
+  return false;
+}
 
 // First hit of a ray with an axis-aligned box: the slab test; nullopt when it misses.
 std::optional<std::pair<double, double>> ray_box(const Aabb& box, const Vec3& origin, const Vec3& dir,
