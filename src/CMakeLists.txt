@@ -21,6 +21,7 @@ saga_module(core
   core/frames.cpp
   core/polynomial.cpp
   core/quintic.cpp
+  core/trajectory_cost.cpp
 )
 target_link_libraries(saga_core PUBLIC Eigen3::Eigen yaml-cpp)
 target_compile_definitions(saga_core PRIVATE SAGA_VERSION_STRING="${PROJECT_VERSION}"
@@ -67,6 +68,7 @@ endif()
 # The Planner interface carries no LibTorch, so that the simulator, the benchmark and the
 # classical baselines build without it; the learned planners live in saga::learned.
 saga_module(plan
+  plan/expert_planner.cpp
   plan/planner.cpp
 )
 target_link_libraries(saga_plan PUBLIC saga_world)

@@ -9,7 +9,8 @@ function(saga_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-saga_test(test_core core/test_quintic.cpp core/test_lattice.cpp core/test_config.cpp core/test_frames.cpp)
+saga_test(test_core core/test_quintic.cpp core/test_lattice.cpp core/test_config.cpp core/test_frames.cpp
+  core/test_trajectory_cost.cpp)
 saga_test(test_world world/test_obstacles.cpp world/test_geometric_world.cpp world/test_generators.cpp
   world/test_map_io.cpp world/test_point_cloud.cpp world/test_esdf.cpp world/test_camera.cpp)
 
@@ -43,6 +44,10 @@ if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
   add_test(NAME cli_learn COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/learn_test.sh $<TARGET_FILE:saga_cli>
     ${CMAKE_CURRENT_BINARY_DIR}/learn_work)
 endif()
+
+add_executable(test_expert plan/test_expert.cpp)
+target_link_libraries(test_expert PRIVATE saga::plan GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_expert DISCOVERY_TIMEOUT 60)
 
 add_executable(test_sim sim/test_quadrotor.cpp sim/test_episode.cpp)
 target_link_libraries(test_sim PRIVATE saga::sim GTest::gtest GTest::gtest_main)

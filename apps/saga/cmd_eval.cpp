@@ -13,6 +13,7 @@
 #include "saga/bench/evaluation.hpp"
 #include "saga/bench/figures.hpp"
 #include "saga/core/error.hpp"
+#include "saga/plan/expert_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
@@ -80,6 +81,14 @@ void run_eval(const EvalArgs& a) {
   if (std::sscanf(a.shard.c_str(), "%d/%d", &c.shard_index, &c.shard_count) != 2)
     throw error("--shard must look like I/N, got '", a.shard, "'");
   const auto factory = [&](const std::string& name, double speed) -> std::unique_ptr<plan::Planner> {
+    if (name == "expert") {  // privileged: the training cost on the true obstacle distances
+      plan::ExpertPlannerOptions e;
+      e.lattice = read_lattice(config);
+      e.limits = read_motion_limits(config);
+      e.weights = read_cost_weights(config);
+      e.speed_mps = speed;
+      return std::make_unique<plan::ExpertPlanner>(e);
+    }
     plan::LearnedPlannerOptions o;
     o.speed_mps = speed;
     return plan::LearnedPlanner::from_file(a.models_dir + "/" + name + ".pt", o);
@@ -129,7 +138,7 @@ void run_merge(const EvalArgs& a) {
 void register_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* cmd = app.add_subcommand("eval", "closed-loop benchmark: planners x speeds x seeded pillar maps");
-  cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt")->capture_default_str();
+  cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt, or expert (privileged: the training cost on the true map)")->capture_default_str();
   cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();
   cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str();

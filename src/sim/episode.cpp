@@ -157,6 +157,9 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
       req.velocity_body = R_true.transpose() * v0;
       req.accel_body = R_true.transpose() * a0;
       req.goal_body = R_true.transpose() * (map.goal - p0);
+      req.position_world = p0;
+      req.R_wb = R_true;
+      req.world = &world;
       if (req.goal_body.norm() > 1e-3) {
         const plan::PlanResult r = planner.plan(req);
         ++result.plans;

@@ -8,24 +8,6 @@ namespace saga::train {
 
 namespace F = torch::nn::functional;
 
-CostWeights read_cost_weights(const Config& config) {
-  CostWeights w;
-  SectionReader(config.section("cost"), config.source() + ": cost")
-      .field("smoothness", w.smoothness)
-      .field("acceleration", w.acceleration)
-      .field("safety", w.safety)
-      .field("goal", w.goal)
-      .field("safety_d0_m", w.safety_d0_m)
-      .field("safety_sigma_m", w.safety_sigma_m)
-      .field("safety_samples", w.safety_samples)
-      .field("traj", w.traj)
-      .field("score", w.score)
-      .finish();
-  if (w.safety_samples < 1) throw error(config.source(), ": cost.safety_samples must be >= 1");
-  if (!(w.safety_sigma_m > 0.0)) throw error(config.source(), ": cost.safety_sigma_m must be > 0");
-  return w;
-}
-
 EsdfBank::EsdfBank(const std::vector<world::EsdfGrid>& grids) {
   if (grids.empty()) throw error("ESDF bank needs at least one grid");
   std::vector<torch::Tensor> values;

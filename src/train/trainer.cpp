@@ -165,15 +165,6 @@ struct Averages {
 
 const char* kCsvHeader = "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,samples_per_s,elapsed_s";
 
-std::string format_seconds(double s) {
-  std::ostringstream os;
-  const int t = static_cast<int>(std::max(0.0, s));
-  if (t >= 3600) os << t / 3600 << "h";
-  if (t >= 60) os << (t / 60) % 60 << "m";
-  os << t % 60 << "s";
-  return os.str();
-}
-
 void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, int epoch, std::int64_t step_in_epoch,
                      std::int64_t global_step, double elapsed, const std::string& path) {
   torch::serialize::OutputArchive a;

@@ -106,6 +106,9 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
       EXPECT_NEAR(c.safety[b][n].item<double>(), safety, 1e-5 * (1 + safety));
       EXPECT_NEAR(c.goal[b][n].item<double>(), goal, 1e-5 * (1 + goal));
       EXPECT_NEAR(c.total[b][n].item<double>(), J, 1e-5 * (1 + J));
+      // The core (double precision, one candidate) cost is the same J.
+      const auto grid = [&](const Vec3& x) { return f.grids[f.map[b]].sample(x).distance; };
+      EXPECT_NEAR(saga::trajectory_cost(q, f.goal[b], R, f.poses[b].position, w, grid).total, J, 1e-9 * (1 + J));
     }
   }
 }

@@ -7,6 +7,7 @@
 #include "saga/core/quintic.hpp"
 #include "saga/core/types.hpp"
 #include "saga/world/camera.hpp"
+#include "saga/world/world.hpp"
 
 namespace saga::plan {
 
@@ -18,6 +19,11 @@ struct PlanRequest {
   Vec3 velocity_body = Vec3::Zero();         // m/s, body frame
   Vec3 accel_body = Vec3::Zero();            // m/s^2, body frame
   Vec3 goal_body = Vec3::UnitX();            // m, goal relative to the vehicle, body frame
+  // Where the plan starts in the world (odometry on a vehicle); learned planners ignore it.
+  Vec3 position_world = Vec3::Zero();
+  Mat3 R_wb = Mat3::Identity();
+  // Privileged: the simulator's world, for the expert planner only (null on a vehicle).
+  const world::World* world = nullptr;
 };
 
 struct Candidate {

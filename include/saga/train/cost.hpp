@@ -11,23 +11,13 @@
 #include "saga/core/anchor_lattice.hpp"
 #include "saga/core/config.hpp"
 #include "saga/core/decode.hpp"
+#include "saga/core/trajectory_cost.hpp"
 #include "saga/world/esdf.hpp"
 
 namespace saga::train {
 
-struct CostWeights {
-  double smoothness = 10.0 / 7776.0;  // 10 / s^5 at s = 6 m/s: integral of |jerk|^2
-  double acceleration = 1.0 / 216.0;  // 1 / s^3: integral of |acc|^2
-  double safety = 1.0;                // mean over samples of exp(-(d - d0) / sigma)
-  double goal = 0.15;                 // SmoothL1(|g|, p_T . g_hat)
-  double safety_d0_m = 1.2;
-  double safety_sigma_m = 0.6;
-  int safety_samples = 30;            // at t = T k / n, k = 1..n
-  double traj = 1.0;                  // w_traj
-  double score = 1.0;                 // w_score
-};
-
-CostWeights read_cost_weights(const Config& config);
+using saga::CostWeights;  // saga/core/trajectory_cost.hpp: one definition of the weights
+using saga::read_cost_weights;
 
 // ESDFs of several maps in one flat tensor for batched, differentiable trilinear sampling.
 class EsdfBank {

@@ -1,0 +1,40 @@
+#pragma once
+// The paper's per-candidate trajectory cost (Training Objective; REFERENCE.md section 1) in
+// double precision for one candidate, and its weights:
+//   J = w_s * int |jerk|^2 + w_a * int |acc|^2 + w_c * mean_k exp(-(d(p_k) - d0) / sigma)
+//       + w_g * SmoothL1(|g|, p_T . g_hat)
+// Training evaluates the same J batched in LibTorch (saga::train::trajectory_cost, tested equal
+// to this one); the privileged expert planner ranks candidates with it.
+#include <functional>
+
+#include "saga/core/config.hpp"
+#include "saga/core/quintic.hpp"
+#include "saga/core/types.hpp"
+
+namespace saga {
+
+struct CostWeights {
+  double smoothness = 10.0 / 7776.0;  // 10 / s^5 at s = 6 m/s: integral of |jerk|^2
+  double acceleration = 1.0 / 216.0;  // 1 / s^3: integral of |acc|^2
+  double safety = 1.0;                // mean over samples of exp(-(d - d0) / sigma)
+  double goal = 0.15;                 // SmoothL1(|g|, p_T . g_hat)
+  double safety_d0_m = 1.2;
+  double safety_sigma_m = 0.6;
+  int safety_samples = 30;            // at t = T k / n, k = 1..n
+  double traj = 1.0;                  // w_traj
+  double score = 1.0;                 // w_score
+};
+
+// The `cost` section; throws saga::Error naming the key for unknown keys or bad values.
+CostWeights read_cost_weights(const Config& config);
+
+struct TrajectoryCost {
+  double smoothness = 0, acceleration = 0, safety = 0, goal = 0, total = 0;
+};
+
+// `body` is a body-frame quintic from the vehicle (p(0) = 0); the vehicle is at `position` with
+// attitude `R_wb`; `distance` answers the signed obstacle distance at a world point.
+TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const Mat3& R_wb, const Vec3& position,
+                               const CostWeights& w, const std::function<double(const Vec3&)>& distance);
+
+}  // namespace saga

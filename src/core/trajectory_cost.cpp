@@ -1,0 +1,52 @@
+#include "saga/core/trajectory_cost.hpp"
+
+#include <cmath>
+
+#include "saga/core/error.hpp"
+
+namespace saga {
+
+CostWeights read_cost_weights(const Config& config) {
+  CostWeights w;
+  SectionReader(config.section("cost"), config.source() + ": cost")
+      .field("smoothness", w.smoothness)
+      .field("acceleration", w.acceleration)
+      .field("safety", w.safety)
+      .field("goal", w.goal)
+      .field("safety_d0_m", w.safety_d0_m)
+      .field("safety_sigma_m", w.safety_sigma_m)
+      .field("safety_samples", w.safety_samples)
+      .field("traj", w.traj)
+      .field("score", w.score)
+      .finish();
+  if (w.safety_samples < 1) throw error(config.source(), ": cost.safety_samples must be >= 1");
+  if (!(w.safety_sigma_m > 0.0)) throw error(config.source(), ": cost.safety_sigma_m must be > 0");
+  return w;
+}
+
+namespace {
+double smooth_l1(double x, double y) {  // LibTorch's default, beta = 1
+  const double d = std::abs(x - y);
+  return d < 1.0 ? 0.5 * d * d : d - 0.5;
+}
+}  // namespace
+
+TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const Mat3& R_wb, const Vec3& position,
+                               const CostWeights& w, const std::function<double(const Vec3&)>& distance) {
+  const double gn = goal_body.norm();
+  if (!(gn > 0.0) || !std::isfinite(gn)) throw error("trajectory cost: the goal must be finite and away from the vehicle");
+  TrajectoryCost c;
+  const double T = body.duration();
+  c.smoothness = body.jerk_integral();
+  c.acceleration = body.acceleration_integral();
+  for (int k = 1; k <= w.safety_samples; ++k) {
+    const double d = distance(R_wb * body.position(T * k / w.safety_samples) + position);
+    c.safety += std::exp(-(d - w.safety_d0_m) / w.safety_sigma_m);
+  }
+  c.safety /= w.safety_samples;
+  c.goal = smooth_l1(body.position(T).dot(goal_body / gn), gn);
+  c.total = w.smoothness * c.smoothness + w.acceleration * c.acceleration + w.safety * c.safety + w.goal * c.goal;
+  return c;
+}
+
+}  // namespace saga

@@ -1,0 +1,65 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "saga/core/error.hpp"
+#include "saga/core/frames.hpp"
+#include "saga/core/random.hpp"
+#include "saga/core/trajectory_cost.hpp"
+
+namespace saga {
+namespace {
+
+TEST(TrajectoryCost, ConstantVelocityLineAtConstantDistanceIsClosedForm) {
+  // p(t) = v t along x: no jerk, no acceleration; every sample 2 m from the obstacle.
+  const double T = 5.0 / 3.0, speed = 6.0;
+  State start, end;
+  start.velocity = Vec3(speed, 0, 0);
+  end.position = Vec3(speed * T, 0, 0);
+  end.velocity = start.velocity;
+  const Quintic q(start, end, T);
+  const CostWeights w;
+  const auto c = trajectory_cost(q, Vec3(20, 0, 0), Mat3::Identity(), Vec3(1, 2, 3), w, [](const Vec3&) { return 2.0; });
+  EXPECT_NEAR(c.smoothness, 0.0, 1e-9);
+  EXPECT_NEAR(c.acceleration, 0.0, 1e-9);
+  EXPECT_NEAR(c.safety, std::exp(-(2.0 - w.safety_d0_m) / w.safety_sigma_m), 1e-12);
+  EXPECT_NEAR(c.goal, 20.0 - speed * T - 0.5, 1e-9);  // SmoothL1 in its linear part
+  EXPECT_NEAR(c.total, w.safety * c.safety + w.goal * c.goal, 1e-9);
+}
+
+TEST(TrajectoryCost, RestToRestMinimumJerkAndWorldSamples) {
+  // Rest to rest over L in T: the quintic is the minimum-jerk profile, int jerk^2 = 720 L^2 / T^5
+  // and int acc^2 = 120 L^2 / (7 T^3). The goal 0.5 m beyond the end: SmoothL1 quadratic part.
+  Rng rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double L = rng.uniform(1.0, 10.0), T = rng.uniform(0.5, 4.0);
+    const Vec3 dir = Vec3(rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 1)).normalized();
+    State end;
+    end.position = L * dir;
+    const Quintic q(State{}, end, T);
+    Pose pose;
+    pose.position = Vec3(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(1, 3));
+    pose.yaw_rad = rng.uniform(-3, 3);
+    pose.pitch_rad = rng.uniform(-0.3, 0.3);
+    const Mat3 R = world_from_body(pose);
+    CostWeights w;
+    w.safety_samples = 7;
+    // Distance = world height: the samples go through R and the position.
+    const auto c = trajectory_cost(q, (L + 0.5) * dir, R, pose.position, w, [](const Vec3& p) { return p.z(); });
+    double safety = 0;
+    for (int k = 1; k <= 7; ++k) safety += std::exp(-((R * q.position(T * k / 7.0) + pose.position).z() - w.safety_d0_m) / w.safety_sigma_m);
+    EXPECT_NEAR(c.smoothness, 720.0 * L * L / std::pow(T, 5), 1e-8 * (1 + c.smoothness));
+    EXPECT_NEAR(c.acceleration, 120.0 * L * L / (7.0 * std::pow(T, 3)), 1e-8 * (1 + c.acceleration));
+    EXPECT_NEAR(c.safety, safety / 7.0, 1e-12);
+    EXPECT_NEAR(c.goal, 0.5 * 0.25, 1e-9);
+  }
+}
+
+TEST(TrajectoryCost, GoalAtTheVehicleIsAnError) {
+  const Quintic q(State{}, State{}, 1.0);
+  EXPECT_THROW(trajectory_cost(q, Vec3::Zero(), Mat3::Identity(), Vec3::Zero(), CostWeights{}, [](const Vec3&) { return 1.0; }),
+               Error);
+}
+
+}  // namespace
+}  // namespace saga
