@@ -69,6 +69,7 @@ endif()
 # classical baselines build without it; the learned planners live in saga::learned.
 saga_module(plan
   plan/expert_planner.cpp
+  plan/oracle_scored_planner.cpp
   plan/planner.cpp
 )
 target_link_libraries(saga_plan PUBLIC saga_world)

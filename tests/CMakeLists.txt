@@ -1,5 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# tests/support: helpers shared by the suites
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
 function(saga_test name)
   add_executable(${name} ${ARGN})

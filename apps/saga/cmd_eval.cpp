@@ -15,6 +15,7 @@
 #include "saga/core/error.hpp"
 #include "saga/plan/expert_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
+#include "saga/plan/oracle_scored_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
 
@@ -91,6 +92,12 @@ void run_eval(const EvalArgs& a) {
     }
     plan::LearnedPlannerOptions o;
     o.speed_mps = speed;
+    const std::string oracle = "+oracle";  // NAME+oracle: the model's candidates, ranked on the true map
+    if (name.size() > oracle.size() && name.compare(name.size() - oracle.size(), oracle.size(), oracle) == 0) {
+      auto base = plan::LearnedPlanner::from_file(a.models_dir + "/" + name.substr(0, name.size() - oracle.size()) + ".pt", o);
+      const MotionLimits trained = base->training_limits();
+      return std::make_unique<plan::OracleScoredPlanner>(std::move(base), trained, read_cost_weights(config), speed);
+    }
     return plan::LearnedPlanner::from_file(a.models_dir + "/" + name + ".pt", o);
   };
   // Fail early on a missing model, before any worker starts.
@@ -138,7 +145,7 @@ void run_merge(const EvalArgs& a) {
 void register_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* cmd = app.add_subcommand("eval", "closed-loop benchmark: planners x speeds x seeded pillar maps");
-  cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt, or expert (privileged: the training cost on the true map)")->capture_default_str();
+  cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt; expert (privileged: the training cost on the true map); NAME+oracle (the model's candidates ranked by that cost)")->capture_default_str();
   cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();
   cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str();

@@ -88,6 +88,10 @@ cmp -s <(cut -d, -f1-10 "$work/eval/results.csv") <(cut -d, -f1-10 "$work/merged
 if "$saga" eval merge --out "$work/merged2" "$work/shard0" "$work/shard0" > /dev/null 2> "$work/err"; then
   fail "merging a shard twice was accepted"
 fi
+# The diagnostic planners: the expert and a model's candidates ranked on the true map.
+"$saga" eval --planners expert,saga+oracle --speeds 4 --episodes 1 --seed 1000 --models-dir "$work/models" \
+  --set episode.ideal_tracking=true --set episode.timeout_factor=0.2 --out "$work/diag" > /dev/null 2>&1 || fail "expert/oracle eval"
+grep -q "| Velocity | Metric | expert | saga+oracle |" "$work/diag/table.md" || fail "diagnostic table: $(head -1 "$work/diag/table.md")"
 if "$saga" eval --planners nothere --out "$work/x" --models-dir "$work/models" > /dev/null 2> "$work/err"; then
   fail "a missing model was accepted"
 fi

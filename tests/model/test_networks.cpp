@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.hpp"
+
 #include <filesystem>
 #include <fstream>
 
@@ -19,11 +21,7 @@ ModelConfig config_for(Arch arch, BackboneKind bb = BackboneKind::kCompact, std:
   return c;
 }
 
-std::string temp_dir() {
-  const auto d = std::filesystem::temp_directory_path() / ("saga_model_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
+using saga::testing::temp_dir;
 
 TEST(Networks, OutputShapesForEveryArchitectureAndBackbone) {
   torch::NoGradGuard no_grad;

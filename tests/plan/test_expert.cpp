@@ -7,6 +7,7 @@
 #include "saga/core/frames.hpp"
 #include "saga/core/random.hpp"
 #include "saga/plan/expert_planner.hpp"
+#include "saga/plan/oracle_scored_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
 
@@ -121,6 +122,57 @@ TEST(ExpertPlanner, NeedsTheWorldAndFiniteInput) {
   ExpertPlannerOptions bad;
   bad.speed_u.clear();
   EXPECT_THROW(ExpertPlanner{bad}, Error);
+}
+
+// Two fixed candidates at half the training speed: straight through a pillar (scored best by the
+// planner itself) and to the left of it.
+class TwoCandidates final : public Planner {
+ public:
+  PlanResult plan(const PlanRequest& r) override {
+    PlanResult res;
+    for (const Vec3& end : {Vec3(10, 0, 0), Vec3(9, 4, 0)}) {
+      Candidate c;
+      c.anchor = static_cast<int>(res.candidates.size());
+      c.terminal_body.position = end;
+      c.terminal_body.velocity = 3.0 * end.normalized();
+      State start;
+      start.velocity = r.velocity_body;
+      c.trajectory = Quintic(start, c.terminal_body, 10.0 / 3.0);
+      c.score = c.anchor;  // the straight one looks best
+      res.candidates.push_back(c);
+    }
+    res.chosen = 0;
+    return res;
+  }
+  std::string name() const override { return "two"; }
+};
+
+TEST(OracleScoredPlanner, RanksTheBaseCandidatesByTheTrueCostAtTheTrainingSpeed) {
+  world::MapSpec m;
+  m.bounds = {Vec3(-40, -20, 0), Vec3(40, 20, 6)};
+  m.obstacles.emplace_back(world::Cylinder{Vec3(5, 0, 0), Vec3(5, 0, 8), 0.5});
+  const world::GeometricWorld w(m);
+  const MotionLimits trained;  // 6 m/s
+  const CostWeights weights;
+  OracleScoredPlanner p(std::make_unique<TwoCandidates>(), trained, weights, 3.0);
+  EXPECT_EQ(p.name(), "two+oracle");
+  Pose pose;
+  pose.position = Vec3(0, 0, 2.5);
+  const PlanRequest r = request_at(w, pose, Vec3(3, 0, 0), Vec3(30, 0, 2.5));
+  const PlanResult res = p.plan(r);
+  ASSERT_EQ(res.chosen, 1);
+  for (const Candidate& c : res.candidates) {
+    // The same geometry flown twice as fast: v * 2, a * 4, T / 2.
+    State s0, s1;
+    s0.velocity = 2.0 * r.velocity_body;
+    s1 = c.terminal_body;
+    s1.velocity *= 2.0;
+    const Quintic fast(s0, s1, 10.0 / 6.0);
+    const double J = trajectory_cost(fast, r.goal_body, r.R_wb, r.position_world, weights,
+                                     [&w](const Vec3& x) { return w.distance(x); }).total;
+    EXPECT_NEAR(c.score, J, 1e-9);
+  }
+  EXPECT_THROW(p.plan(PlanRequest{}), Error);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.hpp"
+
 #include <filesystem>
 #include <fstream>
 
@@ -13,11 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string temp_dir(const char* name) {
-  const auto d = fs::temp_directory_path() / ("saga_tr_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
-  return d.string();
-}
+std::string temp_dir(const char* name) { return saga::testing::temp_dir(name, /*create=*/false); }
 
 const std::string& dataset() {
   static const std::string dir = [] {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.hpp"
+
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
@@ -136,8 +138,7 @@ TEST(DepthCamera, SeededNoiseModel) {
 }
 
 TEST(DepthImageFiles, MillimetrePngRoundTripAndBadFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / ("saga_cam_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = saga::testing::temp_dir("camera");
   DepthImage img;
   img.width = 4;
   img.height = 2;

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.hpp"
+
 #include <filesystem>
 #include <fstream>
 
@@ -11,11 +13,7 @@
 namespace saga::world {
 namespace {
 
-std::string temp_dir() {
-  const auto d = std::filesystem::temp_directory_path() / ("saga_map_io_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
+using saga::testing::temp_dir;
 
 std::string error_of(const std::string& path) {
   try {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.hpp"
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -15,11 +17,7 @@
 namespace saga::world {
 namespace {
 
-std::string temp_dir() {
-  const auto d = std::filesystem::temp_directory_path() / ("saga_pc_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
+using saga::testing::temp_dir;
 
 PointCloud random_cloud(std::uint64_t seed, int n) {
   Rng rng(seed);

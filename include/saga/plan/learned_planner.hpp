@@ -26,6 +26,7 @@ class LearnedPlanner final : public Planner {
 
   const model::ModelConfig& model_config() const { return net_->config(); }
   const MotionLimits& limits() const { return limits_; }  // at the flight speed
+  const MotionLimits& training_limits() const { return net_->config().limits; }
   double horizon() const { return horizon_s_; }
 
  private:
