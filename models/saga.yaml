@@ -56,10 +56,9 @@ architecture_and_training:
     acceleration: 39.295898974609379
 dataset_map_seeds_note: >-
   The training maps are 60 x 60 m pillar and forest maps whose generator seeds (listed above) are
-  derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1019.
+  derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1049.
 evaluation:
-  command: ./build/apps/saga/saga eval --planners saga,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
+  command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
   protocol: DESIGN.md pillars benchmark, SO3 controller, planning from the reference state at 30 Hz
   success_rate: {2: 0.00, 3: 0.00, 4: 0.02, 5: 0.08, 6: 0.10}
   table: results/main/table.md
-  earlier_run: results/saga_only (20 episodes per speed, the same maps as episodes 0-19)

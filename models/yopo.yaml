@@ -53,6 +53,6 @@ architecture_and_training:
     goal: 2.3019480575561526
     acceleration: 36.898061233520508
 evaluation:
-  command: ./build/apps/saga/saga eval --planners saga,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
+  command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
   success_rate: {2: 0.32, 3: 0.28, 4: 0.28, 5: 0.30, 6: 0.32}
   table: results/main/table.md
