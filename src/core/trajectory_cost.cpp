@@ -1,5 +1,6 @@
 #include "saga/core/trajectory_cost.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "saga/core/error.hpp"
@@ -15,11 +16,13 @@ CostWeights read_cost_weights(const Config& config) {
       .field("goal", w.goal)
       .field("safety_d0_m", w.safety_d0_m)
       .field("safety_sigma_m", w.safety_sigma_m)
+      .field("ceiling_m", w.ceiling_m)
       .field("safety_samples", w.safety_samples)
       .field("traj", w.traj)
       .field("score", w.score)
       .finish();
   if (w.safety_samples < 1) throw error(config.source(), ": cost.safety_samples must be >= 1");
+  if (!(w.ceiling_m >= 0.0)) throw error(config.source(), ": cost.ceiling_m must be >= 0 (0 = no ceiling)");
   if (!(w.safety_sigma_m > 0.0)) throw error(config.source(), ": cost.safety_sigma_m must be > 0");
   return w;
 }
@@ -40,7 +43,8 @@ TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const
   c.smoothness = body.jerk_integral();
   c.acceleration = body.acceleration_integral();
   for (int k = 1; k <= w.safety_samples; ++k) {
-    const double d = distance(R_wb * body.position(T * k / w.safety_samples) + position);
+    const Vec3 p = R_wb * body.position(T * k / w.safety_samples) + position;
+    const double d = w.ceiling_m > 0.0 ? std::min(distance(p), w.ceiling_m - p.z()) : distance(p);
     c.safety += std::exp(-(d - w.safety_d0_m) / w.safety_sigma_m);
   }
   c.safety /= w.safety_samples;

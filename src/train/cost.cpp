@@ -132,7 +132,8 @@ CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const
   const auto pos_b = torch::einsum("bnam,km->bnka", {coeffs, basis.to(coeffs.options())});  // [B, N, n, 3]
   const auto pos_w = torch::einsum("bij,bnkj->bnki", {in.R_wb, pos_b}) + in.position.view({-1, 1, 1, 3});
   const auto B = pos_w.size(0), N = pos_w.size(1);
-  const auto d = esdf.sample(pos_w.reshape({B, N * n, 3}), in.map_index).view({B, N, n});
+  auto d = esdf.sample(pos_w.reshape({B, N * n, 3}), in.map_index).view({B, N, n});
+  if (w.ceiling_m > 0.0) d = torch::minimum(d, w.ceiling_m - pos_w.select(3, 2));  // the virtual ceiling
   c.safety = torch::exp(-(d - w.safety_d0_m) / w.safety_sigma_m).mean(2);
   // Goal: progress along the goal direction against the distance to the goal.
   const auto gn = in.goal.norm(2, 1, /*keepdim=*/true);                 // [B, 1]

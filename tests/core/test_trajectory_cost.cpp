@@ -55,6 +55,21 @@ TEST(TrajectoryCost, RestToRestMinimumJerkAndWorldSamples) {
   }
 }
 
+TEST(TrajectoryCost, VirtualCeilingIsTheNearerObstacleAboveIt) {
+  // Level flight at z = 3 with obstacles 10 m away: a ceiling at 4 m makes every sample 1 m clear.
+  State start, end;
+  start.velocity = end.velocity = Vec3(3, 0, 0);
+  end.position = Vec3(6, 0, 0);
+  const Quintic q(start, end, 2.0);
+  CostWeights w;
+  const auto far = [](const Vec3&) { return 10.0; };
+  const double open = trajectory_cost(q, Vec3(10, 0, 0), Mat3::Identity(), Vec3(0, 0, 3), w, far).safety;
+  w.ceiling_m = 4.0;
+  const double capped = trajectory_cost(q, Vec3(10, 0, 0), Mat3::Identity(), Vec3(0, 0, 3), w, far).safety;
+  EXPECT_NEAR(open, std::exp(-(10.0 - w.safety_d0_m) / w.safety_sigma_m), 1e-12);
+  EXPECT_NEAR(capped, std::exp(-(1.0 - w.safety_d0_m) / w.safety_sigma_m), 1e-12);
+}
+
 TEST(TrajectoryCost, GoalAtTheVehicleIsAnError) {
   const Quintic q(State{}, State{}, 1.0);
   EXPECT_THROW(trajectory_cost(q, Vec3::Zero(), Mat3::Identity(), Vec3::Zero(), CostWeights{}, [](const Vec3&) { return 1.0; }),

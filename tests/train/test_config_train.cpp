@@ -20,6 +20,9 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(a.safety, b.safety);
   EXPECT_EQ(a.goal, b.goal);
   EXPECT_EQ(a.safety_samples, b.safety_samples);
+  EXPECT_EQ(a.safety_d0_m, b.safety_d0_m);
+  EXPECT_EQ(a.safety_sigma_m, b.safety_sigma_m);
+  EXPECT_EQ(a.ceiling_m, b.ceiling_m);
   const AugmentConfig ga = read_augment_config(file), gb = read_augment_config(none);
   EXPECT_EQ(ga.vy_sigma, gb.vy_sigma);
   EXPECT_EQ(ga.goal_pull_probability, gb.goal_pull_probability);

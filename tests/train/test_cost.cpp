@@ -84,6 +84,9 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
   const CostTerms c = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w);
   const double T = horizon_s(lc, lim);
   for (int b = 0; b < 6; ++b) {
+    CostWeights wb = w;
+    wb.ceiling_m = f.poses[b].position.z() + 1.0;  // one ceiling per sample: run the batch for this one
+    const CostTerms cc = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, wb);
     for (int n = 0; n < 15; ++n) {
       AnchorOutput un;
       for (int k = 0; k < 9; ++k) un(k) = f.u[b][n][k].item<double>();
@@ -109,6 +112,11 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
       // The core (double precision, one candidate) cost is the same J.
       const auto grid = [&](const Vec3& x) { return f.grids[f.map[b]].sample(x).distance; };
       EXPECT_NEAR(saga::trajectory_cost(q, f.goal[b], R, f.poses[b].position, w, grid).total, J, 1e-9 * (1 + J));
+      // With a virtual ceiling the batched and the core costs still agree.
+      CostWeights wc = w;
+      wc.ceiling_m = f.poses[b].position.z() + 1.0;
+      const double Jc = saga::trajectory_cost(q, f.goal[b], R, f.poses[b].position, wc, grid).total;
+      EXPECT_NEAR(cc.total[b][n].item<double>(), Jc, 1e-5 * (1 + Jc));
     }
   }
 }

@@ -20,6 +20,7 @@ struct CostWeights {
   double goal = 0.15;                 // SmoothL1(|g|, p_T . g_hat)
   double safety_d0_m = 1.2;
   double safety_sigma_m = 0.6;
+  double ceiling_m = 0.0;             // > 0: a virtual ceiling at this world height is an obstacle
   int safety_samples = 30;            // at t = T k / n, k = 1..n
   double traj = 1.0;                  // w_traj
   double score = 1.0;                 // w_score
@@ -33,7 +34,8 @@ struct TrajectoryCost {
 };
 
 // `body` is a body-frame quintic from the vehicle (p(0) = 0); the vehicle is at `position` with
-// attitude `R_wb`; `distance` answers the signed obstacle distance at a world point.
+// attitude `R_wb`; `distance` answers the signed obstacle distance at a world point (the virtual
+// ceiling, when set, is applied on top of it).
 TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const Mat3& R_wb, const Vec3& position,
                                const CostWeights& w, const std::function<double(const Vec3&)>& distance);
 
