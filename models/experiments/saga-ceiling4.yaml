@@ -56,8 +56,8 @@ architecture_and_training:
     goal: 2.7245028871536254
     acceleration: 45.012058816528324
 evaluation:
-  command: ./build/apps/saga/saga eval --planners saga-ceiling4 --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/ceiling4
+  command: ./build/apps/saga/saga eval --planners saga-ceiling4,yopo-ceiling4 --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/ceiling4
   protocol: the default benchmark (the same 50 maps per speed as results/main)
   success_rate: {2: 0.18, 3: 0.30, 4: 0.18, 5: 0.26, 6: 0.20}
-  compare: models/saga.pt (paper objective, 10 epochs) 0/0/2/8/10%, models/yopo.pt 32/28/28/30/32%
+  compare: models/saga.pt (paper objective, 10 epochs) 0/0/2/8/10%, models/yopo.pt 32/28/28/30/32%, yopo-ceiling4 30/32/24/32/14%
   table: results/experiments/ceiling4/table.md
