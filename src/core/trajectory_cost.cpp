@@ -34,22 +34,34 @@ double smooth_l1(double x, double y) {  // LibTorch's default, beta = 1
 }
 }  // namespace
 
-TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const Mat3& R_wb, const Vec3& position,
-                               const CostWeights& w, const std::function<double(const Vec3&)>& distance) {
+TrajectoryCost motion_cost(const Quintic& body, const Vec3& goal_body, const CostWeights& w) {
   const double gn = goal_body.norm();
   if (!(gn > 0.0) || !std::isfinite(gn)) throw error("trajectory cost: the goal must be finite and away from the vehicle");
   TrajectoryCost c;
-  const double T = body.duration();
   c.smoothness = body.jerk_integral();
   c.acceleration = body.acceleration_integral();
+  c.goal = smooth_l1(body.position(body.duration()).dot(goal_body / gn), gn);
+  c.total = w.smoothness * c.smoothness + w.acceleration * c.acceleration + w.goal * c.goal;
+  return c;
+}
+
+double safety_cost(const Quintic& body, const Mat3& R_wb, const Vec3& position, const CostWeights& w,
+                   const std::function<double(const Vec3&)>& distance) {
+  const double T = body.duration();
+  double safety = 0.0;
   for (int k = 1; k <= w.safety_samples; ++k) {
     const Vec3 p = R_wb * body.position(T * k / w.safety_samples) + position;
     const double d = w.ceiling_m > 0.0 ? std::min(distance(p), w.ceiling_m - p.z()) : distance(p);
-    c.safety += std::exp(-(d - w.safety_d0_m) / w.safety_sigma_m);
+    safety += std::exp(-(d - w.safety_d0_m) / w.safety_sigma_m);
   }
-  c.safety /= w.safety_samples;
-  c.goal = smooth_l1(body.position(T).dot(goal_body / gn), gn);
-  c.total = w.smoothness * c.smoothness + w.acceleration * c.acceleration + w.safety * c.safety + w.goal * c.goal;
+  return safety / w.safety_samples;
+}
+
+TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const Mat3& R_wb, const Vec3& position,
+                               const CostWeights& w, const std::function<double(const Vec3&)>& distance) {
+  TrajectoryCost c = motion_cost(body, goal_body, w);
+  c.safety = safety_cost(body, R_wb, position, w, distance);
+  c.total += w.safety * c.safety;
   return c;
 }
 

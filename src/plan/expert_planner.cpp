@@ -57,14 +57,11 @@ PlanResult ExpertPlanner::plan(const PlanRequest& r) {
             u(3) = us;
             const State end = decode_anchor(lattice_.anchor(i), u, options_.lattice, options_.limits);
             const Quintic q(start_train, end, horizon_train_s_);
-            // The cheap terms first: the safety term is >= 0, so a candidate already dearer than
-            // this anchor's best needs no distance queries.
-            const double gn = r.goal_body.norm();
-            const double proj = end.position.dot(r.goal_body / gn), d = std::abs(proj - gn);
-            const double partial = w.smoothness * q.jerk_integral() + w.acceleration * q.acceleration_integral() +
-                                   w.goal * (d < 1.0 ? 0.5 * d * d : d - 0.5);  // a lower bound of J
-            if (partial >= best.score) continue;
-            const double total = trajectory_cost(q, r.goal_body, r.R_wb, r.position_world, w, distance).total;
+            // The distance-free terms first: they bound J from below, so a candidate already
+            // dearer than this anchor's best needs no distance queries.
+            const TrajectoryCost motion = motion_cost(q, r.goal_body, w);
+            if (motion.total >= best.score) continue;
+            const double total = motion.total + w.safety * safety_cost(q, r.R_wb, r.position_world, w, distance);
             if (total < best.score) {
               best.score = total;
               best.terminal_body = decode_anchor(lattice_.anchor(i), u, options_.lattice, limits_);

@@ -52,6 +52,10 @@ TEST(TrajectoryCost, RestToRestMinimumJerkAndWorldSamples) {
     EXPECT_NEAR(c.acceleration, 120.0 * L * L / (7.0 * std::pow(T, 3)), 1e-8 * (1 + c.acceleration));
     EXPECT_NEAR(c.safety, safety / 7.0, 1e-12);
     EXPECT_NEAR(c.goal, 0.5 * 0.25, 1e-9);
+    // J is its distance-free part plus the weighted safety term.
+    const auto height = [](const Vec3& p) { return p.z(); };
+    EXPECT_NEAR(motion_cost(q, (L + 0.5) * dir, w).total + w.safety * safety_cost(q, R, pose.position, w, height), c.total,
+                1e-12 * (1 + c.total));
   }
 }
 

@@ -39,4 +39,10 @@ struct TrajectoryCost {
 TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const Mat3& R_wb, const Vec3& position,
                                const CostWeights& w, const std::function<double(const Vec3&)>& distance);
 
+// Its two parts: the terms that need no obstacle distance (safety = 0, total without it), which
+// bound J from below since the safety term is >= 0, and the safety term alone (unweighted).
+TrajectoryCost motion_cost(const Quintic& body, const Vec3& goal_body, const CostWeights& w);
+double safety_cost(const Quintic& body, const Mat3& R_wb, const Vec3& position, const CostWeights& w,
+                   const std::function<double(const Vec3&)>& distance);
+
 }  // namespace saga
