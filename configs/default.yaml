@@ -123,7 +123,8 @@ cost:                    # training objective (REFERENCE.md 1, de-normalised at 
   goal: 0.15
   safety_d0_m: 1.2
   safety_sigma_m: 0.6
-  ceiling_m: 0.0         # > 0: a virtual ceiling at this height counts in the safety term (not the paper's)
+  ceiling_m: 4.0         # a virtual ceiling in the safety term at the top of the training poses
+                         # (dataset.pose_z_max_m); 0 = none, the paper's objective
   safety_samples: 30
   traj: 1.0
   score: 1.0

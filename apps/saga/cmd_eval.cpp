@@ -35,6 +35,7 @@ struct EvalArgs {
   ConfigOptions config;
   std::vector<std::string> merge_inputs;
   std::string merge_out;
+  std::string command_line;
 };
 
 std::vector<std::string> split_names(const std::string& s) {
@@ -46,9 +47,13 @@ std::vector<std::string> split_names(const std::string& s) {
   return out;
 }
 
+// Beside the results: the command that made them and the configuration it ran with (every
+// --config and --set merged), so that a folder of numbers says how to make it again.
 void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::string& dir, const Config& config,
-                   std::uint64_t seed) {
+                   std::uint64_t seed, const std::string& command_line) {
   std::filesystem::create_directories(dir);
+  world::write_file_atomically(dir + "/command.txt", command_line + "\n");
+  world::write_file_atomically(dir + "/config.yaml", "# the configuration of: " + command_line + "\n" + config.dump() + "\n");
   std::string jsonl;
   for (const auto& r : records) jsonl += bench::to_json_line(r) + "\n";
   world::write_file_atomically(dir + "/episodes.jsonl", jsonl);
@@ -110,7 +115,7 @@ void run_eval(const EvalArgs& a) {
                  p.done > 0 ? (std::to_string(static_cast<int>((p.total - p.done) / rate)) + " s").c_str() : "--");
   });
   std::fprintf(stderr, "\n");
-  write_outputs(records, a.out, config, c.seed);
+  write_outputs(records, a.out, config, c.seed, a.command_line);
   double sim_s = 0, wall_s = 0;
   for (const auto& r : records) sim_s += r.sim_time_s, wall_s += r.wall_s;
   std::cout << bench::results_table_markdown(records) << "\n"
@@ -136,14 +141,15 @@ void run_merge(const EvalArgs& a) {
       throw error("episode ", records[k].episode, " of ", records[k].planner, " at ", records[k].speed,
                   " m/s appears in two shards");
   std::uint64_t seed = records.empty() ? 0 : records.front().map_seed - static_cast<std::uint64_t>(records.front().episode);
-  write_outputs(records, a.merge_out, load_config(a.config), seed);
+  write_outputs(records, a.merge_out, load_config(a.config), seed, a.command_line);
   std::cout << bench::results_table_markdown(records) << "\n" << records.size() << " episodes merged -> " << a.merge_out << "\n";
 }
 
 }  // namespace
 
-void register_eval(CLI::App& app) {
+void register_eval(CLI::App& app, int argc, char** argv) {
   auto a = std::make_shared<EvalArgs>();
+  for (int i = 0; i < argc; ++i) a->command_line += (i ? " " : "") + std::string(argv[i]);
   auto* cmd = app.add_subcommand("eval", "closed-loop benchmark: planners x speeds x seeded pillar maps");
   cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt; expert (privileged: the training cost on the true map); NAME+oracle (the model's candidates ranked by that cost)")->capture_default_str();
   cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();

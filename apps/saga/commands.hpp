@@ -12,7 +12,7 @@ void register_dataset(CLI::App& app);
 void register_train(CLI::App& app, int argc, char** argv);
 void register_plan(CLI::App& app);
 void register_fly_demo(CLI::App& app);
-void register_eval(CLI::App& app);
+void register_eval(CLI::App& app, int argc, char** argv);
 #endif
 
 }  // namespace saga::cli

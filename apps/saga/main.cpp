@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   saga::cli::register_dataset(app);
   saga::cli::register_train(app, argc, argv);
   saga::cli::register_plan(app);
-  saga::cli::register_eval(app);
+  saga::cli::register_eval(app, argc, argv);
 #endif
   try {
     app.parse(argc, argv);

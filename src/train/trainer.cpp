@@ -165,8 +165,39 @@ struct Averages {
 
 const char* kCsvHeader = "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,samples_per_s,elapsed_s";
 
+// What the weights are trained for besides the network: the cost, the state augmentation and the
+// optimisation settings that change the result (not the epoch count, threads or log cadence). The
+// manifest records it; a checkpoint carries it, so a resume cannot switch objective half way.
+std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::BeginMap << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "smoothness" << YAML::Value << w.smoothness << YAML::Key << "acceleration" << YAML::Value
+    << w.acceleration << YAML::Key << "safety" << YAML::Value << w.safety << YAML::Key << "goal" << YAML::Value
+    << w.goal << YAML::Key << "safety_d0_m" << YAML::Value << w.safety_d0_m << YAML::Key << "safety_sigma_m"
+    << YAML::Value << w.safety_sigma_m << YAML::Key << "ceiling_m" << YAML::Value << w.ceiling_m << YAML::Key
+    << "safety_samples" << YAML::Value << w.safety_samples << YAML::Key << "traj" << YAML::Value << w.traj
+    << YAML::Key << "score" << YAML::Value << w.score << YAML::EndMap;
+  e << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "vx_offset" << YAML::Value << g.vx_offset << YAML::Key << "vx_lognormal_mu" << YAML::Value
+    << g.vx_lognormal_mu << YAML::Key << "vx_lognormal_sigma" << YAML::Value << g.vx_lognormal_sigma << YAML::Key
+    << "vy_sigma" << YAML::Value << g.vy_sigma << YAML::Key << "vz_sigma" << YAML::Value << g.vz_sigma << YAML::Key
+    << "a_sigma_xy" << YAML::Value << g.a_sigma_xy << YAML::Key << "a_sigma_z" << YAML::Value << g.a_sigma_z
+    << YAML::Key << "limit" << YAML::Value << g.limit << YAML::Key << "goal_length_m" << YAML::Value
+    << g.goal_length_m << YAML::Key << "goal_yaw_sigma_deg" << YAML::Value << g.goal_yaw_sigma_deg << YAML::Key
+    << "goal_pitch_sigma_deg" << YAML::Value << g.goal_pitch_sigma_deg << YAML::Key << "goal_pull_probability"
+    << YAML::Value << g.goal_pull_probability << YAML::EndMap;
+  e << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "batch_size" << YAML::Value << t.batch_size << YAML::Key << "learning_rate" << YAML::Value
+    << t.learning_rate << YAML::Key << "weight_decay" << YAML::Value << t.weight_decay << YAML::Key
+    << "grad_clip_norm" << YAML::Value << t.grad_clip_norm << YAML::Key << "val_fraction" << YAML::Value
+    << t.val_fraction << YAML::Key << "seed" << YAML::Value << t.seed << YAML::Key << "max_samples" << YAML::Value
+    << t.max_samples << YAML::EndMap << YAML::EndMap;
+  return e.c_str();
+}
+
 void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, int epoch, std::int64_t step_in_epoch,
-                     std::int64_t global_step, double elapsed, const std::string& path) {
+                     std::int64_t global_step, double elapsed, const std::string& objective, const std::string& path) {
   torch::serialize::OutputArchive a;
   torch::serialize::OutputArchive w, o;
   net->save(w);
@@ -178,6 +209,7 @@ void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, int epoch
   a.write("global_step", c10::IValue(static_cast<int64_t>(global_step)));
   a.write("elapsed_s", c10::IValue(elapsed));
   a.write("config", c10::IValue(net->config().to_yaml()));
+  a.write("objective", c10::IValue(objective));
   const std::string tmp = path + ".tmp";
   a.save_to(tmp);
   fs::rename(tmp, path);
@@ -211,6 +243,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   torch::set_num_threads(threads);
 
   fs::create_directories(run_dir);
+  const std::string objective = objective_yaml(weights, aug, tc);
   const std::string ckpt = run_dir + "/checkpoint.pt", log_path = run_dir + "/log.csv";
   const EsdfBank bank(ds.esdfs());
   mc.seed = tc.seed;
@@ -231,6 +264,11 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
     a.read("config", cfg);
     if (cfg.toStringRef() != net->config().to_yaml())
       throw error("checkpoint '", ckpt, "' was made with another model configuration; use a new --out folder");
+    c10::IValue obj;
+    if (a.try_read("objective", obj) && obj.toStringRef() != objective)
+      throw error("checkpoint '", ckpt, "' was trained with other cost, augment or train settings:\n",
+                  obj.toStringRef(), "\nthis run asks for\n", objective,
+                  "\npass the settings it was started with (see its manifest), or use a new --out folder");
     torch::serialize::InputArchive w, o;
     a.read("net", w);
     a.read("optimizer", o);
@@ -323,12 +361,12 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
                   (steps_total - global_step) * tc.batch_size / std::max(rate, 1e-9), l.loss.item<double>()});
       }
       if (tc.checkpoint_every_steps > 0 && global_step % tc.checkpoint_every_steps == 0)
-        save_checkpoint(net, opt, epoch, s + 1, global_step, el + elapsed_before, ckpt);
+        save_checkpoint(net, opt, epoch, s + 1, global_step, el + elapsed_before, objective, ckpt);
     }
     last_val = evaluate();
     log << epoch << "," << global_step << ",val," << last_val.csv() << ",0," << seconds() + elapsed_before << "\n";
     log.flush();
-    save_checkpoint(net, opt, epoch + 1, 0, global_step, seconds() + elapsed_before, ckpt);
+    save_checkpoint(net, opt, epoch + 1, 0, global_step, seconds() + elapsed_before, objective, ckpt);
   }
   if (last_val.n == 0) last_val = evaluate();
 
@@ -364,7 +402,9 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   meta << YAML::Key << "safety" << YAML::Value << summary.final_val_safety;
   meta << YAML::Key << "goal" << YAML::Value << summary.final_val_goal;
   meta << YAML::Key << "acceleration" << YAML::Value << summary.final_val_acc;
-  meta << YAML::EndMap << YAML::EndMap;
+  meta << YAML::EndMap;
+  meta << YAML::Key << "objective" << YAML::Value << YAML::Load(objective);
+  meta << YAML::EndMap;
   const std::string meta_yaml = std::string(meta.c_str()) + "\n";
   summary.model_path = run_dir + "/model.pt";
   net->eval();

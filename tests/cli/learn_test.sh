@@ -75,11 +75,14 @@ cp "$work/run/model.pt" "$work/models/saga.pt"
 cp "$work/run_yopo/model.pt" "$work/models/yopo.pt"
 ev=(eval --planners saga,yopo --speeds 2,4 --episodes 2 --seed 1000 --models-dir "$work/models" --set episode.ideal_tracking=true)
 "$saga" "${ev[@]}" --out "$work/eval" > "$work/eval.out" 2> /dev/null || fail "eval failed"
-for f in episodes.jsonl results.csv table.md success_rate.png trajectories_2.png trajectories_4.png; do
+for f in episodes.jsonl results.csv table.md success_rate.png trajectories_2.png trajectories_4.png command.txt config.yaml; do
   [ -f "$work/eval/$f" ] || fail "eval did not write $f"
 done
 [ "$(wc -l < "$work/eval/episodes.jsonl")" -eq 8 ] || fail "eval: expected 8 episode lines"
 grep -q "| Velocity | Metric | saga | yopo |" "$work/eval/table.md" || fail "table header: $(head -1 "$work/eval/table.md")"
+# The folder says how it was made: the command line and the configuration with every --set.
+grep -q -- "--set episode.ideal_tracking=true" "$work/eval/command.txt" || fail "command.txt: $(cat "$work/eval/command.txt")"
+grep -A40 "^episode:" "$work/eval/config.yaml" | grep -q "ideal_tracking: true" || fail "config.yaml lacks the --set override"
 "$saga" "${ev[@]}" --shard 0/2 --out "$work/shard0" > /dev/null 2>&1 || fail "shard 0"
 "$saga" "${ev[@]}" --shard 1/2 --out "$work/shard1" > /dev/null 2>&1 || fail "shard 1"
 "$saga" eval merge --out "$work/merged" "$work/shard0" "$work/shard1" > /dev/null 2>&1 || fail "merge"

@@ -18,7 +18,8 @@ TEST(TrajectoryCost, ConstantVelocityLineAtConstantDistanceIsClosedForm) {
   end.position = Vec3(speed * T, 0, 0);
   end.velocity = start.velocity;
   const Quintic q(start, end, T);
-  const CostWeights w;
+  CostWeights w;
+  w.ceiling_m = 0.0;  // the paper's objective: no virtual ceiling
   const auto c = trajectory_cost(q, Vec3(20, 0, 0), Mat3::Identity(), Vec3(1, 2, 3), w, [](const Vec3&) { return 2.0; });
   EXPECT_NEAR(c.smoothness, 0.0, 1e-9);
   EXPECT_NEAR(c.acceleration, 0.0, 1e-9);
@@ -44,6 +45,7 @@ TEST(TrajectoryCost, RestToRestMinimumJerkAndWorldSamples) {
     const Mat3 R = world_from_body(pose);
     CostWeights w;
     w.safety_samples = 7;
+    w.ceiling_m = 0.0;
     // Distance = world height: the samples go through R and the position.
     const auto c = trajectory_cost(q, (L + 0.5) * dir, R, pose.position, w, [](const Vec3& p) { return p.z(); });
     double safety = 0;
@@ -66,6 +68,8 @@ TEST(TrajectoryCost, VirtualCeilingIsTheNearerObstacleAboveIt) {
   end.position = Vec3(6, 0, 0);
   const Quintic q(start, end, 2.0);
   CostWeights w;
+  EXPECT_EQ(w.ceiling_m, 4.0);  // the default: the top of the training poses' band
+  w.ceiling_m = 0.0;
   const auto far = [](const Vec3&) { return 10.0; };
   const double open = trajectory_cost(q, Vec3(10, 0, 0), Mat3::Identity(), Vec3(0, 0, 3), w, far).safety;
   w.ceiling_m = 4.0;

@@ -78,7 +78,8 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
   const Fixture f(6);
   const LatticeConfig lc;
   const MotionLimits lim;
-  const CostWeights w;
+  CostWeights w;
+  w.ceiling_m = 0.0;  // the paper's objective first; the ceiling below
   const AnchorLattice lattice(lc);
   const EsdfBank bank(f.grids);
   const CostTerms c = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w);

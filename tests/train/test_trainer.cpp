@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "saga/core/error.hpp"
 #include "saga/model/model_file.hpp"
 #include "saga/train/dataset.hpp"
@@ -96,6 +98,33 @@ TEST(Trainer, SameSeedSameModelAndResumeContinuesExactly) {
   train({}, tiny(), {}, {}, dataset(), c, true, "test");
   const auto wc = weights_of(c + "/model.pt");
   for (size_t i = 0; i < wa.size(); ++i) ASSERT_TRUE(torch::equal(wa[i], wc[i])) << "parameter " << i;
+}
+
+TEST(Trainer, ManifestRecordsTheObjectiveAndResumeRefusesAnother) {
+  const std::string run = temp_dir("g");
+  TrainConfig first = tiny();
+  first.epochs = 1;
+  CostWeights w;
+  w.ceiling_m = 3.5;
+  w.goal = 0.25;
+  train({}, first, w, {}, dataset(), run, false, "test");
+  // The manifest says what the weights were trained for.
+  const YAML::Node m = YAML::LoadFile(run + "/manifest.yaml");
+  ASSERT_TRUE(m["objective"]) << "manifest has no objective block";
+  EXPECT_DOUBLE_EQ(m["objective"]["cost"]["ceiling_m"].as<double>(), 3.5);
+  EXPECT_DOUBLE_EQ(m["objective"]["cost"]["goal"].as<double>(), 0.25);
+  EXPECT_EQ(m["objective"]["train"]["batch_size"].as<int>(), first.batch_size);
+  EXPECT_DOUBLE_EQ(m["objective"]["augment"]["goal_length_m"].as<double>(), AugmentConfig{}.goal_length_m);
+  // Resuming with another objective (here the default ceiling) is refused and names both.
+  try {
+    train({}, tiny(), {}, {}, dataset(), run, true, "test");
+    FAIL() << "a resume with another cost was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ceiling_m: 3.5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ceiling_m: 4"), std::string::npos) << e.what();
+  }
+  // A longer run (more epochs) with the same objective resumes.
+  EXPECT_NO_THROW(train({}, tiny(), w, {}, dataset(), run, true, "test"));
 }
 
 TEST(Trainer, BadInputNamesTheProblem) {

@@ -20,7 +20,10 @@ struct CostWeights {
   double goal = 0.15;                 // SmoothL1(|g|, p_T . g_hat)
   double safety_d0_m = 1.2;
   double safety_sigma_m = 0.6;
-  double ceiling_m = 0.0;             // > 0: a virtual ceiling at this world height is an obstacle
+  // > 0: a virtual ceiling at this world height is an obstacle (0 = none, the paper's objective).
+  // The default is the top of the training poses' height band (dataset.pose_z_max_m): without it
+  // the cheapest candidates climb over the pillars, where no training pose ever was.
+  double ceiling_m = 4.0;
   int safety_samples = 30;            // at t = T k / n, k = 1..n
   double traj = 1.0;                  // w_traj
   double score = 1.0;                 // w_score
