@@ -30,6 +30,7 @@ target_compile_definitions(saga_core PRIVATE SAGA_VERSION_STRING="${PROJECT_VERS
 
 saga_module(world
   world/camera.cpp
+  world/clearance.cpp
   world/esdf.cpp
   world/generators.cpp
   world/geometric_world.cpp

@@ -9,7 +9,9 @@
 #include "commands.hpp"
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
+#include "saga/sim/episode.hpp"
 #include "saga/world/camera.hpp"
+#include "saga/world/clearance.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
 #include "saga/world/image_io.hpp"
@@ -29,6 +31,8 @@ struct MapArgs {
   std::string pcd;
   double pcd_spacing_m = 0.1;
   double pixels_per_m = 10.0;
+  bool stats = false;
+  int stats_samples = 20000;
   ConfigOptions config;
 };
 
@@ -59,10 +63,19 @@ Pose start_pose(const world::MapSpec& spec) {
 }
 
 void run_map(const MapArgs& a) {
-  if (a.out.empty() && a.png.empty() && a.pcd.empty())
-    throw error("saga map: give --out MAP.yaml, --png MAP.png and/or --pcd MAP.pcd");
+  if (a.out.empty() && a.png.empty() && a.pcd.empty() && !a.stats)
+    throw error("saga map: give --out MAP.yaml, --png MAP.png, --pcd MAP.pcd and/or --stats");
   const Config config = load_config(a.config);
   const world::MapSpec spec = world::generate_map(a.generator, config, a.seed);
+  if (a.stats) {
+    // Free = farther than the benchmark's collision distance from every obstacle.
+    const double free_m = sim::read_episode_config(config).collision_distance_m;
+    const world::ClearanceStats s = world::clearance_at_height(spec, spec.start.z(), a.stats_samples, a.seed, free_m);
+    std::cout << "map: " << spec.obstacles.size() << " obstacles (" << a.generator << ", seed " << a.seed << "); at the "
+              << "flight height z = " << spec.start.z() << " m, " << 100.0 * s.free / s.samples << "% of "
+              << s.samples << " random points are free (> " << free_m << " m from obstacles); their distance to the "
+              << "nearest obstacle, ground left out: mean " << s.mean_m << " m, median " << s.median_m << " m\n";
+  }
   if (!a.out.empty()) {
     ensure_parent(a.out);
     world::save_map(spec, a.out);
@@ -156,6 +169,8 @@ void register_map(CLI::App& app) {
   cmd->add_option("--pixels-per-m", args->pixels_per_m, "top view scale")->capture_default_str();
   cmd->add_option("--pcd", args->pcd, "obstacle surfaces as a binary PCD point cloud (as ROS mapping tools use)");
   cmd->add_option("--pcd-spacing", args->pcd_spacing_m, "point spacing of --pcd (m)")->capture_default_str();
+  cmd->add_flag("--stats", args->stats, "print the clutter: distance from random free points at the flight height to the nearest obstacle");
+  cmd->add_option("--stats-samples", args->stats_samples, "random points for --stats")->capture_default_str();
   add_config_options(*cmd, args->config);
   cmd->callback([args]() { run_map(*args); });
 }
