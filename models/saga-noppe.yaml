@@ -1,16 +1,17 @@
-# Manifest of models/saga-noppe.pt: the SAGA w/o PPE ablation (the SAGA network with the polar
-# positional encoding removed) trained by this project's pipeline at its default settings, on the
-# same dataset, seed and budget as saga.pt and yopo.pt. Like saga.pt it does NOT reach the
-# paper's figures (see evaluation below).
+# Manifest of models/saga-noppe.pt: the SAGA w/o PPE ablation (SAGA without the polar positional
+# encoding) trained by this project's pipeline at its default settings (configs/default.yaml,
+# whose objective is the paper's plus a virtual ceiling at 4 m, cost.ceiling_m). It does NOT
+# reach the paper's figures (see evaluation below and the README).
 model: models/saga-noppe.pt
 made_by:
   dataset: ./build/apps/saga/saga dataset --maps 10 --samples-per-map 10000 --seed 1 --out data/train
   train: ./build/apps/saga/saga train --arch saga-noppe --data data/train --out runs/saga-noppe
   copy: cp runs/saga-noppe/model.pt models/saga-noppe.pt
   note: >-
-    Run on this project's development machine (2 cores) with the default configs/default.yaml;
-    45 min 20 s wall, with light other work on the machine part of the time. Bit-for-bit
-    reproducible with train.threads=1; with 2 threads the reduction order can differ.
+    Run on this project's development machine (2 cores) in one go (saga train --arch saga-noppe ... --epochs 10 --set cost.ceiling_m=4, the same as the default command above since the ceiling became the default).
+    Training with train.threads=1 is bit-for-bit reproducible and a resumed run ends with the
+    weights of an uninterrupted one (both tested); with 2 threads the floating-point reduction
+    order of the thread pool can differ between runs.
 architecture_and_training:
   model:
     arch: saga-noppe
@@ -36,7 +37,7 @@ architecture_and_training:
   limits:
     max_speed_mps: 6
     max_accel_mps2: 6
-  command: ./build/apps/saga/saga train --arch saga-noppe --data /tmp/ds100k --out runs/saga-noppe
+  command: /tmp/saga_train_bin3 train --arch saga-noppe --data /tmp/ds100k --out runs/saga-noppe-ceiling4 --epochs 10 --set cost.ceiling_m=4
   dataset: /tmp/ds100k
   dataset_samples: 100000
   dataset_map_seeds: [16426749733908472274, 11307929391937519715, 18243076694608661927, 16110625466869992751, 10792541344497096107, 8397212290477484817, 1369934104214511751, 11820614438990854082, 5757919801465953415, 13420832227164671130]
@@ -45,21 +46,61 @@ architecture_and_training:
   batch_size: 16
   learning_rate: 0.00014999999999999999
   steps: 56250
-  training_seconds: 2720.3724243319998
+  training_seconds: 2080.230373588
   threads: 2
-  final_train_loss: 2.9088870859146119
+  final_train_loss: 3.7006760072708129
   final_val:
-    loss: 2.9198067829132079
-    score: 0.15139986093044283
-    smoothness: 240.36776623535158
-    safety: 1.9144477132797242
-    goal: 2.4469512109756471
-    acceleration: 38.405139947509767
+    loss: 3.6383824394226076
+    score: 0.20717634004354477
+    smoothness: 307.07582243652342
+    safety: 2.4172844829559326
+    goal: 2.741920500946045
+    acceleration: 44.86999942626953
+objective:  # configs/default.yaml sections cost, augment, train (epochs 10)
+  cost:                    # training objective (REFERENCE.md 1, de-normalised at 6 m/s)
+    smoothness: 0.0012860082304526749   # 10 / 6^5
+    acceleration: 0.0046296296296296294 # 1 / 6^3
+    safety: 1.0
+    goal: 0.15
+    safety_d0_m: 1.2
+    safety_sigma_m: 0.6
+    ceiling_m: 4.0         # a virtual ceiling in the safety term at the top of the training poses
+                           # (dataset.pose_z_max_m); 0 = none, the paper's objective
+    safety_samples: 30
+    traj: 1.0
+    score: 1.0
+  augment:                 # motion-state augmentation per sample (REFERENCE.md 1)
+    vx_offset: 1.2
+    vx_lognormal_mu: 0.6
+    vx_lognormal_sigma: 2.0
+    vy_sigma: 0.45
+    vz_sigma: 0.3
+    a_sigma_xy: 0.5
+    a_sigma_z: 0.3
+    limit: 1.2
+    goal_length_m: 10.0
+    goal_yaw_sigma_deg: 20.0
+    goal_pitch_sigma_deg: 10.0
+    goal_pull_probability: 0.1
+  train:
+    epochs: 10
+    batch_size: 16
+    learning_rate: 0.00015
+    weight_decay: 0.01
+    grad_clip_norm: 5.0
+    val_fraction: 0.1
+    seed: 0
+    threads: 0
+    checkpoint_every_steps: 500
+    log_every_steps: 50
+    max_samples: 0
 dataset_map_seeds_note: >-
   The training maps are 60 x 60 m pillar and forest maps whose generator seeds (listed above) are
-  derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1049.
+  derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1049
+  (and the density sweep the same seeds at other densities).
 evaluation:
   command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
   protocol: DESIGN.md pillars benchmark, SO3 controller, planning from the reference state at 30 Hz
-  success_rate: {2: 0.02, 3: 0.02, 4: 0.02, 5: 0.06, 6: 0.06}
+  success_rate: {2: 0.22, 3: 0.18, 4: 0.12, 5: 0.14, 6: 0.20}
   table: results/main/table.md
+  density_sweep: results/density/table.md (scripts/density_sweep.sh results/density 0.03,0.05,0.08,0.125 saga,saga-noppe,yopo 2,3,4 50)

@@ -1,15 +1,16 @@
 # Manifest of models/saga.pt: the SAGA network trained by this project's pipeline at its
-# default settings. It does NOT yet reach the paper's claims (see evaluation below): it is
-# shipped so that `saga demo` flies, and as the baseline the next training work improves on.
+# default settings (configs/default.yaml, whose objective is the paper's plus a virtual ceiling at
+# 4 m, cost.ceiling_m). It does NOT reach the paper's figures (see evaluation below and the README).
 model: models/saga.pt
 made_by:
   dataset: ./build/apps/saga/saga dataset --maps 10 --samples-per-map 10000 --seed 1 --out data/train
   train: ./build/apps/saga/saga train --arch saga --data data/train --out runs/saga
   copy: cp runs/saga/model.pt models/saga.pt
   note: >-
-    Run on this project's development machine (2 cores) with the default configs/default.yaml.
-    Training with train.threads=1 is bit-for-bit reproducible (tested); with 2 threads the
-    floating-point reduction order of the thread pool can differ between runs.
+    Run on this project's development machine (2 cores). It was trained in two parts: 6 epochs as the ceiling experiment (saga train ... --epochs 6 --set cost.ceiling_m=4, 25 min), then continued to 10 (--resume --epochs 10, 25 min, other work sharing the cores part of the time); the learning rate is constant and every epoch's shuffle and augmentation are seeded by the epoch, so this equals the one-command run above.
+    Training with train.threads=1 is bit-for-bit reproducible and a resumed run ends with the
+    weights of an uninterrupted one (both tested); with 2 threads the floating-point reduction
+    order of the thread pool can differ between runs.
 architecture_and_training:
   model:
     arch: saga
@@ -35,7 +36,7 @@ architecture_and_training:
   limits:
     max_speed_mps: 6
     max_accel_mps2: 6
-  command: ./build/apps/saga/saga train --arch saga --data /tmp/ds100k --out runs/saga
+  command: /tmp/saga_train_bin3 train --arch saga --data /tmp/ds100k --out runs/saga-ceiling4 --epochs 10 --set cost.ceiling_m=4 --resume
   dataset: /tmp/ds100k
   dataset_samples: 100000
   dataset_map_seeds: [16426749733908472274, 11307929391937519715, 18243076694608661927, 16110625466869992751, 10792541344497096107, 8397212290477484817, 1369934104214511751, 11820614438990854082, 5757919801465953415, 13420832227164671130]
@@ -44,21 +45,61 @@ architecture_and_training:
   batch_size: 16
   learning_rate: 0.00014999999999999999
   steps: 56250
-  training_seconds: 2723.9320062480001
+  training_seconds: 2977.8866016379998
   threads: 2
-  final_train_loss: 2.8693075227737426
+  final_train_loss: 3.6435058736801147
   final_val:
-    loss: 2.8880267696380617
-    score: 0.14029219428300857
-    smoothness: 241.65781420898438
-    safety: 1.9062933908462525
-    goal: 2.3249450733184815
-    acceleration: 39.295898974609379
+    loss: 3.5932866096496583
+    score: 0.18954651226997377
+    smoothness: 303.27134619140628
+    safety: 2.4057785238265992
+    goal: 2.6428635608673097
+    acceleration: 45.688871627807622
+objective:  # configs/default.yaml sections cost, augment, train (epochs 10)
+  cost:                    # training objective (REFERENCE.md 1, de-normalised at 6 m/s)
+    smoothness: 0.0012860082304526749   # 10 / 6^5
+    acceleration: 0.0046296296296296294 # 1 / 6^3
+    safety: 1.0
+    goal: 0.15
+    safety_d0_m: 1.2
+    safety_sigma_m: 0.6
+    ceiling_m: 4.0         # a virtual ceiling in the safety term at the top of the training poses
+                           # (dataset.pose_z_max_m); 0 = none, the paper's objective
+    safety_samples: 30
+    traj: 1.0
+    score: 1.0
+  augment:                 # motion-state augmentation per sample (REFERENCE.md 1)
+    vx_offset: 1.2
+    vx_lognormal_mu: 0.6
+    vx_lognormal_sigma: 2.0
+    vy_sigma: 0.45
+    vz_sigma: 0.3
+    a_sigma_xy: 0.5
+    a_sigma_z: 0.3
+    limit: 1.2
+    goal_length_m: 10.0
+    goal_yaw_sigma_deg: 20.0
+    goal_pitch_sigma_deg: 10.0
+    goal_pull_probability: 0.1
+  train:
+    epochs: 10
+    batch_size: 16
+    learning_rate: 0.00015
+    weight_decay: 0.01
+    grad_clip_norm: 5.0
+    val_fraction: 0.1
+    seed: 0
+    threads: 0
+    checkpoint_every_steps: 500
+    log_every_steps: 50
+    max_samples: 0
 dataset_map_seeds_note: >-
   The training maps are 60 x 60 m pillar and forest maps whose generator seeds (listed above) are
-  derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1049.
+  derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1049
+  (and the density sweep the same seeds at other densities).
 evaluation:
   command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
   protocol: DESIGN.md pillars benchmark, SO3 controller, planning from the reference state at 30 Hz
-  success_rate: {2: 0.00, 3: 0.00, 4: 0.02, 5: 0.08, 6: 0.10}
+  success_rate: {2: 0.32, 3: 0.22, 4: 0.26, 5: 0.36, 6: 0.34}
   table: results/main/table.md
+  density_sweep: results/density/table.md (scripts/density_sweep.sh results/density 0.03,0.05,0.08,0.125 saga,saga-noppe,yopo 2,3,4 50)

@@ -165,6 +165,11 @@ struct Averages {
 
 const char* kCsvHeader = "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,samples_per_s,elapsed_s";
 
+template <class T>
+void put(YAML::Emitter& e, const char* key, const T& value) {
+  e << YAML::Key << key << YAML::Value << value;
+}
+
 // What the weights are trained for besides the network: the cost, the state augmentation and the
 // optimisation settings that change the result (not the epoch count, threads or log cadence). The
 // manifest records it; a checkpoint carries it, so a resume cannot switch objective half way.
@@ -172,27 +177,38 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::BeginMap << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "smoothness" << YAML::Value << w.smoothness << YAML::Key << "acceleration" << YAML::Value
-    << w.acceleration << YAML::Key << "safety" << YAML::Value << w.safety << YAML::Key << "goal" << YAML::Value
-    << w.goal << YAML::Key << "safety_d0_m" << YAML::Value << w.safety_d0_m << YAML::Key << "safety_sigma_m"
-    << YAML::Value << w.safety_sigma_m << YAML::Key << "ceiling_m" << YAML::Value << w.ceiling_m << YAML::Key
-    << "safety_samples" << YAML::Value << w.safety_samples << YAML::Key << "traj" << YAML::Value << w.traj
-    << YAML::Key << "score" << YAML::Value << w.score << YAML::EndMap;
-  e << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "vx_offset" << YAML::Value << g.vx_offset << YAML::Key << "vx_lognormal_mu" << YAML::Value
-    << g.vx_lognormal_mu << YAML::Key << "vx_lognormal_sigma" << YAML::Value << g.vx_lognormal_sigma << YAML::Key
-    << "vy_sigma" << YAML::Value << g.vy_sigma << YAML::Key << "vz_sigma" << YAML::Value << g.vz_sigma << YAML::Key
-    << "a_sigma_xy" << YAML::Value << g.a_sigma_xy << YAML::Key << "a_sigma_z" << YAML::Value << g.a_sigma_z
-    << YAML::Key << "limit" << YAML::Value << g.limit << YAML::Key << "goal_length_m" << YAML::Value
-    << g.goal_length_m << YAML::Key << "goal_yaw_sigma_deg" << YAML::Value << g.goal_yaw_sigma_deg << YAML::Key
-    << "goal_pitch_sigma_deg" << YAML::Value << g.goal_pitch_sigma_deg << YAML::Key << "goal_pull_probability"
-    << YAML::Value << g.goal_pull_probability << YAML::EndMap;
-  e << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "batch_size" << YAML::Value << t.batch_size << YAML::Key << "learning_rate" << YAML::Value
-    << t.learning_rate << YAML::Key << "weight_decay" << YAML::Value << t.weight_decay << YAML::Key
-    << "grad_clip_norm" << YAML::Value << t.grad_clip_norm << YAML::Key << "val_fraction" << YAML::Value
-    << t.val_fraction << YAML::Key << "seed" << YAML::Value << t.seed << YAML::Key << "max_samples" << YAML::Value
-    << t.max_samples << YAML::EndMap << YAML::EndMap;
+  put(e, "smoothness", w.smoothness);
+  put(e, "acceleration", w.acceleration);
+  put(e, "safety", w.safety);
+  put(e, "goal", w.goal);
+  put(e, "safety_d0_m", w.safety_d0_m);
+  put(e, "safety_sigma_m", w.safety_sigma_m);
+  put(e, "ceiling_m", w.ceiling_m);
+  put(e, "safety_samples", w.safety_samples);
+  put(e, "traj", w.traj);
+  put(e, "score", w.score);
+  e << YAML::EndMap << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;
+  put(e, "vx_offset", g.vx_offset);
+  put(e, "vx_lognormal_mu", g.vx_lognormal_mu);
+  put(e, "vx_lognormal_sigma", g.vx_lognormal_sigma);
+  put(e, "vy_sigma", g.vy_sigma);
+  put(e, "vz_sigma", g.vz_sigma);
+  put(e, "a_sigma_xy", g.a_sigma_xy);
+  put(e, "a_sigma_z", g.a_sigma_z);
+  put(e, "limit", g.limit);
+  put(e, "goal_length_m", g.goal_length_m);
+  put(e, "goal_yaw_sigma_deg", g.goal_yaw_sigma_deg);
+  put(e, "goal_pitch_sigma_deg", g.goal_pitch_sigma_deg);
+  put(e, "goal_pull_probability", g.goal_pull_probability);
+  e << YAML::EndMap << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
+  put(e, "batch_size", t.batch_size);
+  put(e, "learning_rate", t.learning_rate);
+  put(e, "weight_decay", t.weight_decay);
+  put(e, "grad_clip_norm", t.grad_clip_norm);
+  put(e, "val_fraction", t.val_fraction);
+  put(e, "seed", t.seed);
+  put(e, "max_samples", t.max_samples);
+  e << YAML::EndMap << YAML::EndMap;
   return e.c_str();
 }
 
