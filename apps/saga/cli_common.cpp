@@ -63,4 +63,10 @@ void ensure_parent(const std::string& path) {
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
 }
 
+std::string joined_command_line(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) line += (i ? " " : "") + std::string(argv[i]);
+  return line;
+}
+
 }  // namespace saga::cli

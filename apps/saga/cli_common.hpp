@@ -31,4 +31,7 @@ bool progress_due(std::chrono::steady_clock::time_point& last, bool final_update
 // Creates the folder of a file about to be written, when it has one.
 void ensure_parent(const std::string& path);
 
+// The arguments joined by spaces, as run: what manifests and result folders record.
+std::string joined_command_line(int argc, char** argv);
+
 }  // namespace saga::cli

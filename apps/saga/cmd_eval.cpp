@@ -149,7 +149,7 @@ void run_merge(const EvalArgs& a) {
 
 void register_eval(CLI::App& app, int argc, char** argv) {
   auto a = std::make_shared<EvalArgs>();
-  for (int i = 0; i < argc; ++i) a->command_line += (i ? " " : "") + std::string(argv[i]);
+  a->command_line = joined_command_line(argc, argv);
   auto* cmd = app.add_subcommand("eval", "closed-loop benchmark: planners x speeds x seeded pillar maps");
   cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt; expert (privileged: the training cost on the true map); NAME+oracle (the model's candidates ranked by that cost)")->capture_default_str();
   cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();

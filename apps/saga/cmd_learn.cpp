@@ -175,7 +175,7 @@ void register_dataset(CLI::App& app) {
 
 void register_train(CLI::App& app, int argc, char** argv) {
   auto a = std::make_shared<TrainArgs>();
-  for (int i = 0; i < argc; ++i) a->command_line += (i ? " " : "") + std::string(argv[i]);
+  a->command_line = joined_command_line(argc, argv);
   auto* cmd = app.add_subcommand("train", "train a planner network through the differentiable trajectory cost");
   cmd->add_option("--arch", a->arch, "saga, saga-noppe or yopo")->capture_default_str();
   cmd->add_option("--backbone", a->backbone, "compact, resnet14 or resnet18")->capture_default_str();
