@@ -136,7 +136,8 @@ std::string to_json_line(const EpisodeRecord& r) {
      << ", \"avg_safety_m\": " << num(r.metrics.avg_clearance_m) << ", \"min_safety_m\": "
      << num(r.metrics.min_clearance_m) << ", \"smoothness\": " << num(r.metrics.smoothness)
      << ", \"latency_ms\": " << num(r.metrics.mean_latency_ms) << ", \"max_speed_mps\": "
-     << num(r.metrics.max_speed_mps) << ", \"plans\": " << r.plans << ", \"sim_time_s\": " << num(r.sim_time_s)
+     << num(r.metrics.max_speed_mps) << ", \"anchor_switch_rate\": " << num(r.metrics.anchor_switch_rate)
+     << ", \"plans\": " << r.plans << ", \"sim_time_s\": " << num(r.sim_time_s)
      << ", \"wall_s\": " << num(r.wall_s) << ", \"path\": [";
   for (size_t i = 0; i < r.path.size(); ++i)
     os << (i ? ", " : "") << "[" << num(r.path[i].x()) << ", " << num(r.path[i].y()) << ", " << num(r.path[i].z()) << "]";
@@ -163,6 +164,9 @@ EpisodeRecord from_json_line(const std::string& line) {
   r.metrics.smoothness = to_d(field(line, "smoothness"), line);
   r.metrics.mean_latency_ms = to_d(field(line, "latency_ms"), line);
   r.metrics.max_speed_mps = to_d(field(line, "max_speed_mps"), line);
+  // Added later: records written before it read as NaN.
+  r.metrics.anchor_switch_rate = line.find("\"anchor_switch_rate\": ") == std::string::npos
+                                     ? std::nan("") : to_d(field(line, "anchor_switch_rate"), line);
   r.plans = static_cast<int>(to_d(field(line, "plans"), line));
   r.sim_time_s = to_d(field(line, "sim_time_s"), line);
   r.wall_s = to_d(field(line, "wall_s"), line);

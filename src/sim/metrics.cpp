@@ -15,6 +15,7 @@ FlightMetrics compute_metrics(const std::vector<TracePoint>& trace, const world:
   m.min_clearance_m = std::numeric_limits<double>::infinity();
   int planned = 0;
   double latency_sum = 0.0;
+  int previous_anchor = -1, switches = 0;
   for (size_t k = 0; k < trace.size(); ++k) {
     const TracePoint& p = trace[k];
     const double d = world.distance(p.position);
@@ -24,6 +25,8 @@ FlightMetrics compute_metrics(const std::vector<TracePoint>& trace, const world:
     if (p.chosen_anchor >= 0) {
       ++planned;
       latency_sum += p.planning_latency_ms;
+      if (previous_anchor >= 0 && p.chosen_anchor != previous_anchor) ++switches;
+      previous_anchor = p.chosen_anchor;
     }
     if (k > 0) {
       const TracePoint& q = trace[k - 1];
@@ -36,6 +39,7 @@ FlightMetrics compute_metrics(const std::vector<TracePoint>& trace, const world:
   }
   m.avg_clearance_m = clearance_sum / static_cast<double>(trace.size());
   m.mean_latency_ms = planned > 0 ? latency_sum / planned : 0.0;
+  m.anchor_switch_rate = planned > 1 ? static_cast<double>(switches) / (planned - 1) : 0.0;
   return m;
 }
 

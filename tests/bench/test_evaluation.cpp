@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "saga/bench/evaluation.hpp"
@@ -67,6 +69,13 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
     EXPECT_EQ(to_json_line(back), to_json_line(r));
   }
   EXPECT_THROW(from_json_line("{\"planner\": \"x\"}"), Error);
+  // A record written before anchor_switch_rate existed still reads, the rate as NaN.
+  std::string old = to_json_line(records.front());
+  const auto at = old.find(", \"anchor_switch_rate\": ");
+  ASSERT_NE(at, std::string::npos);
+  old.erase(at, old.find(", \"plans\": ") - at);
+  EXPECT_TRUE(std::isnan(from_json_line(old).metrics.anchor_switch_rate));
+  EXPECT_EQ(from_json_line(old).plans, records.front().plans);
   const std::string table = results_table_markdown(records);
   EXPECT_NE(table.find("| Velocity | Metric | goal | straight |"), std::string::npos) << table;
   EXPECT_NE(table.find("Success Rate"), std::string::npos);

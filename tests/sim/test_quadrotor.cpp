@@ -100,6 +100,11 @@ TEST(Metrics, StraightLineAtConstantSpeed) {
   EXPECT_NEAR(f.min_clearance_m, 2.0, 1e-12);
   EXPECT_NEAR(f.max_speed_mps, 3.0, 1e-12);
   EXPECT_NEAR(f.mean_latency_ms, 1.5, 1e-12);  // 13 plans of 2 ms, 13 of 1 ms
+  EXPECT_EQ(f.anchor_switch_rate, 0.0);          // always anchor 7
+  // Plans at k = 0, 10, ..., 250 (26): switch to anchor 8 at k = 50 and back at k = 60 -> 2 of 25.
+  trace[50].chosen_anchor = 8;
+  EXPECT_NEAR(compute_metrics(trace, w).anchor_switch_rate, 2.0 / 25.0, 1e-15);
+  trace[50].chosen_anchor = 7;
   // A commanded acceleration step of 1 m/s^2 over one 0.02 s interval: (1 / 0.02)^2 * 0.02 = 50.
   trace[100].command_acceleration = Vec3(1, 0, 0);
   for (size_t k = 101; k < trace.size(); ++k) trace[k].command_acceleration = Vec3(1, 0, 0);

@@ -29,6 +29,8 @@ struct FlightMetrics {
   double smoothness = 0.0;          // m^2 / s^5
   double mean_latency_ms = 0.0;     // over the points that planned
   double max_speed_mps = 0.0;
+  // Decision consistency: the share of plans whose chosen anchor differs from the previous plan's.
+  double anchor_switch_rate = 0.0;
 };
 
 // `trace` sampled at the control rate (uniform spacing; the first interval is taken as dt).
