@@ -105,7 +105,10 @@ void write_top_view(const MapSpec& spec, const std::string& path, const TopViewO
   const int margin = 40;
   const double w_m = spec.bounds.max.x() - spec.bounds.min.x(), h_m = spec.bounds.max.y() - spec.bounds.min.y();
   const int W = static_cast<int>(std::ceil(w_m * ppm)) + 2 * margin;
-  const int H = static_cast<int>(std::ceil(h_m * ppm)) + 2 * margin;
+  // The legend gets rows of its own below the map, so that it never covers an obstacle.
+  const int legend_rows = static_cast<int>(std::min(opt.path_labels.size(), opt.paths.size()));
+  const int map_bottom = static_cast<int>(std::ceil(h_m * ppm)) + margin;
+  const int H = map_bottom + margin + 16 * legend_rows;
   if (static_cast<double>(W) * H > 1e8) throw error("top view of ", W, "x", H, " pixels is too large");
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   auto px = [&](const Vec3& p) {
@@ -174,7 +177,7 @@ void write_top_view(const MapSpec& spec, const std::string& path, const TopViewO
                                : cv::Scalar(200, 60, 0);
     for (size_t k = 1; k < path_pts.size(); ++k) cv::line(img, px(path_pts[k - 1]), px(path_pts[k]), col, 2, cv::LINE_AA);
     if (n < opt.path_labels.size()) {
-      const cv::Point at(W - 300, H - margin / 2 - 16 * static_cast<int>(opt.paths.size() - n) + 4);
+      const cv::Point at(W - 300, map_bottom + 20 + 16 * static_cast<int>(n));
       cv::line(img, at + cv::Point(0, -4), at + cv::Point(20, -4), col, 3);
       cv::putText(img, opt.path_labels[n], at + cv::Point(26, 0), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
                   cv::LINE_AA);

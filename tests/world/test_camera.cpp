@@ -164,5 +164,31 @@ TEST(DepthImageFiles, MillimetrePngRoundTripAndBadFiles) {
   EXPECT_THROW(write_depth_png_mm(img, "/nonexistent_dir/d.png"), Error);
 }
 
+TEST(TopView, LegendRowsLieBelowTheMapAndCoverNothing) {
+  const std::filesystem::path dir = saga::testing::temp_dir("top_view");
+  MapSpec m = empty_map(false);
+  m.start = Vec3(-25, -25, 1.5);
+  m.goal = Vec3(25, 25, 1.5);
+  // Pillars in the bottom-right corner, where the legend used to be drawn.
+  for (int k = 0; k < 5; ++k) m.obstacles.emplace_back(Cylinder{Vec3(27 - k, -28, 0), Vec3(27 - k, -28, 10), 0.4});
+  TopViewOptions plain;
+  plain.paths = {{Vec3(-25, -25, 1.5), Vec3(28, -29, 1.5)}, {Vec3(-25, -25, 1.5), Vec3(25, 25, 1.5)}};
+  plain.path_colours = {Eigen::Vector3i(0, 0, 255), Eigen::Vector3i(0, 255, 0)};
+  TopViewOptions labelled = plain;
+  labelled.path_labels = {"first (collision)", "second (success)"};
+  write_top_view(m, (dir / "plain.png").string(), plain);
+  write_top_view(m, (dir / "labelled.png").string(), labelled);
+  const cv::Mat a = cv::imread((dir / "plain.png").string()), b = cv::imread((dir / "labelled.png").string());
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  EXPECT_EQ(a.cols, b.cols);
+  EXPECT_EQ(b.rows, a.rows + 2 * 16);  // one row per entry
+  const int map_bottom = 40 + 60 * 10;  // margin + 60 m at 10 px/m
+  const cv::Rect map_area(0, 0, a.cols, map_bottom + 1);
+  EXPECT_EQ(cv::norm(a(map_area), b(map_area), cv::NORM_INF), 0.0);
+  const cv::Rect legend(0, map_bottom + 1, b.cols, 2 * 16 + 10);
+  EXPECT_GT(cv::norm(b(legend), cv::Mat(legend.size(), CV_8UC3, cv::Scalar(255, 255, 255)), cv::NORM_INF), 0.0);
+}
+
 }  // namespace
 }  // namespace saga::world
