@@ -167,6 +167,7 @@ train:
   epochs: 10
   batch_size: 16
   learning_rate: 0.00015
+  lr_schedule: constant   # or cosine: decays to 0 over the epochs (then --resume cannot lengthen a run)
   weight_decay: 0.01
   grad_clip_norm: 5.0
   val_fraction: 0.1

@@ -31,6 +31,7 @@ TrainConfig read_train_config(const Config& config) {
       .field("epochs", c.epochs)
       .field("batch_size", c.batch_size)
       .field("learning_rate", c.learning_rate)
+      .field("lr_schedule", c.lr_schedule)
       .field("weight_decay", c.weight_decay)
       .field("grad_clip_norm", c.grad_clip_norm)
       .field("val_fraction", c.val_fraction)
@@ -44,7 +45,18 @@ TrainConfig read_train_config(const Config& config) {
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
     throw error(config.source(), ": train.val_fraction must be in (0, 1), got ", c.val_fraction);
   if (!(c.learning_rate > 0.0)) throw error(config.source(), ": train.learning_rate must be > 0");
+  if (c.lr_schedule != "constant" && c.lr_schedule != "cosine")
+    throw error(config.source(), ": train.lr_schedule must be constant or cosine, got '", c.lr_schedule, "'");
   return c;
+}
+
+double learning_rate_at(const TrainConfig& c, std::int64_t step, std::int64_t steps_total) {
+  if (c.lr_schedule == "constant") return c.learning_rate;
+  if (c.lr_schedule != "cosine") throw error("train.lr_schedule must be constant or cosine, got '", c.lr_schedule, "'");
+  if (steps_total < 1 || step < 0 || step >= steps_total)
+    throw error("learning rate of step ", step, " asked for a run of ", steps_total, " steps");
+  const double progress = steps_total > 1 ? static_cast<double>(step) / static_cast<double>(steps_total - 1) : 0.0;
+  return 0.5 * c.learning_rate * (1.0 + std::cos(kPi * progress));
 }
 
 namespace {
@@ -203,6 +215,10 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   e << YAML::EndMap << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
   put(e, "batch_size", t.batch_size);
   put(e, "learning_rate", t.learning_rate);
+  if (t.lr_schedule != "constant") {  // absent for constant, so older checkpoints still resume
+    put(e, "lr_schedule", t.lr_schedule);
+    put(e, "lr_schedule_epochs", t.epochs);
+  }
   put(e, "weight_decay", t.weight_decay);
   put(e, "grad_clip_norm", t.grad_clip_norm);
   put(e, "val_fraction", t.val_fraction);
@@ -357,6 +373,10 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
       const LossTerms l = planner_loss(out.u, out.score, b.in, bank, mc.lattice, mc.limits, weights);
       if (!std::isfinite(l.loss.item<double>()))
         throw error("training diverged at step ", global_step, " (loss is not finite); lower train.learning_rate");
+      if (tc.lr_schedule != "constant") {
+        const double lr = learning_rate_at(tc, global_step, steps_total);
+        for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+      }
       opt.zero_grad();
       l.loss.backward();
       if (tc.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net->parameters(), tc.grad_clip_norm);
@@ -407,6 +427,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   meta << YAML::Key << "epochs" << YAML::Value << tc.epochs;
   meta << YAML::Key << "batch_size" << YAML::Value << tc.batch_size;
   meta << YAML::Key << "learning_rate" << YAML::Value << tc.learning_rate;
+  meta << YAML::Key << "lr_schedule" << YAML::Value << tc.lr_schedule;
   meta << YAML::Key << "steps" << YAML::Value << global_step;
   meta << YAML::Key << "training_seconds" << YAML::Value << summary.seconds + elapsed_before;
   meta << YAML::Key << "threads" << YAML::Value << threads;

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "saga/core/config.hpp"
 #include "saga/model/model_config.hpp"
 #include "saga/train/augment.hpp"
@@ -35,9 +37,30 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ta.epochs, tb.epochs);
   EXPECT_EQ(ta.batch_size, tb.batch_size);
   EXPECT_EQ(ta.learning_rate, tb.learning_rate);
+  EXPECT_EQ(ta.lr_schedule, tb.lr_schedule);
   EXPECT_EQ(ta.checkpoint_every_steps, tb.checkpoint_every_steps);
   EXPECT_THROW(model::read_model_config(Config::from_string("model: {arch: transformer}", "t")), Error);
   EXPECT_THROW(read_train_config(Config::from_string("train: {val_fraction: 1.5}", "t")), Error);
+}
+
+TEST(TrainConfigFile, LearningRateSchedules) {
+  TrainConfig c;
+  c.learning_rate = 2e-4;
+  for (std::int64_t s : {0, 7, 99}) EXPECT_EQ(learning_rate_at(c, s, 100), 2e-4);  // constant
+  c.lr_schedule = "cosine";
+  EXPECT_DOUBLE_EQ(learning_rate_at(c, 0, 101), 2e-4);
+  EXPECT_NEAR(learning_rate_at(c, 25, 101), 1e-4 * (1.0 + std::sqrt(0.5)), 1e-18);  // a quarter of the way
+  EXPECT_NEAR(learning_rate_at(c, 50, 101), 1e-4, 1e-18);
+  EXPECT_NEAR(learning_rate_at(c, 100, 101), 0.0, 1e-18);
+  for (std::int64_t s = 1; s < 101; ++s) EXPECT_LT(learning_rate_at(c, s, 101), learning_rate_at(c, s - 1, 101));
+  EXPECT_THROW(learning_rate_at(c, 101, 101), Error);
+  EXPECT_EQ(read_train_config(Config::from_string("train: {lr_schedule: cosine}", "t")).lr_schedule, "cosine");
+  try {
+    read_train_config(Config::from_string("train: {lr_schedule: linear}", "t"));
+    FAIL() << "an unknown schedule was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("constant or cosine"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

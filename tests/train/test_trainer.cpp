@@ -127,6 +127,40 @@ TEST(Trainer, ManifestRecordsTheObjectiveAndResumeRefusesAnother) {
   EXPECT_NO_THROW(train({}, tiny(), w, {}, dataset(), run, true, "test"));
 }
 
+TEST(Trainer, CosineScheduleResumesExactlyButCannotBeLengthened) {
+  const std::string a = temp_dir("cos_a"), b = temp_dir("cos_b"), c = temp_dir("cos_c"), d = temp_dir("cos_d");
+  TrainConfig cos = tiny();
+  cos.lr_schedule = "cosine";
+  train({}, cos, {}, {}, dataset(), a, false, "test");
+  EXPECT_EQ(YAML::LoadFile(a + "/manifest.yaml")["objective"]["train"]["lr_schedule"].as<std::string>(), "cosine");
+  // The schedule changes the result.
+  train({}, tiny(), {}, {}, dataset(), c, false, "test");
+  const auto wa = weights_of(a + "/model.pt"), wc = weights_of(c + "/model.pt");
+  bool differs = false;
+  for (size_t i = 0; i < wa.size(); ++i) differs = differs || !torch::equal(wa[i], wc[i]);
+  EXPECT_TRUE(differs);
+  // Killed after step 5 (its last checkpoint is from step 3), then resumed: the same weights as
+  // the run in one go, the learning rate following the same schedule.
+  EXPECT_THROW(train({}, cos, {}, {}, dataset(), b, false, "test",
+                     [](const TrainProgress& p) {
+                       if (p.step == 5) throw std::runtime_error("killed");
+                     }),
+               std::runtime_error);
+  train({}, cos, {}, {}, dataset(), b, true, "test");
+  const auto wb = weights_of(b + "/model.pt");
+  for (size_t i = 0; i < wa.size(); ++i) ASSERT_TRUE(torch::equal(wa[i], wb[i])) << "parameter " << i;
+  // A cosine run cannot be lengthened: its schedule was laid out for its epochs.
+  TrainConfig one = cos;
+  one.epochs = 1;
+  train({}, one, {}, {}, dataset(), d, false, "test");
+  try {
+    train({}, cos, {}, {}, dataset(), d, true, "test");
+    FAIL() << "a cosine run of 1 epoch was lengthened to 2";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lr_schedule_epochs: 1"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Trainer, BadInputNamesTheProblem) {
   model::ModelConfig wrong;
   wrong.input_width = 320;

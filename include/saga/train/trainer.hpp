@@ -17,6 +17,9 @@ struct TrainConfig {
   int epochs = 10;
   int batch_size = 16;
   double learning_rate = 1.5e-4;
+  // "constant" (the reference's) or "cosine": from learning_rate at the first step down to 0 at
+  // the last of the `epochs`, so a cosine run cannot be lengthened by --resume.
+  std::string lr_schedule = "constant";
   double weight_decay = 1e-2;
   double grad_clip_norm = 5.0;
   double val_fraction = 0.1;
@@ -28,6 +31,9 @@ struct TrainConfig {
 };
 
 TrainConfig read_train_config(const Config& config);
+
+// The learning rate of step `step` (0-based) of `steps_total` under config.lr_schedule.
+double learning_rate_at(const TrainConfig& config, std::int64_t step, std::int64_t steps_total);
 
 struct TrainProgress {
   int epoch = 0, epochs = 0;
