@@ -88,7 +88,8 @@ architecture_and_training:
       seed: 0
       max_samples: 0
 evaluation:
-  command: ./build/apps/saga/saga eval --planners saga-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/saga_20ep
+  command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/all_20ep
   success_rate: {2: 0.50, 3: 0.34, 4: 0.32, 5: 0.36, 6: 0.36}
-  table: results/experiments/saga_20ep/table.md
+  min_safety_m_successful: {2: 0.41, 3: 0.46, 4: 0.46, 5: 0.46, 6: 0.40}
+  table: results/experiments/all_20ep/table.md
   compare: models/saga.pt (10 epochs) 0.32/0.22/0.26/0.36/0.34 on the same maps (results/main)
