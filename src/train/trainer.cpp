@@ -183,8 +183,9 @@ void put(YAML::Emitter& e, const char* key, const T& value) {
 }
 
 // What the weights are trained for besides the network: the cost, the state augmentation and the
-// optimisation settings that change the result (not the epoch count, threads or log cadence). The
-// manifest records it; a checkpoint carries it, so a resume cannot switch objective half way.
+// optimisation settings that change the result (not threads or log cadence, nor the epoch count
+// unless the learning-rate schedule depends on it). The manifest records it; a checkpoint
+// carries it, so a resume cannot switch objective half way.
 std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
