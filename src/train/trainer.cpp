@@ -374,10 +374,8 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
       const LossTerms l = planner_loss(out.u, out.score, b.in, bank, mc.lattice, mc.limits, weights);
       if (!std::isfinite(l.loss.item<double>()))
         throw error("training diverged at step ", global_step, " (loss is not finite); lower train.learning_rate");
-      if (tc.lr_schedule != "constant") {
-        const double lr = learning_rate_at(tc, global_step, steps_total);
-        for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
-      }
+      const double lr = learning_rate_at(tc, global_step, steps_total);
+      for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
       opt.zero_grad();
       l.loss.backward();
       if (tc.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net->parameters(), tc.grad_clip_norm);
