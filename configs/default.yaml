@@ -196,6 +196,14 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   depth_noise: false     # the camera section's noise model on every frame
   noise_seed: 0
 
+arrival:                 # the terminal phase of every planner (saga/plan/arrival_planner.hpp): a stop
+  enabled: true          # at the goal once it is this close and the depth image shows the way clear
+  radius_m: 7.5          # Ego-planner's local-target distance (REFERENCE.md 2)
+  clearance_m: 0.5       # from every surface point the frame sees
+  blind_radius_m: 1.0    # path samples this close to the vehicle need not be in view
+  duration_step_s: 0.05  # the shortest feasible duration on this grid, at the flight's limits
+  max_duration_s: 20.0
+
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98
   inertia: [0.00264, 0.00264, 0.00496]

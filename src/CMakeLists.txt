@@ -69,6 +69,7 @@ endif()
 # The Planner interface carries no LibTorch, so that the simulator, the benchmark and the
 # classical baselines build without it; the learned planners live in saga::learned.
 saga_module(plan
+  plan/arrival_planner.cpp
   plan/expert_planner.cpp
   plan/oracle_scored_planner.cpp
   plan/planner.cpp

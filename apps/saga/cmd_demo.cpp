@@ -7,6 +7,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saga/core/error.hpp"
+#include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/world/generators.hpp"
@@ -40,7 +41,8 @@ void run_fly(const FlyArgs& a) {
   const Config config = load_config(a.config);
   plan::LearnedPlannerOptions po;
   po.speed_mps = a.speed;
-  auto planner = plan::LearnedPlanner::from_file(find_model(a.model), po);
+  // The benchmark's terminal phase: the same stop at the goal as every evaluated planner.
+  auto planner = plan::with_arrival(plan::LearnedPlanner::from_file(find_model(a.model), po), config, a.speed);
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
   sim::EpisodeConfig ec = sim::read_episode_config(config);

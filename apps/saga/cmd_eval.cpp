@@ -13,6 +13,7 @@
 #include "saga/bench/evaluation.hpp"
 #include "saga/bench/figures.hpp"
 #include "saga/core/error.hpp"
+#include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/expert_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/plan/oracle_scored_planner.hpp"
@@ -86,7 +87,7 @@ void run_eval(const EvalArgs& a) {
   c.threads = a.threads;
   if (std::sscanf(a.shard.c_str(), "%d/%d", &c.shard_index, &c.shard_count) != 2)
     throw error("--shard must look like I/N, got '", a.shard, "'");
-  const auto factory = [&](const std::string& name, double speed) -> std::unique_ptr<plan::Planner> {
+  const auto make_planner = [&](const std::string& name, double speed) -> std::unique_ptr<plan::Planner> {
     if (name == "expert") {  // privileged: the training cost on the true obstacle distances
       plan::ExpertPlannerOptions e;
       e.lattice = read_lattice(config);
@@ -104,6 +105,10 @@ void run_eval(const EvalArgs& a) {
       return std::make_unique<plan::OracleScoredPlanner>(std::move(base), trained, read_cost_weights(config), speed);
     }
     return plan::LearnedPlanner::from_file(a.models_dir + "/" + name + ".pt", o);
+  };
+  // Every planner ends with the same terminal phase (section `arrival`).
+  const auto factory = [&](const std::string& name, double speed) {
+    return plan::with_arrival(make_planner(name, speed), config, speed);
   };
   // Fail early on a missing model, before any worker starts.
   for (const auto& n : c.planners) factory(n, c.speeds.front());

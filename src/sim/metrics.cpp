@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "saga/core/error.hpp"
+#include "saga/plan/arrival_planner.hpp"
 
 namespace saga::sim {
 
@@ -15,7 +16,7 @@ FlightMetrics compute_metrics(const std::vector<TracePoint>& trace, const world:
   m.min_clearance_m = std::numeric_limits<double>::infinity();
   int planned = 0;
   double latency_sum = 0.0;
-  int previous_anchor = -1, switches = 0;
+  int previous_anchor = -1, switches = 0, decisions = 0;
   for (size_t k = 0; k < trace.size(); ++k) {
     const TracePoint& p = trace[k];
     const double d = world.distance(p.position);
@@ -23,10 +24,13 @@ FlightMetrics compute_metrics(const std::vector<TracePoint>& trace, const world:
     m.min_clearance_m = std::min(m.min_clearance_m, d);
     m.max_speed_mps = std::max(m.max_speed_mps, p.velocity.norm());
     if (p.chosen_anchor >= 0) {
-      ++planned;
-      latency_sum += p.planning_latency_ms;
+      if (p.chosen_anchor != plan::kArrivalAnchor) {  // the planner's own plans, not the shared stop
+        ++planned;
+        latency_sum += p.planning_latency_ms;
+      }
       if (previous_anchor >= 0 && p.chosen_anchor != previous_anchor) ++switches;
       previous_anchor = p.chosen_anchor;
+      ++decisions;
     }
     if (k > 0) {
       const TracePoint& q = trace[k - 1];
@@ -39,7 +43,7 @@ FlightMetrics compute_metrics(const std::vector<TracePoint>& trace, const world:
   }
   m.avg_clearance_m = clearance_sum / static_cast<double>(trace.size());
   m.mean_latency_ms = planned > 0 ? latency_sum / planned : 0.0;
-  m.anchor_switch_rate = planned > 1 ? static_cast<double>(switches) / (planned - 1) : 0.0;
+  m.anchor_switch_rate = decisions > 1 ? static_cast<double>(switches) / (decisions - 1) : 0.0;
   return m;
 }
 

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "saga/core/frames.hpp"
+#include "saga/plan/arrival_planner.hpp"
 #include "saga/sim/episode.hpp"
 #include "test_planners.hpp"
 
@@ -34,6 +35,56 @@ TEST(Episode, ReachesTheGoalOnAnEmptyMap) {
     EXPECT_LT(r.metrics.max_speed_mps, 3.0 * 1.4);  // the test planner's quintics overshoot a little
     EXPECT_GT(r.end_time_s, 68.5 / 3.0);
   }
+}
+
+// Heads at constant speed for a point 3 m beside the goal and never slows: it passes the goal
+// outside the arrival radius and then hovers about that point, never within 1.5 m of the goal.
+class PassingPlanner final : public plan::Planner {
+ public:
+  plan::PlanResult plan(const plan::PlanRequest& r) override {
+    const Vec3 aim = r.goal_body + r.R_wb.transpose() * Vec3(0, 3, 0);
+    const double T = 2.0, speed = std::min(3.0, aim.norm() / T);
+    State start, end;
+    start.velocity = r.velocity_body;
+    start.acceleration = r.accel_body;
+    end.position = speed * T * aim.normalized();
+    end.velocity = speed * aim.normalized();
+    plan::PlanResult res;
+    plan::Candidate c;
+    c.anchor = 3;
+    c.trajectory = Quintic(start, end, T);
+    res.candidates.push_back(c);
+    res.chosen = 0;
+    return res;
+  }
+  std::string name() const override { return "passing"; }
+};
+
+TEST(Episode, TheArrivalPhaseTurnsAPlannerThatMissesTheGoalIntoASuccess) {
+  const world::GeometricWorld w(open_map());
+  EpisodeConfig c;
+  c.max_speed_mps = 3.0;
+  PassingPlanner alone;
+  const EpisodeResult missed = run_episode(w, alone, c);
+  EXPECT_EQ(missed.outcome, EpisodeOutcome::kTimeout);
+  double closest = 1e9;
+  for (const auto& p : missed.trace) closest = std::min(closest, (p.position - open_map().goal).norm());
+  EXPECT_GT(closest, 2.0);
+  const MotionLimits limits = MotionLimits{}.scaled(3.0 / MotionLimits{}.max_speed_mps);
+  plan::ArrivalPlanner arriving(std::make_unique<PassingPlanner>(), plan::ArrivalOptions{}, limits, world::CameraConfig{});
+  const EpisodeResult r = run_episode(w, arriving, c);
+  EXPECT_EQ(r.outcome, EpisodeOutcome::kSuccess);
+  // The stop took over within its radius and slowed the vehicle down on the way in.
+  int arrival_plans = 0;
+  for (const auto& p : r.trace) {
+    if (p.chosen_anchor == plan::kArrivalAnchor) {
+      ++arrival_plans;
+      EXPECT_LT((p.position - open_map().goal).norm(), plan::ArrivalOptions{}.radius_m + 0.1);
+    }
+  }
+  EXPECT_GT(arrival_plans, 10);
+  EXPECT_LT(r.trace.back().velocity.norm(), 2.0);
+  EXPECT_LE(r.metrics.max_speed_mps, 3.0 * 1.1);
 }
 
 TEST(Episode, FlyingIntoAPillarIsACollisionAtTheRightTime) {
@@ -134,6 +185,13 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   const ControllerGains ga = read_controller_gains(file), gb = read_controller_gains(none);
   EXPECT_EQ(ga.kx, gb.kx);
   EXPECT_EQ(ga.kOm, gb.kOm);
+  const plan::ArrivalOptions aa = plan::read_arrival_options(file), ab = plan::read_arrival_options(none);
+  EXPECT_EQ(aa.enabled, ab.enabled);
+  EXPECT_EQ(aa.radius_m, ab.radius_m);
+  EXPECT_EQ(aa.clearance_m, ab.clearance_m);
+  EXPECT_EQ(aa.blind_radius_m, ab.blind_radius_m);
+  EXPECT_EQ(aa.duration_step_s, ab.duration_step_s);
+  EXPECT_EQ(aa.max_duration_s, ab.max_duration_s);
 }
 }  // namespace
 }  // namespace saga::sim

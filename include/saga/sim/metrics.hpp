@@ -27,7 +27,7 @@ struct FlightMetrics {
   double avg_clearance_m = 0.0;
   double min_clearance_m = 0.0;
   double smoothness = 0.0;          // m^2 / s^5
-  double mean_latency_ms = 0.0;     // over the points that planned
+  double mean_latency_ms = 0.0;     // over the points the planner planned at (not the shared arrival stop)
   double max_speed_mps = 0.0;
   // Decision consistency: the share of plans whose chosen anchor differs from the previous plan's.
   double anchor_switch_rate = 0.0;

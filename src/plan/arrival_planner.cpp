@@ -1,0 +1,146 @@
+#include "saga/plan/arrival_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "saga/core/error.hpp"
+
+namespace saga::plan {
+
+void ArrivalOptions::validate() const {
+  if (!(radius_m > 0) || !std::isfinite(radius_m)) throw error("arrival.radius_m must be > 0, got ", radius_m);
+  if (!(clearance_m >= 0) || !std::isfinite(clearance_m))
+    throw error("arrival.clearance_m must be >= 0, got ", clearance_m);
+  if (!(blind_radius_m >= 0) || !std::isfinite(blind_radius_m))
+    throw error("arrival.blind_radius_m must be >= 0, got ", blind_radius_m);
+  if (!(duration_step_s > 0) || !(max_duration_s >= duration_step_s) || !std::isfinite(max_duration_s))
+    throw error("arrival: duration_step_s must be > 0 and max_duration_s >= it, got ", duration_step_s, " and ",
+                max_duration_s);
+}
+
+ArrivalOptions read_arrival_options(const Config& config) {
+  ArrivalOptions o;
+  SectionReader(config.section("arrival"), config.source() + ": arrival")
+      .field("enabled", o.enabled)
+      .field("radius_m", o.radius_m)
+      .field("clearance_m", o.clearance_m)
+      .field("blind_radius_m", o.blind_radius_m)
+      .field("duration_step_s", o.duration_step_s)
+      .field("max_duration_s", o.max_duration_s)
+      .finish();
+  o.validate();
+  return o;
+}
+
+bool path_clear_in_depth(const Quintic& path, const world::DepthImage& depth, const world::CameraConfig& camera,
+                         double clearance_m, double blind_radius_m) {
+  const world::PinholeView view = world::DepthCamera(camera).view(Pose{});  // the body frame's camera
+  if (depth.width != view.width || depth.height != view.height ||
+      depth.depth.size() != static_cast<size_t>(view.width) * view.height)
+    throw error("depth image is ", depth.width, "x", depth.height, ", the camera makes ", view.width, "x", view.height);
+  const Mat3 R_ob = view.R_wo.transpose();
+  const double c2 = clearance_m * clearance_m;
+  // Samples at most 0.1 m apart along the path.
+  const double T = path.duration();
+  const int n = std::clamp(static_cast<int>(std::ceil(path.max_speed() * T / 0.1)), 30, 2000);
+  const Vec3 start = path.position(0.0);
+  for (int k = 1; k <= n; ++k) {
+    const Vec3 p_body = path.position(T * k / n);
+    if ((p_body - start).norm() <= blind_radius_m) continue;
+    const Vec3 p = R_ob * (p_body - view.origin);  // optical frame: x right, y down, z forward
+    if (!(p.z() > 0.0)) return false;  // behind the camera
+    const double u = view.fx * p.x() / p.z() + view.cx, v = view.fy * p.y() / p.z() + view.cy;
+    if (!(u >= 0 && v >= 0 && u < view.width && v < view.height)) return false;  // out of view
+    // The pixels that can see the clearance sphere, clipped to the image: those of the box around
+    // it (a convex set projects inside its corners' projections; a box reaching behind the
+    // camera is everything on the sphere's side of the image).
+    double u_lo = 0, u_hi = view.width - 1, v_lo = 0, v_hi = view.height - 1;
+    if (p.z() > clearance_m) {
+      u_lo = v_lo = 1e300;
+      u_hi = v_hi = -1e300;
+      for (int corner = 0; corner < 8; ++corner) {
+        const Vec3 b = p + clearance_m * Vec3(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+        const double bu = view.fx * b.x() / b.z() + view.cx, bv = view.fy * b.y() / b.z() + view.cy;
+        u_lo = std::min(u_lo, bu), u_hi = std::max(u_hi, bu), v_lo = std::min(v_lo, bv), v_hi = std::max(v_hi, bv);
+      }
+    }
+    const int u0 = std::max(0, static_cast<int>(std::floor(u_lo))), u1 = std::min(view.width - 1, static_cast<int>(std::floor(u_hi)));
+    const int v0 = std::max(0, static_cast<int>(std::floor(v_lo))), v1 = std::min(view.height - 1, static_cast<int>(std::floor(v_hi)));
+    const float seen = depth.at(static_cast<int>(std::floor(u)), static_cast<int>(std::floor(v)));
+    if (world::DepthImage::is_hit(seen) && seen < p.z()) return false;  // behind a surface: unknown
+    for (int iv = v0; iv <= v1; ++iv)
+      for (int iu = u0; iu <= u1; ++iu) {
+        const float d = depth.at(iu, iv);
+        if (!world::DepthImage::is_hit(d)) continue;
+        const Vec3 q(d * (iu + 0.5 - view.cx) / view.fx, d * (iv + 0.5 - view.cy) / view.fy, d);
+        if ((q - p).squaredNorm() < c2) return false;
+      }
+  }
+  return true;
+}
+
+std::optional<Quintic> arrival_trajectory(const State& start, const Vec3& goal_body, const MotionLimits& limits,
+                                          const ArrivalOptions& options) {
+  State end;
+  end.position = goal_body;
+  // No duration shorter than the straight distance at full speed can stay within the speed limit.
+  const double step = options.duration_step_s;
+  const double lower =
+      std::max(step, step * std::floor((goal_body - start.position).norm() / std::max(limits.max_speed_mps, start.velocity.norm()) / step));
+  // A start already beyond a limit (tracking overshoot) may keep to its own speed or acceleration.
+  const double v_limit = std::max(limits.max_speed_mps, start.velocity.norm());
+  const double a_limit = std::max(limits.max_accel_mps2, start.acceleration.norm());
+  for (double T = lower; T <= options.max_duration_s + 1e-9; T += step) {
+    Quintic q(start, end, T);
+    if (q.max_speed() <= v_limit && q.max_acceleration() <= a_limit) return q;
+  }
+  return std::nullopt;
+}
+
+ArrivalPlanner::ArrivalPlanner(std::unique_ptr<Planner> base, const ArrivalOptions& options,
+                               const MotionLimits& flight_limits, const world::CameraConfig& camera)
+    : base_(std::move(base)), options_(options), limits_(flight_limits), camera_(camera) {
+  if (!base_) throw error("the arrival planner needs a base planner");
+  options_.validate();
+  limits_.validate();
+  camera_.validate();
+}
+
+PlanResult ArrivalPlanner::plan(const PlanRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (options_.enabled && r.goal_body.allFinite() && r.velocity_body.allFinite() && r.accel_body.allFinite() &&
+      r.goal_body.norm() <= options_.radius_m && r.goal_body.norm() >= 1e-3) {
+    if (r.depth == nullptr) throw error("plan request has no depth image");
+    State start;
+    start.velocity = r.velocity_body;
+    start.acceleration = r.accel_body;
+    if (auto q = arrival_trajectory(start, r.goal_body, limits_, options_);
+        q && path_clear_in_depth(*q, *r.depth, camera_, options_.clearance_m, options_.blind_radius_m)) {
+      PlanResult result;
+      Candidate c;
+      c.anchor = kArrivalAnchor;
+      c.terminal_body.position = r.goal_body;
+      c.trajectory = *q;
+      result.candidates.push_back(c);
+      result.chosen = 0;
+      result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return result;
+    }
+  }
+  PlanResult result = base_->plan(r);  // validates the request as it always does
+  // The whole step, the arrival check included.
+  result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+std::unique_ptr<Planner> with_arrival(std::unique_ptr<Planner> base, const Config& config, double speed_mps) {
+  const ArrivalOptions options = read_arrival_options(config);
+  if (!options.enabled) return base;
+  const MotionLimits trained = read_motion_limits(config);
+  if (speed_mps < 0.0 || !std::isfinite(speed_mps)) throw error("planner speed must be >= 0 m/s, got ", speed_mps);
+  const double ratio = speed_mps > 0.0 ? speed_mps / trained.max_speed_mps : 1.0;
+  return std::make_unique<ArrivalPlanner>(std::move(base), options, trained.scaled(ratio), world::read_camera(config));
+}
+
+}  // namespace saga::plan
