@@ -10,6 +10,7 @@
 
 #include "saga/model/conv.hpp"
 #include "saga/model/networks.hpp"
+#include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/world/camera.hpp"
@@ -83,6 +84,32 @@ void BM_PlanningStep(benchmark::State& state) {
 BENCHMARK(BM_PlanningStep)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 // The batch-1 question: per-sample forward time at batch 1 and 4 (one thread).
+// The arrival check of a frame (saga/plan/arrival_planner.hpp): the stop's duration search and
+// the path's clearance in the image. Arg 0: an open field (ground only), where the whole path is
+// checked and passes, the worst case; arg 1: the pillar map's start frame, goal 6 m ahead.
+void BM_ArrivalCheck(benchmark::State& state) {
+  static const world::DepthImage open = [] {
+    world::MapSpec m;
+    m.bounds = {Vec3(-40, -20, 0), Vec3(40, 20, 6)};
+    Pose p;
+    p.position = Vec3(0, 0, 1.5);
+    return world::DepthCamera().render(world::GeometricWorld(m), p);
+  }();
+  const world::DepthImage& depth = state.range(0) == 0 ? open : start_depth();
+  const plan::ArrivalOptions o;
+  State start;
+  start.velocity = Vec3(4, 0, 0);
+  const Vec3 goal(6, 0.5, 0);
+  bool clear = false;
+  for (auto _ : state) {
+    const auto q = plan::arrival_trajectory(start, goal, MotionLimits{4.0, 6.0 * 4.0 * 4.0 / 36.0}, o);
+    clear = q && plan::path_clear_in_depth(*q, depth, world::CameraConfig{}, o.clearance_m, o.blind_radius_m);
+    benchmark::DoNotOptimize(clear);
+  }
+  state.SetLabel(clear ? "clear" : "blocked");
+}
+BENCHMARK(BM_ArrivalCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 void BM_ForwardPerSample(benchmark::State& state) {
   torch::set_num_threads(1);
   torch::NoGradGuard no_grad;
