@@ -126,6 +126,8 @@ cost:                    # training objective (REFERENCE.md 1, de-normalised at 
   ceiling_m: 4.0         # a virtual ceiling in the safety term at the top of the training poses
                          # (dataset.pose_z_max_m); 0 = none, the paper's objective
   safety_samples: 30
+  barrier: 0.0           # w_b: this project's barrier on the closest sample (0 = none, the paper's)
+  barrier_m: 0.6         # d_b: it charges (max(0, d_b - d_min) / d_b)^2
   traj: 1.0
   score: 1.0
 

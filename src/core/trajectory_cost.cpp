@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "saga/core/error.hpp"
 
@@ -18,12 +19,16 @@ CostWeights read_cost_weights(const Config& config) {
       .field("safety_sigma_m", w.safety_sigma_m)
       .field("ceiling_m", w.ceiling_m)
       .field("safety_samples", w.safety_samples)
+      .field("barrier", w.barrier)
+      .field("barrier_m", w.barrier_m)
       .field("traj", w.traj)
       .field("score", w.score)
       .finish();
   if (w.safety_samples < 1) throw error(config.source(), ": cost.safety_samples must be >= 1");
   if (!(w.ceiling_m >= 0.0)) throw error(config.source(), ": cost.ceiling_m must be >= 0 (0 = no ceiling)");
   if (!(w.safety_sigma_m > 0.0)) throw error(config.source(), ": cost.safety_sigma_m must be > 0");
+  if (!(w.barrier >= 0.0) || !std::isfinite(w.barrier)) throw error(config.source(), ": cost.barrier must be >= 0 (0 = none)");
+  if (!(w.barrier_m > 0.0) || !std::isfinite(w.barrier_m)) throw error(config.source(), ": cost.barrier_m must be > 0");
   return w;
 }
 
@@ -45,23 +50,35 @@ TrajectoryCost motion_cost(const Quintic& body, const Vec3& goal_body, const Cos
   return c;
 }
 
-double safety_cost(const Quintic& body, const Mat3& R_wb, const Vec3& position, const CostWeights& w,
-                   const std::function<double(const Vec3&)>& distance) {
+ObstacleTerms obstacle_terms(const Quintic& body, const Mat3& R_wb, const Vec3& position, const CostWeights& w,
+                             const std::function<double(const Vec3&)>& distance) {
   const double T = body.duration();
-  double safety = 0.0;
+  ObstacleTerms o;
+  double closest = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= w.safety_samples; ++k) {
     const Vec3 p = R_wb * body.position(T * k / w.safety_samples) + position;
     const double d = w.ceiling_m > 0.0 ? std::min(distance(p), w.ceiling_m - p.z()) : distance(p);
-    safety += std::exp(-(d - w.safety_d0_m) / w.safety_sigma_m);
+    o.safety += std::exp(-(d - w.safety_d0_m) / w.safety_sigma_m);
+    closest = std::min(closest, d);
   }
-  return safety / w.safety_samples;
+  o.safety /= w.safety_samples;
+  const double gap = std::max(0.0, w.barrier_m - closest) / w.barrier_m;
+  o.barrier = gap * gap;
+  return o;
+}
+
+double safety_cost(const Quintic& body, const Mat3& R_wb, const Vec3& position, const CostWeights& w,
+                   const std::function<double(const Vec3&)>& distance) {
+  return obstacle_terms(body, R_wb, position, w, distance).safety;
 }
 
 TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const Mat3& R_wb, const Vec3& position,
                                const CostWeights& w, const std::function<double(const Vec3&)>& distance) {
   TrajectoryCost c = motion_cost(body, goal_body, w);
-  c.safety = safety_cost(body, R_wb, position, w, distance);
-  c.total += w.safety * c.safety;
+  const ObstacleTerms o = obstacle_terms(body, R_wb, position, w, distance);
+  c.safety = o.safety;
+  c.barrier = o.barrier;
+  c.total += o.weighted(w);
   return c;
 }
 

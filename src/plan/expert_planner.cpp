@@ -61,7 +61,7 @@ PlanResult ExpertPlanner::plan(const PlanRequest& r) {
             // dearer than this anchor's best needs no distance queries.
             const TrajectoryCost motion = motion_cost(q, r.goal_body, w);
             if (motion.total >= best.score) continue;
-            const double total = motion.total + w.safety * safety_cost(q, r.R_wb, r.position_world, w, distance);
+            const double total = motion.total + obstacle_terms(q, r.R_wb, r.position_world, w, distance).weighted(w);
             if (total < best.score) {
               best.score = total;
               best.terminal_body = decode_anchor(lattice_.anchor(i), u, options_.lattice, limits_);

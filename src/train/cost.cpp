@@ -140,6 +140,12 @@ CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const
   const auto proj = (end.position * (in.goal / gn).unsqueeze(1)).sum(2);  // [B, N]
   c.goal = F::smooth_l1_loss(proj, gn.expand_as(proj), F::SmoothL1LossFuncOptions().reduction(torch::kNone));
   c.total = w.smoothness * c.smoothness + w.safety * c.safety + w.goal * c.goal + w.acceleration * c.acceleration;
+  if (w.barrier > 0.0) {  // this project's barrier on the closest sample (off in the paper's objective)
+    c.barrier = torch::relu(w.barrier_m - std::get<0>(d.min(2))).div(w.barrier_m).square();
+    c.total = c.total + w.barrier * c.barrier;
+  } else {
+    c.barrier = torch::zeros_like(c.total);
+  }
   return c;
 }
 

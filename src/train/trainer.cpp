@@ -198,6 +198,10 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   put(e, "safety_sigma_m", w.safety_sigma_m);
   put(e, "ceiling_m", w.ceiling_m);
   put(e, "safety_samples", w.safety_samples);
+  if (w.barrier > 0.0) {  // only when on: the objective of every earlier checkpoint stays the same text
+    put(e, "barrier", w.barrier);
+    put(e, "barrier_m", w.barrier_m);
+  }
   put(e, "traj", w.traj);
   put(e, "score", w.score);
   e << YAML::EndMap << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;

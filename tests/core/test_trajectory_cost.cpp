@@ -61,6 +61,40 @@ TEST(TrajectoryCost, RestToRestMinimumJerkAndWorldSamples) {
   }
 }
 
+TEST(TrajectoryCost, BarrierChargesTheClosestSampleOnly) {
+  // Constant velocity along x past a wall at y = 0.5 + 0.05 x: the samples' distances fall
+  // linearly, so the closest one is the last (x = 6, d = 0.2), and the barrier is closed form.
+  State start, end;
+  start.velocity = end.velocity = Vec3(-3, 0, 0);
+  end.position = Vec3(-6, 0, 0);
+  const Quintic q(start, end, 2.0);
+  const auto wall = [](const Vec3& p) { return 0.5 + 0.05 * p.x(); };  // 0.5 at x = 0, 0.2 at x = -6
+  CostWeights w;
+  w.ceiling_m = 0.0;
+  const auto off = trajectory_cost(q, Vec3(-10, 0, 0), Mat3::Identity(), Vec3::Zero(), w, wall);
+  EXPECT_NEAR(off.barrier, std::pow((0.6 - 0.2) / 0.6, 2), 1e-12);
+  w.barrier = 10.0;
+  const auto on = trajectory_cost(q, Vec3(-10, 0, 0), Mat3::Identity(), Vec3::Zero(), w, wall);
+  EXPECT_NEAR(on.total - off.total, 10.0 * std::pow(0.4 / 0.6, 2), 1e-12);
+  EXPECT_NEAR(on.safety, off.safety, 0.0);
+  // Farther than d_b everywhere: nothing charged.
+  const auto clear = trajectory_cost(q, Vec3(-10, 0, 0), Mat3::Identity(), Vec3::Zero(), w, [](const Vec3&) { return 0.61; });
+  EXPECT_EQ(clear.barrier, 0.0);
+  // The obstacle terms of one pass are what trajectory_cost adds to the motion terms.
+  EXPECT_NEAR(motion_cost(q, Vec3(-10, 0, 0), w).total + obstacle_terms(q, Mat3::Identity(), Vec3::Zero(), w, wall).weighted(w),
+              on.total, 1e-12);
+  const auto bad = [](const std::string& yaml) {
+    try {
+      read_cost_weights(Config::from_string(yaml, "t.yaml"));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(bad("cost: {barrier: -1}").find("cost.barrier"), std::string::npos);
+  EXPECT_NE(bad("cost: {barrier_m: 0}").find("cost.barrier_m"), std::string::npos);
+}
+
 TEST(TrajectoryCost, VirtualCeilingIsTheNearerObstacleAboveIt) {
   // Level flight at z = 3 with obstacles 10 m away: a ceiling at 4 m makes every sample 1 m clear.
   State start, end;

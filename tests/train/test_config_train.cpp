@@ -25,6 +25,8 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(a.safety_d0_m, b.safety_d0_m);
   EXPECT_EQ(a.safety_sigma_m, b.safety_sigma_m);
   EXPECT_EQ(a.ceiling_m, b.ceiling_m);
+  EXPECT_EQ(a.barrier, b.barrier);
+  EXPECT_EQ(a.barrier_m, b.barrier_m);
   const AugmentConfig ga = read_augment_config(file), gb = read_augment_config(none);
   EXPECT_EQ(ga.vy_sigma, gb.vy_sigma);
   EXPECT_EQ(ga.goal_pull_probability, gb.goal_pull_probability);

@@ -84,6 +84,11 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
   const EsdfBank bank(f.grids);
   const CostTerms c = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w);
   const double T = horizon_s(lc, lim);
+  CostWeights w_barrier = w;
+  w_barrier.barrier = 10.0;
+  w_barrier.barrier_m = 1.5;
+  const CostTerms cb = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w_barrier);
+  int charged = 0;
   for (int b = 0; b < 6; ++b) {
     CostWeights wb = w;
     wb.ceiling_m = f.poses[b].position.z() + 1.0;  // one ceiling per sample: run the batch for this one
@@ -118,8 +123,14 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
       wc.ceiling_m = f.poses[b].position.z() + 1.0;
       const double Jc = saga::trajectory_cost(q, f.goal[b], R, f.poses[b].position, wc, grid).total;
       EXPECT_NEAR(cc.total[b][n].item<double>(), Jc, 1e-5 * (1 + Jc));
+      // And with the barrier on the closest sample.
+      const auto core_barrier = saga::trajectory_cost(q, f.goal[b], R, f.poses[b].position, w_barrier, grid);
+      EXPECT_NEAR(cb.barrier[b][n].item<double>(), core_barrier.barrier, 1e-5);
+      EXPECT_NEAR(cb.total[b][n].item<double>(), core_barrier.total, 1e-5 * (1 + core_barrier.total));
+      charged += core_barrier.barrier > 0.0;
     }
   }
+  EXPECT_GT(charged, 5);  // the barrier was exercised
 }
 
 TEST(Cost, GradientEqualsFiniteDifferences) {

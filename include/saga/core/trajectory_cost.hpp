@@ -2,7 +2,10 @@
 // The paper's per-candidate trajectory cost (Training Objective; REFERENCE.md section 1) in
 // double precision for one candidate, and its weights:
 //   J = w_s * int |jerk|^2 + w_a * int |acc|^2 + w_c * mean_k exp(-(d(p_k) - d0) / sigma)
-//       + w_g * SmoothL1(|g|, p_T . g_hat)
+//       + w_g * SmoothL1(|g|, p_T . g_hat) [+ w_b * max_k (max(0, d_b - d(p_k)) / d_b)^2]
+// The bracketed barrier is this project's, off by default (w_b = 0, the paper's objective): the
+// mean over samples hardly sees one close pass (a sample at 0.25 m adds 0.16 of 30 samples'
+// worth), so the cheapest candidate may skim an obstacle; the barrier charges the closest one.
 // Training evaluates the same J batched in LibTorch (saga::train::trajectory_cost, tested equal
 // to this one); the privileged expert planner ranks candidates with it.
 #include <functional>
@@ -25,6 +28,8 @@ struct CostWeights {
   // the cheapest candidates climb over the pillars, where no training pose ever was.
   double ceiling_m = 4.0;
   int safety_samples = 30;            // at t = T k / n, k = 1..n
+  double barrier = 0.0;               // w_b (0 = none, the paper's objective)
+  double barrier_m = 0.6;             // d_b: samples closer than this to an obstacle are charged
   double traj = 1.0;                  // w_traj
   double score = 1.0;                 // w_score
 };
@@ -33,7 +38,13 @@ struct CostWeights {
 CostWeights read_cost_weights(const Config& config);
 
 struct TrajectoryCost {
-  double smoothness = 0, acceleration = 0, safety = 0, goal = 0, total = 0;
+  double smoothness = 0, acceleration = 0, safety = 0, goal = 0, barrier = 0, total = 0;
+};
+
+// The terms that need obstacle distances, unweighted, from one pass over the samples.
+struct ObstacleTerms {
+  double safety = 0, barrier = 0;
+  double weighted(const CostWeights& w) const { return w.safety * safety + w.barrier * barrier; }
 };
 
 // `body` is a body-frame quintic from the vehicle (p(0) = 0); the vehicle is at `position` with
@@ -42,9 +53,12 @@ struct TrajectoryCost {
 TrajectoryCost trajectory_cost(const Quintic& body, const Vec3& goal_body, const Mat3& R_wb, const Vec3& position,
                                const CostWeights& w, const std::function<double(const Vec3&)>& distance);
 
-// Its two parts: the terms that need no obstacle distance (safety = 0, total without it), which
-// bound J from below since the safety term is >= 0, and the safety term alone (unweighted).
+// Its two parts: the terms that need no obstacle distance (safety = barrier = 0, total without
+// them), which bound J from below since those terms are >= 0, and the obstacle terms.
 TrajectoryCost motion_cost(const Quintic& body, const Vec3& goal_body, const CostWeights& w);
+ObstacleTerms obstacle_terms(const Quintic& body, const Mat3& R_wb, const Vec3& position, const CostWeights& w,
+                             const std::function<double(const Vec3&)>& distance);
+// The safety term alone (unweighted).
 double safety_cost(const Quintic& body, const Mat3& R_wb, const Vec3& position, const CostWeights& w,
                    const std::function<double(const Vec3&)>& distance);
 

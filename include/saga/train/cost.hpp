@@ -1,6 +1,7 @@
 #pragma once
 // The differentiable trajectory cost of the paper's Training Objective, batched in LibTorch:
 //   J = w_s * smoothness + w_c * safety + w_g * goal + w_a * acceleration      (per anchor)
+//       [+ w_b * barrier, this project's, off by default: saga/core/trajectory_cost.hpp]
 //   L_traj = mean J,  L_score = SmoothL1(score, J detached),  L = w_traj L_traj + w_score L_score
 // with the term definitions and default weights of REFERENCE.md section 1. Everything is in the
 // body frame of the sample, whose trajectory starts at the origin.
@@ -61,7 +62,7 @@ struct CostInputs {
 };
 
 struct CostTerms {
-  torch::Tensor smoothness, acceleration, safety, goal;  // [B, N], unweighted
+  torch::Tensor smoothness, acceleration, safety, goal, barrier;  // [B, N], unweighted
   torch::Tensor total;                                   // [B, N], weighted sum J
 };
 
