@@ -101,6 +101,8 @@ dataset_map_seeds_note: >-
 evaluation:
   command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
   protocol: DESIGN.md pillars benchmark, SO3 controller, planning from the reference state at 30 Hz
-  success_rate: {2: 0.22, 3: 0.18, 4: 0.12, 5: 0.14, 6: 0.20}
+  arrival: every planner ends with the shared stop at the goal (configs/default.yaml section arrival, the default since commit 5733966)
+  success_rate: {2: 0.24, 3: 0.18, 4: 0.14, 5: 0.14, 6: 0.20}
+  min_safety_m_successful: {2: 0.39, 3: 0.39, 4: 0.46, 5: 0.43, 6: 0.42}
   table: results/main/table.md
   density_sweep: results/density/table.md (scripts/density_sweep.sh results/density 0.03,0.05,0.08,0.125 saga,saga-noppe,yopo 2,3,4 50)

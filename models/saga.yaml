@@ -100,6 +100,8 @@ dataset_map_seeds_note: >-
 evaluation:
   command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
   protocol: DESIGN.md pillars benchmark, SO3 controller, planning from the reference state at 30 Hz
+  arrival: every planner ends with the shared stop at the goal (configs/default.yaml section arrival, the default since commit 5733966)
   success_rate: {2: 0.32, 3: 0.22, 4: 0.26, 5: 0.36, 6: 0.34}
+  min_safety_m_successful: {2: 0.36, 3: 0.42, 4: 0.41, 5: 0.41, 6: 0.39}
   table: results/main/table.md
   density_sweep: results/density/table.md (scripts/density_sweep.sh results/density 0.03,0.05,0.08,0.125 saga,saga-noppe,yopo 2,3,4 50)

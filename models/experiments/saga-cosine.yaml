@@ -91,7 +91,8 @@ architecture_and_training:
       max_samples: 0
 evaluation:
   command: ./build/apps/saga/saga eval --planners saga-cosine --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/cosine
-  success_rate: {2: 0.34, 3: 0.30, 4: 0.30, 5: 0.32, 6: 0.24}
-  min_safety_m_successful: {2: 0.44, 3: 0.44, 4: 0.42, 5: 0.43, 6: 0.52}
+  arrival: every planner ends with the shared stop at the goal (configs/default.yaml section arrival, the default since commit 5733966)
+  success_rate: {2: 0.34, 3: 0.30, 4: 0.32, 5: 0.32, 6: 0.24}
+  min_safety_m_successful: {2: 0.42, 3: 0.43, 4: 0.42, 5: 0.42, 6: 0.51}
   table: results/experiments/cosine/table.md
-  compare: models/saga.pt (constant rate) 0.32/0.22/0.26/0.36/0.34, min safety 0.34/0.38/0.37/0.38/0.36, on the same maps (results/main); final validation loss 3.587 against 3.593
+  compare: models/saga.pt (constant rate) 0.32/0.22/0.26/0.36/0.34, min safety 0.36/0.42/0.41/0.41/0.39, on the same maps (results/main); final validation loss 3.587 against 3.593

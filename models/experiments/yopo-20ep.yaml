@@ -90,7 +90,13 @@ architecture_and_training:
       max_samples: 0
 evaluation:
   command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/all_20ep
-  success_rate: {2: 0.20, 3: 0.18, 4: 0.24, 5: 0.26, 6: 0.26}
-  min_safety_m_successful: {2: 0.36, 3: 0.37, 4: 0.40, 5: 0.45, 6: 0.43}
+  arrival: every planner ends with the shared stop at the goal (configs/default.yaml section arrival, the default since commit 5733966)
+  success_rate: {2: 0.28, 3: 0.26, 4: 0.32, 5: 0.30, 6: 0.28}
+  min_safety_m_successful: {2: 0.43, 3: 0.43, 4: 0.45, 5: 0.42, 6: 0.44}
   table: results/experiments/all_20ep/table.md
   compare: models/yopo.pt (10 epochs) 0.26/0.22/0.24/0.28/0.24 on the same maps (results/main)
+evaluation_density_0_05:  # about the paper's clutter (README "Why the planners fail")
+  command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4 --episodes 50 --seed 1000 --set pillars.density_per_m2=0.05 --out results/experiments/all_20ep_d0.05
+  success_rate: {2: 0.80, 3: 0.78, 4: 0.86}
+  min_safety_m_successful: {2: 0.81, 3: 0.79, 4: 0.81}
+  table: results/experiments/all_20ep_d0.05/table.md

@@ -114,13 +114,12 @@ std::optional<Quintic> arrival_trajectory(const State& start, const Vec3& goal_b
                                           const ArrivalOptions& options) {
   State end;
   end.position = goal_body;
-  // No duration shorter than the straight distance at full speed can stay within the speed limit.
-  const double step = options.duration_step_s;
-  const double lower =
-      std::max(step, step * std::floor((goal_body - start.position).norm() / std::max(limits.max_speed_mps, start.velocity.norm()) / step));
   // A start already beyond a limit (tracking overshoot) may keep to its own speed or acceleration.
   const double v_limit = std::max(limits.max_speed_mps, start.velocity.norm());
   const double a_limit = std::max(limits.max_accel_mps2, start.acceleration.norm());
+  // No duration shorter than the straight distance at full speed can stay within the speed limit.
+  const double step = options.duration_step_s;
+  const double lower = std::max(step, step * std::floor((goal_body - start.position).norm() / v_limit / step));
   const auto sampled_within = [&](const Quintic& q) {  // a cheap necessary condition first
     for (int k = 1; k < 8; ++k) {
       const double t = q.duration() * k / 8;
