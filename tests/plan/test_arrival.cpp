@@ -86,7 +86,6 @@ Quintic straight_to(const Vec3& goal_body, double speed = 3.0) {
 }
 
 TEST(PathClearInDepth, ClosedFormCases) {
-  const ArrivalOptions o;
   Scene open;
   EXPECT_TRUE(path_clear_in_depth(straight_to(Vec3(6, 0, 0)), open.depth(), open.camera, 0.5, 1.0));
   EXPECT_TRUE(path_clear_in_depth(straight_to(Vec3(6, 2, 0)), open.depth(), open.camera, 0.5, 1.0));
