@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "saga/core/error.hpp"
-#include "saga/plan/arrival_planner.hpp"
+#include "saga/plan/planner.hpp"
 
 namespace saga::sim {
 

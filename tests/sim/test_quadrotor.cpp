@@ -3,7 +3,7 @@
 #include "saga/core/frames.hpp"
 #include "saga/core/error.hpp"
 #include "saga/core/quintic.hpp"
-#include "saga/plan/arrival_planner.hpp"
+#include "saga/plan/planner.hpp"
 #include "saga/sim/metrics.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/world/geometric_world.hpp"

@@ -24,9 +24,6 @@
 
 namespace saga::plan {
 
-// Candidate::anchor of the arrival manoeuvre: not a lattice token.
-inline constexpr int kArrivalAnchor = 1000;
-
 struct ArrivalOptions {
   bool enabled = true;
   double radius_m = 7.5;         // try the stop once the goal is this close (Ego-planner's local target)

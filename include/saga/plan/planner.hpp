@@ -26,8 +26,11 @@ struct PlanRequest {
   const world::World* world = nullptr;
 };
 
+// Candidate::anchor of the shared arrival stop (saga/plan/arrival_planner.hpp): not a lattice token.
+inline constexpr int kArrivalAnchor = 1000;
+
 struct Candidate {
-  int anchor = 0;          // token index (row-major)
+  int anchor = 0;          // token index (row-major), or kArrivalAnchor
   State terminal_body;     // decoded terminal state
   double score = 0.0;      // predicted cost, lower is better
   Quintic trajectory;      // body frame, from the vehicle at t = 0
