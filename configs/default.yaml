@@ -206,6 +206,13 @@ arrival:                 # the terminal phase of every planner (saga/plan/arriva
   duration_step_s: 0.05  # the shortest feasible duration on this grid, at the flight's limits
   max_duration_s: 20.0
 
+check:                   # not the paper's: choose the best-scored candidate the depth frame shows clear
+  enabled: false         # (saga/plan/depth_check.hpp); NAME+check in saga eval turns it on for NAME
+  clearance_m: 0.5       # from every surface point the frame sees, along the whole candidate
+  blind_radius_m: 1.0    # path samples this close to the vehicle need not be in view
+  brake: true            # none clear: brake straight ahead (false: the best score stands)
+  escape_m: 2.0          # before braking, try short stops this far off (0 = none)
+
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98
   inertia: [0.00264, 0.00264, 0.00496]

@@ -70,6 +70,7 @@ endif()
 # classical baselines build without it; the learned planners live in saga::learned.
 saga_module(plan
   plan/arrival_planner.cpp
+  plan/depth_check.cpp
   plan/expert_planner.cpp
   plan/oracle_scored_planner.cpp
   plan/planner.cpp

@@ -16,6 +16,7 @@
 #include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/expert_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
+#include "saga/plan/depth_check.hpp"
 #include "saga/plan/oracle_scored_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
@@ -106,9 +107,13 @@ void run_eval(const EvalArgs& a) {
     }
     return plan::LearnedPlanner::from_file(a.models_dir + "/" + name + ".pt", o);
   };
+  // NAME+check: NAME with the depth check of section `check` whether or not it is enabled there.
   // Every planner ends with the same terminal phase (section `arrival`).
   const auto factory = [&](const std::string& name, double speed) {
-    return plan::with_arrival(make_planner(name, speed), config, speed);
+    const std::string check = "+check";
+    const bool forced = name.size() > check.size() && name.compare(name.size() - check.size(), check.size(), check) == 0;
+    auto base = make_planner(forced ? name.substr(0, name.size() - check.size()) : name, speed);
+    return plan::with_arrival(plan::with_check(std::move(base), config, speed, forced), config, speed);
   };
   // Fail early on a missing model, before any worker starts.
   for (const auto& n : c.planners) factory(n, c.speeds.front());
@@ -156,7 +161,7 @@ void register_eval(CLI::App& app, int argc, char** argv) {
   auto a = std::make_shared<EvalArgs>();
   a->command_line = joined_command_line(argc, argv);
   auto* cmd = app.add_subcommand("eval", "closed-loop benchmark: planners x speeds x seeded pillar maps");
-  cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt; expert (privileged: the training cost on the true map); NAME+oracle (the model's candidates ranked by that cost)")->capture_default_str();
+  cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt; expert (privileged: the training cost on the true map); NAME+oracle (the model's candidates ranked by that cost); NAME+check (NAME choosing by the depth check, section check)")->capture_default_str();
   cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();
   cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str();

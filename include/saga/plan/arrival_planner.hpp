@@ -8,17 +8,12 @@
 // rest once it is within 7.5 m, Fast-planner tries an analytic one-shot to the goal
 // (REFERENCE.md 2 and 3).
 //
-// "Clear" uses only the frame it is given: every sample of the path (30 or more, at most 0.1 m
-// apart) must be in view, in front of the surface its pixel sees, and at least `clearance_m`
-// from every surface point the image contains. Samples within `blind_radius_m` of the vehicle
-// are exempt: that space is mostly outside a forward camera's view now and was in view of the
-// frames before. One frame cannot see the far sides of obstacles nor what lies just outside the
-// image, so a path it passes can come a little closer than `clearance_m` on the true map
-// (tests/plan/test_arrival.cpp measures how much over seeded scenes).
+// "Clear" is path_clear_in_depth (saga/plan/depth_check.hpp), with the options' clearance.
 #include <memory>
 
 #include "saga/core/config.hpp"
 #include "saga/core/decode.hpp"
+#include "saga/plan/depth_check.hpp"
 #include "saga/plan/planner.hpp"
 #include "saga/world/camera.hpp"
 
@@ -36,12 +31,6 @@ struct ArrivalOptions {
 };
 
 ArrivalOptions read_arrival_options(const Config& config);
-
-// Whether a body-frame path is clear in one depth frame, by the rules above. `camera` is the
-// camera that took `depth` (intrinsics, extrinsic pitch and offset on the body). Throws
-// saga::Error when the image's size is not the camera's.
-bool path_clear_in_depth(const Quintic& body_path, const world::DepthImage& depth, const world::CameraConfig& camera,
-                         double clearance_m, double blind_radius_m);
 
 // The stop: a quintic from `start` (body frame, at the origin) to `goal_body` at rest whose speed
 // and acceleration stay within `limits` (or within the start's own speed and acceleration where

@@ -28,6 +28,9 @@ struct PlanRequest {
 
 // Candidate::anchor of the shared arrival stop (saga/plan/arrival_planner.hpp): not a lattice token.
 inline constexpr int kArrivalAnchor = 1000;
+// Candidate::anchor of the depth check's brake (saga/plan/depth_check.hpp): not a lattice token.
+inline constexpr int kBrakeAnchor = 1001;
+inline constexpr int kEscapeAnchor = 1002;  // the depth check's short escapes
 
 struct Candidate {
   int anchor = 0;          // token index (row-major), or kArrivalAnchor

@@ -1,0 +1,89 @@
+#pragma once
+// What one depth frame says about a path, and a planner that uses it to choose among another
+// planner's candidates.
+//
+// "Clear" uses only the frame it is given: every sample of the path (30 or more, at most 0.1 m
+// apart) must be in view, in front of the surface its pixel sees, and at least `clearance_m`
+// from every surface point the image contains. Samples within `blind_radius_m` of the vehicle
+// are exempt: that space is mostly outside a forward camera's view now and was in view of the
+// frames before. One frame cannot see the far sides of obstacles nor what lies just outside the
+// image, so a path it passes can come a little closer than `clearance_m` on the true map
+// (tests/plan/test_arrival.cpp measures how much over seeded scenes).
+#include <memory>
+#include <vector>
+
+#include "saga/core/config.hpp"
+#include "saga/core/decode.hpp"
+#include "saga/core/quintic.hpp"
+#include "saga/plan/planner.hpp"
+#include "saga/world/camera.hpp"
+
+namespace saga::plan {
+
+// One frame, prepared once (the depth range of every 8 x 8 tile) for any number of paths.
+class DepthFrameCheck {
+ public:
+  // `camera`: the camera that took `depth` (intrinsics, extrinsic pitch and offset on the body).
+  // Throws saga::Error when the image's size is not the camera's. Keeps a reference to `depth`.
+  DepthFrameCheck(const world::DepthImage& depth, const world::CameraConfig& camera);
+
+  // Whether a body-frame path (from the vehicle at t = 0) is clear, by the rules above.
+  bool path_clear(const Quintic& body_path, double clearance_m, double blind_radius_m) const;
+
+ private:
+  static constexpr int kTile = 8;
+  const world::DepthImage& depth_;
+  world::PinholeView view_;
+  int tiles_u_ = 0;
+  std::vector<float> tile_lo_, tile_hi_;
+};
+
+// The same for a single path.
+bool path_clear_in_depth(const Quintic& body_path, const world::DepthImage& depth, const world::CameraConfig& camera,
+                         double clearance_m, double blind_radius_m);
+
+// The brake: a quintic from `start` (body frame) to rest straight ahead, the shortest on a
+// `step_s` grid whose acceleration stays within `max_accel_mps2` (or the start's own, where that
+// is higher); its end lies where a minimum-jerk stop ends, v0 T / 2 + a0 T^2 / 12.
+Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_s = 0.05);
+
+// Section `check`: choose, among the base planner's candidates in order of their scores, the
+// first whose whole trajectory the current frame shows clear; when none is, the first clear one
+// of 21 short "escapes" (to rest `escape_m` away, yaw 0, +-15, +-30, +-40 deg by pitch 0, +-15 deg,
+// nearest the base's choice in direction first; anchor kEscapeAnchor), and when none of those is,
+// brake (anchor kBrakeAnchor). Not part of the paper's method, which takes the lowest score as it
+// is; the classical planners stop the same way when their trajectory is found in collision.
+struct CheckOptions {
+  bool enabled = false;
+  double clearance_m = 0.5;
+  double blind_radius_m = 1.0;
+  bool brake = true;  // false: when no candidate is clear, the base's own choice stands
+  double escape_m = 2.0;  // before braking, try short stops this far off (0 = none); see CheckedPlanner
+
+  void validate() const;  // throws saga::Error naming the bad field
+};
+
+CheckOptions read_check_options(const Config& config);
+
+class CheckedPlanner : public Planner {
+ public:
+  // `flight_limits`: the flight's speed and acceleration limits, for the brake and the escapes.
+  CheckedPlanner(std::unique_ptr<Planner> base, const CheckOptions& options, const world::CameraConfig& camera,
+                 const MotionLimits& flight_limits);
+  PlanResult plan(const PlanRequest& request) override;
+  std::string name() const override { return base_->name() + "+check"; }
+
+ private:
+  std::unique_ptr<Planner> base_;
+  CheckOptions options_;
+  world::CameraConfig camera_;
+  MotionLimits limits_;
+};
+
+// `base` wrapped by section `check` when it is enabled or `force` is set, else `base` itself, for
+// a flight at `speed_mps` (0 = the training speed of section `limits`; the brake's acceleration
+// limit is that section's scaled to the speed).
+std::unique_ptr<Planner> with_check(std::unique_ptr<Planner> base, const Config& config, double speed_mps,
+                                    bool force = false);
+
+}  // namespace saga::plan

@@ -1,0 +1,225 @@
+#include "saga/plan/depth_check.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "saga/core/error.hpp"
+#include "saga/core/anchor_lattice.hpp"
+#include "saga/plan/arrival_planner.hpp"
+
+namespace saga::plan {
+
+DepthFrameCheck::DepthFrameCheck(const world::DepthImage& depth, const world::CameraConfig& camera)
+    : depth_(depth), view_(world::DepthCamera(camera).view(Pose{})) {  // the body frame's camera
+  if (depth.width != view_.width || depth.height != view_.height ||
+      depth.depth.size() != static_cast<size_t>(view_.width) * view_.height)
+    throw error("depth image is ", depth.width, "x", depth.height, ", the camera makes ", view_.width, "x",
+                view_.height);
+  // Depth range of the hits in each tile: a surface point q of depth d is at least |d - z| from a
+  // sample of depth z, so a tile whose range misses [z - c, z + c] holds none within c.
+  tiles_u_ = (view_.width + kTile - 1) / kTile;
+  const int tiles_v = (view_.height + kTile - 1) / kTile;
+  tile_lo_.assign(static_cast<size_t>(tiles_u_ * tiles_v), std::numeric_limits<float>::infinity());
+  tile_hi_.assign(tile_lo_.size(), -std::numeric_limits<float>::infinity());
+  for (int iv = 0; iv < view_.height; ++iv)
+    for (int iu = 0; iu < view_.width; ++iu) {
+      const float d = depth.at(iu, iv);
+      if (!world::DepthImage::is_hit(d)) continue;
+      const size_t t = static_cast<size_t>((iv / kTile) * tiles_u_ + iu / kTile);
+      tile_lo_[t] = std::min(tile_lo_[t], d);
+      tile_hi_[t] = std::max(tile_hi_[t], d);
+    }
+}
+
+bool DepthFrameCheck::path_clear(const Quintic& path, double clearance_m, double blind_radius_m) const {
+  const world::PinholeView& view = view_;
+  const Mat3 R_ob = view.R_wo.transpose();
+  const double c2 = clearance_m * clearance_m;
+  // Samples at most 0.1 m apart along the path, in the optical frame (x right, y down, z
+  // forward); the cheap tests first, on every sample.
+  const double T = path.duration();
+  const int n = std::clamp(static_cast<int>(std::ceil(path.max_speed() * T / 0.1)), 30, 2000);
+  const Vec3 start = path.position(0.0);
+  std::vector<Vec3> samples;
+  samples.reserve(static_cast<size_t>(n));
+  for (int k = 1; k <= n; ++k) {
+    const Vec3 p_body = path.position(T * k / n);
+    if ((p_body - start).norm() <= blind_radius_m) continue;
+    const Vec3 p = R_ob * (p_body - view.origin);
+    if (!(p.z() > 0.0)) return false;  // behind the camera
+    const double u = view.fx * p.x() / p.z() + view.cx, v = view.fy * p.y() / p.z() + view.cy;
+    if (!(u >= 0 && v >= 0 && u < view.width && v < view.height)) return false;  // out of view
+    const float seen = depth_.at(static_cast<int>(u), static_cast<int>(v));
+    if (world::DepthImage::is_hit(seen) && seen < p.z()) return false;  // behind a surface: unknown
+    samples.push_back(p);
+  }
+  for (const Vec3& p : samples) {
+    // The pixels that can see the clearance sphere, clipped to the image: those of the box around
+    // it (a convex set projects inside its corners' projections; a box reaching behind the
+    // camera is everything on the sphere's side of the image).
+    double u_lo = 0, u_hi = view.width - 1, v_lo = 0, v_hi = view.height - 1;
+    if (p.z() > clearance_m) {
+      u_lo = v_lo = 1e300;
+      u_hi = v_hi = -1e300;
+      for (int corner = 0; corner < 8; ++corner) {
+        const Vec3 b = p + clearance_m * Vec3(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+        const double bu = view.fx * b.x() / b.z() + view.cx, bv = view.fy * b.y() / b.z() + view.cy;
+        u_lo = std::min(u_lo, bu), u_hi = std::max(u_hi, bu), v_lo = std::min(v_lo, bv), v_hi = std::max(v_hi, bv);
+      }
+    }
+    const int u0 = std::max(0, static_cast<int>(std::floor(u_lo)));
+    const int u1 = std::min(view.width - 1, static_cast<int>(std::floor(u_hi)));
+    const int v0 = std::max(0, static_cast<int>(std::floor(v_lo)));
+    const int v1 = std::min(view.height - 1, static_cast<int>(std::floor(v_hi)));
+    const float z_lo = static_cast<float>(p.z() - clearance_m), z_hi = static_cast<float>(p.z() + clearance_m);
+    for (int tv = v0 / kTile; tv <= v1 / kTile; ++tv)
+      for (int tu = u0 / kTile; tu <= u1 / kTile; ++tu) {
+        const size_t t = static_cast<size_t>(tv * tiles_u_ + tu);
+        if (tile_lo_[t] > z_hi || tile_hi_[t] < z_lo) continue;
+        for (int iv = std::max(v0, tv * kTile); iv <= std::min(v1, tv * kTile + kTile - 1); ++iv)
+          for (int iu = std::max(u0, tu * kTile); iu <= std::min(u1, tu * kTile + kTile - 1); ++iu) {
+            const float d = depth_.at(iu, iv);
+            if (!(d >= z_lo && d <= z_hi)) continue;  // no hit, or too far in depth alone
+            const Vec3 q(d * (iu + 0.5 - view.cx) / view.fx, d * (iv + 0.5 - view.cy) / view.fy, d);
+            if ((q - p).squaredNorm() < c2) return false;
+          }
+      }
+  }
+  return true;
+}
+
+bool path_clear_in_depth(const Quintic& path, const world::DepthImage& depth, const world::CameraConfig& camera,
+                         double clearance_m, double blind_radius_m) {
+  return DepthFrameCheck(depth, camera).path_clear(path, clearance_m, blind_radius_m);
+}
+
+Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_s) {
+  if (!(max_accel_mps2 > 0) || !(step_s > 0)) throw error("brake: acceleration limit and step must be > 0");
+  if (!start.velocity.allFinite() || !start.acceleration.allFinite()) throw error("brake: non-finite start state");
+  const double a_limit = std::max(max_accel_mps2, start.acceleration.norm());
+  const auto stop = [&start](double T) {
+    State end;
+    end.position = start.position + start.velocity * (T / 2) + start.acceleration * (T * T / 12);
+    return Quintic(start, end, T);
+  };
+  // A minimum-jerk stop from v0 peaks at 15 |v0| / (8 T); start the search a little below that.
+  const double v0 = start.velocity.norm();
+  double T = std::max(step_s, step_s * std::floor(0.8 * 15.0 * v0 / (8.0 * a_limit) / step_s));
+  for (int k = 0; k < 10000; ++k, T += step_s) {
+    Quintic q = stop(T);
+    if (q.max_acceleration() <= a_limit) return q;
+  }
+  return stop(T);  // unreachable for finite input: the acceleration falls as 1 / T
+}
+
+void CheckOptions::validate() const {
+  if (!(clearance_m >= 0) || !std::isfinite(clearance_m))
+    throw error("check.clearance_m must be >= 0, got ", clearance_m);
+  if (!(blind_radius_m >= 0) || !std::isfinite(blind_radius_m))
+    throw error("check.blind_radius_m must be >= 0, got ", blind_radius_m);
+  if (!(escape_m >= 0) || !std::isfinite(escape_m)) throw error("check.escape_m must be >= 0, got ", escape_m);
+}
+
+CheckOptions read_check_options(const Config& config) {
+  CheckOptions o;
+  SectionReader(config.section("check"), config.source() + ": check")
+      .field("enabled", o.enabled)
+      .field("clearance_m", o.clearance_m)
+      .field("blind_radius_m", o.blind_radius_m)
+      .field("brake", o.brake)
+      .field("escape_m", o.escape_m)
+      .finish();
+  o.validate();
+  return o;
+}
+
+CheckedPlanner::CheckedPlanner(std::unique_ptr<Planner> base, const CheckOptions& options,
+                               const world::CameraConfig& camera, const MotionLimits& flight_limits)
+    : base_(std::move(base)), options_(options), camera_(camera), limits_(flight_limits) {
+  if (!base_) throw error("the checked planner needs a base planner");
+  limits_.validate();
+  options_.validate();
+  camera_.validate();
+}
+
+PlanResult CheckedPlanner::plan(const PlanRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResult result = base_->plan(r);  // validates the request, the depth image's presence included
+  if (result.status == PlanStatus::kOk && !result.candidates.empty()) {
+    const DepthFrameCheck frame(*r.depth, camera_);
+    std::vector<size_t> order(result.candidates.size());
+    std::iota(order.begin(), order.end(), size_t{0});
+    // By score; the base's own choice first among equals.
+    const size_t base_choice = static_cast<size_t>(result.chosen);
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      const double sa = result.candidates[a].score, sb = result.candidates[b].score;
+      if (sa != sb) return sa < sb;
+      return a == base_choice && b != base_choice;
+    });
+    bool clear = false;
+    for (size_t i : order)
+      if (frame.path_clear(result.candidates[i].trajectory, options_.clearance_m, options_.blind_radius_m)) {
+        result.chosen = static_cast<int>(i);
+        clear = true;
+        break;
+      }
+    State start;
+    start.velocity = r.velocity_body;
+    start.acceleration = r.accel_body;
+    if (!clear && options_.escape_m > 0) {
+      const Vec3 toward = result.best().trajectory.position(result.best().trajectory.duration()).normalized();
+      struct Escape {
+        double angle;
+        Vec3 end;
+      };
+      std::vector<Escape> escapes;
+      for (double pitch : {0.0, 15.0, -15.0})
+        for (double yaw : {0.0, 15.0, -15.0, 30.0, -30.0, 40.0, -40.0}) {
+          const Vec3 d = primitive_rotation(yaw * kPi / 180, pitch * kPi / 180) * Vec3::UnitX();
+          escapes.push_back({std::acos(std::clamp(d.dot(toward), -1.0, 1.0)), options_.escape_m * d});
+        }
+      std::stable_sort(escapes.begin(), escapes.end(), [](const Escape& a, const Escape& b) { return a.angle < b.angle; });
+      ArrivalOptions stop;
+      for (const Escape& e : escapes) {
+        const auto q = arrival_trajectory(start, e.end, limits_, stop);
+        if (!q || !frame.path_clear(*q, options_.clearance_m, options_.blind_radius_m)) continue;
+        Candidate escape;
+        escape.anchor = kEscapeAnchor;
+        escape.trajectory = *q;
+        escape.terminal_body = q->state(q->duration());
+        escape.score = std::numeric_limits<double>::quiet_NaN();
+        result.candidates.push_back(escape);
+        result.chosen = static_cast<int>(result.candidates.size()) - 1;
+        clear = true;
+        break;
+      }
+    }
+    if (!clear && options_.brake) {
+      Candidate brake;
+      brake.anchor = kBrakeAnchor;
+      brake.trajectory = brake_trajectory(start, limits_.max_accel_mps2);
+      brake.terminal_body = brake.trajectory.state(brake.trajectory.duration());
+      brake.score = std::numeric_limits<double>::quiet_NaN();
+      result.candidates.push_back(brake);
+      result.chosen = static_cast<int>(result.candidates.size()) - 1;
+    }
+  }
+  result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+std::unique_ptr<Planner> with_check(std::unique_ptr<Planner> base, const Config& config, double speed_mps,
+                                    bool force) {
+  const CheckOptions options = read_check_options(config);
+  if (!options.enabled && !force) return base;
+  const MotionLimits trained = read_motion_limits(config);
+  if (speed_mps < 0.0 || !std::isfinite(speed_mps)) throw error("planner speed must be >= 0 m/s, got ", speed_mps);
+  const double ratio = speed_mps > 0.0 ? speed_mps / trained.max_speed_mps : 1.0;
+  return std::make_unique<CheckedPlanner>(std::move(base), options, world::read_camera(config),
+                                          trained.scaled(ratio));
+}
+
+}  // namespace saga::plan
