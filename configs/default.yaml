@@ -207,7 +207,7 @@ arrival:                 # the terminal phase of every planner (saga/plan/arriva
   max_duration_s: 20.0
 
 check:                   # not the paper's: choose the best-scored candidate the depth frame shows clear
-  enabled: false         # (saga/plan/depth_check.hpp); NAME+check in saga eval turns it on for NAME
+  enabled: true          # (saga/plan/depth_check.hpp), in saga eval and saga demo; false: the paper's argmin
   clearance_m: 0.5       # from every surface point the frame sees, along the whole candidate
   blind_radius_m: 1.0    # path samples this close to the vehicle need not be in view
   brake: true            # none clear: brake straight ahead (false: the best score stands)

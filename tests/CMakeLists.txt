@@ -48,7 +48,7 @@ if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
     ${CMAKE_CURRENT_BINARY_DIR}/learn_work)
 endif()
 
-add_executable(test_expert plan/test_expert.cpp plan/test_arrival.cpp)
+add_executable(test_expert plan/test_expert.cpp plan/test_arrival.cpp plan/test_depth_check.cpp)
 target_link_libraries(test_expert PRIVATE saga::plan GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_expert DISCOVERY_TIMEOUT 60)
 

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "saga/core/error.hpp"
 #include "saga/plan/arrival_planner.hpp"
+#include "saga/plan/depth_check.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/world/generators.hpp"
@@ -42,7 +43,7 @@ void run_fly(const FlyArgs& a) {
   plan::LearnedPlannerOptions po;
   po.speed_mps = a.speed;
   // The benchmark's terminal phase: the same stop at the goal as every evaluated planner.
-  auto planner = plan::with_arrival(plan::LearnedPlanner::from_file(find_model(a.model), po), config, a.speed);
+  auto planner = plan::with_arrival(plan::with_check(plan::LearnedPlanner::from_file(find_model(a.model), po), config, a.speed), config, a.speed);
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
   sim::EpisodeConfig ec = sim::read_episode_config(config);

@@ -99,16 +99,24 @@ bool path_clear_in_depth(const Quintic& path, const world::DepthImage& depth, co
 Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_s) {
   if (!(max_accel_mps2 > 0) || !(step_s > 0)) throw error("brake: acceleration limit and step must be > 0");
   if (!start.velocity.allFinite() || !start.acceleration.allFinite()) throw error("brake: non-finite start state");
-  const double a_limit = std::max(max_accel_mps2, start.acceleration.norm());
-  const auto stop = [&start](double T) {
-    State end;
-    end.position = start.position + start.velocity * (T / 2) + start.acceleration * (T * T / 12);
-    return Quintic(start, end, T);
-  };
-  // A minimum-jerk stop from v0 peaks at 15 |v0| / (8 T); start the search a little below that.
+  // Decelerate at the limit from the first instant (the controller takes the step in the
+  // feed-forward): a stop that ramps its deceleration up from the current acceleration would,
+  // replanned at every frame, keep restarting its ramp and hardly slow down. Near rest, no
+  // harder than stops within a quarter second.
+  State from = start;
   const double v0 = start.velocity.norm();
-  double T = std::max(step_s, step_s * std::floor(0.8 * 15.0 * v0 / (8.0 * a_limit) / step_s));
-  for (int k = 0; k < 10000; ++k, T += step_s) {
+  const double A = v0 > 1e-6 ? std::min(max_accel_mps2, v0 / 0.25) : max_accel_mps2;
+  if (v0 > 1e-6) from.acceleration = -A * start.velocity / v0;
+  const double a_limit = A * (1 + 1e-9);
+  const auto stop = [&from](double T) {
+    State end;
+    end.position = from.position + from.velocity * (T / 2) + from.acceleration * (T * T / 12);
+    return Quintic(from, end, T);
+  };
+  // The speed falls as v0 + a0 t + c t^2 + d t^3; no duration below v0 / A (a constant
+  // deceleration at the limit) can stay within it.
+  double T = std::max(step_s, step_s * std::floor(v0 / A / step_s));
+  for (int k = 0; k < 100000; ++k, T += step_s) {
     Quintic q = stop(T);
     if (q.max_acceleration() <= a_limit) return q;
   }

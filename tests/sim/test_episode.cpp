@@ -2,6 +2,7 @@
 
 #include "saga/core/frames.hpp"
 #include "saga/plan/arrival_planner.hpp"
+#include "saga/plan/depth_check.hpp"
 #include "saga/sim/episode.hpp"
 #include "test_planners.hpp"
 
@@ -105,6 +106,26 @@ TEST(Episode, FlyingIntoAPillarIsACollisionAtTheRightTime) {
   EXPECT_LE(r.end_time_s, 7.125 + 0.02 + 1e-9);
 }
 
+TEST(Episode, TheDepthCheckTakesAPlannerThatAimsThroughAPillarAroundIt) {
+  world::MapSpec m = open_map();
+  m.obstacles.emplace_back(world::Cylinder{Vec3(-20, 0, 0), Vec3(-20, 0, 8), 0.5});
+  const world::GeometricWorld w(m);
+  EpisodeConfig c;
+  c.max_speed_mps = 2.0;
+  const MotionLimits limits = MotionLimits{}.scaled(2.0 / MotionLimits{}.max_speed_mps);
+  plan::CheckedPlanner checked(std::make_unique<GoalPlanner>(2.0), plan::CheckOptions{},
+                               world::CameraConfig{}, limits);
+  const EpisodeResult r = run_episode(w, checked, c);
+  EXPECT_EQ(r.outcome, EpisodeOutcome::kSuccess);
+  int escapes = 0;
+  for (const auto& p : r.trace) escapes += p.chosen_anchor == plan::kEscapeAnchor;
+  EXPECT_GT(escapes, 0);
+  // The frames kept it 0.5 m from the pillar's surface, less what one frame cannot see.
+  double closest = 1e9;
+  for (const auto& p : r.trace) closest = std::min(closest, (p.position - Vec3(-20, 0, p.position.z())).norm() - 0.5);
+  EXPECT_GT(closest, 0.4);
+}
+
 TEST(Episode, SeededSensorNoiseIsDeterministicAndChangesTheFlight) {
   const world::GeometricWorld w(open_map());
   EpisodeConfig c;
@@ -192,6 +213,12 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(aa.blind_radius_m, ab.blind_radius_m);
   EXPECT_EQ(aa.duration_step_s, ab.duration_step_s);
   EXPECT_EQ(aa.max_duration_s, ab.max_duration_s);
+  const plan::CheckOptions ca = plan::read_check_options(file), cb = plan::read_check_options(none);
+  EXPECT_EQ(ca.enabled, cb.enabled);
+  EXPECT_EQ(ca.clearance_m, cb.clearance_m);
+  EXPECT_EQ(ca.blind_radius_m, cb.blind_radius_m);
+  EXPECT_EQ(ca.brake, cb.brake);
+  EXPECT_EQ(ca.escape_m, cb.escape_m);
 }
 }  // namespace
 }  // namespace saga::sim

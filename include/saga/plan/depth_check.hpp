@@ -42,9 +42,10 @@ class DepthFrameCheck {
 bool path_clear_in_depth(const Quintic& body_path, const world::DepthImage& depth, const world::CameraConfig& camera,
                          double clearance_m, double blind_radius_m);
 
-// The brake: a quintic from `start` (body frame) to rest straight ahead, the shortest on a
-// `step_s` grid whose acceleration stays within `max_accel_mps2` (or the start's own, where that
-// is higher); its end lies where a minimum-jerk stop ends, v0 T / 2 + a0 T^2 / 12.
+// The brake: a quintic from `start` (body frame) to rest straight ahead, decelerating at
+// A = min(`max_accel_mps2`, |v0| / 0.25 s) from its first instant (the start's own acceleration
+// is replaced), the shortest on a `step_s` grid that stays within A; its speed falls as a cubic,
+// ending with zero acceleration.
 Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_s = 0.05);
 
 // Section `check`: choose, among the base planner's candidates in order of their scores, the
@@ -54,7 +55,7 @@ Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_
 // brake (anchor kBrakeAnchor). Not part of the paper's method, which takes the lowest score as it
 // is; the classical planners stop the same way when their trajectory is found in collision.
 struct CheckOptions {
-  bool enabled = false;
+  bool enabled = true;
   double clearance_m = 0.5;
   double blind_radius_m = 1.0;
   bool brake = true;  // false: when no candidate is clear, the base's own choice stands

@@ -1,0 +1,219 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "saga/core/error.hpp"
+#include "saga/core/random.hpp"
+#include "saga/plan/depth_check.hpp"
+#include "saga/world/geometric_world.hpp"
+
+namespace saga::plan {
+namespace {
+
+double sampled_max_accel(const Quintic& q) {
+  double m = 0.0;
+  for (int k = 0; k <= 4000; ++k) m = std::max(m, q.acceleration(q.duration() * k / 4000).norm());
+  return m;
+}
+
+TEST(Brake, StraightStopMatchesTheClosedForm) {
+  // From v0, decelerating at A from t = 0 to rest with zero acceleration: the speed is the cubic
+  // v0 (1 - x s + (2x - 3) s^2 + (2 - x) s^3), s = t / T, x = A T / v0, whose deceleration stays
+  // within A exactly when x >= 3/2; the stop lies v0 T / 2 - A T^2 / 12 ahead (0.5625 v0^2 / A at
+  // the shortest T, against 0.5 for a constant deceleration). Near rest A is |v0| / 0.25 s.
+  for (double v0 : {0.3, 2.0, 4.0})
+    for (double a_max : {0.67, 2.67, 6.0}) {
+      State s;
+      s.velocity = Vec3(v0, 0, 0);
+      s.acceleration = Vec3(0.5, 0.2, 0);  // replaced by the brake's own
+      const Quintic q = brake_trajectory(s, a_max);
+      const double A = std::min(a_max, v0 / 0.25);
+      const double T_exact = 1.5 * v0 / A;
+      EXPECT_GE(q.duration(), T_exact - 1e-9) << v0 << " " << a_max;
+      EXPECT_LT(q.duration(), T_exact + 0.05 + 1e-9) << v0 << " " << a_max;
+      const double T = q.duration();
+      EXPECT_NEAR(q.position(T).x(), v0 * T / 2 - A * T * T / 12, 1e-9);
+      EXPECT_NEAR(q.acceleration(0).x(), -A, 1e-9);
+      EXPECT_NEAR(q.acceleration(0).y(), 0.0, 1e-12);
+      for (int k = 0; k <= 100; ++k) EXPECT_GE(q.velocity(T * k / 100).x(), -1e-9);  // never backwards
+    }
+}
+
+TEST(Brake, EndsAtRestWithinTheLimitAndNoGridDurationIsShorter) {
+  Rng rng(5);
+  for (int trial = 0; trial < 40; ++trial) {
+    State s;
+    s.velocity = Vec3(rng.uniform(0, 4), rng.uniform(-1.5, 1.5), rng.uniform(-0.5, 0.5));
+    s.acceleration = Vec3(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-0.5, 0.5));
+    const double a_max = std::min(2.67, s.velocity.norm() / 0.25);  // A
+    const Quintic q = brake_trajectory(s, 2.67);
+    const State end = q.state(q.duration());
+    EXPECT_LT(end.velocity.norm(), 1e-9);
+    EXPECT_LT(end.acceleration.norm(), 1e-9);
+    EXPECT_LT((q.state(0).velocity - s.velocity).norm(), 1e-12);
+    EXPECT_LE(sampled_max_accel(q), a_max * (1 + 1e-6)) << trial;
+    // The same stop one grid step shorter breaks the limit.
+    State from = q.state(0);
+    const double T = q.duration() - 0.05;
+    if (T > 1e-6) {
+      State stop;
+      stop.position = from.velocity * (T / 2) + from.acceleration * (T * T / 12);
+      EXPECT_GT(sampled_max_accel(Quintic(from, stop, T)), a_max * (1 + 1e-6)) << trial;
+    }
+  }
+  EXPECT_THROW(brake_trajectory(State{}, 0.0), Error);
+  State bad;
+  bad.velocity.x() = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(brake_trajectory(bad, 2.0), Error);
+}
+
+struct Scene {
+  world::MapSpec spec;
+  Pose pose;
+  world::CameraConfig camera;
+  Scene() {
+    spec.bounds = {Vec3(-20, -20, 0), Vec3(20, 20, 6)};
+    pose.position = Vec3(0, 0, 1.5);
+  }
+  void pillar(double x, double y, double r) { spec.obstacles.emplace_back(world::Cylinder{Vec3(x, y, 0), Vec3(x, y, 8), r}); }
+  world::DepthImage depth() const { return world::DepthCamera(camera).render(world::GeometricWorld(spec), pose); }
+};
+
+Quintic straight(const Vec3& end, double speed = 3.0) {
+  State s, e;
+  s.velocity = speed * end.normalized();
+  e.position = end;
+  e.velocity = speed * end.normalized();
+  return Quintic(s, e, end.norm() / speed);
+}
+
+TEST(DepthFrameCheck, OneFrameForManyPathsAgreesWithTheSingleCheck) {
+  Rng rng(21);
+  for (int scene = 0; scene < 30; ++scene) {
+    Scene s;
+    for (int k = 0; k < 6; ++k) s.pillar(rng.uniform(2, 12), rng.uniform(-6, 6), rng.uniform(0.15, 0.5));
+    const world::DepthImage d = s.depth();
+    const DepthFrameCheck frame(d, s.camera);
+    for (int k = 0; k < 10; ++k) {
+      const Quintic q = straight(Vec3(rng.uniform(2, 10), rng.uniform(-5, 5), rng.uniform(-0.8, 0.8)));
+      EXPECT_EQ(frame.path_clear(q, 0.5, 1.0), path_clear_in_depth(q, d, s.camera, 0.5, 1.0));
+    }
+  }
+}
+
+// Candidates scored as given, chosen by their lowest score.
+class ScriptedPlanner final : public Planner {
+ public:
+  explicit ScriptedPlanner(std::vector<std::pair<Vec3, double>> ends) : ends_(std::move(ends)) {}
+  PlanResult plan(const PlanRequest& r) override {
+    if (r.depth == nullptr) throw error("scripted planner: no depth image");
+    PlanResult res;
+    for (size_t i = 0; i < ends_.size(); ++i) {
+      Candidate c;
+      c.anchor = static_cast<int>(i);
+      c.trajectory = straight(ends_[i].first);
+      c.score = ends_[i].second;
+      res.candidates.push_back(c);
+      if (res.chosen < 0 || c.score < res.candidates[static_cast<size_t>(res.chosen)].score) res.chosen = static_cast<int>(i);
+    }
+    return res;
+  }
+  std::string name() const override { return "scripted"; }
+
+ private:
+  std::vector<std::pair<Vec3, double>> ends_;
+};
+
+TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
+  Scene s;
+  s.pillar(5.0, 0.0, 0.4);  // on the straight line ahead
+  const world::DepthImage d = s.depth();
+  const MotionLimits lim{4.0, 2.67};
+  PlanRequest r;
+  r.depth = &d;
+  r.velocity_body = Vec3(3, 0, 0);
+  r.goal_body = Vec3(20, 0, 0);
+  // The best score goes through the pillar, the second passes 2.5 m beside it, the third too.
+  const std::vector<std::pair<Vec3, double>> ends{{Vec3(8, 0, 0), 1.0}, {Vec3(8, -4, 0), 3.0}, {Vec3(8, 4, 0), 2.0}};
+  CheckedPlanner checked(std::make_unique<ScriptedPlanner>(ends), CheckOptions{}, s.camera, lim);
+  EXPECT_EQ(checked.name(), "scripted+check");
+  PlanResult res = checked.plan(r);
+  EXPECT_EQ(res.best().anchor, 2);
+  EXPECT_EQ(res.candidates.size(), 3u);
+  EXPECT_GE(res.latency_ms, 0.0);
+
+  // Only the blocked one: an escape, 2 m off to a stop, clear in the frame.
+  CheckedPlanner escaping(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{ends[0]}),
+                          CheckOptions{}, s.camera, lim);
+  res = escaping.plan(r);
+  ASSERT_EQ(res.best().anchor, kEscapeAnchor);
+  const Quintic& e = res.best().trajectory;
+  EXPECT_NEAR(e.position(e.duration()).norm(), CheckOptions{}.escape_m, 1e-9);
+  EXPECT_LT(e.velocity(e.duration()).norm(), 1e-9);
+  EXPECT_LE(e.max_acceleration(), lim.max_accel_mps2 + 1e-9);
+  EXPECT_TRUE(path_clear_in_depth(e, d, s.camera, 0.5, 1.0));
+
+  // A wall ahead leaves no escape: the brake, at rest straight ahead.
+  Scene walled;
+  for (double y = -8; y <= 8; y += 0.3) walled.pillar(2.6, y, 0.2);
+  const world::DepthImage dw = walled.depth();
+  r.depth = &dw;
+  res = escaping.plan(r);
+  ASSERT_EQ(res.best().anchor, kBrakeAnchor);
+  EXPECT_LT(res.best().trajectory.velocity(res.best().trajectory.duration()).norm(), 1e-9);
+  EXPECT_NEAR(res.best().trajectory.position(res.best().trajectory.duration()).y(), 0.0, 1e-9);
+
+  // Without escape and brake, the base's choice stands.
+  CheckOptions plain;
+  plain.escape_m = 0;
+  plain.brake = false;
+  CheckedPlanner as_is(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{ends[0]}), plain,
+                       s.camera, lim);
+  EXPECT_EQ(as_is.plan(r).best().anchor, 0);
+
+  // A frame of the wrong size names both sizes.
+  world::DepthImage small;
+  small.width = 80;
+  small.height = 45;
+  small.depth.assign(80 * 45, 0.0f);
+  r.depth = &small;
+  try {
+    checked.plan(r);
+    ADD_FAILURE() << "no error for a wrong-sized frame";
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("80x45"), std::string::npos) << err.what();
+  }
+}
+
+TEST(CheckOptions, ConfigReaderChecksItsFields) {
+  EXPECT_EQ(read_check_options(Config()).enabled, CheckOptions{}.enabled);
+  const Config c = Config::from_string("check: {enabled: false, clearance_m: 0.4, escape_m: 0}", "t.yaml");
+  EXPECT_FALSE(read_check_options(c).enabled);
+  EXPECT_EQ(read_check_options(c).clearance_m, 0.4);
+  const auto message = [](const std::string& yaml) {
+    try {
+      read_check_options(Config::from_string(yaml, "t.yaml"));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("check: {clearance_m: -1}").find("check.clearance_m"), std::string::npos);
+  EXPECT_NE(message("check: {escape_m: .inf}").find("check.escape_m"), std::string::npos);
+  EXPECT_NE(message("check: {clear: 1}").find("unknown key 'clear'"), std::string::npos);
+  // with_check: off and not forced leaves the base as it is; forced wraps it.
+  auto base = std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{});
+  Planner* raw = base.get();
+  const Config off = Config::from_string("check: {enabled: false}", "t.yaml");
+  EXPECT_EQ(with_check(std::move(base), off, 4.0).get(), raw);
+  EXPECT_EQ(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), off, 4.0, true)->name(),
+            "scripted+check");
+  EXPECT_EQ(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), Config(), 4.0)->name(),
+            "scripted+check");
+  EXPECT_THROW(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), Config(), -1.0, true),
+               Error);
+}
+
+}  // namespace
+}  // namespace saga::plan
