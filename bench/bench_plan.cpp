@@ -11,6 +11,7 @@
 #include "saga/model/conv.hpp"
 #include "saga/model/networks.hpp"
 #include "saga/plan/arrival_planner.hpp"
+#include "saga/plan/depth_check.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/world/camera.hpp"
@@ -109,6 +110,56 @@ void BM_ArrivalCheck(benchmark::State& state) {
   state.SetLabel(clear ? "clear" : "blocked");
 }
 BENCHMARK(BM_ArrivalCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The depth check (saga/plan/depth_check.hpp) of one frame over 15 candidates, without the
+// network: 10 m straight candidates at 4 m/s in the lattice's 15 directions, best score straight
+// ahead. Arg 0: an open field, the first candidate passes (the common case); arg 1: a wall 2.6 m
+// ahead, every candidate and every escape fails and the brake is flown (the worst case).
+class LatticeLines final : public plan::Planner {
+ public:
+  plan::PlanResult plan(const plan::PlanRequest&) override {
+    plan::PlanResult res;
+    const AnchorLattice lattice;
+    for (const Anchor& a : lattice.anchors()) {
+      const Vec3 d = a.R_bp * Vec3::UnitX();
+      plan::Candidate c;
+      c.anchor = a.row * lattice.cols() + a.col;
+      c.trajectory = Quintic(State{Vec3::Zero(), 4.0 * Vec3::UnitX(), Vec3::Zero()}, State{10.0 * d, 4.0 * d, Vec3::Zero()}, 2.5);
+      c.score = (d - Vec3::UnitX()).norm();
+      res.candidates.push_back(c);
+    }
+    res.chosen = 7;
+    return res;
+  }
+  std::string name() const override { return "lines"; }
+};
+
+void BM_DepthCheck(benchmark::State& state) {
+  const auto frame = [](bool wall) {
+    world::MapSpec m;
+    m.bounds = {Vec3(-40, -20, 0), Vec3(40, 20, 6)};
+    if (wall)
+      for (double y = -8; y <= 8; y += 0.3) m.obstacles.emplace_back(world::Cylinder{Vec3(2.6, y, 0), Vec3(2.6, y, 8), 0.2});
+    Pose p;
+    p.position = Vec3(0, 0, 1.5);
+    return world::DepthCamera().render(world::GeometricWorld(m), p);
+  };
+  static const world::DepthImage open = frame(false), wall = frame(true);
+  plan::CheckedPlanner checked(std::make_unique<LatticeLines>(), plan::CheckOptions{}, world::CameraConfig{},
+                               MotionLimits{4.0, 6.0 * 4.0 * 4.0 / 36.0});
+  plan::PlanRequest r;
+  r.depth = state.range(0) == 0 ? &open : &wall;
+  r.velocity_body = Vec3(4, 0, 0);
+  r.goal_body = Vec3(30, 0, 0);
+  int anchor = 0;
+  for (auto _ : state) {
+    const plan::PlanResult res = checked.plan(r);
+    anchor = res.best().anchor;
+    benchmark::DoNotOptimize(anchor);
+  }
+  state.SetLabel(anchor == plan::kBrakeAnchor ? "all blocked: brake" : anchor == plan::kEscapeAnchor ? "escape" : "candidate " + std::to_string(anchor));
+}
+BENCHMARK(BM_DepthCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_ForwardPerSample(benchmark::State& state) {
   torch::set_num_threads(1);
