@@ -211,7 +211,7 @@ check:                   # not the paper's: choose the best-scored candidate the
   clearance_m: 0.5       # from every surface point the frame sees, along the whole candidate
   blind_radius_m: 1.0    # path samples this close to the vehicle need not be in view
   brake: true            # none clear: brake straight ahead (false: the best score stands)
-  escape_m: 2.0          # before braking, try short stops this far off (0 = none)
+  escape_m: 2.0          # before braking, try stops this far beyond the brake's, aside (0 = none)
 
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98

@@ -177,7 +177,11 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
     State start;
     start.velocity = r.velocity_body;
     start.acceleration = r.accel_body;
+    const Quintic brake = brake_trajectory(start, limits_.max_accel_mps2);
     if (!clear && options_.escape_m > 0) {
+      // Each escape reaches escape_m beyond the brake's stopping distance, so that it can swerve
+      // instead of overshooting its end and coming back.
+      const double reach = options_.escape_m + brake.position(brake.duration()).norm();
       const Vec3 toward = result.best().trajectory.position(result.best().trajectory.duration()).normalized();
       struct Escape {
         double angle;
@@ -186,11 +190,11 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
       std::vector<Escape> escapes;
       for (double pitch : {0.0, 15.0, -15.0})
         for (double yaw : {0.0, 15.0, -15.0, 30.0, -30.0, 40.0, -40.0}) {
-          const Vec3 d = primitive_rotation(yaw * kPi / 180, pitch * kPi / 180) * Vec3::UnitX();
-          escapes.push_back({std::acos(std::clamp(d.dot(toward), -1.0, 1.0)), options_.escape_m * d});
+          const Vec3 d = primitive_rotation(deg2rad(yaw), deg2rad(pitch)) * Vec3::UnitX();
+          escapes.push_back({std::acos(std::clamp(d.dot(toward), -1.0, 1.0)), reach * d});
         }
       std::stable_sort(escapes.begin(), escapes.end(), [](const Escape& a, const Escape& b) { return a.angle < b.angle; });
-      ArrivalOptions stop;
+      const ArrivalOptions stop;
       for (const Escape& e : escapes) {
         const auto q = arrival_trajectory(start, e.end, limits_, stop);
         if (!q || !frame.path_clear(*q, options_.clearance_m, options_.blind_radius_m)) continue;
@@ -206,12 +210,12 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
       }
     }
     if (!clear && options_.brake) {
-      Candidate brake;
-      brake.anchor = kBrakeAnchor;
-      brake.trajectory = brake_trajectory(start, limits_.max_accel_mps2);
-      brake.terminal_body = brake.trajectory.state(brake.trajectory.duration());
-      brake.score = std::numeric_limits<double>::quiet_NaN();
-      result.candidates.push_back(brake);
+      Candidate stop;
+      stop.anchor = kBrakeAnchor;
+      stop.trajectory = brake;
+      stop.terminal_body = brake.state(brake.duration());
+      stop.score = std::numeric_limits<double>::quiet_NaN();
+      result.candidates.push_back(stop);
       result.chosen = static_cast<int>(result.candidates.size()) - 1;
     }
   }

@@ -127,14 +127,14 @@ class ScriptedPlanner final : public Planner {
 
 TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   Scene s;
-  s.pillar(5.0, 0.0, 0.4);  // on the straight line ahead
+  s.pillar(3.8, 0.0, 0.4);  // on the straight line ahead, nearer than the straight escape reaches
   const world::DepthImage d = s.depth();
   const MotionLimits lim{4.0, 2.67};
   PlanRequest r;
   r.depth = &d;
   r.velocity_body = Vec3(3, 0, 0);
   r.goal_body = Vec3(20, 0, 0);
-  // The best score goes through the pillar, the second passes 2.5 m beside it, the third too.
+  // The best score goes through the pillar, the second and third pass 1.5 m and more beside it.
   const std::vector<std::pair<Vec3, double>> ends{{Vec3(8, 0, 0), 1.0}, {Vec3(8, -4, 0), 3.0}, {Vec3(8, 4, 0), 2.0}};
   CheckedPlanner checked(std::make_unique<ScriptedPlanner>(ends), CheckOptions{}, s.camera, lim);
   EXPECT_EQ(checked.name(), "scripted+check");
@@ -143,13 +143,17 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   EXPECT_EQ(res.candidates.size(), 3u);
   EXPECT_GE(res.latency_ms, 0.0);
 
-  // Only the blocked one: an escape, 2 m off to a stop, clear in the frame.
+  // Only the blocked one: an escape, to a stop 2 m beyond the brake's, clear in the frame.
   CheckedPlanner escaping(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{ends[0]}),
                           CheckOptions{}, s.camera, lim);
   res = escaping.plan(r);
   ASSERT_EQ(res.best().anchor, kEscapeAnchor);
   const Quintic& e = res.best().trajectory;
-  EXPECT_NEAR(e.position(e.duration()).norm(), CheckOptions{}.escape_m, 1e-9);
+  State now;
+  now.velocity = r.velocity_body;
+  const Quintic b = brake_trajectory(now, lim.max_accel_mps2);
+  EXPECT_NEAR(e.position(e.duration()).norm(), CheckOptions{}.escape_m + b.position(b.duration()).norm(), 1e-9);
+  EXPECT_GT(std::abs(e.position(e.duration()).y()), 0.5);  // aside, not through the pillar
   EXPECT_LT(e.velocity(e.duration()).norm(), 1e-9);
   EXPECT_LE(e.max_acceleration(), lim.max_accel_mps2 + 1e-9);
   EXPECT_TRUE(path_clear_in_depth(e, d, s.camera, 0.5, 1.0));

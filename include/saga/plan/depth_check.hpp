@@ -50,7 +50,8 @@ Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_
 
 // Section `check`: choose, among the base planner's candidates in order of their scores, the
 // first whose whole trajectory the current frame shows clear; when none is, the first clear one
-// of 21 short "escapes" (to rest `escape_m` away, yaw 0, +-15, +-30, +-40 deg by pitch 0, +-15 deg,
+// of 21 short "escapes" (to rest `escape_m` beyond the brake's stopping distance, yaw 0, +-15,
+// +-30, +-40 deg by pitch 0, +-15 deg,
 // nearest the base's choice in direction first; anchor kEscapeAnchor), and when none of those is,
 // brake (anchor kBrakeAnchor). Not part of the paper's method, which takes the lowest score as it
 // is; the classical planners stop the same way when their trajectory is found in collision.
@@ -59,7 +60,7 @@ struct CheckOptions {
   double clearance_m = 0.5;
   double blind_radius_m = 1.0;
   bool brake = true;  // false: when no candidate is clear, the base's own choice stands
-  double escape_m = 2.0;  // before braking, try short stops this far off (0 = none); see CheckedPlanner
+  double escape_m = 2.0;  // before braking, try stops this far beyond the brake's (0 = none); see CheckedPlanner
 
   void validate() const;  // throws saga::Error naming the bad field
 };
