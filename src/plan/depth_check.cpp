@@ -174,15 +174,20 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
         clear = true;
         break;
       }
+    if (clear) {
+      result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return result;
+    }
     State start;
     start.velocity = r.velocity_body;
     start.acceleration = r.accel_body;
     const Quintic brake = brake_trajectory(start, limits_.max_accel_mps2);
-    if (!clear && options_.escape_m > 0) {
+    if (options_.escape_m > 0) {
       // Each escape reaches escape_m beyond the brake's stopping distance, so that it can swerve
       // instead of overshooting its end and coming back.
       const double reach = options_.escape_m + brake.position(brake.duration()).norm();
-      const Vec3 toward = result.best().trajectory.position(result.best().trajectory.duration()).normalized();
+      const Vec3 end = result.best().trajectory.position(result.best().trajectory.duration());
+      const Vec3 toward = end.norm() > 1e-6 ? Vec3(end.normalized()) : Vec3(Vec3::UnitX());
       struct Escape {
         double angle;
         Vec3 end;
