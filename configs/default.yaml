@@ -189,7 +189,7 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   collision_distance_m: 0.25
   timeout_factor: 3.0    # timeout = 3 x nominal time + 10 s
   timeout_extra_s: 10.0
-  map_margin_m: 5.0
+  map_margin_m: 0.0      # leaving the pillar field ends the flight (5 m until 2026-12-13: flights went round it)
   yaw_rate_limit_rps: 1.5707963267948966
   goal_yaw_weight: 0.5
   odometry_rate_hz: 100.0
