@@ -94,7 +94,7 @@ evaluation:
   success_rate: {2: 0.34, 3: 0.30, 4: 0.24, 5: 0.30, 6: 0.26}
   min_safety_m_successful: {2: 0.38, 3: 0.40, 4: 0.43, 5: 0.43, 6: 0.41}
   table: results/experiments/all_20ep/table.md
-  compare: models/saga-noppe.pt (10 epochs) 0.22/0.18/0.12/0.14/0.20 on the same maps (results/main)
+  compare: models/saga-noppe.pt (10 epochs) 0.22/0.18/0.12/0.14/0.20 on the same maps (results/experiments/no_check, called results/main then: no depth check, 5 m margin)
 evaluation_density_0_05:  # about the paper's clutter (README "Why the planners fail")
   command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4 --episodes 50 --seed 1000 --set pillars.density_per_m2=0.05 --out results/experiments/all_20ep_d0.05
   success_rate: {2: 0.84, 3: 0.86, 4: 0.84}

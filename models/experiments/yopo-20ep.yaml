@@ -94,7 +94,7 @@ evaluation:
   success_rate: {2: 0.28, 3: 0.26, 4: 0.32, 5: 0.30, 6: 0.28}
   min_safety_m_successful: {2: 0.43, 3: 0.43, 4: 0.45, 5: 0.42, 6: 0.44}
   table: results/experiments/all_20ep/table.md
-  compare: models/yopo.pt (10 epochs) 0.26/0.22/0.24/0.28/0.24 on the same maps (results/main)
+  compare: models/yopo.pt (10 epochs) 0.26/0.22/0.24/0.28/0.24 on the same maps (results/experiments/no_check, called results/main then: no depth check, 5 m margin)
 evaluation_density_0_05:  # about the paper's clutter (README "Why the planners fail")
   command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4 --episodes 50 --seed 1000 --set pillars.density_per_m2=0.05 --out results/experiments/all_20ep_d0.05
   success_rate: {2: 0.80, 3: 0.78, 4: 0.86}
