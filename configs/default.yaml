@@ -45,6 +45,7 @@ pillars:                 # the benchmark protocol of DESIGN.md
   goal_x: 35.0
   start_goal_y_range: 15.0
   flight_z: 1.5
+  surround_m: 10.0       # pillars also fill a band this wide around the region (after the region's own)
   max_attempts_per_pillar: 200
 
 forest:
@@ -189,7 +190,7 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   collision_distance_m: 0.25
   timeout_factor: 3.0    # timeout = 3 x nominal time + 10 s
   timeout_extra_s: 10.0
-  map_margin_m: 0.0      # leaving the pillar field ends the flight (5 m until 2026-12-13: flights went round it)
+  map_margin_m: 5.0      # leaving the region by more than this ends the flight (inside the pillars' surround)
   yaw_rate_limit_rps: 1.5707963267948966
   goal_yaw_weight: 0.5
   odometry_rate_hz: 100.0

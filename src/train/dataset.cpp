@@ -106,6 +106,7 @@ world::MapSpec make_map(const DatasetConfig& c, const MapPlan& p) {
   f.x_min = -hx, f.x_max = hx, f.y_min = -hy, f.y_max = hy, f.z_max = c.z_max_m;
   f.start_x = -hx + 3, f.goal_x = hx - 3, f.start_goal_y_range = 0.0;
   f.density_per_m2 = p.density;
+  f.surround_m = 0.0;  // training maps: the poses stay inside
   return world::generate_pillars(f, p.generator_seed);
 }
 

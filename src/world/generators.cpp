@@ -97,6 +97,29 @@ void add_pillars(MapSpec& spec, Rng& rng, const PillarsConfig& c, const char* wh
     spec.obstacles.emplace_back(p);
     ++placed;
   }
+  if (!(c.surround_m >= 0.0) || !std::isfinite(c.surround_m))
+    throw error(what, ": surround_m must be >= 0, got ", c.surround_m);
+  if (c.surround_m == 0.0) return;
+  // The band: rejection sampling over the grown rectangle, the region itself left out.
+  const double s = c.surround_m;
+  const double band = (c.x_max - c.x_min + 2 * s) * (c.y_max - c.y_min + 2 * s) - area;
+  const int band_count = static_cast<int>(std::lround(c.density_per_m2 * band));
+  const long long band_attempts = 4 * static_cast<long long>(std::max(1, c.max_attempts_per_pillar)) * std::max(1, band_count);
+  attempts = 0;
+  for (placed = 0; placed < band_count;) {
+    if (++attempts > band_attempts)
+      throw error(what, ": placed only ", placed, " of ", band_count, " pillars of the surrounding band after ",
+                  band_attempts, " attempts: lower the density or the spacing");
+    const double x = rng.uniform(c.x_min - s, c.x_max + s), y = rng.uniform(c.y_min - s, c.y_max + s);
+    const double r = 0.5 * rng.uniform(c.diameter_min, c.diameter_max);
+    const double h = rng.uniform(c.height_min, c.height_max);
+    if (x >= c.x_min && x <= c.x_max && y >= c.y_min && y <= c.y_max) continue;
+    Cylinder p{Vec3(x, y, 0.0), Vec3(x, y, h), r};
+    if (!grid.free(x, y, c.min_center_spacing) || !clear_of_endpoints(spec, p, c.keep_out)) continue;
+    grid.add(x, y);
+    spec.obstacles.emplace_back(p);
+    ++placed;
+  }
 }
 
 }  // namespace
@@ -276,6 +299,7 @@ PillarsConfig read_pillars(const YAML::Node& node, const std::string& context) {
       .field("start_x", c.start_x).field("goal_x", c.goal_x)
       .field("start_goal_y_range", c.start_goal_y_range).field("flight_z", c.flight_z)
       .field("max_attempts_per_pillar", c.max_attempts_per_pillar)
+      .field("surround_m", c.surround_m)
       .finish();
   return c;
 }

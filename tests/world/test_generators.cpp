@@ -11,7 +11,24 @@ namespace {
 TEST(Pillars, FollowTheBenchmarkProtocol) {
   for (std::uint64_t seed : {1, 2, 3, 1000}) {
     const MapSpec m = generate_pillars({}, seed);
-    ASSERT_EQ(m.obstacles.size(), 400u);  // 0.125 per m^2 over 80 x 40 m
+    // 0.125 per m^2 over 80 x 40 m, then over the 10 m band around it (100 x 60 - 80 x 40 m^2).
+    ASSERT_EQ(m.obstacles.size(), 400u + 350u);
+    PillarsConfig bare;
+    bare.surround_m = 0.0;
+    const MapSpec inner = generate_pillars(bare, seed);
+    ASSERT_EQ(inner.obstacles.size(), 400u);
+    for (size_t i = 0; i < m.obstacles.size(); ++i) {
+      const Vec3 c = std::get<Cylinder>(m.obstacles[i]).base;
+      const bool inside = c.x() >= -40 && c.x() <= 40 && c.y() >= -20 && c.y() <= 20;
+      if (i < 400) {  // the region's own pillars, the same with or without the band
+        EXPECT_TRUE(inside);
+        EXPECT_EQ(c, std::get<Cylinder>(inner.obstacles[i]).base);
+      } else {
+        EXPECT_FALSE(inside);
+        EXPECT_LE(std::abs(c.x()), 50.0);
+        EXPECT_LE(std::abs(c.y()), 30.0);
+      }
+    }
     EXPECT_EQ(m.start.x(), -35);
     EXPECT_EQ(m.goal.x(), 35);
     EXPECT_EQ(m.start.z(), 1.5);

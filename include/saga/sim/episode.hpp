@@ -31,8 +31,8 @@ struct EpisodeConfig {
   double collision_distance_m = 0.25;
   double timeout_factor = 3.0;       // timeout = factor x nominal time + extra
   double timeout_extra_s = 10.0;
-  double map_margin_m = 0.0;         // leaving the map's bounds by more than this ends the episode (0: the
-                                     // pillar field itself; outside it there are no pillars)
+  double map_margin_m = 5.0;         // leaving the map's bounds by more than this ends the episode (the
+                                     // pillars' surround band, world::PillarsConfig::surround_m, is wider)
   double yaw_rate_limit_rps = 0.5 * kPi;
   double goal_yaw_weight = 0.5;      // yaw target blends velocity (1 - w) and goal (w) directions
   // Sensors: odometry at its own rate with optional Gaussian noise (used when planning from

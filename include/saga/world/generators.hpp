@@ -23,6 +23,10 @@ struct PillarsConfig {
   double start_goal_y_range = 15.0;     // start/goal y uniform in [-range, range]
   double flight_z = 1.5;                // m, start and goal height
   int max_attempts_per_pillar = 200;
+  // Pillars also fill a band this wide around the region, at the same density, drawn after the
+  // region's own (which stay the same for a seed whatever the band): a flight that strays from
+  // the region still meets clutter, instead of open space that draws it round the field.
+  double surround_m = 10.0;
 };
 
 // Tilted tree trunks of varied radius.
