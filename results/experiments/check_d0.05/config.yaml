@@ -1,0 +1,3 @@
+# the configuration of: /tmp/saga_chk8 eval --planners saga,saga-noppe,yopo --speeds 2,3,4 --episodes 50 --seed 1000 --set pillars.density_per_m2=0.05 --out results/experiments/check_d0.05
+pillars:
+  density_per_m2: 0.05
