@@ -50,17 +50,17 @@ Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_
 
 // Section `check`: choose, among the base planner's candidates in order of their scores, the
 // first whose whole trajectory the current frame shows clear; when none is, the first clear one
-// of 21 short "escapes" (to rest `escape_m` beyond the brake's stopping distance, yaw 0, +-15,
-// +-30, +-40 deg by pitch 0, +-15 deg,
-// nearest the base's choice in direction first; anchor kEscapeAnchor), and when none of those is,
-// brake (anchor kBrakeAnchor). Not part of the paper's method, which takes the lowest score as it
-// is; the classical planners stop the same way when their trajectory is found in collision.
+// of 21 "escapes" (quintics to rest `escape_m` beyond the brake's stopping distance, at yaw 0,
+// +-15, +-30, +-40 deg by pitch 0, +-15 deg, nearest the base's choice in direction first; anchor
+// kEscapeAnchor); when none of those is either, the brake (anchor kBrakeAnchor). Not part of the
+// paper's method, which flies the lowest score as it is; the classical planners stop the same way
+// when their trajectory is found in collision. The escapes and the brake keep the flight's limits.
 struct CheckOptions {
   bool enabled = true;
   double clearance_m = 0.5;
   double blind_radius_m = 1.0;
   bool brake = true;  // false: when no candidate is clear, the base's own choice stands
-  double escape_m = 2.0;  // before braking, try stops this far beyond the brake's (0 = none); see CheckedPlanner
+  double escape_m = 2.0;  // the escapes end this far beyond the brake's stop (0 = no escapes)
 
   void validate() const;  // throws saga::Error naming the bad field
 };
