@@ -53,8 +53,9 @@ Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_
 // of 21 "escapes" (quintics to rest `escape_m` beyond the brake's stopping distance, at yaw 0,
 // +-15, +-30, +-40 deg by pitch 0, +-15 deg, nearest the base's choice in direction first; anchor
 // kEscapeAnchor); when none of those is either, the brake (anchor kBrakeAnchor). Not part of the
-// paper's method, which flies the lowest score as it is; the classical planners stop the same way
-// when their trajectory is found in collision. The escapes and the brake keep the flight's limits.
+// paper's method, which flies the lowest score as it is (Ego-planner, for one, stops when a
+// collision is less than 1 s ahead, REFERENCE.md 2). The escapes and the brake keep the flight's
+// limits.
 struct CheckOptions {
   bool enabled = true;
   double clearance_m = 0.5;
