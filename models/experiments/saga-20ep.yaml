@@ -93,7 +93,7 @@ evaluation:
   success_rate: {2: 0.50, 3: 0.34, 4: 0.32, 5: 0.36, 6: 0.38}
   min_safety_m_successful: {2: 0.42, 3: 0.47, 4: 0.46, 5: 0.48, 6: 0.41}
   table: results/experiments/all_20ep/table.md
-  compare: models/saga.pt (10 epochs) 0.32/0.22/0.26/0.36/0.34 on the same maps (results/experiments/no_check, called results/main then: no depth check, 5 m margin)
+  compare: models/saga.pt (10 epochs) 0.32/0.22/0.26/0.36/0.34 on the same maps (results/experiments/no_check, called results/main then; no depth check, no band of pillars)
 evaluation_density_0_05:  # about the paper's clutter (README "Why the planners fail")
   command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4 --episodes 50 --seed 1000 --set pillars.density_per_m2=0.05 --out results/experiments/all_20ep_d0.05
   success_rate: {2: 1.00, 3: 0.98, 4: 0.98}

@@ -99,7 +99,7 @@ evaluation:
   min_safety_m_successful: {2: 0.63, 3: 0.68, 4: 0.70, 5: 0.53, 6: 0.51}
   outcomes: mostly timeouts (20-33 of 50 per speed) and leaving the flight region (9-16); collisions 7-12 (models/saga.pt 32-39)
   table: results/experiments/barrier/d0.125/table.md
-  compare: models/saga.pt 0.32/0.22/0.26/0.36/0.34 on the same maps (results/experiments/no_check, called results/main then: no depth check, 5 m margin)
+  compare: models/saga.pt 0.32/0.22/0.26/0.36/0.34 on the same maps (results/experiments/no_check, called results/main then; no depth check, no band of pillars)
 evaluation_density_0_05:
   command: ./build/apps/saga/saga eval --planners saga-barrier --models-dir models/experiments --speeds 2,3,4 --episodes 50 --seed 1000 --set pillars.density_per_m2=0.05 --out results/experiments/barrier/d0.05
   success_rate: {2: 0.62, 3: 0.62, 4: 0.60}

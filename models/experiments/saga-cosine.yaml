@@ -95,4 +95,4 @@ evaluation:
   success_rate: {2: 0.34, 3: 0.30, 4: 0.32, 5: 0.32, 6: 0.24}
   min_safety_m_successful: {2: 0.42, 3: 0.43, 4: 0.42, 5: 0.42, 6: 0.51}
   table: results/experiments/cosine/table.md
-  compare: models/saga.pt (constant rate) 0.32/0.22/0.26/0.36/0.34, min safety 0.36/0.42/0.41/0.41/0.39, on the same maps (results/experiments/no_check, called results/main then: no depth check, 5 m margin); final validation loss 3.587 against 3.593
+  compare: models/saga.pt (constant rate) 0.32/0.22/0.26/0.36/0.34, min safety 0.36/0.42/0.41/0.41/0.39, on the same maps (results/experiments/no_check, called results/main then; no depth check, no band of pillars); final validation loss 3.587 against 3.593

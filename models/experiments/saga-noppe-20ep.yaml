@@ -94,9 +94,14 @@ evaluation:
   success_rate: {2: 0.34, 3: 0.30, 4: 0.24, 5: 0.30, 6: 0.26}
   min_safety_m_successful: {2: 0.38, 3: 0.40, 4: 0.43, 5: 0.43, 6: 0.41}
   table: results/experiments/all_20ep/table.md
-  compare: models/saga-noppe.pt (10 epochs) 0.22/0.18/0.12/0.14/0.20 on the same maps (results/experiments/no_check, called results/main then: no depth check, 5 m margin)
+  compare: models/saga-noppe.pt (10 epochs) 0.22/0.18/0.12/0.14/0.20 on the same maps (results/experiments/no_check, called results/main then; no depth check, no band of pillars)
 evaluation_density_0_05:  # about the paper's clutter (README "Why the planners fail")
   command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4 --episodes 50 --seed 1000 --set pillars.density_per_m2=0.05 --out results/experiments/all_20ep_d0.05
   success_rate: {2: 0.84, 3: 0.86, 4: 0.84}
   min_safety_m_successful: {2: 0.76, 3: 0.77, 4: 0.80}
   table: results/experiments/all_20ep_d0.05/table.md
+evaluation_with_check:  # the default benchmark since commits 887d002 (depth check) and 5abef6c (band of pillars)
+  command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/check_20ep
+  success_rate: {2: 0.74, 3: 0.78, 4: 0.88, 5: 0.78, 6: 0.80}
+  min_safety_m_successful: {2: 0.49, 3: 0.51, 4: 0.50, 5: 0.51, 6: 0.51}
+  table: results/experiments/check_20ep/table.md

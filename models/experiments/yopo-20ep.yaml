@@ -94,9 +94,14 @@ evaluation:
   success_rate: {2: 0.28, 3: 0.26, 4: 0.32, 5: 0.30, 6: 0.28}
   min_safety_m_successful: {2: 0.43, 3: 0.43, 4: 0.45, 5: 0.42, 6: 0.44}
   table: results/experiments/all_20ep/table.md
-  compare: models/yopo.pt (10 epochs) 0.26/0.22/0.24/0.28/0.24 on the same maps (results/experiments/no_check, called results/main then: no depth check, 5 m margin)
+  compare: models/yopo.pt (10 epochs) 0.26/0.22/0.24/0.28/0.24 on the same maps (results/experiments/no_check, called results/main then; no depth check, no band of pillars)
 evaluation_density_0_05:  # about the paper's clutter (README "Why the planners fail")
   command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4 --episodes 50 --seed 1000 --set pillars.density_per_m2=0.05 --out results/experiments/all_20ep_d0.05
   success_rate: {2: 0.80, 3: 0.78, 4: 0.86}
   min_safety_m_successful: {2: 0.81, 3: 0.79, 4: 0.81}
   table: results/experiments/all_20ep_d0.05/table.md
+evaluation_with_check:  # the default benchmark since commits 887d002 (depth check) and 5abef6c (band of pillars)
+  command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/check_20ep
+  success_rate: {2: 0.68, 3: 0.64, 4: 0.72, 5: 0.72, 6: 0.70}
+  min_safety_m_successful: {2: 0.48, 3: 0.48, 4: 0.49, 5: 0.51, 6: 0.51}
+  table: results/experiments/check_20ep/table.md
