@@ -42,8 +42,9 @@ void run_fly(const FlyArgs& a) {
   const Config config = load_config(a.config);
   plan::LearnedPlannerOptions po;
   po.speed_mps = a.speed;
-  // The benchmark's terminal phase: the same stop at the goal as every evaluated planner.
-  auto planner = plan::with_arrival(plan::with_check(plan::LearnedPlanner::from_file(find_model(a.model), po), config, a.speed), config, a.speed);
+  // As every evaluated planner flies: the depth check, then the shared stop at the goal.
+  auto learned = plan::LearnedPlanner::from_file(find_model(a.model), po);
+  auto planner = plan::with_arrival(plan::with_check(std::move(learned), config, a.speed), config, a.speed);
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
   sim::EpisodeConfig ec = sim::read_episode_config(config);

@@ -51,6 +51,13 @@ std::vector<std::string> split_names(const std::string& s) {
 
 // Beside the results: the command that made them and the configuration it ran with (every
 // --config and --set merged), so that a folder of numbers says how to make it again.
+// Whether `name` ends with `suffix` (and has more before it); if so, removes it.
+bool strip_suffix(std::string& name, const std::string& suffix) {
+  if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) return false;
+  name.resize(name.size() - suffix.size());
+  return true;
+}
+
 void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::string& dir, const Config& config,
                    std::uint64_t seed, const std::string& command_line) {
   std::filesystem::create_directories(dir);
@@ -88,7 +95,7 @@ void run_eval(const EvalArgs& a) {
   c.threads = a.threads;
   if (std::sscanf(a.shard.c_str(), "%d/%d", &c.shard_index, &c.shard_count) != 2)
     throw error("--shard must look like I/N, got '", a.shard, "'");
-  const auto make_planner = [&](const std::string& name, double speed) -> std::unique_ptr<plan::Planner> {
+  const auto make_planner = [&](std::string name, double speed) -> std::unique_ptr<plan::Planner> {
     if (name == "expert") {  // privileged: the training cost on the true obstacle distances
       plan::ExpertPlannerOptions e;
       e.lattice = read_lattice(config);
@@ -99,9 +106,8 @@ void run_eval(const EvalArgs& a) {
     }
     plan::LearnedPlannerOptions o;
     o.speed_mps = speed;
-    const std::string oracle = "+oracle";  // NAME+oracle: the model's candidates, ranked on the true map
-    if (name.size() > oracle.size() && name.compare(name.size() - oracle.size(), oracle.size(), oracle) == 0) {
-      auto base = plan::LearnedPlanner::from_file(a.models_dir + "/" + name.substr(0, name.size() - oracle.size()) + ".pt", o);
+    if (strip_suffix(name, "+oracle")) {  // NAME+oracle: the model's candidates, ranked on the true map
+      auto base = plan::LearnedPlanner::from_file(a.models_dir + "/" + name + ".pt", o);
       const MotionLimits trained = base->training_limits();
       return std::make_unique<plan::OracleScoredPlanner>(std::move(base), trained, read_cost_weights(config), speed);
     }
@@ -109,10 +115,9 @@ void run_eval(const EvalArgs& a) {
   };
   // NAME+check: NAME with the depth check of section `check` whether or not it is enabled there.
   // Every planner ends with the same terminal phase (section `arrival`).
-  const auto factory = [&](const std::string& name, double speed) {
-    const std::string check = "+check";
-    const bool forced = name.size() > check.size() && name.compare(name.size() - check.size(), check.size(), check) == 0;
-    auto base = make_planner(forced ? name.substr(0, name.size() - check.size()) : name, speed);
+  const auto factory = [&](std::string name, double speed) {
+    const bool forced = strip_suffix(name, "+check");
+    auto base = make_planner(name, speed);
     return plan::with_arrival(plan::with_check(std::move(base), config, speed, forced), config, speed);
   };
   // Fail early on a missing model, before any worker starts.

@@ -96,10 +96,8 @@ PlanResult ArrivalPlanner::plan(const PlanRequest& r) {
 std::unique_ptr<Planner> with_arrival(std::unique_ptr<Planner> base, const Config& config, double speed_mps) {
   const ArrivalOptions options = read_arrival_options(config);
   if (!options.enabled) return base;
-  const MotionLimits trained = read_motion_limits(config);
-  if (speed_mps < 0.0 || !std::isfinite(speed_mps)) throw error("planner speed must be >= 0 m/s, got ", speed_mps);
-  const double ratio = speed_mps > 0.0 ? speed_mps / trained.max_speed_mps : 1.0;
-  return std::make_unique<ArrivalPlanner>(std::move(base), options, trained.scaled(ratio), world::read_camera(config));
+  return std::make_unique<ArrivalPlanner>(std::move(base), options, flight_limits(config, speed_mps),
+                                          world::read_camera(config));
 }
 
 }  // namespace saga::plan

@@ -5,9 +5,11 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
+#include <vector>
 
-#include "saga/core/error.hpp"
 #include "saga/core/anchor_lattice.hpp"
+#include "saga/core/error.hpp"
 #include "saga/plan/arrival_planner.hpp"
 
 namespace saga::plan {
@@ -153,90 +155,87 @@ CheckedPlanner::CheckedPlanner(std::unique_ptr<Planner> base, const CheckOptions
   camera_.validate();
 }
 
+namespace {
+
+// Appends a manoeuvre of the check's own (not one of the base's candidates) and chooses it.
+void choose_own(PlanResult& result, int anchor, const Quintic& q) {
+  Candidate c;
+  c.anchor = anchor;
+  c.trajectory = q;
+  c.terminal_body = q.state(q.duration());
+  c.score = std::numeric_limits<double>::quiet_NaN();
+  result.candidates.push_back(c);
+  result.chosen = static_cast<int>(result.candidates.size()) - 1;
+}
+
+// The escapes' directions: yaw 0, +-15, +-30, +-40 deg by pitch 0, +-15 deg (body frame).
+const std::vector<Vec3>& escape_directions() {
+  static const std::vector<Vec3> directions = [] {
+    std::vector<Vec3> d;
+    for (double pitch : {0.0, 15.0, -15.0})
+      for (double yaw : {0.0, 15.0, -15.0, 30.0, -30.0, 40.0, -40.0})
+        d.push_back(primitive_rotation(deg2rad(yaw), deg2rad(pitch)) * Vec3::UnitX());
+    return d;
+  }();
+  return directions;
+}
+
+}  // namespace
+
 PlanResult CheckedPlanner::plan(const PlanRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult result = base_->plan(r);  // validates the request, the depth image's presence included
-  if (result.status == PlanStatus::kOk && !result.candidates.empty()) {
-    const DepthFrameCheck frame(*r.depth, camera_);
-    std::vector<size_t> order(result.candidates.size());
-    std::iota(order.begin(), order.end(), size_t{0});
-    // By score; the base's own choice first among equals.
-    const size_t base_choice = static_cast<size_t>(result.chosen);
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      const double sa = result.candidates[a].score, sb = result.candidates[b].score;
-      if (sa != sb) return sa < sb;
-      return a == base_choice && b != base_choice;
-    });
-    bool clear = false;
-    for (size_t i : order)
-      if (frame.path_clear(result.candidates[i].trajectory, options_.clearance_m, options_.blind_radius_m)) {
-        result.chosen = static_cast<int>(i);
-        clear = true;
-        break;
-      }
-    if (clear) {
-      result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      return result;
-    }
-    State start;
-    start.velocity = r.velocity_body;
-    start.acceleration = r.accel_body;
-    const Quintic brake = brake_trajectory(start, limits_.max_accel_mps2);
-    if (options_.escape_m > 0) {
-      // Each escape reaches escape_m beyond the brake's stopping distance, so that it can swerve
-      // instead of overshooting its end and coming back.
-      const double reach = options_.escape_m + brake.position(brake.duration()).norm();
-      const Vec3 end = result.best().trajectory.position(result.best().trajectory.duration());
-      const Vec3 toward = end.norm() > 1e-6 ? Vec3(end.normalized()) : Vec3(Vec3::UnitX());
-      struct Escape {
-        double angle;
-        Vec3 end;
-      };
-      std::vector<Escape> escapes;
-      for (double pitch : {0.0, 15.0, -15.0})
-        for (double yaw : {0.0, 15.0, -15.0, 30.0, -30.0, 40.0, -40.0}) {
-          const Vec3 d = primitive_rotation(deg2rad(yaw), deg2rad(pitch)) * Vec3::UnitX();
-          escapes.push_back({std::acos(std::clamp(d.dot(toward), -1.0, 1.0)), reach * d});
-        }
-      std::stable_sort(escapes.begin(), escapes.end(), [](const Escape& a, const Escape& b) { return a.angle < b.angle; });
-      const ArrivalOptions stop;
-      for (const Escape& e : escapes) {
-        const auto q = arrival_trajectory(start, e.end, limits_, stop);
-        if (!q || !frame.path_clear(*q, options_.clearance_m, options_.blind_radius_m)) continue;
-        Candidate escape;
-        escape.anchor = kEscapeAnchor;
-        escape.trajectory = *q;
-        escape.terminal_body = q->state(q->duration());
-        escape.score = std::numeric_limits<double>::quiet_NaN();
-        result.candidates.push_back(escape);
-        result.chosen = static_cast<int>(result.candidates.size()) - 1;
-        clear = true;
-        break;
-      }
-    }
-    if (!clear && options_.brake) {
-      Candidate stop;
-      stop.anchor = kBrakeAnchor;
-      stop.trajectory = brake;
-      stop.terminal_body = brake.state(brake.duration());
-      stop.score = std::numeric_limits<double>::quiet_NaN();
-      result.candidates.push_back(stop);
-      result.chosen = static_cast<int>(result.candidates.size()) - 1;
-    }
-  }
+  if (result.status == PlanStatus::kOk && !result.candidates.empty()) choose(result, r);
   result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
+  const DepthFrameCheck frame(*r.depth, camera_);
+  const auto clear = [&](const Quintic& q) { return frame.path_clear(q, options_.clearance_m, options_.blind_radius_m); };
+  // The base's candidates by score, its own choice first among equals.
+  std::vector<size_t> order(result.candidates.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  const size_t base_choice = static_cast<size_t>(result.chosen);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const double sa = result.candidates[a].score, sb = result.candidates[b].score;
+    if (sa != sb) return sa < sb;
+    return a == base_choice && b != base_choice;
+  });
+  for (size_t i : order)
+    if (clear(result.candidates[i].trajectory)) {
+      result.chosen = static_cast<int>(i);
+      return;
+    }
+  State start;
+  start.velocity = r.velocity_body;
+  start.acceleration = r.accel_body;
+  const Quintic brake = brake_trajectory(start, limits_.max_accel_mps2);
+  if (options_.escape_m > 0) {
+    // Each escape reaches escape_m beyond the brake's stopping distance, so that it can swerve
+    // instead of overshooting its end and coming back; nearest the base's choice first.
+    const double reach = options_.escape_m + brake.position(brake.duration()).norm();
+    const Vec3 end = result.best().trajectory.position(result.best().trajectory.duration());
+    const Vec3 toward = end.norm() > 1e-6 ? Vec3(end.normalized()) : Vec3(Vec3::UnitX());
+    std::vector<std::pair<double, Vec3>> escapes;  // angle from `toward`, direction
+    for (const Vec3& d : escape_directions()) escapes.emplace_back(std::acos(std::clamp(d.dot(toward), -1.0, 1.0)), d);
+    std::stable_sort(escapes.begin(), escapes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    const ArrivalOptions stop;
+    for (const auto& e : escapes)
+      if (const auto q = arrival_trajectory(start, reach * e.second, limits_, stop); q && clear(*q)) {
+        choose_own(result, kEscapeAnchor, *q);
+        return;
+      }
+  }
+  if (options_.brake) choose_own(result, kBrakeAnchor, brake);
 }
 
 std::unique_ptr<Planner> with_check(std::unique_ptr<Planner> base, const Config& config, double speed_mps,
                                     bool force) {
   const CheckOptions options = read_check_options(config);
   if (!options.enabled && !force) return base;
-  const MotionLimits trained = read_motion_limits(config);
-  if (speed_mps < 0.0 || !std::isfinite(speed_mps)) throw error("planner speed must be >= 0 m/s, got ", speed_mps);
-  const double ratio = speed_mps > 0.0 ? speed_mps / trained.max_speed_mps : 1.0;
   return std::make_unique<CheckedPlanner>(std::move(base), options, world::read_camera(config),
-                                          trained.scaled(ratio));
+                                          flight_limits(config, speed_mps));
 }
 
 }  // namespace saga::plan

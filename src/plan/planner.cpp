@@ -1,5 +1,9 @@
 #include "saga/plan/planner.hpp"
 
+#include <cmath>
+
+#include "saga/core/error.hpp"
+
 namespace saga::plan {
 
 std::string to_string(PlanStatus s) {
@@ -8,6 +12,12 @@ std::string to_string(PlanStatus s) {
     case PlanStatus::kNoFeasibleCandidate: return "no_feasible_candidate";
   }
   return "?";
+}
+
+MotionLimits flight_limits(const Config& config, double speed_mps) {
+  const MotionLimits trained = read_motion_limits(config);
+  if (speed_mps < 0.0 || !std::isfinite(speed_mps)) throw error("planner speed must be >= 0 m/s, got ", speed_mps);
+  return trained.scaled(speed_mps > 0.0 ? speed_mps / trained.max_speed_mps : 1.0);
 }
 
 }  // namespace saga::plan

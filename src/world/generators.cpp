@@ -75,51 +75,41 @@ void check_packing(int count, double area, double spacing, const char* what) {
 void add_pillars(MapSpec& spec, Rng& rng, const PillarsConfig& c, const char* what) {
   check_range(c.diameter_min, c.diameter_max, "pillar diameter");
   check_range(c.height_min, c.height_max, "pillar height");
-  const double area = (c.x_max - c.x_min) * (c.y_max - c.y_min);
   if (!(c.density_per_m2 >= 0.0)) throw error(what, ": density_per_m2 must be >= 0, got ", c.density_per_m2);
+  if (!(c.surround_m >= 0.0) || !std::isfinite(c.surround_m))
+    throw error(what, ": surround_m must be >= 0, got ", c.surround_m);
+  const double area = (c.x_max - c.x_min) * (c.y_max - c.y_min);
   const int count = static_cast<int>(std::lround(c.density_per_m2 * area));
   check_packing(count, area, c.min_center_spacing, what);
   SpacingGrid grid(c.min_center_spacing);
-  const long long max_attempts = static_cast<long long>(std::max(1, c.max_attempts_per_pillar)) * std::max(1, count);
-  long long attempts = 0;
-  int placed = 0;
-  while (placed < count) {
-    if (++attempts > max_attempts)
-      throw error(what, ": placed only ", placed, " of ", count, " pillars after ", max_attempts,
-                  " attempts (min spacing ", c.min_center_spacing, " m, keep-out ", c.keep_out,
-                  " m): lower the density or the spacing");
-    const double x = rng.uniform(c.x_min, c.x_max), y = rng.uniform(c.y_min, c.y_max);
-    const double r = 0.5 * rng.uniform(c.diameter_min, c.diameter_max);
-    const double h = rng.uniform(c.height_min, c.height_max);
-    Cylinder p{Vec3(x, y, 0.0), Vec3(x, y, h), r};
-    if (!grid.free(x, y, c.min_center_spacing) || !clear_of_endpoints(spec, p, c.keep_out)) continue;
-    grid.add(x, y);
-    spec.obstacles.emplace_back(p);
-    ++placed;
-  }
-  if (!(c.surround_m >= 0.0) || !std::isfinite(c.surround_m))
-    throw error(what, ": surround_m must be >= 0, got ", c.surround_m);
+  // `n` pillars by rejection sampling over the region grown by `grow` m on every side; with
+  // `grow` > 0 the region itself is left out (the band around it).
+  const auto fill = [&](int n, double grow, long long attempts_per_pillar, const char* which) {
+    const long long max_attempts = attempts_per_pillar * std::max(1, n);
+    long long attempts = 0;
+    for (int placed = 0; placed < n;) {
+      if (++attempts > max_attempts)
+        throw error(what, ": placed only ", placed, " of ", n, " pillars", which, " after ", max_attempts,
+                    " attempts (min spacing ", c.min_center_spacing, " m, keep-out ", c.keep_out,
+                    " m): lower the density or the spacing");
+      const double x = rng.uniform(c.x_min - grow, c.x_max + grow), y = rng.uniform(c.y_min - grow, c.y_max + grow);
+      const double r = 0.5 * rng.uniform(c.diameter_min, c.diameter_max);
+      const double h = rng.uniform(c.height_min, c.height_max);
+      if (grow > 0.0 && x >= c.x_min && x <= c.x_max && y >= c.y_min && y <= c.y_max) continue;
+      Cylinder p{Vec3(x, y, 0.0), Vec3(x, y, h), r};
+      if (!grid.free(x, y, c.min_center_spacing) || !clear_of_endpoints(spec, p, c.keep_out)) continue;
+      grid.add(x, y);
+      spec.obstacles.emplace_back(p);
+      ++placed;
+    }
+  };
+  const long long per_pillar = std::max(1, c.max_attempts_per_pillar);
+  fill(count, 0.0, per_pillar, "");
   if (c.surround_m == 0.0) return;
-  // The band: rejection sampling over the grown rectangle, the region itself left out.
   const double s = c.surround_m;
   const double band = (c.x_max - c.x_min + 2 * s) * (c.y_max - c.y_min + 2 * s) - area;
-  const int band_count = static_cast<int>(std::lround(c.density_per_m2 * band));
-  const long long band_attempts = 4 * static_cast<long long>(std::max(1, c.max_attempts_per_pillar)) * std::max(1, band_count);
-  attempts = 0;
-  for (placed = 0; placed < band_count;) {
-    if (++attempts > band_attempts)
-      throw error(what, ": placed only ", placed, " of ", band_count, " pillars of the surrounding band after ",
-                  band_attempts, " attempts: lower the density or the spacing");
-    const double x = rng.uniform(c.x_min - s, c.x_max + s), y = rng.uniform(c.y_min - s, c.y_max + s);
-    const double r = 0.5 * rng.uniform(c.diameter_min, c.diameter_max);
-    const double h = rng.uniform(c.height_min, c.height_max);
-    if (x >= c.x_min && x <= c.x_max && y >= c.y_min && y <= c.y_max) continue;
-    Cylinder p{Vec3(x, y, 0.0), Vec3(x, y, h), r};
-    if (!grid.free(x, y, c.min_center_spacing) || !clear_of_endpoints(spec, p, c.keep_out)) continue;
-    grid.add(x, y);
-    spec.obstacles.emplace_back(p);
-    ++placed;
-  }
+  // Four times the attempts: draws that land in the region are rejected.
+  fill(static_cast<int>(std::lround(c.density_per_m2 * band)), s, 4 * per_pillar, " of the surrounding band");
 }
 
 }  // namespace

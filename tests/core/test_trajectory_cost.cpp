@@ -6,6 +6,7 @@
 #include "saga/core/frames.hpp"
 #include "saga/core/random.hpp"
 #include "saga/core/trajectory_cost.hpp"
+#include "support/error_message.hpp"
 
 namespace saga {
 namespace {
@@ -84,12 +85,7 @@ TEST(TrajectoryCost, BarrierChargesTheClosestSampleOnly) {
   EXPECT_NEAR(motion_cost(q, Vec3(-10, 0, 0), w).total + obstacle_terms(q, Mat3::Identity(), Vec3::Zero(), w, wall).weighted(w),
               on.total, 1e-12);
   const auto bad = [](const std::string& yaml) {
-    try {
-      read_cost_weights(Config::from_string(yaml, "t.yaml"));
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return saga::testing::error_message([&] { read_cost_weights(Config::from_string(yaml, "t.yaml")); });
   };
   EXPECT_NE(bad("cost: {barrier: -1}").find("cost.barrier"), std::string::npos);
   EXPECT_NE(bad("cost: {barrier_m: 0}").find("cost.barrier_m"), std::string::npos);

@@ -8,19 +8,14 @@
 #include "saga/core/random.hpp"
 #include "saga/plan/arrival_planner.hpp"
 #include "saga/world/geometric_world.hpp"
+#include "scenes.hpp"
+#include "support/error_message.hpp"
 
 namespace saga::plan {
 namespace {
 
-// Exact maxima, sampled densely: a lower bound on the true maximum, independent of Quintic's own.
-double sampled_max(const Quintic& q, bool acceleration) {
-  double m = 0.0;
-  for (int k = 0; k <= 4000; ++k) {
-    const double t = q.duration() * k / 4000;
-    m = std::max(m, (acceleration ? q.acceleration(t) : q.velocity(t)).norm());
-  }
-  return m;
-}
+using testing::sampled_max;
+using testing::Scene;
 
 TEST(ArrivalTrajectory, FromRestMatchesTheClosedFormMinimumJerkDuration) {
   // Rest to rest over D in T: peak speed 15 D / (8 T), peak acceleration 10 D / (sqrt(3) T^2).
@@ -63,21 +58,6 @@ TEST(ArrivalTrajectory, EndsAtTheGoalAtRestWithinLimitsAndNoGridDurationIsShorte
     }
   }
 }
-
-// A pillar map with the camera at the origin, looking along world x at 1.5 m.
-struct Scene {
-  world::MapSpec spec;
-  Pose pose;
-  world::CameraConfig camera;
-  Scene() {
-    spec.bounds = {Vec3(-20, -20, 0), Vec3(20, 20, 6)};
-    pose.position = Vec3(0, 0, 1.5);
-  }
-  void pillar(double x, double y, double r) { spec.obstacles.emplace_back(world::Cylinder{Vec3(x, y, 0), Vec3(x, y, 8), r}); }
-  world::DepthImage depth() const {
-    return world::DepthCamera(camera).render(world::GeometricWorld(spec), pose);
-  }
-};
 
 Quintic straight_to(const Vec3& goal_body, double speed = 3.0) {
   State s;
@@ -212,12 +192,7 @@ TEST(ArrivalOptions, ConfigReaderChecksItsFields) {
   EXPECT_EQ(read_arrival_options(c).radius_m, 4.0);
   EXPECT_FALSE(read_arrival_options(c).enabled);
   const auto message = [](const std::string& yaml) {
-    try {
-      read_arrival_options(Config::from_string(yaml, "t.yaml"));
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return saga::testing::error_message([&] { read_arrival_options(Config::from_string(yaml, "t.yaml")); });
   };
   EXPECT_NE(message("arrival: {radius_m: -1}").find("arrival.radius_m"), std::string::npos);
   EXPECT_NE(message("arrival: {clearance: 1}").find("unknown key 'clearance'"), std::string::npos);

@@ -7,15 +7,14 @@
 #include "saga/core/random.hpp"
 #include "saga/plan/depth_check.hpp"
 #include "saga/world/geometric_world.hpp"
+#include "scenes.hpp"
+#include "support/error_message.hpp"
 
 namespace saga::plan {
 namespace {
 
-double sampled_max_accel(const Quintic& q) {
-  double m = 0.0;
-  for (int k = 0; k <= 4000; ++k) m = std::max(m, q.acceleration(q.duration() * k / 4000).norm());
-  return m;
-}
+using testing::sampled_max;
+using testing::Scene;
 
 TEST(Brake, StraightStopMatchesTheClosedForm) {
   // From v0, decelerating at A from t = 0 to rest with zero acceleration: the speed is the cubic
@@ -52,14 +51,14 @@ TEST(Brake, EndsAtRestWithinTheLimitAndNoGridDurationIsShorter) {
     EXPECT_LT(end.velocity.norm(), 1e-9);
     EXPECT_LT(end.acceleration.norm(), 1e-9);
     EXPECT_LT((q.state(0).velocity - s.velocity).norm(), 1e-12);
-    EXPECT_LE(sampled_max_accel(q), a_max * (1 + 1e-6)) << trial;
+    EXPECT_LE(sampled_max(q, true), a_max * (1 + 1e-6)) << trial;
     // The same stop one grid step shorter breaks the limit.
     State from = q.state(0);
     const double T = q.duration() - 0.05;
     if (T > 1e-6) {
       State stop;
       stop.position = from.velocity * (T / 2) + from.acceleration * (T * T / 12);
-      EXPECT_GT(sampled_max_accel(Quintic(from, stop, T)), a_max * (1 + 1e-6)) << trial;
+      EXPECT_GT(sampled_max(Quintic(from, stop, T), true), a_max * (1 + 1e-6)) << trial;
     }
   }
   EXPECT_THROW(brake_trajectory(State{}, 0.0), Error);
@@ -67,18 +66,6 @@ TEST(Brake, EndsAtRestWithinTheLimitAndNoGridDurationIsShorter) {
   bad.velocity.x() = std::numeric_limits<double>::infinity();
   EXPECT_THROW(brake_trajectory(bad, 2.0), Error);
 }
-
-struct Scene {
-  world::MapSpec spec;
-  Pose pose;
-  world::CameraConfig camera;
-  Scene() {
-    spec.bounds = {Vec3(-20, -20, 0), Vec3(20, 20, 6)};
-    pose.position = Vec3(0, 0, 1.5);
-  }
-  void pillar(double x, double y, double r) { spec.obstacles.emplace_back(world::Cylinder{Vec3(x, y, 0), Vec3(x, y, 8), r}); }
-  world::DepthImage depth() const { return world::DepthCamera(camera).render(world::GeometricWorld(spec), pose); }
-};
 
 Quintic straight(const Vec3& end, double speed = 3.0) {
   State s, e;
@@ -196,12 +183,7 @@ TEST(CheckOptions, ConfigReaderChecksItsFields) {
   EXPECT_FALSE(read_check_options(c).enabled);
   EXPECT_EQ(read_check_options(c).clearance_m, 0.4);
   const auto message = [](const std::string& yaml) {
-    try {
-      read_check_options(Config::from_string(yaml, "t.yaml"));
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return saga::testing::error_message([&] { read_check_options(Config::from_string(yaml, "t.yaml")); });
   };
   EXPECT_NE(message("check: {clearance_m: -1}").find("check.clearance_m"), std::string::npos);
   EXPECT_NE(message("check: {escape_m: .inf}").find("check.escape_m"), std::string::npos);
@@ -217,6 +199,16 @@ TEST(CheckOptions, ConfigReaderChecksItsFields) {
             "scripted+check");
   EXPECT_THROW(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), Config(), -1.0, true),
                Error);
+}
+
+TEST(FlightLimits, TrainingLimitsScaledToTheFlightSpeed) {
+  const MotionLimits trained;  // 6 m/s, 6 m/s^2
+  const MotionLimits at4 = flight_limits(Config(), 4.0);
+  EXPECT_DOUBLE_EQ(at4.max_speed_mps, 4.0);
+  EXPECT_DOUBLE_EQ(at4.max_accel_mps2, trained.max_accel_mps2 * (4.0 / 6.0) * (4.0 / 6.0));
+  EXPECT_DOUBLE_EQ(flight_limits(Config(), 0.0).max_speed_mps, trained.max_speed_mps);  // 0: the training speed
+  EXPECT_THROW(flight_limits(Config(), -1.0), Error);
+  EXPECT_THROW(flight_limits(Config(), std::numeric_limits<double>::quiet_NaN()), Error);
 }
 
 }  // namespace

@@ -77,6 +77,9 @@ class CheckedPlanner : public Planner {
   std::string name() const override { return base_->name() + "+check"; }
 
  private:
+  void choose(PlanResult& result, const PlanRequest& request) const;  // base's result: ok, candidates
+
+
   std::unique_ptr<Planner> base_;
   CheckOptions options_;
   world::CameraConfig camera_;

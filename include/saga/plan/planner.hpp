@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "saga/core/config.hpp"
+#include "saga/core/decode.hpp"
 #include "saga/core/quintic.hpp"
 #include "saga/core/types.hpp"
 #include "saga/world/camera.hpp"
@@ -46,6 +48,12 @@ struct PlanResult {
   double latency_ms = 0.0;           // the whole planning step
   const Candidate& best() const { return candidates.at(static_cast<size_t>(chosen)); }
 };
+
+// The speed and acceleration limits of a flight at `speed_mps` (0 = the training speed): section
+// `limits` scaled as the networks' outputs are (v * ratio, a * ratio^2). Throws saga::Error for a
+// negative or non-finite speed. The wrappers every planner flies with (arrival stop, depth check)
+// keep to these.
+MotionLimits flight_limits(const Config& config, double speed_mps);
 
 class Planner {
  public:

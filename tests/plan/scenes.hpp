@@ -1,0 +1,35 @@
+#pragma once
+// Scenes and helpers shared by the arrival-stop and depth-check tests.
+#include <algorithm>
+
+#include "saga/core/quintic.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/geometric_world.hpp"
+
+namespace saga::plan::testing {
+
+// A pillar map with the camera at the origin, looking along world x at 1.5 m.
+struct Scene {
+  world::MapSpec spec;
+  Pose pose;
+  world::CameraConfig camera;
+  Scene() {
+    spec.bounds = {Vec3(-20, -20, 0), Vec3(20, 20, 6)};
+    pose.position = Vec3(0, 0, 1.5);
+  }
+  void pillar(double x, double y, double r) { spec.obstacles.emplace_back(world::Cylinder{Vec3(x, y, 0), Vec3(x, y, 8), r}); }
+  world::DepthImage depth() const { return world::DepthCamera(camera).render(world::GeometricWorld(spec), pose); }
+};
+
+// Maximum speed (or acceleration) sampled densely: a lower bound on the true maximum,
+// independent of Quintic's own.
+inline double sampled_max(const Quintic& q, bool acceleration) {
+  double m = 0.0;
+  for (int k = 0; k <= 4000; ++k) {
+    const double t = q.duration() * k / 4000;
+    m = std::max(m, (acceleration ? q.acceleration(t) : q.velocity(t)).norm());
+  }
+  return m;
+}
+
+}  // namespace saga::plan::testing
