@@ -213,6 +213,8 @@ check:                   # not the paper's: choose the best-scored candidate the
   blind_radius_m: 1.0    # path samples this close to the vehicle need not be in view
   brake: true            # none clear: brake straight ahead (false: the best score stands)
   escape_m: 2.0          # before braking, try stops this far beyond the brake's, aside (0 = none)
+  reach_m: 0.0           # > 0: a candidate need only be clear this far beyond the brake's stop (0 = all of it)
+  look_deg: 60.0         # braking: ask to turn this far towards the frame's more open half (0 = never)
 
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98

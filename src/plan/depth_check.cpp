@@ -36,7 +36,7 @@ DepthFrameCheck::DepthFrameCheck(const world::DepthImage& depth, const world::Ca
     }
 }
 
-bool DepthFrameCheck::path_clear(const Quintic& path, double clearance_m, double blind_radius_m) const {
+bool DepthFrameCheck::path_clear(const Quintic& path, double clearance_m, double blind_radius_m, double reach_m) const {
   const world::PinholeView& view = view_;
   const Mat3 R_ob = view.R_wo.transpose();
   const double c2 = clearance_m * clearance_m;
@@ -49,7 +49,8 @@ bool DepthFrameCheck::path_clear(const Quintic& path, double clearance_m, double
   samples.reserve(static_cast<size_t>(n));
   for (int k = 1; k <= n; ++k) {
     const Vec3 p_body = path.position(T * k / n);
-    if ((p_body - start).norm() <= blind_radius_m) continue;
+    const double from_start = (p_body - start).norm();
+    if (from_start <= blind_radius_m || from_start > reach_m) continue;
     const Vec3 p = R_ob * (p_body - view.origin);
     if (!(p.z() > 0.0)) return false;  // behind the camera
     const double u = view.fx * p.x() / p.z() + view.cx, v = view.fy * p.y() / p.z() + view.cy;
@@ -94,8 +95,27 @@ bool DepthFrameCheck::path_clear(const Quintic& path, double clearance_m, double
 }
 
 bool path_clear_in_depth(const Quintic& path, const world::DepthImage& depth, const world::CameraConfig& camera,
-                         double clearance_m, double blind_radius_m) {
-  return DepthFrameCheck(depth, camera).path_clear(path, clearance_m, blind_radius_m);
+                         double clearance_m, double blind_radius_m, double reach_m) {
+  return DepthFrameCheck(depth, camera).path_clear(path, clearance_m, blind_radius_m, reach_m);
+}
+
+int open_side(const world::DepthImage& depth, int band_px, double range_m) {
+  if (depth.width < 2 || depth.height < 1 || depth.depth.size() != static_cast<size_t>(depth.width) * depth.height)
+    throw error("open_side: depth image is ", depth.width, "x", depth.height, " with ", depth.depth.size(), " pixels");
+  const int mid = depth.height / 2;
+  const int v0 = std::max(0, mid - band_px), v1 = std::min(depth.height - 1, mid + band_px);
+  double left = 0, right = 0;
+  const int half = depth.width / 2;
+  for (int u = 0; u < depth.width; ++u) {
+    double nearest = range_m;
+    for (int v = v0; v <= v1; ++v) {
+      const float d = depth.at(u, v);
+      if (world::DepthImage::is_hit(d)) nearest = std::min(nearest, static_cast<double>(d));
+    }
+    if (u < half) left += nearest;
+    else if (u >= depth.width - half) right += nearest;  // an odd width's middle column counts for neither
+  }
+  return left >= right ? 1 : -1;
 }
 
 Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_s) {
@@ -131,6 +151,8 @@ void CheckOptions::validate() const {
   if (!(blind_radius_m >= 0) || !std::isfinite(blind_radius_m))
     throw error("check.blind_radius_m must be >= 0, got ", blind_radius_m);
   if (!(escape_m >= 0) || !std::isfinite(escape_m)) throw error("check.escape_m must be >= 0, got ", escape_m);
+  if (!(reach_m >= 0) || !std::isfinite(reach_m)) throw error("check.reach_m must be >= 0 (0 = the whole path), got ", reach_m);
+  if (!(look_deg >= 0 && look_deg <= 180)) throw error("check.look_deg must be in [0, 180], got ", look_deg);
 }
 
 CheckOptions read_check_options(const Config& config) {
@@ -141,6 +163,8 @@ CheckOptions read_check_options(const Config& config) {
       .field("blind_radius_m", o.blind_radius_m)
       .field("brake", o.brake)
       .field("escape_m", o.escape_m)
+      .field("reach_m", o.reach_m)
+      .field("look_deg", o.look_deg)
       .finish();
   o.validate();
   return o;
@@ -191,8 +215,16 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
 }
 
 void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
+  State start;
+  start.velocity = r.velocity_body;
+  start.acceleration = r.accel_body;
+  const Quintic brake = brake_trajectory(start, limits_.max_accel_mps2);
+  const double stop_m = brake.position(brake.duration()).norm();
+  const double reach = options_.reach_m > 0 ? stop_m + options_.reach_m : std::numeric_limits<double>::infinity();
   const DepthFrameCheck frame(*r.depth, camera_);
-  const auto clear = [&](const Quintic& q) { return frame.path_clear(q, options_.clearance_m, options_.blind_radius_m); };
+  const auto clear = [&](const Quintic& q) {
+    return frame.path_clear(q, options_.clearance_m, options_.blind_radius_m, reach);
+  };
   // The base's candidates by score, its own choice first among equals.
   std::vector<size_t> order(result.candidates.size());
   std::iota(order.begin(), order.end(), size_t{0});
@@ -207,14 +239,10 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
       result.chosen = static_cast<int>(i);
       return;
     }
-  State start;
-  start.velocity = r.velocity_body;
-  start.acceleration = r.accel_body;
-  const Quintic brake = brake_trajectory(start, limits_.max_accel_mps2);
   if (options_.escape_m > 0) {
     // Each escape reaches escape_m beyond the brake's stopping distance, so that it can swerve
     // instead of overshooting its end and coming back; nearest the base's choice first.
-    const double reach = options_.escape_m + brake.position(brake.duration()).norm();
+    const double escape_reach = options_.escape_m + stop_m;
     const Vec3 end = result.best().trajectory.position(result.best().trajectory.duration());
     const Vec3 toward = end.norm() > 1e-6 ? Vec3(end.normalized()) : Vec3(Vec3::UnitX());
     std::vector<std::pair<double, Vec3>> escapes;  // angle from `toward`, direction
@@ -222,12 +250,17 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
     std::stable_sort(escapes.begin(), escapes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     const ArrivalOptions stop;
     for (const auto& e : escapes)
-      if (const auto q = arrival_trajectory(start, reach * e.second, limits_, stop); q && clear(*q)) {
+      if (const auto q = arrival_trajectory(start, escape_reach * e.second, limits_, stop); q && clear(*q)) {
         choose_own(result, kEscapeAnchor, *q);
         return;
       }
   }
-  if (options_.brake) choose_own(result, kBrakeAnchor, brake);
+  if (!options_.brake) return;
+  choose_own(result, kBrakeAnchor, brake);
+  // Nothing ahead is clear: look towards the more open side, over the band of rows a level
+  // flight's paths cross (a sixth of the image either side of its middle).
+  if (options_.look_deg > 0)
+    result.look_yaw_rad = open_side(*r.depth, r.depth->height / 6, camera_.max_range_m) * deg2rad(options_.look_deg);
 }
 
 std::unique_ptr<Planner> with_check(std::unique_ptr<Planner> base, const Config& config, double speed_mps,

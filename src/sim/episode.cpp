@@ -1,6 +1,7 @@
 #include "saga/sim/episode.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
@@ -132,6 +133,9 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
   const int substeps = std::max(1, static_cast<int>(std::lround(dt / vehicle.integration_dt_s)));
   Vec3 ideal_p = map.start, ideal_v = Vec3::Zero(), ideal_a = Vec3::Zero();
   Mat3 ideal_R = rot_z(yaw);
+  // A heading the planner asked to look towards (PlanResult::look_yaw_rad): held until reached or
+  // until a plan asks for nothing, which hands the yaw back to the velocity/goal blend.
+  std::optional<double> look;
 
   for (int k = 0;; ++k) {
     const double t = k * dt;
@@ -171,6 +175,11 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
           active.t0 = t;
           tp.chosen_anchor = r.best().anchor;
           tp.planning_latency_ms = r.latency_ms;
+          if (!std::isfinite(r.look_yaw_rad)) {
+            look.reset();
+          } else if (!look || std::abs(wrap(*look - yaw)) < 1e-6) {
+            look = wrap(yaw + r.look_yaw_rad);  // reached (or none yet): look further, by this frame
+          }
           if (observer) observer(t, r, p0, R_true);
         } else {
           ++result.failed_plans;
@@ -179,12 +188,13 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     }
 
     TrackingCommand cmd = active.valid ? active.sample(t) : hold;
-    // Yaw: towards a blend of the velocity and goal directions, rate limited.
+    // Yaw: towards where the planner asked to look, else a blend of the velocity and goal
+    // directions; rate limited.
     const Vec3 to_goal = map.goal - p_true;
     Vec3 dir = cfg.goal_yaw_weight * Vec3(to_goal.x(), to_goal.y(), 0).normalized();
     if (cmd.velocity.head<2>().norm() > 0.1) dir += (1.0 - cfg.goal_yaw_weight) * Vec3(cmd.velocity.x(), cmd.velocity.y(), 0).normalized();
-    if (dir.head<2>().norm() > 1e-6) {
-      const double target = std::atan2(dir.y(), dir.x());
+    if (look || dir.head<2>().norm() > 1e-6) {
+      const double target = look ? *look : std::atan2(dir.y(), dir.x());
       const double step = std::clamp(wrap(target - yaw), -cfg.yaw_rate_limit_rps * dt, cfg.yaw_rate_limit_rps * dt);
       yaw = wrap(yaw + step);
     }

@@ -140,6 +140,15 @@ CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const
   const auto proj = (end.position * (in.goal / gn).unsqueeze(1)).sum(2);  // [B, N]
   c.goal = F::smooth_l1_loss(proj, gn.expand_as(proj), F::SmoothL1LossFuncOptions().reduction(torch::kNone));
   c.total = w.smoothness * c.smoothness + w.safety * c.safety + w.goal * c.goal + w.acceleration * c.acceleration;
+  if (w.goal_lateral > 0.0) {  // this project's: the end's distance from the goal line (off in the paper's)
+    const auto off = end.position - proj.unsqueeze(2) * (in.goal / gn).unsqueeze(1);  // [B, N, 3]
+    // The norm's gradient at 0 is undefined: a floor under the squared length keeps it finite.
+    const auto lateral = off.square().sum(2).clamp_min(1e-12).sqrt();
+    c.goal_lateral = F::smooth_l1_loss(lateral, torch::zeros_like(lateral), F::SmoothL1LossFuncOptions().reduction(torch::kNone));
+    c.total = c.total + w.goal_lateral * c.goal_lateral;
+  } else {
+    c.goal_lateral = torch::zeros_like(c.total);
+  }
   if (w.barrier > 0.0) {  // this project's barrier on the closest sample (off in the paper's objective)
     c.barrier = torch::relu(w.barrier_m - std::get<0>(d.min(2))).div(w.barrier_m).square();
     c.total = c.total + w.barrier * c.barrier;

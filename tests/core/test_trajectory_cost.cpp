@@ -62,6 +62,34 @@ TEST(TrajectoryCost, RestToRestMinimumJerkAndWorldSamples) {
   }
 }
 
+TEST(TrajectoryCost, LateralGoalTermIsTheEndsDistanceFromTheGoalLine) {
+  // The end at L along a direction theta off the goal line: along-track L cos(theta), off-track
+  // L sin(theta); the lateral term is SmoothL1 of the latter, the paper's term sees only the former.
+  Rng rng(11);
+  for (int trial = 0; trial < 40; ++trial) {
+    const double L = rng.uniform(1.0, 12.0), theta = rng.uniform(-1.2, 1.2), G = rng.uniform(2.0, 80.0);
+    const Vec3 g_hat = Vec3(rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 1)).normalized();
+    const Vec3 side = g_hat.cross(Vec3(rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 1))).normalized();
+    State end;
+    end.position = L * (std::cos(theta) * g_hat + std::sin(theta) * side);
+    const Quintic q(State{}, end, 2.0);
+    CostWeights w;
+    w.goal_lateral = rng.uniform(0.01, 1.0);
+    const auto c = motion_cost(q, G * g_hat, w);
+    const double off = L * std::abs(std::sin(theta)), along = G - L * std::cos(theta);
+    const double expect_lateral = off < 1.0 ? 0.5 * off * off : off - 0.5;
+    const double expect_goal = std::abs(along) < 1.0 ? 0.5 * along * along : std::abs(along) - 0.5;
+    EXPECT_NEAR(c.goal_lateral, expect_lateral, 1e-9);
+    EXPECT_NEAR(c.goal, expect_goal, 1e-9);
+    EXPECT_NEAR(c.total - w.goal_lateral * c.goal_lateral, motion_cost(q, G * g_hat, CostWeights{}).total, 1e-9);
+  }
+  // Off by default (the paper's objective), and a negative weight is refused by name.
+  EXPECT_EQ(CostWeights{}.goal_lateral, 0.0);
+  const std::string message =
+      saga::testing::error_message([] { read_cost_weights(Config::from_string("cost: {goal_lateral: -0.1}", "t.yaml")); });
+  EXPECT_NE(message.find("cost.goal_lateral"), std::string::npos) << message;
+}
+
 TEST(TrajectoryCost, BarrierChargesTheClosestSampleOnly) {
   // Constant velocity along x past a wall at y = 0.5 + 0.05 x: the samples' distances fall
   // linearly, so the closest one is the last (x = 6, d = 0.2), and the barrier is closed form.

@@ -112,6 +112,41 @@ class ScriptedPlanner final : public Planner {
   std::vector<std::pair<Vec3, double>> ends_;
 };
 
+TEST(DepthFrameCheck, ReachLimitsHowFarAlongThePathItMustBeClear) {
+  // A pillar (radius 0.3) on the line ahead at 7 m: a straight 10 m path is blocked; clear when
+  // only its samples out to 6 m need be (its surface, at 6.7 m, is 0.7 m beyond them); blocked
+  // again at 6.5 m, where the samples come within the 0.5 m clearance of it.
+  Scene s;
+  s.pillar(7.0, 0.0, 0.3);
+  const world::DepthImage d = s.depth();
+  const DepthFrameCheck frame(d, s.camera);
+  const Quintic q = straight(Vec3(10, 0, 0));
+  EXPECT_FALSE(frame.path_clear(q, 0.5, 1.0));
+  EXPECT_TRUE(frame.path_clear(q, 0.5, 1.0, 6.0));
+  EXPECT_FALSE(frame.path_clear(q, 0.5, 1.0, 6.5));
+  EXPECT_TRUE(path_clear_in_depth(q, d, s.camera, 0.5, 1.0, 6.0));
+  // Through the checked planner: reach_m beyond the brake's stop. At 3 m/s with 2.67 m/s^2 the
+  // brake stops in 3 * T / 2 - 2.67 T^2 / 12 with T the grid duration; 3 m beyond that is short
+  // of the pillar, so the blocked path is flown rather than an escape.
+  State now;
+  now.velocity = Vec3(3, 0, 0);
+  const MotionLimits lim{4.0, 2.67};
+  const Quintic b = brake_trajectory(now, lim.max_accel_mps2);
+  const double stop_m = b.position(b.duration()).norm();
+  ASSERT_LT(stop_m + 1.0, 6.2);
+  PlanRequest r;
+  r.depth = &d;
+  r.velocity_body = now.velocity;
+  r.goal_body = Vec3(20, 0, 0);
+  CheckOptions near;
+  near.reach_m = 6.2 - 0.5 - stop_m;  // the samples stop 0.5 m short of the surface
+  CheckOptions whole;
+  ASSERT_EQ(whole.reach_m, 0.0);  // the default: the whole path
+  const std::vector<std::pair<Vec3, double>> ahead{{Vec3(10, 0, 0), 1.0}};
+  EXPECT_EQ(CheckedPlanner(std::make_unique<ScriptedPlanner>(ahead), near, s.camera, lim).plan(r).best().anchor, 0);
+  EXPECT_NE(CheckedPlanner(std::make_unique<ScriptedPlanner>(ahead), whole, s.camera, lim).plan(r).best().anchor, 0);
+}
+
 TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   Scene s;
   s.pillar(3.8, 0.0, 0.4);  // on the straight line ahead, nearer than the straight escape reaches
@@ -154,6 +189,40 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   ASSERT_EQ(res.best().anchor, kBrakeAnchor);
   EXPECT_LT(res.best().trajectory.velocity(res.best().trajectory.duration()).norm(), 1e-9);
   EXPECT_NEAR(res.best().trajectory.position(res.best().trajectory.duration()).y(), 0.0, 1e-9);
+  // Braking, it asks to look look_deg towards the more open half: the wall ends 1.5 m left of
+  // the middle here, so the left half sees farther.
+  Scene open_left;
+  for (double y = -8; y <= -1.5; y += 0.3) open_left.pillar(2.6, y, 0.2);
+  for (double y = -1.5; y <= 1.5; y += 0.3) open_left.pillar(2.6, y, 0.2);
+  for (double y = 1.5; y <= 8; y += 0.3) open_left.pillar(6.0, y, 0.2);
+  const world::DepthImage dl = open_left.depth();
+  EXPECT_NEAR(res.look_yaw_rad, deg2rad(CheckOptions{}.look_deg) * open_side(dw, dw.height / 6, 20.0), 1e-12);
+  r.depth = &dl;
+  res = escaping.plan(r);
+  ASSERT_EQ(res.best().anchor, kBrakeAnchor);
+  EXPECT_NEAR(res.look_yaw_rad, deg2rad(60.0), 1e-12);
+  Scene open_right = open_left;
+  for (auto& o : open_right.spec.obstacles) {
+    auto& c = std::get<world::Cylinder>(o);
+    c.base.y() = -c.base.y(), c.top.y() = -c.top.y();
+  }
+  const world::DepthImage dr = open_right.depth();
+  r.depth = &dr;
+  res = escaping.plan(r);
+  ASSERT_EQ(res.best().anchor, kBrakeAnchor);
+  EXPECT_NEAR(res.look_yaw_rad, -deg2rad(60.0), 1e-12);
+  // Not when something is clear, nor with look_deg 0.
+  r.depth = &d;
+  EXPECT_TRUE(std::isnan(checked.plan(r).look_yaw_rad));
+  CheckOptions no_look;
+  no_look.look_deg = 0;
+  CheckedPlanner still(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{ends[0]}), no_look,
+                       s.camera, lim);
+  r.depth = &dl;
+  res = still.plan(r);
+  EXPECT_EQ(res.best().anchor, kBrakeAnchor);
+  EXPECT_TRUE(std::isnan(res.look_yaw_rad));
+  r.depth = &dw;
 
   // Without escape and brake, the base's choice stands.
   CheckOptions plain;
@@ -177,6 +246,37 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   }
 }
 
+TEST(OpenSide, MeanNearestDepthOfTheMiddleBandPerHalf) {
+  // Synthetic frames: each column's nearest hit in the band, capped at the range, no hit = range.
+  Rng rng(5);
+  const auto between = [&rng](int lo, int hi) { return lo + static_cast<int>(rng.below(static_cast<std::uint64_t>(hi - lo + 1))); };
+  for (int trial = 0; trial < 50; ++trial) {
+    world::DepthImage d;
+    d.width = 2 * between(2, 40) + between(0, 1);  // odd widths too
+    d.height = between(3, 30);
+    d.depth.assign(static_cast<size_t>(d.width * d.height), world::DepthImage::kNoHit);
+    for (auto& v : d.depth)
+      if (rng.bernoulli(0.6)) v = static_cast<float>(rng.uniform(0.3, 30.0));
+    const int band = between(0, d.height / 2);
+    const double range = 20.0;
+    double left = 0, right = 0;  // brute force
+    for (int u = 0; u < d.width; ++u) {
+      double nearest = range;
+      for (int v = 0; v < d.height; ++v)
+        if (std::abs(v - d.height / 2) <= band && d.at(u, v) < nearest) nearest = d.at(u, v);
+      if (2 * u + 1 < d.width) left += nearest;
+      if (2 * u + 1 > d.width) right += nearest;
+    }
+    EXPECT_EQ(open_side(d, band, range), left >= right ? 1 : -1) << "trial " << trial;
+  }
+  world::DepthImage empty;
+  empty.width = 4, empty.height = 2;
+  empty.depth.assign(8, world::DepthImage::kNoHit);
+  EXPECT_EQ(open_side(empty, 1, 20.0), 1);  // a tie: left
+  empty.depth.resize(7);
+  EXPECT_NE(saga::testing::error_message([&] { open_side(empty, 1, 20.0); }).find("4x2"), std::string::npos);
+}
+
 TEST(CheckOptions, ConfigReaderChecksItsFields) {
   EXPECT_EQ(read_check_options(Config()).enabled, CheckOptions{}.enabled);
   const Config c = Config::from_string("check: {enabled: false, clearance_m: 0.4, escape_m: 0}", "t.yaml");
@@ -187,6 +287,9 @@ TEST(CheckOptions, ConfigReaderChecksItsFields) {
   };
   EXPECT_NE(message("check: {clearance_m: -1}").find("check.clearance_m"), std::string::npos);
   EXPECT_NE(message("check: {escape_m: .inf}").find("check.escape_m"), std::string::npos);
+  EXPECT_NE(message("check: {look_deg: 200}").find("check.look_deg"), std::string::npos);
+  EXPECT_NE(message("check: {reach_m: -1}").find("check.reach_m"), std::string::npos);
+  EXPECT_EQ(read_check_options(Config::from_string("check: {look_deg: 0}", "t.yaml")).look_deg, 0.0);
   EXPECT_NE(message("check: {clear: 1}").find("unknown key 'clear'"), std::string::npos);
   // with_check: off and not forced leaves the base as it is; forced wraps it.
   auto base = std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{});

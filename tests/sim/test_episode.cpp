@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "saga/core/frames.hpp"
 #include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/depth_check.hpp"
@@ -181,6 +184,57 @@ TEST(Episode, TimeoutAndLeavingTheMap) {
   EXPECT_EQ(out.outcome, EpisodeOutcome::kLeftMap);
   EXPECT_FALSE(m.bounds.expanded(1.0).contains(out.trace.back().position));
   EXPECT_TRUE(m.bounds.expanded(1.0).contains(out.trace[out.trace.size() - 2].position));
+}
+
+// Hovers in place, asking to look `look_rad` aside on every frame before `until_s`, nothing after.
+class LookingPlanner final : public plan::Planner {
+ public:
+  LookingPlanner(double look_rad, double until_s) : look_(look_rad), until_(until_s) {}
+  plan::PlanResult plan(const plan::PlanRequest&) override {
+    plan::PlanResult r;
+    plan::Candidate c;
+    c.trajectory = Quintic(State{}, State{}, 1.0);  // stay
+    r.candidates.push_back(c);
+    r.chosen = 0;
+    if (frames_++ * (1.0 / 30.0) < until_ - 1e-9) r.look_yaw_rad = look_;
+    return r;
+  }
+  std::string name() const override { return "looking"; }
+
+ private:
+  double look_, until_;
+  int frames_ = 0;
+};
+
+TEST(Episode, ThePlannerCanAskToLookAside) {
+  const world::GeometricWorld w(open_map());
+  EpisodeConfig c;
+  c.ideal_tracking = true;
+  c.timeout_factor = 0.01;
+  c.timeout_extra_s = 4.0;
+  const double rate = c.yaw_rate_limit_rps, dt = 1.0 / c.control_rate_hz;
+  const auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
+  // Asked on every frame: it turns left at the rate limit, a new 60 deg once it reaches one (on
+  // the next frame), so after 3 s it has turned more than 60 deg and at most the rate limit allows.
+  LookingPlanner left(deg2rad(60), 1e9);
+  const EpisodeResult r = run_episode(w, left, c);
+  double turned = 0;
+  for (size_t k = 1; k < r.trace.size(); ++k) {
+    const double step = wrap(r.trace[k].yaw_rad - r.trace[k - 1].yaw_rad);
+    EXPECT_GE(step, -1e-12);
+    EXPECT_LE(step, rate * dt + 1e-12);
+    if (r.trace[k].t <= 3.0 + 1e-9) turned += step;
+  }
+  EXPECT_GT(turned, deg2rad(120) + 1e-6);
+  EXPECT_LE(turned, rate * 3.0 + 1e-9);
+  // To the right, then nothing asked after 0.5 s: it turns back to the goal (yaw 0) and stays.
+  LookingPlanner briefly(-deg2rad(60), 0.5);
+  const EpisodeResult b = run_episode(w, briefly, c);
+  double lowest = 0;
+  for (const auto& p : b.trace) lowest = std::min(lowest, p.yaw_rad);
+  EXPECT_LT(lowest, -deg2rad(40));
+  EXPECT_GT(lowest, -deg2rad(60) - 1e-9);
+  EXPECT_NEAR(b.trace.back().yaw_rad, 0.0, 1e-9);
 }
 
 }  // namespace

@@ -88,6 +88,10 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
   w_barrier.barrier = 10.0;
   w_barrier.barrier_m = 1.5;
   const CostTerms cb = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w_barrier);
+  CostWeights w_lateral = w;
+  w_lateral.goal_lateral = 0.4;
+  const CostTerms cl = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w_lateral);
+  double lateral_sum = 0;
   int charged = 0;
   for (int b = 0; b < 6; ++b) {
     CostWeights wb = w;
@@ -127,10 +131,17 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
       const auto core_barrier = saga::trajectory_cost(q, f.goal[b], R, f.poses[b].position, w_barrier, grid);
       EXPECT_NEAR(cb.barrier[b][n].item<double>(), core_barrier.barrier, 1e-5);
       EXPECT_NEAR(cb.total[b][n].item<double>(), core_barrier.total, 1e-5 * (1 + core_barrier.total));
+      // And with the lateral goal term.
+      const auto core_lateral = saga::trajectory_cost(q, f.goal[b], R, f.poses[b].position, w_lateral, grid);
+      EXPECT_NEAR(cl.goal_lateral[b][n].item<double>(), core_lateral.goal_lateral, 1e-5 * (1 + core_lateral.goal_lateral));
+      EXPECT_NEAR(cl.total[b][n].item<double>(), core_lateral.total, 1e-5 * (1 + core_lateral.total));
+      lateral_sum += core_lateral.goal_lateral;
       charged += core_barrier.barrier > 0.0;
     }
   }
   EXPECT_GT(charged, 5);  // the barrier was exercised
+  EXPECT_GT(lateral_sum, 1.0);  // and the lateral term
+  EXPECT_EQ(c.goal_lateral.abs().sum().item<double>(), 0.0);  // off by default
 }
 
 TEST(Cost, GradientEqualsFiniteDifferences) {

@@ -2,10 +2,14 @@
 // The paper's per-candidate trajectory cost (Training Objective; REFERENCE.md section 1) in
 // double precision for one candidate, and its weights:
 //   J = w_s * int |jerk|^2 + w_a * int |acc|^2 + w_c * mean_k exp(-(d(p_k) - d0) / sigma)
-//       + w_g * SmoothL1(|g|, p_T . g_hat) [+ w_b * max_k (max(0, d_b - d(p_k)) / d_b)^2]
+//       + w_g * SmoothL1(|g|, p_T . g_hat) [+ w_l * SmoothL1(|p_T - (p_T . g_hat) g_hat|, 0)]
+//       [+ w_b * max_k (max(0, d_b - d(p_k)) / d_b)^2]
 // The bracketed barrier is this project's, off by default (w_b = 0, the paper's objective): the
 // mean over samples hardly sees one close pass (a sample at 0.25 m adds 0.16 of 30 samples'
 // worth), so the cheapest candidate may skim an obstacle; the barrier charges the closest one.
+// The lateral goal term (w_l) is this project's too, off by default: the paper's goal term only
+// rewards progress along g_hat, so a candidate 18 deg off the goal at 10 m costs w_g * 0.27 = 0.04
+// more than one towards it, and in clutter nothing pulls a flight back to its route (see README).
 // Training evaluates the same J batched in LibTorch (saga::train::trajectory_cost, tested equal
 // to this one); the privileged expert planner ranks candidates with it.
 #include <functional>
@@ -21,6 +25,7 @@ struct CostWeights {
   double acceleration = 1.0 / 216.0;  // 1 / s^3: integral of |acc|^2
   double safety = 1.0;                // mean over samples of exp(-(d - d0) / sigma)
   double goal = 0.15;                 // SmoothL1(|g|, p_T . g_hat)
+  double goal_lateral = 0.0;          // w_l: SmoothL1 of p_T's distance from the goal line (0 = none, the paper's)
   double safety_d0_m = 1.2;
   double safety_sigma_m = 0.6;
   // > 0: a virtual ceiling at this world height is an obstacle (0 = none, the paper's objective).
@@ -38,7 +43,7 @@ struct CostWeights {
 CostWeights read_cost_weights(const Config& config);
 
 struct TrajectoryCost {
-  double smoothness = 0, acceleration = 0, safety = 0, goal = 0, barrier = 0, total = 0;
+  double smoothness = 0, acceleration = 0, safety = 0, goal = 0, goal_lateral = 0, barrier = 0, total = 0;
 };
 
 // The terms that need obstacle distances, unweighted, from one pass over the samples.

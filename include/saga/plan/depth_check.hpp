@@ -9,6 +9,7 @@
 // frames before. One frame cannot see the far sides of obstacles nor what lies just outside the
 // image, so a path it passes can come a little closer than `clearance_m` on the true map
 // (tests/plan/test_arrival.cpp measures how much over seeded scenes).
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -27,8 +28,10 @@ class DepthFrameCheck {
   // Throws saga::Error when the image's size is not the camera's. Keeps a reference to `depth`.
   DepthFrameCheck(const world::DepthImage& depth, const world::CameraConfig& camera);
 
-  // Whether a body-frame path (from the vehicle at t = 0) is clear, by the rules above.
-  bool path_clear(const Quintic& body_path, double clearance_m, double blind_radius_m) const;
+  // Whether a body-frame path (from the vehicle at t = 0) is clear, by the rules above; samples
+  // farther than `reach_m` from its start need not be (the default: the whole path must be).
+  bool path_clear(const Quintic& body_path, double clearance_m, double blind_radius_m,
+                  double reach_m = std::numeric_limits<double>::infinity()) const;
 
  private:
   static constexpr int kTile = 8;
@@ -38,9 +41,15 @@ class DepthFrameCheck {
   std::vector<float> tile_lo_, tile_hi_;
 };
 
+// Which half of a frame is more open: +1 left, -1 right (ties left). Each column's openness is
+// its nearest hit in the rows within `band_px` of the image's middle row, capped at `range_m` (no
+// hit: `range_m`); a half's is the mean over its columns.
+int open_side(const world::DepthImage& depth, int band_px, double range_m);
+
 // The same for a single path.
 bool path_clear_in_depth(const Quintic& body_path, const world::DepthImage& depth, const world::CameraConfig& camera,
-                         double clearance_m, double blind_radius_m);
+                         double clearance_m, double blind_radius_m,
+                         double reach_m = std::numeric_limits<double>::infinity());
 
 // The brake: a quintic from `start` (body frame) to rest straight ahead, decelerating at
 // A = min(`max_accel_mps2`, |v0| / 0.25 s) from its first instant (the start's own acceleration
@@ -49,10 +58,14 @@ bool path_clear_in_depth(const Quintic& body_path, const world::DepthImage& dept
 Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_s = 0.05);
 
 // Section `check`: choose, among the base planner's candidates in order of their scores, the
-// first whose whole trajectory the current frame shows clear; when none is, the first clear one
+// first the current frame shows clear out to `reach_m` beyond the brake's stopping distance (so
+// that the next frames can still stop it short of anything they find; 0 = the whole trajectory:
+// ten metres of path behind a forest's first row of trunks are mostly out of sight, and one frame
+// cannot show them clear); when none is, the first clear one
 // of 21 "escapes" (quintics to rest `escape_m` beyond the brake's stopping distance, at yaw 0,
 // +-15, +-30, +-40 deg by pitch 0, +-15 deg, nearest the base's choice in direction first; anchor
-// kEscapeAnchor); when none of those is either, the brake (anchor kBrakeAnchor). Not part of the
+// kEscapeAnchor); when none of those is either, the brake (anchor kBrakeAnchor), asking to look
+// `look_deg` towards the more open half of the frame (PlanResult::look_yaw_rad). Not part of the
 // paper's method, which flies the lowest score as it is (Ego-planner, for one, stops when a
 // collision is less than 1 s ahead, REFERENCE.md 2). The escapes and the brake keep the flight's
 // limits.
@@ -62,6 +75,8 @@ struct CheckOptions {
   double blind_radius_m = 1.0;
   bool brake = true;  // false: when no candidate is clear, the base's own choice stands
   double escape_m = 2.0;  // the escapes end this far beyond the brake's stop (0 = no escapes)
+  double reach_m = 0.0;  // > 0: a candidate need only be clear this far beyond the brake's stop (0 = all of it)
+  double look_deg = 60.0;  // braking: the heading change asked for, towards the open side (0 = none)
 
   void validate() const;  // throws saga::Error naming the bad field
 };

@@ -1,6 +1,7 @@
 #pragma once
 // The one Planner interface for the learned planners and, later, the classical baselines, so that
 // the benchmark treats them alike (OMPL's solve(), ruckig's Result).
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,10 @@ struct PlanResult {
   int chosen = -1;                   // index into candidates
   std::vector<Candidate> candidates; // every anchor's candidate
   double latency_ms = 0.0;           // the whole planning step
+  // A heading change the planner asks for (rad, body frame, left positive), or NaN for none: a
+  // forward camera sees nothing beside the vehicle, so a planner with no way ahead can ask to
+  // look elsewhere (the depth check does when it brakes). The vehicle's yaw owner decides.
+  double look_yaw_rad = std::numeric_limits<double>::quiet_NaN();
   const Candidate& best() const { return candidates.at(static_cast<size_t>(chosen)); }
 };
 

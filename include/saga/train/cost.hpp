@@ -62,7 +62,7 @@ struct CostInputs {
 };
 
 struct CostTerms {
-  torch::Tensor smoothness, acceleration, safety, goal, barrier;  // [B, N], unweighted
+  torch::Tensor smoothness, acceleration, safety, goal, goal_lateral, barrier;  // [B, N], unweighted
   torch::Tensor total;                                   // [B, N], weighted sum J
 };
 
