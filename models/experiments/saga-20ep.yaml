@@ -99,7 +99,7 @@ evaluation_density_0_05:  # about the paper's clutter (README "Why the planners 
   success_rate: {2: 1.00, 3: 0.98, 4: 0.98}
   min_safety_m_successful: {2: 0.79, 3: 0.82, 4: 0.79}
   table: results/experiments/all_20ep_d0.05/table.md
-evaluation_with_check:  # the default benchmark since commits 887d002 (depth check) and 5abef6c (band of pillars)
+evaluation_with_check:  # the default benchmark of commits 887d002 (depth check) and 5abef6c (band of pillars), before check.look_deg (768dd1a): add --set check.look_deg=0
   command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/check_20ep
   success_rate: {2: 0.80, 3: 0.76, 4: 0.86, 5: 0.76, 6: 0.78}
   min_safety_m_successful: {2: 0.51, 3: 0.52, 4: 0.52, 5: 0.53, 6: 0.52}

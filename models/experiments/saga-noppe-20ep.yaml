@@ -100,7 +100,7 @@ evaluation_density_0_05:  # about the paper's clutter (README "Why the planners 
   success_rate: {2: 0.84, 3: 0.86, 4: 0.84}
   min_safety_m_successful: {2: 0.76, 3: 0.77, 4: 0.80}
   table: results/experiments/all_20ep_d0.05/table.md
-evaluation_with_check:  # the default benchmark since commits 887d002 (depth check) and 5abef6c (band of pillars)
+evaluation_with_check:  # the default benchmark of commits 887d002 (depth check) and 5abef6c (band of pillars), before check.look_deg (768dd1a): add --set check.look_deg=0
   command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/check_20ep
   success_rate: {2: 0.74, 3: 0.78, 4: 0.88, 5: 0.78, 6: 0.80}
   min_safety_m_successful: {2: 0.49, 3: 0.51, 4: 0.50, 5: 0.51, 6: 0.51}

@@ -8,8 +8,8 @@
 // mean over samples hardly sees one close pass (a sample at 0.25 m adds 0.16 of 30 samples'
 // worth), so the cheapest candidate may skim an obstacle; the barrier charges the closest one.
 // The lateral goal term (w_l) is this project's too, off by default: the paper's goal term only
-// rewards progress along g_hat, so a candidate 18 deg off the goal at 10 m costs w_g * 0.27 = 0.04
-// more than one towards it, and in clutter nothing pulls a flight back to its route (see README).
+// rewards progress along g_hat, so a candidate ending 10 m out and 22 deg off the goal costs
+// w_g * 0.27 = 0.04 more than one towards it: in clutter little pulls a flight back (see README).
 // Training evaluates the same J batched in LibTorch (saga::train::trajectory_cost, tested equal
 // to this one); the privileged expert planner ranks candidates with it.
 #include <functional>
