@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -218,9 +219,13 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
   State start;
   start.velocity = r.velocity_body;
   start.acceleration = r.accel_body;
-  const Quintic brake = brake_trajectory(start, limits_.max_accel_mps2);
-  const double stop_m = brake.position(brake.duration()).norm();
-  const double reach = options_.reach_m > 0 ? stop_m + options_.reach_m : std::numeric_limits<double>::infinity();
+  std::optional<Quintic> brake_q;  // made when first needed: most frames fly a candidate
+  const auto brake = [&]() -> const Quintic& {
+    if (!brake_q) brake_q = brake_trajectory(start, limits_.max_accel_mps2);
+    return *brake_q;
+  };
+  const auto stop_m = [&] { return brake().position(brake().duration()).norm(); };
+  const double reach = options_.reach_m > 0 ? stop_m() + options_.reach_m : std::numeric_limits<double>::infinity();
   const DepthFrameCheck frame(*r.depth, camera_);
   const auto clear = [&](const Quintic& q) {
     return frame.path_clear(q, options_.clearance_m, options_.blind_radius_m, reach);
@@ -242,7 +247,7 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
   if (options_.escape_m > 0) {
     // Each escape reaches escape_m beyond the brake's stopping distance, so that it can swerve
     // instead of overshooting its end and coming back; nearest the base's choice first.
-    const double escape_reach = options_.escape_m + stop_m;
+    const double escape_reach = options_.escape_m + stop_m();
     const Vec3 end = result.best().trajectory.position(result.best().trajectory.duration());
     const Vec3 toward = end.norm() > 1e-6 ? Vec3(end.normalized()) : Vec3(Vec3::UnitX());
     std::vector<std::pair<double, Vec3>> escapes;  // angle from `toward`, direction
@@ -256,7 +261,7 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
       }
   }
   if (!options_.brake) return;
-  choose_own(result, kBrakeAnchor, brake);
+  choose_own(result, kBrakeAnchor, brake());
   // Nothing ahead is clear: look towards the more open side, over the band of rows a level
   // flight's paths cross (a sixth of the image either side of its middle).
   if (options_.look_deg > 0)
