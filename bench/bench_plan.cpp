@@ -145,7 +145,10 @@ void BM_DepthCheck(benchmark::State& state) {
     return world::DepthCamera().render(world::GeometricWorld(m), p);
   };
   static const world::DepthImage open = frame(false), wall = frame(true);
-  plan::CheckedPlanner checked(std::make_unique<LatticeLines>(), plan::CheckOptions{}, world::CameraConfig{},
+  // 0: open space, 1: a wall (everything blocked: brake and the look aside), 2: the wall without the look.
+  plan::CheckOptions options;
+  if (state.range(0) == 2) options.look_deg = 0;
+  plan::CheckedPlanner checked(std::make_unique<LatticeLines>(), options, world::CameraConfig{},
                                MotionLimits{4.0, 6.0 * 4.0 * 4.0 / 36.0});
   plan::PlanRequest r;
   r.depth = state.range(0) == 0 ? &open : &wall;
@@ -157,9 +160,10 @@ void BM_DepthCheck(benchmark::State& state) {
     anchor = res.best().anchor;
     benchmark::DoNotOptimize(anchor);
   }
-  state.SetLabel(anchor == plan::kBrakeAnchor ? "all blocked: brake" : anchor == plan::kEscapeAnchor ? "escape" : "candidate " + std::to_string(anchor));
+  state.SetLabel(anchor == plan::kBrakeAnchor ? (state.range(0) == 2 ? "all blocked: brake, no look" : "all blocked: brake and look")
+                 : anchor == plan::kEscapeAnchor ? "escape" : "candidate " + std::to_string(anchor));
 }
-BENCHMARK(BM_DepthCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DepthCheck)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 void BM_ForwardPerSample(benchmark::State& state) {
   torch::set_num_threads(1);
