@@ -104,3 +104,8 @@ evaluation_with_check:  # the default benchmark of commits 887d002 (depth check)
   success_rate: {2: 0.80, 3: 0.76, 4: 0.86, 5: 0.76, 6: 0.78}
   min_safety_m_successful: {2: 0.51, 3: 0.52, 4: 0.52, 5: 0.53, 6: 0.52}
   table: results/experiments/check_20ep/table.md
+evaluation_with_look:  # today's default benchmark (the depth check looks aside when it brakes, commit 768dd1a)
+  command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/look_20ep
+  success_rate: {2: 0.80, 3: 0.82, 4: 0.92, 5: 0.88, 6: 0.90}
+  min_safety_m_successful: {2: 0.51, 3: 0.51, 4: 0.52, 5: 0.50, 6: 0.51}
+  table: results/experiments/look_20ep/table.md

@@ -105,3 +105,8 @@ evaluation_with_check:  # the default benchmark of commits 887d002 (depth check)
   success_rate: {2: 0.68, 3: 0.64, 4: 0.72, 5: 0.72, 6: 0.70}
   min_safety_m_successful: {2: 0.48, 3: 0.48, 4: 0.49, 5: 0.51, 6: 0.51}
   table: results/experiments/check_20ep/table.md
+evaluation_with_look:  # today's default benchmark (the depth check looks aside when it brakes, commit 768dd1a)
+  command: ./build/apps/saga/saga eval --planners saga-20ep,saga-noppe-20ep,yopo-20ep --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/look_20ep
+  success_rate: {2: 0.74, 3: 0.70, 4: 0.76, 5: 0.80, 6: 0.78}
+  min_safety_m_successful: {2: 0.48, 3: 0.49, 4: 0.50, 5: 0.51, 6: 0.51}
+  table: results/experiments/look_20ep/table.md
