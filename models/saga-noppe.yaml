@@ -112,7 +112,7 @@ evaluation:
   paper_selection:  # --set check.enabled=false, the same maps (results/experiments/paper_selection)
     success_rate: {2: 0.18, 3: 0.08, 4: 0.16, 5: 0.18, 6: 0.10}
     min_safety_m_successful: {2: 0.33, 3: 0.34, 4: 0.33, 5: 0.34, 6: 0.35}
-  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/experiments/check_d0.05, flown before check.look_deg: add --set check.look_deg=0)
+  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/experiments/check_d0.05; re-flown with check.look_deg: the same outcomes)
     success_rate: {2: 0.86, 3: 0.82, 4: 0.86}
     min_safety_m_successful: {2: 0.82, 3: 0.82, 4: 0.87}
   before_check_and_band:  # results/experiments/no_check (the results/main of 2026-12-12)

@@ -111,7 +111,7 @@ evaluation:
   paper_selection:  # --set check.enabled=false, the same maps (results/experiments/paper_selection)
     success_rate: {2: 0.12, 3: 0.14, 4: 0.16, 5: 0.18, 6: 0.16}
     min_safety_m_successful: {2: 0.32, 3: 0.35, 4: 0.35, 5: 0.35, 6: 0.35}
-  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/experiments/check_d0.05, flown before check.look_deg: add --set check.look_deg=0)
+  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/experiments/check_d0.05; re-flown with check.look_deg: the same outcomes)
     success_rate: {2: 1.00, 3: 1.00, 4: 0.98}
     min_safety_m_successful: {2: 0.70, 3: 0.68, 4: 0.71}
   before_check_and_band:  # results/experiments/no_check (the results/main of 2026-12-12)

@@ -111,7 +111,7 @@ evaluation:
   paper_selection:  # --set check.enabled=false, the same maps (results/experiments/paper_selection)
     success_rate: {2: 0.08, 3: 0.08, 4: 0.16, 5: 0.14, 6: 0.12}
     min_safety_m_successful: {2: 0.31, 3: 0.33, 4: 0.32, 5: 0.39, 6: 0.37}
-  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/experiments/check_d0.05, flown before check.look_deg: add --set check.look_deg=0)
+  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/experiments/check_d0.05; re-flown with check.look_deg: the same outcomes)
     success_rate: {2: 0.96, 3: 0.98, 4: 0.96}
     min_safety_m_successful: {2: 0.80, 3: 0.81, 4: 0.80}
   before_check_and_band:  # results/experiments/no_check (the results/main of 2026-12-12)
