@@ -49,8 +49,6 @@ std::vector<std::string> split_names(const std::string& s) {
   return out;
 }
 
-// Beside the results: the command that made them and the configuration it ran with (every
-// --config and --set merged), so that a folder of numbers says how to make it again.
 // Whether `name` ends with `suffix` (and has more before it); if so, removes it.
 bool strip_suffix(std::string& name, const std::string& suffix) {
   if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) return false;
@@ -58,6 +56,8 @@ bool strip_suffix(std::string& name, const std::string& suffix) {
   return true;
 }
 
+// Beside the results: the command that made them and the configuration it ran with (every
+// --config and --set merged), so that a folder of numbers says how to make it again.
 void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::string& dir, const Config& config,
                    std::uint64_t seed, const std::string& command_line) {
   std::filesystem::create_directories(dir);

@@ -136,12 +136,13 @@ CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const
   if (w.ceiling_m > 0.0) d = torch::minimum(d, w.ceiling_m - pos_w.select(3, 2));  // the virtual ceiling
   c.safety = torch::exp(-(d - w.safety_d0_m) / w.safety_sigma_m).mean(2);
   // Goal: progress along the goal direction against the distance to the goal.
-  const auto gn = in.goal.norm(2, 1, /*keepdim=*/true);                 // [B, 1]
-  const auto proj = (end.position * (in.goal / gn).unsqueeze(1)).sum(2);  // [B, N]
+  const auto gn = in.goal.norm(2, 1, /*keepdim=*/true);          // [B, 1]
+  const auto g_hat = (in.goal / gn).unsqueeze(1);                // [B, 1, 3]
+  const auto proj = (end.position * g_hat).sum(2);               // [B, N]
   c.goal = F::smooth_l1_loss(proj, gn.expand_as(proj), F::SmoothL1LossFuncOptions().reduction(torch::kNone));
   c.total = w.smoothness * c.smoothness + w.safety * c.safety + w.goal * c.goal + w.acceleration * c.acceleration;
   if (w.goal_lateral > 0.0) {  // this project's: the end's distance from the goal line (off in the paper's)
-    const auto off = end.position - proj.unsqueeze(2) * (in.goal / gn).unsqueeze(1);  // [B, N, 3]
+    const auto off = end.position - proj.unsqueeze(2) * g_hat;  // [B, N, 3]
     // The norm's gradient at 0 is undefined: a floor under the squared length keeps it finite.
     const auto lateral = off.square().sum(2).clamp_min(1e-12).sqrt();
     c.goal_lateral = F::smooth_l1_loss(lateral, torch::zeros_like(lateral), F::SmoothL1LossFuncOptions().reduction(torch::kNone));

@@ -58,17 +58,15 @@ bool path_clear_in_depth(const Quintic& body_path, const world::DepthImage& dept
 Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_s = 0.05);
 
 // Section `check`: choose, among the base planner's candidates in order of their scores, the
-// first the current frame shows clear out to `reach_m` beyond the brake's stopping distance (so
-// that the next frames can still stop it short of anything they find; 0 = the whole trajectory:
-// ten metres of path behind a forest's first row of trunks are mostly out of sight, and one frame
-// cannot show them clear); when none is, the first clear one
-// of 21 "escapes" (quintics to rest `escape_m` beyond the brake's stopping distance, at yaw 0,
-// +-15, +-30, +-40 deg by pitch 0, +-15 deg, nearest the base's choice in direction first; anchor
-// kEscapeAnchor); when none of those is either, the brake (anchor kBrakeAnchor), asking to look
-// `look_deg` towards the more open half of the frame (PlanResult::look_yaw_rad). Not part of the
-// paper's method, which flies the lowest score as it is (Ego-planner, for one, stops when a
-// collision is less than 1 s ahead, REFERENCE.md 2). The escapes and the brake keep the flight's
-// limits.
+// first the current frame shows clear (with `reach_m` > 0, only out to that far beyond the brake's
+// stopping distance, so that the next frames can still stop it short of anything they find; by
+// default the whole trajectory); when none is, the first clear one of 21 "escapes" (quintics to
+// rest `escape_m` beyond the brake's stopping distance, at yaw 0, +-15, +-30, +-40 deg by pitch 0,
+// +-15 deg, nearest the base's choice in direction first; anchor kEscapeAnchor); when none of
+// those is either, the brake (anchor kBrakeAnchor), asking to look `look_deg` towards the more
+// open half of the frame (PlanResult::look_yaw_rad). Not part of the paper's method, which flies
+// the lowest score as it is (Ego-planner, for one, stops when a collision is less than 1 s ahead,
+// REFERENCE.md 2). The escapes and the brake keep the flight's limits.
 struct CheckOptions {
   bool enabled = true;
   double clearance_m = 0.5;
@@ -93,7 +91,6 @@ class CheckedPlanner : public Planner {
 
  private:
   void choose(PlanResult& result, const PlanRequest& request) const;  // base's result: ok, candidates
-
 
   std::unique_ptr<Planner> base_;
   CheckOptions options_;
