@@ -193,6 +193,7 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   map_margin_m: 5.0      # leaving the region by more than this ends the flight (inside the pillars' surround)
   yaw_rate_limit_rps: 1.5707963267948966
   goal_yaw_weight: 0.5
+  max_yaw_from_velocity_deg: 180.0  # the yaw stays this close to the velocity's direction (180 = no limit)
   odometry_rate_hz: 100.0
   odometry_position_sigma_m: 0.0
   odometry_velocity_sigma_mps: 0.0
@@ -215,6 +216,7 @@ check:                   # not the paper's: choose the best-scored candidate the
   escape_m: 2.0          # before braking, try stops this far beyond the brake's, aside (0 = none)
   reach_m: 0.0           # > 0: a candidate need only be clear this far beyond the brake's stop (0 = all of it)
   look_deg: 60.0         # braking: ask to turn this far towards the frame's more open half (0 = never)
+  memory_frames: 30      # a path's first blind_radius_m keeps clear of what the last 30 frames saw (0 = exempt)
 
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98

@@ -2,7 +2,9 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <iomanip>
 #include <memory>
+#include <sstream>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -25,8 +27,33 @@ struct FlyArgs {
   double speed = 4.0;
   std::string out_dir = "out/demo";
   bool ideal = false;
+  std::string trace;  // CSV of the flight's trace ("" = none)
   ConfigOptions config;
 };
+
+// What a trace point's plan flew: a lattice candidate, the arrival stop, the check's brake or escape.
+const char* plan_kind(int anchor) {
+  if (anchor < 0) return "";
+  if (anchor == plan::kArrivalAnchor) return "arrival";
+  if (anchor == plan::kBrakeAnchor) return "brake";
+  if (anchor == plan::kEscapeAnchor) return "escape";
+  return "candidate";
+}
+
+// One row per control tick; clearance is the true distance to the nearest obstacle (ground included).
+void write_trace(const std::string& path, const sim::EpisodeResult& r, const world::World& world) {
+  std::ostringstream os;
+  os << std::setprecision(9)
+     << "t_s,x,y,z,vx,vy,vz,cmd_x,cmd_y,cmd_z,cmd_vx,cmd_vy,cmd_vz,yaw_rad,clearance_m,anchor,plan,latency_ms\n";
+  for (const auto& p : r.trace) {
+    os << p.t;
+    for (const Vec3* v : {&p.position, &p.velocity, &p.command_position, &p.command_velocity})
+      os << ',' << v->x() << ',' << v->y() << ',' << v->z();
+    os << ',' << p.yaw_rad << ',' << world.distance(p.position) << ',' << p.chosen_anchor << ','
+       << plan_kind(p.chosen_anchor) << ',' << p.planning_latency_ms << '\n';
+  }
+  world::write_file_atomically(path, os.str());
+}
 
 std::string find_model(const std::string& path) {
   if (std::filesystem::exists(path)) return path;
@@ -73,6 +100,7 @@ void run_fly(const FlyArgs& a) {
   opt.max_speed = a.speed * 1.2;
   const std::string png = a.out_dir + "/demo.png";
   world::write_top_view(spec, png, opt);
+  if (!a.trace.empty()) write_trace(a.trace, r, world);
   const auto& m = r.metrics;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "saga demo: " << planner->name() << " at " << a.speed << " m/s through pillar map seed " << a.seed
@@ -84,7 +112,8 @@ void run_fly(const FlyArgs& a) {
             << "\n  smoothness     " << m.smoothness << " m^2/s^5"
             << "\n  max speed      " << m.max_speed_mps << " m/s"
             << "\n  planning       " << r.plans << " plans, mean " << m.mean_latency_ms << " ms"
-            << "\n  picture        " << png << "\n  done in " << wall << " s\n";
+            << "\n  picture        " << png << (a.trace.empty() ? "" : "\n  trace          " + a.trace)
+            << "\n  done in " << wall << " s\n";
 }
 
 }  // namespace
@@ -97,6 +126,7 @@ void register_fly_demo(CLI::App& app) {
   cmd->add_option("--speed", a->speed, "maximum speed (m/s)")->capture_default_str();
   cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();
   cmd->add_flag("--ideal", a->ideal, "follow the reference exactly instead of flying the quadrotor model");
+  cmd->add_option("--trace", a->trace, "also write the flight's trace as CSV (one row per control tick)");
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_fly(*a); });
 }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -100,6 +101,56 @@ bool path_clear_in_depth(const Quintic& path, const world::DepthImage& depth, co
   return DepthFrameCheck(depth, camera).path_clear(path, clearance_m, blind_radius_m, reach_m);
 }
 
+double NearField::distance(const Vec3& p) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Vec3& q : points_) best = std::min(best, (q - p).squaredNorm());
+  return std::sqrt(best);
+}
+
+bool NearField::path_clear(const Quintic& path, double clearance_m, double blind_radius_m) const {
+  if (points_.empty() || !(blind_radius_m > 0)) return true;
+  const Vec3 start = path.position(0.0);
+  const double need = std::min(clearance_m, distance(start) - kSlackM);
+  if (!(need > 0)) return true;
+  const double need2 = need * need;
+  // The samples of DepthFrameCheck::path_clear, those it exempts.
+  const double T = path.duration();
+  const int n = std::clamp(static_cast<int>(std::ceil(path.max_speed() * T / 0.1)), 30, 2000);
+  for (int k = 1; k <= n; ++k) {
+    const Vec3 p = path.position(T * k / n);
+    if ((p - start).norm() > blind_radius_m) continue;
+    for (const Vec3& q : points_)
+      if ((q - p).squaredNorm() < need2) return false;
+  }
+  return true;
+}
+
+std::vector<Vec3> surface_points(const world::DepthImage& depth, const world::CameraConfig& camera, double radius_m,
+                                 double voxel_m) {
+  const world::PinholeView view = world::DepthCamera(camera).view(Pose{});
+  if (depth.width != view.width || depth.height != view.height ||
+      depth.depth.size() != static_cast<size_t>(view.width) * view.height)
+    throw error("depth image is ", depth.width, "x", depth.height, ", the camera makes ", view.width, "x", view.height);
+  if (!(voxel_m > 0)) throw error("surface_points: the voxel size must be > 0, got ", voxel_m);
+  std::vector<Vec3> points;
+  std::unordered_set<std::uint64_t> seen;
+  const double r2 = radius_m * radius_m;
+  for (int iv = 0; iv < view.height; ++iv)
+    for (int iu = 0; iu < view.width; ++iu) {
+      const float d = depth.at(iu, iv);
+      if (!world::DepthImage::is_hit(d)) continue;
+      const Vec3 q(d * (iu + 0.5 - view.cx) / view.fx, d * (iv + 0.5 - view.cy) / view.fy, d);
+      const Vec3 p = view.origin + view.R_wo * q;
+      if (p.squaredNorm() > r2) continue;
+      // 21 bits per axis, offset so that +-1e5 voxels stay positive.
+      std::uint64_t key = 0;
+      for (int a = 0; a < 3; ++a)
+        key = (key << 21) | (static_cast<std::uint64_t>(std::floor(p[a] / voxel_m) + (1 << 20)) & ((1u << 21) - 1));
+      if (seen.insert(key).second) points.push_back(p);
+    }
+  return points;
+}
+
 int open_side(const world::DepthImage& depth, int band_px, double range_m) {
   if (depth.width < 2 || depth.height < 1 || depth.depth.size() != static_cast<size_t>(depth.width) * depth.height)
     throw error("open_side: depth image is ", depth.width, "x", depth.height, " with ", depth.depth.size(), " pixels");
@@ -154,6 +205,8 @@ void CheckOptions::validate() const {
   if (!(escape_m >= 0) || !std::isfinite(escape_m)) throw error("check.escape_m must be >= 0, got ", escape_m);
   if (!(reach_m >= 0) || !std::isfinite(reach_m)) throw error("check.reach_m must be >= 0 (0 = the whole path), got ", reach_m);
   if (!(look_deg >= 0 && look_deg <= 180)) throw error("check.look_deg must be in [0, 180], got ", look_deg);
+  if (memory_frames < 0 || memory_frames > 1000)
+    throw error("check.memory_frames must be in [0, 1000] (0 = none), got ", memory_frames);
 }
 
 CheckOptions read_check_options(const Config& config) {
@@ -166,6 +219,7 @@ CheckOptions read_check_options(const Config& config) {
       .field("escape_m", o.escape_m)
       .field("reach_m", o.reach_m)
       .field("look_deg", o.look_deg)
+      .field("memory_frames", o.memory_frames)
       .finish();
   o.validate();
   return o;
@@ -207,15 +261,48 @@ const std::vector<Vec3>& escape_directions() {
 
 }  // namespace
 
+void CheckedPlanner::reset() {
+  memory_.clear();
+  base_->reset();
+}
+
+void CheckedPlanner::remember(const PlanRequest& r) {
+  if (!r.position_world.allFinite() || !r.R_wb.allFinite())
+    throw error("plan request: the check's memory needs a finite position_world and R_wb");
+  std::vector<Vec3> points = surface_points(*r.depth, camera_, kMemoryRadiusM, kMemoryVoxelM);
+  for (Vec3& p : points) p = r.position_world + r.R_wb * p;
+  memory_.push_back(std::move(points));
+  while (memory_.size() > static_cast<size_t>(options_.memory_frames)) memory_.pop_front();
+}
+
+NearField CheckedPlanner::near_field(const PlanRequest& r) const {
+  // A point matters when it is within the clearance of a sample within the blind radius.
+  const double reach = options_.blind_radius_m + options_.clearance_m;
+  const Mat3 R_bw = r.R_wb.transpose();
+  std::vector<Vec3> near;
+  for (const auto& frame : memory_)
+    for (const Vec3& p : frame)
+      if ((p - r.position_world).squaredNorm() <= reach * reach) near.push_back(R_bw * (p - r.position_world));
+  return NearField(std::move(near));
+}
+
 PlanResult CheckedPlanner::plan(const PlanRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult result = base_->plan(r);  // validates the request, the depth image's presence included
-  if (result.status == PlanStatus::kOk && !result.candidates.empty()) choose(result, r);
+  if (options_.memory_frames > 0) remember(r);
+  if (result.status == PlanStatus::kOk && !result.candidates.empty()) {
+    if (options_.memory_frames > 0) {
+      const NearField near = near_field(r);
+      choose(result, r, &near);
+    } else {
+      choose(result, r, nullptr);
+    }
+  }
   result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 
-void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
+void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const NearField* near) const {
   State start;
   start.velocity = r.velocity_body;
   start.acceleration = r.accel_body;
@@ -228,7 +315,8 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r) const {
   const double reach = options_.reach_m > 0 ? stop_m() + options_.reach_m : std::numeric_limits<double>::infinity();
   const DepthFrameCheck frame(*r.depth, camera_);
   const auto clear = [&](const Quintic& q) {
-    return frame.path_clear(q, options_.clearance_m, options_.blind_radius_m, reach);
+    return frame.path_clear(q, options_.clearance_m, options_.blind_radius_m, reach) &&
+           (near == nullptr || near->path_clear(q, options_.clearance_m, options_.blind_radius_m));
   };
   // The base's candidates by score, its own choice first among equals.
   std::vector<size_t> order(result.candidates.size());

@@ -25,6 +25,10 @@ void EpisodeConfig::validate() const {
       !(odometry_rate_hz > 0) || !(odometry_position_sigma_m >= 0) || !(odometry_velocity_sigma_mps >= 0))
     throw error("episode config: speeds, rates, goal radius, timeout factor and yaw rate limit must be > 0, "
                 "noise sigmas >= 0");
+  if (!(goal_yaw_weight >= 0 && goal_yaw_weight <= 1))
+    throw error("episode.goal_yaw_weight must be in [0, 1], got ", goal_yaw_weight);
+  if (!(max_yaw_from_velocity_deg >= 0 && max_yaw_from_velocity_deg <= 180))
+    throw error("episode.max_yaw_from_velocity_deg must be in [0, 180] (180 = no limit), got ", max_yaw_from_velocity_deg);
 }
 
 EpisodeConfig read_episode_config(const Config& config) {
@@ -42,6 +46,7 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("map_margin_m", c.map_margin_m)
       .field("yaw_rate_limit_rps", c.yaw_rate_limit_rps)
       .field("goal_yaw_weight", c.goal_yaw_weight)
+      .field("max_yaw_from_velocity_deg", c.max_yaw_from_velocity_deg)
       .field("odometry_rate_hz", c.odometry_rate_hz)
       .field("odometry_position_sigma_m", c.odometry_position_sigma_m)
       .field("odometry_velocity_sigma_mps", c.odometry_velocity_sigma_mps)
@@ -105,6 +110,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
                           const world::CameraConfig& camera_cfg, const QuadrotorParams& vehicle,
                           const ControllerGains& gains, const PlanObserver& observer) {
   cfg.validate();
+  planner.reset();  // a new flight: nothing remembered from the last one
   const world::MapSpec& map = world.spec();
   world::CameraConfig cam_cfg = camera_cfg;
   if (cfg.depth_noise) cam_cfg.noise.enabled = true;
@@ -192,9 +198,15 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     // directions; rate limited.
     const Vec3 to_goal = map.goal - p_true;
     Vec3 dir = cfg.goal_yaw_weight * Vec3(to_goal.x(), to_goal.y(), 0).normalized();
-    if (cmd.velocity.head<2>().norm() > 0.1) dir += (1.0 - cfg.goal_yaw_weight) * Vec3(cmd.velocity.x(), cmd.velocity.y(), 0).normalized();
+    const bool moving = cmd.velocity.head<2>().norm() > 0.1;
+    const double heading = std::atan2(cmd.velocity.y(), cmd.velocity.x());
+    if (moving) dir += (1.0 - cfg.goal_yaw_weight) * Vec3(std::cos(heading), std::sin(heading), 0);
     if (look || dir.head<2>().norm() > 1e-6) {
-      const double target = look ? *look : std::atan2(dir.y(), dir.x());
+      double target = look ? *look : std::atan2(dir.y(), dir.x());
+      if (!look && moving) {
+        const double off = deg2rad(cfg.max_yaw_from_velocity_deg);
+        target = wrap(heading + std::clamp(wrap(target - heading), -off, off));
+      }
       const double step = std::clamp(wrap(target - yaw), -cfg.yaw_rate_limit_rps * dt, cfg.yaw_rate_limit_rps * dt);
       yaw = wrap(yaw + step);
     }

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
+#include <set>
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
@@ -246,6 +248,112 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   }
 }
 
+TEST(NearField, HoldsAPathsFirstMetresToTheClearanceOrToNoCloserThanNow) {
+  // A thin pole of points, vertical through (0, y0), from z = -1 to 1 every 0.05 m: a point's
+  // distance to the nearest is at most 0.025 m more than to the pole's axis.
+  const auto pole = [](double x0, double y0) {
+    std::vector<Vec3> p;
+    for (int k = -20; k <= 20; ++k) p.emplace_back(x0, y0, 0.05 * k);
+    return NearField(p);
+  };
+  Rng rng(3);
+  const NearField right = pole(0.0, -0.8);
+  for (int k = 0; k < 50; ++k) {
+    const Vec3 p(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-0.9, 0.9));
+    const double axis = std::hypot(p.x(), p.y() + 0.8);
+    EXPECT_GE(right.distance(p), axis - 1e-12);
+    EXPECT_LE(right.distance(p), std::hypot(axis, 0.025) + 1e-12);
+  }
+  EXPECT_EQ(NearField({}).distance(Vec3::Zero()), std::numeric_limits<double>::infinity());
+  // 0.8 m to the right: ahead is clear, towards it is not (within the first metre).
+  EXPECT_TRUE(right.path_clear(straight(Vec3(10, 0, 0)), 0.5, 1.0));
+  EXPECT_FALSE(right.path_clear(straight(Vec3(0.6, -3, 0)), 0.5, 1.0));
+  EXPECT_TRUE(right.path_clear(straight(Vec3(0.6, -3, 0)), 0.5, 0.0));  // nothing exempt, nothing held
+  EXPECT_TRUE(NearField({}).path_clear(straight(Vec3(0.6, -3, 0)), 0.5, 1.0));
+  // Beyond the first metre it is the frame's business: a pole 2 m ahead on the path.
+  EXPECT_TRUE(pole(2.0, 0.0).path_clear(straight(Vec3(10, 0, 0)), 0.5, 1.0));
+  EXPECT_FALSE(pole(1.3, 0.0).path_clear(straight(Vec3(10, 0, 0)), 0.5, 1.0));
+  // Already 0.3 m from a pole, inside the clearance: away and along are fine, closer is not
+  // (straight towards (3, -3) passes 0.21 m from it).
+  const NearField close = pole(0.0, -0.3);
+  EXPECT_TRUE(close.path_clear(straight(Vec3(0, 3, 0)), 0.5, 1.0));
+  EXPECT_TRUE(close.path_clear(straight(Vec3(10, 0, 0)), 0.5, 1.0));
+  EXPECT_FALSE(close.path_clear(straight(Vec3(3, -3, 0)), 0.5, 1.0));
+  EXPECT_FALSE(close.path_clear(straight(Vec3(0, -3, 0)), 0.5, 1.0));
+}
+
+TEST(SurfacePoints, EveryPointOnASurfaceWithinTheRadiusOnePerVoxel) {
+  Rng rng(8);
+  for (int scene = 0; scene < 8; ++scene) {
+    Scene s;
+    s.camera.pitch_deg = scene % 2 ? 10.0 : 0.0;  // the extrinsic pitch, as the check's frame has it
+    for (int k = 0; k < 8; ++k) s.pillar(rng.uniform(1.5, 9), rng.uniform(-5, 5), rng.uniform(0.15, 0.5));
+    const world::DepthImage d = s.depth();
+    const world::GeometricWorld w(s.spec);
+    int hits = 0;
+    for (float v : d.depth) hits += world::DepthImage::is_hit(v);
+    // A voxel too small to merge anything: one point per hit.
+    EXPECT_EQ(surface_points(d, s.camera, 1e9, 1e-6).size(), static_cast<size_t>(hits));
+    const std::vector<Vec3> points = surface_points(d, s.camera, 4.0, 0.1);
+    ASSERT_FALSE(points.empty());
+    std::set<std::array<long, 3>> voxels;
+    for (const Vec3& p : points) {
+      EXPECT_LE(p.norm(), 4.0 + 1e-9);
+      // Body frame: the scene's camera pose is the vehicle, unrotated.
+      EXPECT_LT(std::abs(w.distance(s.pose.position + p)), 2e-3) << p.transpose();
+      voxels.insert({std::lround(std::floor(p.x() / 0.1)), std::lround(std::floor(p.y() / 0.1)),
+                     std::lround(std::floor(p.z() / 0.1))});
+    }
+    EXPECT_EQ(voxels.size(), points.size());  // no two in one voxel
+  }
+  Scene s;
+  world::DepthImage small = s.depth();
+  small.width = 80;
+  EXPECT_NE(saga::testing::error_message([&] { surface_points(small, s.camera, 4.0, 0.1); }).find("80x"),
+            std::string::npos);
+  EXPECT_THROW(surface_points(s.depth(), s.camera, 4.0, 0.0), Error);
+}
+
+TEST(CheckedPlanner, RemembersWhatEarlierFramesSawBesideThePath) {
+  // A pillar (r 0.15) that the first frame sees 2.4 m ahead. 2 m on it is out of the frame (its
+  // edge about 48 deg from the axis), 0.48 m from the vehicle, and the best-scored candidate,
+  // bearing 10.6 deg right, passes it at 0.34 m in its first metre, which the frame exempts.
+  Scene s;
+  s.pillar(2.3, -0.55, 0.15);
+  const world::DepthImage before = s.depth();
+  Scene on = s;
+  on.pose.position = Vec3(2.0, 0, 1.5);
+  const world::DepthImage now = on.depth();
+  const MotionLimits lim{4.0, 2.67};
+  const std::vector<std::pair<Vec3, double>> ends{{Vec3(8, -1.5, 0), 1.0}, {Vec3(8, 4, 0), 2.0}};
+  PlanRequest first, second;
+  first.depth = &before;
+  first.velocity_body = second.velocity_body = Vec3(3, 0, 0);
+  first.goal_body = second.goal_body = Vec3(20, 0, 0);
+  first.position_world = s.pose.position;
+  second.depth = &now;
+  second.position_world = on.pose.position;
+  ASSERT_TRUE(path_clear_in_depth(straight(ends[0].first), now, s.camera, 0.5, 1.0));  // the frame alone
+  ASSERT_FALSE(path_clear_in_depth(straight(ends[0].first), before, s.camera, 0.5, 1.0));
+  for (int frames : {0, 1, 2, 30}) {
+    CheckOptions o;
+    o.memory_frames = frames;
+    CheckedPlanner checked(std::make_unique<ScriptedPlanner>(ends), o, s.camera, lim);
+    EXPECT_EQ(checked.plan(first).best().anchor, 1);  // the first frame shows the pillar on the path
+    // Remembering the frame before (2 or more), it takes the left candidate.
+    EXPECT_EQ(checked.plan(second).best().anchor, frames >= 2 ? 1 : 0) << frames;
+    checked.reset();  // a new flight: forgotten
+    EXPECT_EQ(checked.plan(second).best().anchor, 0) << frames;
+  }
+  CheckOptions bad;
+  bad.memory_frames = -1;
+  EXPECT_THROW(bad.validate(), Error);
+  PlanRequest lost = second;
+  lost.position_world.x() = std::numeric_limits<double>::quiet_NaN();
+  CheckedPlanner checked(std::make_unique<ScriptedPlanner>(ends), CheckOptions{}, s.camera, lim);
+  EXPECT_NE(saga::testing::error_message([&] { checked.plan(lost); }).find("position_world"), std::string::npos);
+}
+
 TEST(OpenSide, MeanNearestDepthOfTheMiddleBandPerHalf) {
   // Synthetic frames: each column's nearest hit in the band, capped at the range, no hit = range.
   Rng rng(5);
@@ -289,6 +397,7 @@ TEST(CheckOptions, ConfigReaderChecksItsFields) {
   EXPECT_NE(message("check: {escape_m: .inf}").find("check.escape_m"), std::string::npos);
   EXPECT_NE(message("check: {look_deg: 200}").find("check.look_deg"), std::string::npos);
   EXPECT_NE(message("check: {reach_m: -1}").find("check.reach_m"), std::string::npos);
+  EXPECT_NE(message("check: {memory_frames: -2}").find("check.memory_frames"), std::string::npos);
   EXPECT_EQ(read_check_options(Config::from_string("check: {look_deg: 0}", "t.yaml")).look_deg, 0.0);
   EXPECT_NE(message("check: {clear: 1}").find("unknown key 'clear'"), std::string::npos);
   // with_check: off and not forced leaves the base as it is; forced wraps it.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/depth_check.hpp"
@@ -237,6 +238,62 @@ TEST(Episode, ThePlannerCanAskToLookAside) {
   EXPECT_NEAR(b.trace.back().yaw_rad, 0.0, 1e-9);
 }
 
+// Flies at 2 m/s towards world +y (90 deg from the goal's +x), whatever the goal; counts resets.
+class SidewaysPlanner final : public plan::Planner {
+ public:
+  plan::PlanResult plan(const plan::PlanRequest& r) override {
+    ++plans_;
+    const Vec3 dir = r.R_wb.transpose() * Vec3(0, 1, 0);
+    State start, end;
+    start.velocity = r.velocity_body;
+    start.acceleration = r.accel_body;
+    end.position = 4.0 * dir;
+    end.velocity = 2.0 * dir;
+    plan::PlanResult res;
+    plan::Candidate c;
+    c.trajectory = Quintic(start, end, 2.0);
+    res.candidates.push_back(c);
+    res.chosen = 0;
+    return res;
+  }
+  std::string name() const override { return "sideways"; }
+  void reset() override { ++resets_, plans_ = 0; }
+  int resets_ = 0, plans_ = 0;
+};
+
+TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
+  const world::GeometricWorld w(open_map());
+  EpisodeConfig c;
+  c.ideal_tracking = true;
+  c.timeout_factor = 0.01;
+  c.timeout_extra_s = 6.0;
+  // Goal at yaw 0, velocity at 90 deg: the blend (w = 0.5) settles at 45 deg; held within 30 deg
+  // of the velocity, at 60.
+  SidewaysPlanner p;
+  for (double limit : {180.0, 30.0}) {
+    c.max_yaw_from_velocity_deg = limit;
+    const EpisodeResult r = run_episode(w, p, c);
+    EXPECT_EQ(p.resets_, limit == 180.0 ? 1 : 2);
+    EXPECT_GT(p.plans_, 100);  // this flight's plans only: the reset came first
+    const TracePoint& last = r.trace.back();
+    ASSERT_GT(last.command_velocity.norm(), 1.9);
+    const double velocity_dir = std::atan2(last.command_velocity.y(), last.command_velocity.x());
+    EXPECT_NEAR(velocity_dir, kPi / 2, 0.02);
+    // The blend of the goal direction (from the true position) and the velocity's, or the limit.
+    const Vec3 to_goal = w.spec().goal - last.position;
+    const double goal_dir = std::atan2(to_goal.y(), to_goal.x());
+    const double blend = std::atan2(std::sin(goal_dir) + std::sin(velocity_dir), std::cos(goal_dir) + std::cos(velocity_dir));
+    const double expected = limit == 180.0 ? blend : velocity_dir - deg2rad(30);
+    EXPECT_NEAR(last.yaw_rad, expected, 0.01) << limit;
+  }
+  EpisodeConfig bad;
+  bad.max_yaw_from_velocity_deg = 200;
+  EXPECT_THROW(bad.validate(), Error);
+  bad.max_yaw_from_velocity_deg = 30;
+  bad.goal_yaw_weight = 1.5;
+  EXPECT_THROW(bad.validate(), Error);
+}
+
 }  // namespace
 }  // namespace saga::sim
 
@@ -249,6 +306,8 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(a.max_speed_mps, b.max_speed_mps);
   EXPECT_EQ(a.collision_distance_m, b.collision_distance_m);
   EXPECT_DOUBLE_EQ(a.yaw_rate_limit_rps, b.yaw_rate_limit_rps);
+  EXPECT_EQ(a.goal_yaw_weight, b.goal_yaw_weight);
+  EXPECT_EQ(a.max_yaw_from_velocity_deg, b.max_yaw_from_velocity_deg);
   EXPECT_EQ(a.odometry_rate_hz, b.odometry_rate_hz);
   EXPECT_EQ(a.depth_noise, b.depth_noise);
   const QuadrotorParams qa = read_quadrotor_params(file), qb = read_quadrotor_params(none);
@@ -273,6 +332,9 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ca.blind_radius_m, cb.blind_radius_m);
   EXPECT_EQ(ca.brake, cb.brake);
   EXPECT_EQ(ca.escape_m, cb.escape_m);
+  EXPECT_EQ(ca.reach_m, cb.reach_m);
+  EXPECT_EQ(ca.look_deg, cb.look_deg);
+  EXPECT_EQ(ca.memory_frames, cb.memory_frames);
 }
 }  // namespace
 }  // namespace saga::sim

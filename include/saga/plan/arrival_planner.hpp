@@ -47,6 +47,7 @@ class ArrivalPlanner : public Planner {
                  const world::CameraConfig& camera);
   PlanResult plan(const PlanRequest& request) override;
   std::string name() const override { return base_->name(); }
+  void reset() override { base_->reset(); }
 
  private:
   std::unique_ptr<Planner> base_;

@@ -9,6 +9,7 @@
 // frames before. One frame cannot see the far sides of obstacles nor what lies just outside the
 // image, so a path it passes can come a little closer than `clearance_m` on the true map
 // (tests/plan/test_arrival.cpp measures how much over seeded scenes).
+#include <deque>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -41,6 +42,36 @@ class DepthFrameCheck {
   std::vector<float> tile_lo_, tile_hi_;
 };
 
+// Surface points around the vehicle, in the body frame of a plan's start (the vehicle at the
+// origin): what the frames of the last moments saw of the space a forward camera no longer shows.
+// They hold a path's first metres, which the frame check exempts (its blind radius): without them
+// a vehicle moving sideways or slowly replans before it ever leaves that radius, flies only the
+// beginnings of its plans, and can creep into a pillar beside it that no frame shows any more.
+class NearField {
+ public:
+  explicit NearField(std::vector<Vec3> points) : points_(std::move(points)) {}
+
+  // Distance from `p` to the nearest point (infinity when there are none).
+  double distance(const Vec3& p) const;
+  // Whether every sample of a body-frame path within `blind_radius_m` of its start (the samples
+  // of DepthFrameCheck::path_clear) stays at least min(`clearance_m`, d0 - kSlackM) from every
+  // point, d0 being the start's own distance: a vehicle already closer than the clearance may
+  // move along or away, never closer.
+  bool path_clear(const Quintic& body_path, double clearance_m, double blind_radius_m) const;
+  size_t size() const { return points_.size(); }
+
+  static constexpr double kSlackM = 0.02;
+
+ private:
+  std::vector<Vec3> points_;
+};
+
+// A frame's surface points within `radius_m` of the body origin, in the body frame (`camera`:
+// the camera that took it, as for DepthFrameCheck), at most one per cube of `voxel_m` (the first
+// in row-major pixel order).
+std::vector<Vec3> surface_points(const world::DepthImage& depth, const world::CameraConfig& camera, double radius_m,
+                                 double voxel_m);
+
 // Which half of a frame is more open: +1 left, -1 right (ties left). Each column's openness is
 // its nearest hit in the rows within `band_px` of the image's middle row, capped at `range_m` (no
 // hit: `range_m`); a half's is the mean over its columns.
@@ -64,7 +95,11 @@ Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_
 // rest `escape_m` beyond the brake's stopping distance, at yaw 0, +-15, +-30, +-40 deg by pitch 0,
 // +-15 deg, nearest the base's choice in direction first; anchor kEscapeAnchor); when none of
 // those is either, the brake (anchor kBrakeAnchor), asking to look `look_deg` towards the more
-// open half of the frame (PlanResult::look_yaw_rad). Not part of the paper's method, which flies
+// open half of the frame (PlanResult::look_yaw_rad). With `memory_frames` > 0 every path and
+// escape must also keep clear of the surface points (within 6 m of the camera) of the frames of
+// the last `memory_frames` plans, the current one included, in its first `blind_radius_m`
+// (NearField; placed in the world by the requests' position_world and R_wb, so a vehicle needs
+// odometry; Planner::reset forgets them). Not part of the paper's method, which flies
 // the lowest score as it is (Ego-planner, for one, stops when a collision is less than 1 s ahead,
 // REFERENCE.md 2). The escapes and the brake keep the flight's limits.
 struct CheckOptions {
@@ -75,6 +110,7 @@ struct CheckOptions {
   double escape_m = 2.0;  // the escapes end this far beyond the brake's stop (0 = no escapes)
   double reach_m = 0.0;  // > 0: a candidate need only be clear this far beyond the brake's stop (0 = all of it)
   double look_deg = 60.0;  // braking: the heading change asked for, towards the open side (0 = none)
+  int memory_frames = 30;  // frames whose points hold a path's first blind_radius_m (0 = none: exempt)
 
   void validate() const;  // throws saga::Error naming the bad field
 };
@@ -88,14 +124,23 @@ class CheckedPlanner : public Planner {
                  const MotionLimits& flight_limits);
   PlanResult plan(const PlanRequest& request) override;
   std::string name() const override { return base_->name() + "+check"; }
+  void reset() override;
+
+  // Surface points a frame leaves in the memory: those this near the camera, one per voxel.
+  static constexpr double kMemoryRadiusM = 6.0, kMemoryVoxelM = 0.1;
 
  private:
-  void choose(PlanResult& result, const PlanRequest& request) const;  // base's result: ok, candidates
+  // base's result: ok, candidates; `near`: the memory's points near the vehicle (null: none)
+  void choose(PlanResult& result, const PlanRequest& request, const NearField* near) const;
+  NearField near_field(const PlanRequest& request) const;  // the memory and this frame, body frame
+  void remember(const PlanRequest& request);  // this frame's points, in the world
+
 
   std::unique_ptr<Planner> base_;
   CheckOptions options_;
   world::CameraConfig camera_;
   MotionLimits limits_;
+  std::deque<std::vector<Vec3>> memory_;  // world points of the last frames, oldest first
 };
 
 // `base` wrapped by section `check` when it is enabled or `force` is set, else `base` itself, for

@@ -19,6 +19,7 @@ class OracleScoredPlanner : public Planner {
                       double speed_mps);
   PlanResult plan(const PlanRequest& request) override;
   std::string name() const override { return base_->name() + "+oracle"; }
+  void reset() override { base_->reset(); }
 
  private:
   std::unique_ptr<Planner> base_;

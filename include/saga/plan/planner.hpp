@@ -67,6 +67,9 @@ class Planner {
   // expected outcomes come back in PlanResult::status.
   virtual PlanResult plan(const PlanRequest& request) = 0;
   virtual std::string name() const = 0;
+  // Forget everything remembered from earlier requests: a new flight begins (a planner with no
+  // memory has nothing to do; wrappers pass it on to their base).
+  virtual void reset() {}
 };
 
 }  // namespace saga::plan

@@ -35,6 +35,9 @@ struct EpisodeConfig {
                                      // pillars' surround band, world::PillarsConfig::surround_m, is wider)
   double yaw_rate_limit_rps = 0.5 * kPi;
   double goal_yaw_weight = 0.5;      // yaw target blends velocity (1 - w) and goal (w) directions
+  // ... and stays within this of the velocity's direction (deg; 180 = no limit), so that a
+  // forward camera sees where the vehicle goes.
+  double max_yaw_from_velocity_deg = 180.0;
   // Sensors: odometry at its own rate with optional Gaussian noise (used when planning from
   // odometry), and the camera's noise model on the depth frames; all seeded by noise_seed.
   double odometry_rate_hz = 100.0;
