@@ -145,13 +145,17 @@ void BM_DepthCheck(benchmark::State& state) {
     return world::DepthCamera().render(world::GeometricWorld(m), p);
   };
   static const world::DepthImage open = frame(false), wall = frame(true);
-  // 0: open space, 1: a wall (everything blocked: brake and the look aside), 2: the wall without the look.
+  // 0: open space, 1: a wall (everything blocked: brake and the look aside), 2: the wall without
+  // the look; 3 and 4: open space and the wall without the memory of the last frames (its 30
+  // frames are copies of this one here).
+  const int arg = static_cast<int>(state.range(0));
   plan::CheckOptions options;
-  if (state.range(0) == 2) options.look_deg = 0;
+  if (arg == 2) options.look_deg = 0;
+  if (arg >= 3) options.memory_frames = 0;
   plan::CheckedPlanner checked(std::make_unique<LatticeLines>(), options, world::CameraConfig{},
                                MotionLimits{4.0, 6.0 * 4.0 * 4.0 / 36.0});
   plan::PlanRequest r;
-  r.depth = state.range(0) == 0 ? &open : &wall;
+  r.depth = arg == 0 || arg == 3 ? &open : &wall;
   r.velocity_body = Vec3(4, 0, 0);
   r.goal_body = Vec3(30, 0, 0);
   int anchor = 0;
@@ -160,10 +164,12 @@ void BM_DepthCheck(benchmark::State& state) {
     anchor = res.best().anchor;
     benchmark::DoNotOptimize(anchor);
   }
-  state.SetLabel(anchor == plan::kBrakeAnchor ? (state.range(0) == 2 ? "all blocked: brake, no look" : "all blocked: brake and look")
-                 : anchor == plan::kEscapeAnchor ? "escape" : "candidate " + std::to_string(anchor));
+  std::string label = "candidate " + std::to_string(anchor);
+  if (anchor == plan::kEscapeAnchor) label = "escape";
+  if (anchor == plan::kBrakeAnchor) label = arg == 2 ? "all blocked: brake, no look" : "all blocked: brake and look";
+  state.SetLabel(arg >= 3 ? label + ", no memory" : label);
 }
-BENCHMARK(BM_DepthCheck)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DepthCheck)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
 void BM_ForwardPerSample(benchmark::State& state) {
   torch::set_num_threads(1);

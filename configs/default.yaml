@@ -194,6 +194,7 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   yaw_rate_limit_rps: 1.5707963267948966
   goal_yaw_weight: 0.5
   max_yaw_from_velocity_deg: 180.0  # the yaw stays this close to the velocity's direction (180 = no limit)
+  look_until_reached: false  # a look the planner asked for is finished (true) or dropped when a plan asks none
   odometry_rate_hz: 100.0
   odometry_position_sigma_m: 0.0
   odometry_velocity_sigma_mps: 0.0

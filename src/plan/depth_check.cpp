@@ -6,7 +6,6 @@
 #include <limits>
 #include <numeric>
 #include <optional>
-#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -126,28 +125,35 @@ bool NearField::path_clear(const Quintic& path, double clearance_m, double blind
 }
 
 std::vector<Vec3> surface_points(const world::DepthImage& depth, const world::CameraConfig& camera, double radius_m,
-                                 double voxel_m) {
+                                 double voxel_m, int stride) {
   const world::PinholeView view = world::DepthCamera(camera).view(Pose{});
   if (depth.width != view.width || depth.height != view.height ||
       depth.depth.size() != static_cast<size_t>(view.width) * view.height)
     throw error("depth image is ", depth.width, "x", depth.height, ", the camera makes ", view.width, "x", view.height);
   if (!(voxel_m > 0)) throw error("surface_points: the voxel size must be > 0, got ", voxel_m);
-  std::vector<Vec3> points;
-  std::unordered_set<std::uint64_t> seen;
+  if (stride < 1) throw error("surface_points: the pixel stride must be >= 1, got ", stride);
+  // Voxel keys of 21 bits per axis, offset so that +-2^20 voxels stay positive; then the first
+  // point of each voxel (a key's ties sorted by pixel order).
+  std::vector<Vec3> all;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;  // (key, index into all)
   const double r2 = radius_m * radius_m;
-  for (int iv = 0; iv < view.height; ++iv)
-    for (int iu = 0; iu < view.width; ++iu) {
+  for (int iv = 0; iv < view.height; iv += stride)
+    for (int iu = 0; iu < view.width; iu += stride) {
       const float d = depth.at(iu, iv);
       if (!world::DepthImage::is_hit(d)) continue;
       const Vec3 q(d * (iu + 0.5 - view.cx) / view.fx, d * (iv + 0.5 - view.cy) / view.fy, d);
       const Vec3 p = view.origin + view.R_wo * q;
       if (p.squaredNorm() > r2) continue;
-      // 21 bits per axis, offset so that +-1e5 voxels stay positive.
       std::uint64_t key = 0;
       for (int a = 0; a < 3; ++a)
         key = (key << 21) | (static_cast<std::uint64_t>(std::floor(p[a] / voxel_m) + (1 << 20)) & ((1u << 21) - 1));
-      if (seen.insert(key).second) points.push_back(p);
+      keyed.emplace_back(key, static_cast<std::uint32_t>(all.size()));
+      all.push_back(p);
     }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<Vec3> points;
+  for (size_t i = 0; i < keyed.size(); ++i)
+    if (i == 0 || keyed[i].first != keyed[i - 1].first) points.push_back(all[keyed[i].second]);
   return points;
 }
 
@@ -269,7 +275,7 @@ void CheckedPlanner::reset() {
 void CheckedPlanner::remember(const PlanRequest& r) {
   if (!r.position_world.allFinite() || !r.R_wb.allFinite())
     throw error("plan request: the check's memory needs a finite position_world and R_wb");
-  std::vector<Vec3> points = surface_points(*r.depth, camera_, kMemoryRadiusM, kMemoryVoxelM);
+  std::vector<Vec3> points = surface_points(*r.depth, camera_, kMemoryRadiusM, kMemoryVoxelM, kMemoryStride);
   for (Vec3& p : points) p = r.position_world + r.R_wb * p;
   memory_.push_back(std::move(points));
   while (memory_.size() > static_cast<size_t>(options_.memory_frames)) memory_.pop_front();

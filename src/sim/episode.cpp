@@ -47,6 +47,7 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("yaw_rate_limit_rps", c.yaw_rate_limit_rps)
       .field("goal_yaw_weight", c.goal_yaw_weight)
       .field("max_yaw_from_velocity_deg", c.max_yaw_from_velocity_deg)
+      .field("look_until_reached", c.look_until_reached)
       .field("odometry_rate_hz", c.odometry_rate_hz)
       .field("odometry_position_sigma_m", c.odometry_position_sigma_m)
       .field("odometry_velocity_sigma_mps", c.odometry_velocity_sigma_mps)
@@ -182,7 +183,8 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
           tp.chosen_anchor = r.best().anchor;
           tp.planning_latency_ms = r.latency_ms;
           if (!std::isfinite(r.look_yaw_rad)) {
-            look.reset();
+            // With look_until_reached a turn once begun is finished first.
+            if (!cfg.look_until_reached || !look || std::abs(wrap(*look - yaw)) < 1e-6) look.reset();
           } else if (!look || std::abs(wrap(*look - yaw)) < 1e-6) {
             look = wrap(yaw + r.look_yaw_rad);  // reached (or none yet): look further, by this frame
           }

@@ -292,8 +292,12 @@ TEST(SurfacePoints, EveryPointOnASurfaceWithinTheRadiusOnePerVoxel) {
     const world::GeometricWorld w(s.spec);
     int hits = 0;
     for (float v : d.depth) hits += world::DepthImage::is_hit(v);
-    // A voxel too small to merge anything: one point per hit.
+    // A voxel too small to merge anything: one point per hit (of every second pixel and row).
     EXPECT_EQ(surface_points(d, s.camera, 1e9, 1e-6).size(), static_cast<size_t>(hits));
+    int even = 0;
+    for (int v = 0; v < d.height; v += 2)
+      for (int u = 0; u < d.width; u += 2) even += world::DepthImage::is_hit(d.at(u, v));
+    EXPECT_EQ(surface_points(d, s.camera, 1e9, 1e-6, 2).size(), static_cast<size_t>(even));
     const std::vector<Vec3> points = surface_points(d, s.camera, 4.0, 0.1);
     ASSERT_FALSE(points.empty());
     std::set<std::array<long, 3>> voxels;
@@ -312,6 +316,7 @@ TEST(SurfacePoints, EveryPointOnASurfaceWithinTheRadiusOnePerVoxel) {
   EXPECT_NE(saga::testing::error_message([&] { surface_points(small, s.camera, 4.0, 0.1); }).find("80x"),
             std::string::npos);
   EXPECT_THROW(surface_points(s.depth(), s.camera, 4.0, 0.0), Error);
+  EXPECT_THROW(surface_points(s.depth(), s.camera, 4.0, 0.1, 0), Error);
 }
 
 TEST(CheckedPlanner, RemembersWhatEarlierFramesSawBesideThePath) {

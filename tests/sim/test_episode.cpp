@@ -236,6 +236,18 @@ TEST(Episode, ThePlannerCanAskToLookAside) {
   EXPECT_LT(lowest, -deg2rad(40));
   EXPECT_GT(lowest, -deg2rad(60) - 1e-9);
   EXPECT_NEAR(b.trace.back().yaw_rad, 0.0, 1e-9);
+  // Held until reached, the same request is finished first (45 deg in the 0.5 s, then on to 60
+  // at the rate limit), and then given back.
+  c.look_until_reached = true;
+  LookingPlanner held(-deg2rad(60), 0.5);
+  const EpisodeResult h = run_episode(w, held, c);
+  lowest = 0;
+  double lowest_at = 0;
+  for (const auto& p : h.trace)
+    if (p.yaw_rad < lowest) lowest = p.yaw_rad, lowest_at = p.t;
+  EXPECT_NEAR(lowest, -deg2rad(60), 1e-9);
+  EXPECT_NEAR(lowest_at, deg2rad(60) / rate, 2 * dt);
+  EXPECT_NEAR(h.trace.back().yaw_rad, 0.0, 1e-9);
 }
 
 // Flies at 2 m/s towards world +y (90 deg from the goal's +x), whatever the goal; counts resets.
@@ -308,6 +320,7 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(a.yaw_rate_limit_rps, b.yaw_rate_limit_rps);
   EXPECT_EQ(a.goal_yaw_weight, b.goal_yaw_weight);
   EXPECT_EQ(a.max_yaw_from_velocity_deg, b.max_yaw_from_velocity_deg);
+  EXPECT_EQ(a.look_until_reached, b.look_until_reached);
   EXPECT_EQ(a.odometry_rate_hz, b.odometry_rate_hz);
   EXPECT_EQ(a.depth_noise, b.depth_noise);
   const QuadrotorParams qa = read_quadrotor_params(file), qb = read_quadrotor_params(none);

@@ -67,10 +67,10 @@ class NearField {
 };
 
 // A frame's surface points within `radius_m` of the body origin, in the body frame (`camera`:
-// the camera that took it, as for DepthFrameCheck), at most one per cube of `voxel_m` (the first
-// in row-major pixel order).
+// the camera that took it, as for DepthFrameCheck), from every `stride`-th pixel of every
+// `stride`-th row, at most one per cube of `voxel_m` (the first in row-major pixel order).
 std::vector<Vec3> surface_points(const world::DepthImage& depth, const world::CameraConfig& camera, double radius_m,
-                                 double voxel_m);
+                                 double voxel_m, int stride = 1);
 
 // Which half of a frame is more open: +1 left, -1 right (ties left). Each column's openness is
 // its nearest hit in the rows within `band_px` of the image's middle row, capped at `range_m` (no
@@ -126,8 +126,10 @@ class CheckedPlanner : public Planner {
   std::string name() const override { return base_->name() + "+check"; }
   void reset() override;
 
-  // Surface points a frame leaves in the memory: those this near the camera, one per voxel.
+  // Surface points a frame leaves in the memory: those this near the camera, from every second
+  // pixel of every second row (0.04 m apart at 1.5 m), one per voxel.
   static constexpr double kMemoryRadiusM = 6.0, kMemoryVoxelM = 0.1;
+  static constexpr int kMemoryStride = 2;
 
  private:
   // base's result: ok, candidates; `near`: the memory's points near the vehicle (null: none)

@@ -38,6 +38,9 @@ struct EpisodeConfig {
   // ... and stays within this of the velocity's direction (deg; 180 = no limit), so that a
   // forward camera sees where the vehicle goes.
   double max_yaw_from_velocity_deg = 180.0;
+  // A heading the planner asked to look towards is held until reached (true) or only until a
+  // plan asks for nothing (false).
+  bool look_until_reached = false;
   // Sensors: odometry at its own rate with optional Gaussian noise (used when planning from
   // odometry), and the camera's noise model on the depth frames; all seeded by noise_seed.
   double odometry_rate_hz = 100.0;
