@@ -218,6 +218,7 @@ check:                   # not the paper's: choose the best-scored candidate the
   reach_m: 0.0           # > 0: a candidate need only be clear this far beyond the brake's stop (0 = all of it)
   look_deg: 60.0         # braking: ask to turn this far towards the frame's more open half (0 = never)
   memory_frames: 30      # a path's first blind_radius_m keeps clear of what the last 30 frames saw (0 = exempt)
+  keep_turning: false    # braking again and again: keep turning the first brake's way (false: each frame's open side)
 
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98

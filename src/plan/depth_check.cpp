@@ -226,6 +226,7 @@ CheckOptions read_check_options(const Config& config) {
       .field("reach_m", o.reach_m)
       .field("look_deg", o.look_deg)
       .field("memory_frames", o.memory_frames)
+      .field("keep_turning", o.keep_turning)
       .finish();
   o.validate();
   return o;
@@ -269,6 +270,7 @@ const std::vector<Vec3>& escape_directions() {
 
 void CheckedPlanner::reset() {
   memory_.clear();
+  turning_ = 0;
   base_->reset();
 }
 
@@ -308,7 +310,7 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
   return result;
 }
 
-void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const NearField* near) const {
+void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const NearField* near) {
   State start;
   start.velocity = r.velocity_body;
   start.acceleration = r.accel_body;
@@ -336,6 +338,7 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const Near
   for (size_t i : order)
     if (clear(result.candidates[i].trajectory)) {
       result.chosen = static_cast<int>(i);
+      turning_ = 0;
       return;
     }
   if (options_.escape_m > 0) {
@@ -351,6 +354,7 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const Near
     for (const auto& e : escapes)
       if (const auto q = arrival_trajectory(start, escape_reach * e.second, limits_, stop); q && clear(*q)) {
         choose_own(result, kEscapeAnchor, *q);
+        turning_ = 0;
         return;
       }
   }
@@ -358,8 +362,14 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const Near
   choose_own(result, kBrakeAnchor, brake());
   // Nothing ahead is clear: look towards the more open side, over the band of rows a level
   // flight's paths cross (a sixth of the image either side of its middle).
-  if (options_.look_deg > 0)
-    result.look_yaw_rad = open_side(*r.depth, r.depth->height / 6, camera_.max_range_m) * deg2rad(options_.look_deg);
+  if (options_.look_deg > 0) {
+    int side = open_side(*r.depth, r.depth->height / 6, camera_.max_range_m);
+    if (options_.keep_turning) {
+      if (turning_ == 0) turning_ = side;
+      side = turning_;
+    }
+    result.look_yaw_rad = side * deg2rad(options_.look_deg);
+  }
 }
 
 std::unique_ptr<Planner> with_check(std::unique_ptr<Planner> base, const Config& config, double speed_mps,

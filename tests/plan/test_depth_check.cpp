@@ -248,6 +248,45 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   }
 }
 
+// A wall 2.6 m ahead that, on `side` (+1 left, -1 right) beyond 1.5 m from the middle, stands
+// back to 6 m: that half of the frame sees farther.
+Scene wall_open_to(int side) {
+  Scene s;
+  for (double y = -8; y <= 1.5; y += 0.3) s.pillar(2.6, side * y, 0.2);
+  for (double y = 1.5; y <= 8; y += 0.3) s.pillar(6.0, side * y, 0.2);
+  return s;
+}
+
+TEST(CheckedPlanner, KeepsTurningTheWayItBeganWhileItBrakes) {
+  const world::DepthImage left = wall_open_to(1).depth(), right = wall_open_to(-1).depth();
+  Scene open;
+  const world::DepthImage clear = open.depth();
+  ASSERT_EQ(open_side(left, left.height / 6, 20.0), 1);
+  ASSERT_EQ(open_side(right, right.height / 6, 20.0), -1);
+  const MotionLimits lim{4.0, 2.67};
+  PlanRequest r;
+  r.velocity_body = Vec3(3, 0, 0);
+  r.goal_body = Vec3(20, 0, 0);
+  const auto look = [&r](CheckedPlanner& p, const world::DepthImage& d) {
+    r.depth = &d;
+    const PlanResult res = p.plan(r);
+    return std::isnan(res.look_yaw_rad) ? 0.0 : res.look_yaw_rad / deg2rad(60);
+  };
+  const std::vector<std::pair<Vec3, double>> ahead{{Vec3(8, 0, 0), 1.0}};
+  for (bool keep : {false, true}) {
+    CheckOptions o;
+    o.keep_turning = keep;
+    CheckedPlanner p(std::make_unique<ScriptedPlanner>(ahead), o, open.camera, lim);
+    EXPECT_DOUBLE_EQ(look(p, left), 1.0);
+    EXPECT_DOUBLE_EQ(look(p, right), keep ? 1.0 : -1.0) << keep;  // still braking
+    EXPECT_DOUBLE_EQ(look(p, clear), 0.0);                          // a path: the turn is over
+    EXPECT_DOUBLE_EQ(look(p, right), -1.0);
+    EXPECT_DOUBLE_EQ(look(p, left), keep ? -1.0 : 1.0) << keep;
+    p.reset();
+    EXPECT_DOUBLE_EQ(look(p, left), 1.0);
+  }
+}
+
 TEST(NearField, HoldsAPathsFirstMetresToTheClearanceOrToNoCloserThanNow) {
   // A thin pole of points, vertical through (0, y0), from z = -1 to 1 every 0.05 m: a point's
   // distance to the nearest is at most 0.025 m more than to the pole's axis.

@@ -348,6 +348,7 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ca.reach_m, cb.reach_m);
   EXPECT_EQ(ca.look_deg, cb.look_deg);
   EXPECT_EQ(ca.memory_frames, cb.memory_frames);
+  EXPECT_EQ(ca.keep_turning, cb.keep_turning);
 }
 }  // namespace
 }  // namespace saga::sim

@@ -111,6 +111,9 @@ struct CheckOptions {
   double reach_m = 0.0;  // > 0: a candidate need only be clear this far beyond the brake's stop (0 = all of it)
   double look_deg = 60.0;  // braking: the heading change asked for, towards the open side (0 = none)
   int memory_frames = 30;  // frames whose points hold a path's first blind_radius_m (0 = none: exempt)
+  // Braking frame after braking frame, keep turning the way the first one chose (true), or look
+  // towards each frame's more open half (false).
+  bool keep_turning = false;
 
   void validate() const;  // throws saga::Error naming the bad field
 };
@@ -133,7 +136,7 @@ class CheckedPlanner : public Planner {
 
  private:
   // base's result: ok, candidates; `near`: the memory's points near the vehicle (null: none)
-  void choose(PlanResult& result, const PlanRequest& request, const NearField* near) const;
+  void choose(PlanResult& result, const PlanRequest& request, const NearField* near);
   NearField near_field(const PlanRequest& request) const;  // the memory and this frame, body frame
   void remember(const PlanRequest& request);  // this frame's points, in the world
 
@@ -143,6 +146,7 @@ class CheckedPlanner : public Planner {
   world::CameraConfig camera_;
   MotionLimits limits_;
   std::deque<std::vector<Vec3>> memory_;  // world points of the last frames, oldest first
+  int turning_ = 0;  // keep_turning: the way the brakes since the last flown path looked (+1 left, -1 right, 0 none)
 };
 
 // `base` wrapped by section `check` when it is enabled or `force` is set, else `base` itself, for
