@@ -194,7 +194,7 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   yaw_rate_limit_rps: 1.5707963267948966
   goal_yaw_weight: 0.5
   max_yaw_from_velocity_deg: 180.0  # the yaw stays this close to the velocity's direction (180 = no limit)
-  look_until_reached: false  # a look the planner asked for is finished (true) or dropped when a plan asks none
+  look_until_reached: true   # a look the planner asked for is finished (true) or dropped when a plan asks none
   odometry_rate_hz: 100.0
   odometry_position_sigma_m: 0.0
   odometry_velocity_sigma_mps: 0.0
@@ -218,7 +218,7 @@ check:                   # not the paper's: choose the best-scored candidate the
   reach_m: 0.0           # > 0: a candidate need only be clear this far beyond the brake's stop (0 = all of it)
   look_deg: 60.0         # braking: ask to turn this far towards the frame's more open half (0 = never)
   memory_frames: 30      # a path's first blind_radius_m keeps clear of what the last 30 frames saw (0 = exempt)
-  keep_turning: false    # braking again and again: keep turning the first brake's way (false: each frame's open side)
+  keep_turning: true     # braking again and again: keep turning the first brake's way (false: each frame's open side)
 
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98

@@ -167,9 +167,12 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   EXPECT_EQ(res.candidates.size(), 3u);
   EXPECT_GE(res.latency_ms, 0.0);
 
-  // Only the blocked one: an escape, to a stop 2 m beyond the brake's, clear in the frame.
+  // Only the blocked one: an escape, to a stop 2 m beyond the brake's, clear in the frame. (Each
+  // brake below looks towards its own frame's open side: keep_turning off.)
+  CheckOptions per_frame;
+  per_frame.keep_turning = false;
   CheckedPlanner escaping(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{ends[0]}),
-                          CheckOptions{}, s.camera, lim);
+                          per_frame, s.camera, lim);
   res = escaping.plan(r);
   ASSERT_EQ(res.best().anchor, kEscapeAnchor);
   const Quintic& e = res.best().trajectory;

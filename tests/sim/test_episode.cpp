@@ -228,7 +228,9 @@ TEST(Episode, ThePlannerCanAskToLookAside) {
   }
   EXPECT_GT(turned, deg2rad(120) + 1e-6);
   EXPECT_LE(turned, rate * 3.0 + 1e-9);
-  // To the right, then nothing asked after 0.5 s: it turns back to the goal (yaw 0) and stays.
+  // To the right, then nothing asked after 0.5 s: dropped at once (look_until_reached off), it
+  // turns back to the goal (yaw 0) and stays.
+  c.look_until_reached = false;
   LookingPlanner briefly(-deg2rad(60), 0.5);
   const EpisodeResult b = run_episode(w, briefly, c);
   double lowest = 0;

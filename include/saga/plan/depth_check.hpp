@@ -113,7 +113,7 @@ struct CheckOptions {
   int memory_frames = 30;  // frames whose points hold a path's first blind_radius_m (0 = none: exempt)
   // Braking frame after braking frame, keep turning the way the first one chose (true), or look
   // towards each frame's more open half (false).
-  bool keep_turning = false;
+  bool keep_turning = true;
 
   void validate() const;  // throws saga::Error naming the bad field
 };

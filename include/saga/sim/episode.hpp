@@ -40,7 +40,7 @@ struct EpisodeConfig {
   double max_yaw_from_velocity_deg = 180.0;
   // A heading the planner asked to look towards is held until reached (true) or only until a
   // plan asks for nothing (false).
-  bool look_until_reached = false;
+  bool look_until_reached = true;
   // Sensors: odometry at its own rate with optional Gaussian noise (used when planning from
   // odometry), and the camera's noise model on the depth frames; all seeded by noise_seed.
   double odometry_rate_hz = 100.0;
