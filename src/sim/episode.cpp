@@ -201,11 +201,11 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     const Vec3 to_goal = map.goal - p_true;
     Vec3 dir = cfg.goal_yaw_weight * Vec3(to_goal.x(), to_goal.y(), 0).normalized();
     const bool moving = cmd.velocity.head<2>().norm() > 0.1;
-    const double heading = std::atan2(cmd.velocity.y(), cmd.velocity.x());
-    if (moving) dir += (1.0 - cfg.goal_yaw_weight) * Vec3(std::cos(heading), std::sin(heading), 0);
+    if (moving) dir += (1.0 - cfg.goal_yaw_weight) * Vec3(cmd.velocity.x(), cmd.velocity.y(), 0).normalized();
     if (look || dir.head<2>().norm() > 1e-6) {
       double target = look ? *look : std::atan2(dir.y(), dir.x());
-      if (!look && moving) {
+      if (!look && moving && cfg.max_yaw_from_velocity_deg < 180) {
+        const double heading = std::atan2(cmd.velocity.y(), cmd.velocity.x());
         const double off = deg2rad(cfg.max_yaw_from_velocity_deg);
         target = wrap(heading + std::clamp(wrap(target - heading), -off, off));
       }
