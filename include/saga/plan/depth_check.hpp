@@ -95,11 +95,12 @@ Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_
 // rest `escape_m` beyond the brake's stopping distance, at yaw 0, +-15, +-30, +-40 deg by pitch 0,
 // +-15 deg, nearest the base's choice in direction first; anchor kEscapeAnchor); when none of
 // those is either, the brake (anchor kBrakeAnchor), asking to look `look_deg` towards the more
-// open half of the frame (PlanResult::look_yaw_rad). With `memory_frames` > 0 every path and
-// escape must also keep clear of the surface points (within 6 m of the camera) of the frames of
-// the last `memory_frames` plans, the current one included, in its first `blind_radius_m`
+// open half of the frame (PlanResult::look_yaw_rad; with `keep_turning`, brake after brake, the
+// way the first of them chose, until a path is flown again). With `memory_frames` > 0 every path
+// and escape must also keep clear of the surface points (within 6 m of the camera) of the frames
+// of the last `memory_frames` plans, the current one included, in its first `blind_radius_m`
 // (NearField; placed in the world by the requests' position_world and R_wb, so a vehicle needs
-// odometry; Planner::reset forgets them). Not part of the paper's method, which flies
+// odometry; Planner::reset forgets them and the turn). Not part of the paper's method, which flies
 // the lowest score as it is (Ego-planner, for one, stops when a collision is less than 1 s ahead,
 // REFERENCE.md 2). The escapes and the brake keep the flight's limits.
 struct CheckOptions {
