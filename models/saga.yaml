@@ -101,20 +101,23 @@ evaluation:
   command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
   protocol: DESIGN.md pillars benchmark (0.125 pillars per m^2, maps with the 10 m band of pillars around the region since commit 5abef6c), SO3 controller, planning from the reference state at 30 Hz
   arrival: every planner ends with the shared stop at the goal (configs/default.yaml section arrival)
-  check: every planner chooses through the depth check (section check, not the paper's; since commit 887d002), asking to look aside when it brakes (check.look_deg, since commit 768dd1a)
-  success_rate: {2: 0.78, 3: 0.82, 4: 0.82, 5: 0.92, 6: 0.94}
-  min_safety_m_successful: {2: 0.48, 3: 0.50, 4: 0.49, 5: 0.48, 6: 0.50}
+  check: every planner chooses through the depth check (section check, not the paper's; since commit 887d002), asking to look aside when it brakes (check.look_deg, since commit 768dd1a), with the memory of the last 30 frames, turns finished and kept in one direction (check.memory_frames, episode.look_until_reached, check.keep_turning; since commit e427091)
+  success_rate: {2: 0.88, 3: 0.88, 4: 0.90, 5: 0.90, 6: 0.90}
+  min_safety_m_successful: {2: 0.51, 3: 0.51, 4: 0.52, 5: 0.52, 6: 0.52}
   table: results/main/table.md
-  without_look:  # --set check.look_deg=0 (results/experiments/check_no_look, results/main until 2026-12-13)
+  without_memory:  # --set check.memory_frames=0 --set episode.look_until_reached=false --set check.keep_turning=false (results/experiments/check_no_memory, results/main of the morning of 2026-12-13)
+    success_rate: {2: 0.78, 3: 0.82, 4: 0.82, 5: 0.92, 6: 0.94}
+    min_safety_m_successful: {2: 0.48, 3: 0.50, 4: 0.49, 5: 0.48, 6: 0.50}
+  without_look:  # --set check.look_deg=0 and the memory, finished turns and kept direction off (results/experiments/check_no_look, results/main until the morning of 2026-12-13)
     success_rate: {2: 0.80, 3: 0.78, 4: 0.78, 5: 0.80, 6: 0.86}
     min_safety_m_successful: {2: 0.49, 3: 0.50, 4: 0.50, 5: 0.51, 6: 0.50}
   paper_selection:  # --set check.enabled=false, the same maps (results/experiments/paper_selection)
     success_rate: {2: 0.12, 3: 0.14, 4: 0.16, 5: 0.18, 6: 0.16}
     min_safety_m_successful: {2: 0.32, 3: 0.35, 4: 0.35, 5: 0.35, 6: 0.35}
-  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/experiments/check_d0.05; re-flown with check.look_deg: the same outcomes)
+  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/density/density_0.05)
     success_rate: {2: 1.00, 3: 1.00, 4: 0.98}
     min_safety_m_successful: {2: 0.70, 3: 0.68, 4: 0.71}
   before_check_and_band:  # results/experiments/no_check (the results/main of 2026-12-12)
     success_rate: {2: 0.32, 3: 0.22, 4: 0.26, 5: 0.36, 6: 0.34}
     min_safety_m_successful: {2: 0.36, 3: 0.42, 4: 0.41, 5: 0.41, 6: 0.39}
-  density_sweep: results/density/table.md (before the check and the band; scripts/density_sweep.sh results/density 0.03,0.05,0.08,0.125 saga,saga-noppe,yopo 2,3,4 50)
+  density_sweep: results/density/table.md (scripts/density_sweep.sh results/density 0.03,0.05,0.08 saga,saga-noppe,yopo 2,3,4 50; 0.125 is results/main)
