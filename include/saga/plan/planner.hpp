@@ -22,7 +22,8 @@ struct PlanRequest {
   Vec3 velocity_body = Vec3::Zero();         // m/s, body frame
   Vec3 accel_body = Vec3::Zero();            // m/s^2, body frame
   Vec3 goal_body = Vec3::UnitX();            // m, goal relative to the vehicle, body frame
-  // Where the plan starts in the world (odometry on a vehicle); learned planners ignore it.
+  // Where the plan starts in the world (odometry on a vehicle): the networks ignore it, the depth
+  // check's memory places the points of its last frames by it and R_wb.
   Vec3 position_world = Vec3::Zero();
   Mat3 R_wb = Mat3::Identity();
   // Privileged: the simulator's world, for the expert planner only (null on a vehicle).
