@@ -15,12 +15,32 @@
 
 namespace saga::plan {
 
+namespace {
+
+// The checks' camera in the body frame, and the depth frame it must have taken.
+world::PinholeView body_view(const world::DepthImage& depth, const world::CameraConfig& camera) {
+  world::PinholeView view = world::DepthCamera(camera).view(Pose{});
+  if (depth.width != view.width || depth.height != view.height ||
+      depth.depth.size() != static_cast<size_t>(view.width) * view.height)
+    throw error("depth image is ", depth.width, "x", depth.height, ", the camera makes ", view.width, "x",
+                view.height);
+  return view;
+}
+
+// The surface point pixel (iu, iv) sees at depth d, in the optical frame.
+Vec3 optical_point(const world::PinholeView& view, int iu, int iv, float d) {
+  return Vec3(d * (iu + 0.5 - view.cx) / view.fx, d * (iv + 0.5 - view.cy) / view.fy, d);
+}
+
+// How many samples a path is checked at: at most 0.1 m apart, 30 to 2000.
+int sample_count(const Quintic& path) {
+  return std::clamp(static_cast<int>(std::ceil(path.max_speed() * path.duration() / 0.1)), 30, 2000);
+}
+
+}  // namespace
+
 DepthFrameCheck::DepthFrameCheck(const world::DepthImage& depth, const world::CameraConfig& camera)
-    : depth_(depth), view_(world::DepthCamera(camera).view(Pose{})) {  // the body frame's camera
-  if (depth.width != view_.width || depth.height != view_.height ||
-      depth.depth.size() != static_cast<size_t>(view_.width) * view_.height)
-    throw error("depth image is ", depth.width, "x", depth.height, ", the camera makes ", view_.width, "x",
-                view_.height);
+    : depth_(depth), view_(body_view(depth, camera)) {
   // Depth range of the hits in each tile: a surface point q of depth d is at least |d - z| from a
   // sample of depth z, so a tile whose range misses [z - c, z + c] holds none within c.
   tiles_u_ = (view_.width + kTile - 1) / kTile;
@@ -44,7 +64,7 @@ bool DepthFrameCheck::path_clear(const Quintic& path, double clearance_m, double
   // Samples at most 0.1 m apart along the path, in the optical frame (x right, y down, z
   // forward); the cheap tests first, on every sample.
   const double T = path.duration();
-  const int n = std::clamp(static_cast<int>(std::ceil(path.max_speed() * T / 0.1)), 30, 2000);
+  const int n = sample_count(path);
   const Vec3 start = path.position(0.0);
   std::vector<Vec3> samples;
   samples.reserve(static_cast<size_t>(n));
@@ -87,8 +107,7 @@ bool DepthFrameCheck::path_clear(const Quintic& path, double clearance_m, double
           for (int iu = std::max(u0, tu * kTile); iu <= std::min(u1, tu * kTile + kTile - 1); ++iu) {
             const float d = depth_.at(iu, iv);
             if (!(d >= z_lo && d <= z_hi)) continue;  // no hit, or too far in depth alone
-            const Vec3 q(d * (iu + 0.5 - view.cx) / view.fx, d * (iv + 0.5 - view.cy) / view.fy, d);
-            if ((q - p).squaredNorm() < c2) return false;
+            if ((optical_point(view, iu, iv, d) - p).squaredNorm() < c2) return false;
           }
       }
   }
@@ -114,7 +133,7 @@ bool NearField::path_clear(const Quintic& path, double clearance_m, double blind
   const double need2 = need * need;
   // The samples of DepthFrameCheck::path_clear, those it exempts.
   const double T = path.duration();
-  const int n = std::clamp(static_cast<int>(std::ceil(path.max_speed() * T / 0.1)), 30, 2000);
+  const int n = sample_count(path);
   for (int k = 1; k <= n; ++k) {
     const Vec3 p = path.position(T * k / n);
     if ((p - start).norm() > blind_radius_m) continue;
@@ -126,10 +145,7 @@ bool NearField::path_clear(const Quintic& path, double clearance_m, double blind
 
 std::vector<Vec3> surface_points(const world::DepthImage& depth, const world::CameraConfig& camera, double radius_m,
                                  double voxel_m, int stride) {
-  const world::PinholeView view = world::DepthCamera(camera).view(Pose{});
-  if (depth.width != view.width || depth.height != view.height ||
-      depth.depth.size() != static_cast<size_t>(view.width) * view.height)
-    throw error("depth image is ", depth.width, "x", depth.height, ", the camera makes ", view.width, "x", view.height);
+  const world::PinholeView view = body_view(depth, camera);
   if (!(voxel_m > 0)) throw error("surface_points: the voxel size must be > 0, got ", voxel_m);
   if (stride < 1) throw error("surface_points: the pixel stride must be >= 1, got ", stride);
   // Voxel keys of 21 bits per axis, offset so that +-2^20 voxels stay positive; then the first
@@ -141,8 +157,7 @@ std::vector<Vec3> surface_points(const world::DepthImage& depth, const world::Ca
     for (int iu = 0; iu < view.width; iu += stride) {
       const float d = depth.at(iu, iv);
       if (!world::DepthImage::is_hit(d)) continue;
-      const Vec3 q(d * (iu + 0.5 - view.cx) / view.fx, d * (iv + 0.5 - view.cy) / view.fy, d);
-      const Vec3 p = view.origin + view.R_wo * q;
+      const Vec3 p = view.origin + view.R_wo * optical_point(view, iu, iv, d);
       if (p.squaredNorm() > r2) continue;
       std::uint64_t key = 0;
       for (int a = 0; a < 3; ++a)
@@ -299,12 +314,8 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
   PlanResult result = base_->plan(r);  // validates the request, the depth image's presence included
   if (options_.memory_frames > 0) remember(r);
   if (result.status == PlanStatus::kOk && !result.candidates.empty()) {
-    if (options_.memory_frames > 0) {
-      const NearField near = near_field(r);
-      choose(result, r, &near);
-    } else {
-      choose(result, r, nullptr);
-    }
+    const std::optional<NearField> near = options_.memory_frames > 0 ? std::optional(near_field(r)) : std::nullopt;
+    choose(result, r, near ? &*near : nullptr);
   }
   result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;

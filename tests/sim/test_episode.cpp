@@ -207,12 +207,18 @@ class LookingPlanner final : public plan::Planner {
   int frames_ = 0;
 };
 
-TEST(Episode, ThePlannerCanAskToLookAside) {
-  const world::GeometricWorld w(open_map());
+// Ideal tracking on the open map, ending after about `seconds` (the timeout).
+EpisodeConfig short_ideal_flight(double seconds) {
   EpisodeConfig c;
   c.ideal_tracking = true;
   c.timeout_factor = 0.01;
-  c.timeout_extra_s = 4.0;
+  c.timeout_extra_s = seconds;
+  return c;
+}
+
+TEST(Episode, ThePlannerCanAskToLookAside) {
+  const world::GeometricWorld w(open_map());
+  EpisodeConfig c = short_ideal_flight(4.0);
   const double rate = c.yaw_rate_limit_rps, dt = 1.0 / c.control_rate_hz;
   const auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
   // Asked on every frame: it turns left at the rate limit, a new 60 deg once it reaches one (on
@@ -277,10 +283,7 @@ class SidewaysPlanner final : public plan::Planner {
 
 TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
   const world::GeometricWorld w(open_map());
-  EpisodeConfig c;
-  c.ideal_tracking = true;
-  c.timeout_factor = 0.01;
-  c.timeout_extra_s = 6.0;
+  EpisodeConfig c = short_ideal_flight(6.0);
   // Goal at yaw 0, velocity at 90 deg: the blend (w = 0.5) settles at 45 deg; held within 30 deg
   // of the velocity, at 60.
   SidewaysPlanner p;
