@@ -58,7 +58,6 @@ class NearField {
   // point, d0 being the start's own distance: a vehicle already closer than the clearance may
   // move along or away, never closer.
   bool path_clear(const Quintic& body_path, double clearance_m, double blind_radius_m) const;
-  size_t size() const { return points_.size(); }
 
   static constexpr double kSlackM = 0.02;
 
