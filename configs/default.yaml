@@ -179,6 +179,7 @@ train:
   checkpoint_every_steps: 500
   log_every_steps: 50
   max_samples: 0
+  init_from: ""           # a model file to start from (fine-tuning; saga train --init); "" = seeded initialisation
 
 episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   max_speed_mps: 4.0
@@ -219,6 +220,7 @@ check:                   # not the paper's: choose the best-scored candidate the
   look_deg: 60.0         # braking: ask to turn this far towards the frame's more open half (0 = never)
   memory_frames: 30      # a path's first blind_radius_m keeps clear of what the last 30 frames saw (0 = exempt)
   keep_turning: true     # braking again and again: keep turning the first brake's way (false: each frame's open side)
+  keep_previous: false   # true: no candidate clear, fly on along the last path chosen while it is clear (measured: no better)
 
 quadrotor:               # REFERENCE.md 4 (so3 simulator)
   mass_kg: 0.98

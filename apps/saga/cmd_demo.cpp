@@ -31,12 +31,14 @@ struct FlyArgs {
   ConfigOptions config;
 };
 
-// What a trace point's plan flew: a lattice candidate, the arrival stop, the check's brake or escape.
+// What a trace point's plan flew: a lattice candidate, the arrival stop, the check's brake, escape
+// or the rest of its last path.
 const char* plan_kind(int anchor) {
   if (anchor < 0) return "";
   if (anchor == plan::kArrivalAnchor) return "arrival";
   if (anchor == plan::kBrakeAnchor) return "brake";
   if (anchor == plan::kEscapeAnchor) return "escape";
+  if (anchor == plan::kKeepAnchor) return "keep";
   return "candidate";
 }
 

@@ -69,6 +69,7 @@ struct TrainArgs {
   std::int64_t max_samples = -1;
   std::uint64_t seed = 0;
   bool seed_given = false;
+  std::string init;
   ConfigOptions config;
   std::string command_line;
 };
@@ -83,6 +84,7 @@ void run_train(const TrainArgs& a) {
   if (a.batch > 0) tc.batch_size = a.batch;
   if (a.max_samples >= 0) tc.max_samples = a.max_samples;
   if (a.seed_given) tc.seed = a.seed;
+  if (!a.init.empty()) tc.init_from = a.init;
   const auto summary = train::train(mc, tc, train::read_cost_weights(config), train::read_augment_config(config), a.data,
                                     a.out, a.resume, a.command_line, [](const train::TrainProgress& p) {
     static auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
@@ -186,6 +188,7 @@ void register_train(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--batch", a->batch, "batch size (default: train.batch_size)");
   cmd->add_option("--max-samples", a->max_samples, "use only the first N samples");
   cmd->add_option("--seed", a->seed, "training seed")->each([a](const std::string&) { a->seed_given = true; });
+  cmd->add_option("--init", a->init, "start from this model file's weights (fine-tuning; default train.init_from)");
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_train(*a); });
 }

@@ -242,6 +242,7 @@ CheckOptions read_check_options(const Config& config) {
       .field("look_deg", o.look_deg)
       .field("memory_frames", o.memory_frames)
       .field("keep_turning", o.keep_turning)
+      .field("keep_previous", o.keep_previous)
       .finish();
   o.validate();
   return o;
@@ -286,6 +287,7 @@ const std::vector<Vec3>& escape_directions() {
 void CheckedPlanner::reset() {
   memory_.clear();
   turning_ = 0;
+  previous_.reset();
   base_->reset();
 }
 
@@ -309,6 +311,31 @@ NearField CheckedPlanner::near_field(const PlanRequest& r) const {
   return NearField(std::move(near));
 }
 
+std::optional<Quintic> CheckedPlanner::previous_rest(const PlanRequest& r, double min_length_m) const {
+  constexpr double kPositionTolM = 0.1, kVelocityTolMps = 0.25;
+  if (!previous_ || !std::isfinite(r.time_s)) return std::nullopt;
+  const Flown& f = *previous_;
+  const double tau = r.time_s - f.t0, rest = f.body.duration() - tau;
+  if (!(tau >= 0.0) || !(rest > 0.0)) return std::nullopt;
+  // Into this request's body frame, from its start.
+  const Mat3 R = r.R_wb.transpose() * f.R_wb;
+  const auto at = [&](double t) {
+    State s;
+    s.position = r.R_wb.transpose() * (f.origin + f.R_wb * f.body.position(t) - r.position_world);
+    s.velocity = R * f.body.velocity(t);
+    s.acceleration = R * f.body.acceleration(t);
+    return s;
+  };
+  const State now = at(tau), end = at(f.body.duration());
+  if (now.position.norm() > kPositionTolM || (now.velocity - r.velocity_body).norm() > kVelocityTolMps)
+    return std::nullopt;  // not flying it any more (another planner chose, or the vehicle strayed off)
+  if ((end.position - now.position).norm() < min_length_m) return std::nullopt;
+  State start;
+  start.velocity = r.velocity_body;
+  start.acceleration = r.accel_body;
+  return Quintic(start, end, rest);
+}
+
 PlanResult CheckedPlanner::plan(const PlanRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult result = base_->plan(r);  // validates the request, the depth image's presence included
@@ -316,6 +343,13 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
   if (result.status == PlanStatus::kOk && !result.candidates.empty()) {
     const std::optional<NearField> near = options_.memory_frames > 0 ? std::optional(near_field(r)) : std::nullopt;
     choose(result, r, near ? &*near : nullptr);
+    const int anchor = result.best().anchor;
+    if (anchor == kBrakeAnchor || !std::isfinite(r.time_s))
+      previous_.reset();
+    else if (anchor != kKeepAnchor)  // a kept path stays as it was first chosen
+      previous_ = Flown{result.best().trajectory, r.R_wb, r.position_world, r.time_s};
+  } else {
+    previous_.reset();
   }
   result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
@@ -349,6 +383,14 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const Near
   for (size_t i : order)
     if (clear(result.candidates[i].trajectory)) {
       result.chosen = static_cast<int>(i);
+      turning_ = 0;
+      return;
+    }
+  // The rest of the last path, while it reaches as far as an escape would: a brake begun at its
+  // end would otherwise stop beyond what was checked.
+  if (options_.keep_previous)
+    if (const std::optional<Quintic> rest = previous_rest(r, stop_m() + options_.escape_m); rest && clear(*rest)) {
+      choose_own(result, kKeepAnchor, *rest);
       turning_ = 0;
       return;
     }

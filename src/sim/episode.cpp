@@ -170,6 +170,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
       req.goal_body = R_true.transpose() * (map.goal - p0);
       req.position_world = p0;
       req.R_wb = R_true;
+      req.time_s = t;
       req.world = &world;
       if (req.goal_body.norm() > 1e-3) {
         const plan::PlanResult r = planner.plan(req);

@@ -40,6 +40,7 @@ TrainConfig read_train_config(const Config& config) {
       .field("checkpoint_every_steps", c.checkpoint_every_steps)
       .field("log_every_steps", c.log_every_steps)
       .field("max_samples", c.max_samples)
+      .field("init_from", c.init_from)
       .finish();
   if (c.epochs < 1 || c.batch_size < 1) throw error(config.source(), ": train.epochs and train.batch_size must be >= 1");
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
@@ -229,8 +230,24 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   put(e, "val_fraction", t.val_fraction);
   put(e, "seed", t.seed);
   put(e, "max_samples", t.max_samples);
+  if (!t.init_from.empty()) put(e, "init_from", t.init_from);  // only when set, as the barrier
   e << YAML::EndMap << YAML::EndMap;
   return e.c_str();
+}
+
+// The weights of model file `path` into `net`, whose architecture it must have (all but the
+// initialisation seed, which the copied weights make moot).
+void init_weights(model::PlannerNet& net, const std::string& path) {
+  const model::LoadedModel from = model::load_model(path);
+  model::ModelConfig theirs = from.net->config();
+  theirs.seed = net->config().seed;
+  if (theirs.to_yaml() != net->config().to_yaml())
+    throw error("train.init_from: model file '", path, "' has another architecture:\n", from.net->config().to_yaml(),
+                "\nthis run builds\n", net->config().to_yaml());
+  torch::NoGradGuard no_grad;
+  const auto params = from.net->named_parameters(), buffers = from.net->named_buffers();
+  for (auto& p : net->named_parameters()) p.value().copy_(params[p.key()]);
+  for (auto& b : net->named_buffers()) b.value().copy_(buffers[b.key()]);
 }
 
 void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, int epoch, std::int64_t step_in_epoch,
@@ -336,6 +353,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   } else {
     if (fs::exists(ckpt) && !resume)
       throw error("run folder '", run_dir, "' already holds a checkpoint: pass --resume to continue it, or use a new --out");
+    if (!tc.init_from.empty()) init_weights(net, tc.init_from);
     world::write_file_atomically(log_path, std::string(kCsvHeader) + "\n");
   }
   std::ofstream log(log_path, std::ios::app);

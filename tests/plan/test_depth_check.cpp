@@ -401,6 +401,96 @@ TEST(CheckedPlanner, RemembersWhatEarlierFramesSawBesideThePath) {
   EXPECT_NE(saga::testing::error_message([&] { checked.plan(lost); }).find("position_world"), std::string::npos);
 }
 
+TEST(CheckedPlanner, KeepsFlyingItsLastPathWhileNoCandidateIsClearAndItIs) {
+  // One candidate, 8 m straight ahead at 3 m/s (T = 8/3 s). A pillar (r 0.3) at world x = 9.3:
+  // from x = 0 the candidate ends 1 m short of it (clear); from x = 1.5 (t = 0.5 s along it) the
+  // same candidate runs into it, while the rest of the first one still ends 1 m short.
+  const MotionLimits lim{4.0, 2.67};
+  const std::vector<std::pair<Vec3, double>> ends{{Vec3(8, 0, 0), 1.0}};
+  const auto frame_at = [](double x) {
+    Scene s;
+    s.pillar(9.3, 0.0, 0.3);
+    s.pose.position = Vec3(x, 0, 1.5);
+    return s.depth();
+  };
+  const world::DepthImage d0 = frame_at(0.0), d1 = frame_at(1.5), d2 = frame_at(3.0), d3 = frame_at(6.3);
+  const auto request = [](const world::DepthImage& d, double x, double t) {
+    PlanRequest r;
+    r.depth = &d;
+    r.velocity_body = Vec3(3, 0, 0);
+    r.goal_body = Vec3(30, 0, 0);
+    r.position_world = Vec3(x, 0, 1.5);
+    r.time_s = t;
+    return r;
+  };
+  const Scene camera_only;
+  const auto planner = [&](const CheckOptions& o) {
+    return CheckedPlanner(std::make_unique<ScriptedPlanner>(ends), o, camera_only.camera, lim);
+  };
+  ASSERT_FALSE(path_clear_in_depth(straight(ends[0].first), d1, camera_only.camera, 0.5, 1.0));
+
+  CheckOptions keep;
+  keep.keep_previous = true;
+  CheckedPlanner checked = planner(keep);
+  ASSERT_EQ(checked.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
+  PlanResult res = checked.plan(request(d1, 1.5, 0.5));
+  ASSERT_EQ(res.best().anchor, kKeepAnchor);
+  EXPECT_TRUE(std::isnan(res.look_yaw_rad));
+  // The rest of the first path in the new body frame: 3 t for t in [0, 8/3 - 0.5], as it was.
+  const Quintic& rest = res.best().trajectory;
+  EXPECT_NEAR(rest.duration(), 8.0 / 3.0 - 0.5, 1e-12);
+  for (int k = 0; k <= 20; ++k) {
+    const double t = rest.duration() * k / 20;
+    EXPECT_LT((rest.position(t) - Vec3(3 * t, 0, 0)).norm(), 1e-9) << t;
+    EXPECT_LT((rest.velocity(t) - Vec3(3, 0, 0)).norm(), 1e-9) << t;
+  }
+  // Again a frame on: still the first path, not the rest of the rest.
+  res = checked.plan(request(d2, 3.0, 1.0));
+  ASSERT_EQ(res.best().anchor, kKeepAnchor);
+  EXPECT_NEAR(res.best().trajectory.duration(), 8.0 / 3.0 - 1.0, 1e-12);
+  EXPECT_LT((res.best().trajectory.position(res.best().trajectory.duration()) - Vec3(5, 0, 0)).norm(), 1e-9);
+  // Its end nearer than an escape's (t = 2.1 s: 1.7 m left; the brake stops in 1.7 m, the escape
+  // 2 m beyond): not kept.
+  EXPECT_NE(checked.plan(request(d3, 6.3, 2.1)).best().anchor, kKeepAnchor);
+
+  // Not kept: with the option off, the default (an escape instead), without a time, off the path (0.3 m
+  // aside, or 0.5 m/s slower), or when its rest is blocked too.
+  const auto second_frame = [&](const CheckOptions& o, PlanRequest r) {
+    CheckedPlanner c = planner(o);
+    EXPECT_EQ(c.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
+    return c.plan(r).best().anchor;
+  };
+  EXPECT_FALSE(CheckOptions{}.keep_previous);  // the default
+  EXPECT_EQ(second_frame(CheckOptions{}, request(d1, 1.5, 0.5)), kEscapeAnchor);
+  PlanRequest untimed = request(d1, 1.5, 0.5);
+  untimed.time_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(second_frame(keep, untimed), kEscapeAnchor);
+  PlanRequest aside = request(d1, 1.5, 0.5);
+  aside.position_world.y() = 0.3;
+  EXPECT_NE(second_frame(keep, aside), kKeepAnchor);
+  PlanRequest slower = request(d1, 1.5, 0.5);
+  slower.velocity_body.x() = 2.5;
+  EXPECT_NE(second_frame(keep, slower), kKeepAnchor);
+  Scene nearer;
+  nearer.pillar(8.3, 0.0, 0.3);  // the rest ends 0.2 m from it
+  nearer.pose.position = Vec3(1.5, 0, 1.5);
+  const world::DepthImage dn = nearer.depth();
+  EXPECT_NE(second_frame(keep, request(dn, 1.5, 0.5)), kKeepAnchor);
+  // A brake, or a new flight, forgets the path.
+  CheckedPlanner forgetting = planner(keep);
+  ASSERT_EQ(forgetting.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
+  forgetting.reset();
+  EXPECT_EQ(forgetting.plan(request(d1, 1.5, 0.5)).best().anchor, kEscapeAnchor);
+  Scene walled;  // a wall 2.6 m ahead of the vehicle 0.1 s along the path
+  for (double y = -8; y <= 8; y += 0.3) walled.pillar(2.9, y, 0.2);
+  walled.pose.position = Vec3(0.3, 0, 1.5);
+  const world::DepthImage dw = walled.depth();
+  CheckedPlanner braking = planner(keep);
+  ASSERT_EQ(braking.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
+  ASSERT_EQ(braking.plan(request(dw, 0.3, 0.1)).best().anchor, kBrakeAnchor);  // the rest is walled off too
+  EXPECT_NE(braking.plan(request(d1, 1.5, 0.5)).best().anchor, kKeepAnchor);
+}
+
 TEST(OpenSide, MeanNearestDepthOfTheMiddleBandPerHalf) {
   // Synthetic frames: each column's nearest hit in the band, capped at the range, no hit = range.
   Rng rng(5);
@@ -446,6 +536,7 @@ TEST(CheckOptions, ConfigReaderChecksItsFields) {
   EXPECT_NE(message("check: {reach_m: -1}").find("check.reach_m"), std::string::npos);
   EXPECT_NE(message("check: {memory_frames: -2}").find("check.memory_frames"), std::string::npos);
   EXPECT_EQ(read_check_options(Config::from_string("check: {look_deg: 0}", "t.yaml")).look_deg, 0.0);
+  EXPECT_TRUE(read_check_options(Config::from_string("check: {keep_previous: true}", "t.yaml")).keep_previous);
   EXPECT_NE(message("check: {clear: 1}").find("unknown key 'clear'"), std::string::npos);
   // with_check: off and not forced leaves the base as it is; forced wraps it.
   auto base = std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{});

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
@@ -158,12 +159,14 @@ TEST(Episode, TimeoutAndLeavingTheMap) {
   const world::GeometricWorld w(open_map());
   class Still final : public plan::Planner {
    public:
-    plan::PlanResult plan(const plan::PlanRequest&) override {
+    plan::PlanResult plan(const plan::PlanRequest& req) override {
+      times.push_back(req.time_s);
       plan::PlanResult r;
       r.status = plan::PlanStatus::kNoFeasibleCandidate;
       return r;
     }
     std::string name() const override { return "still"; }
+    std::vector<double> times;  // each request's time_s
   } still;
   EpisodeConfig c;
   c.ideal_tracking = true;
@@ -173,6 +176,13 @@ TEST(Episode, TimeoutAndLeavingTheMap) {
   EXPECT_EQ(r.outcome, EpisodeOutcome::kTimeout);
   EXPECT_EQ(r.failed_plans, r.plans);
   EXPECT_NEAR(r.trace.back().position.x(), -35.0, 1e-9);  // hovered in place
+  // Every request carries the time of its frame: the k-th at the first control tick at or after
+  // k camera periods.
+  ASSERT_EQ(still.times.size(), static_cast<size_t>(r.plans));
+  for (size_t k = 0; k < still.times.size(); ++k) {
+    EXPECT_GE(still.times[k], k / c.camera_rate_hz - 1e-9) << k;
+    EXPECT_LT(still.times[k], k / c.camera_rate_hz + 1.0 / c.control_rate_hz) << k;
+  }
   // Flying sideways (body +y; the yaw follows the velocity, so the vehicle turns away) leaves the map.
   world::MapSpec m = open_map();
   m.start = Vec3(-35, 15, 1.5);
@@ -354,6 +364,7 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ca.look_deg, cb.look_deg);
   EXPECT_EQ(ca.memory_frames, cb.memory_frames);
   EXPECT_EQ(ca.keep_turning, cb.keep_turning);
+  EXPECT_EQ(ca.keep_previous, cb.keep_previous);
 }
 }  // namespace
 }  // namespace saga::sim

@@ -41,6 +41,7 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ta.learning_rate, tb.learning_rate);
   EXPECT_EQ(ta.lr_schedule, tb.lr_schedule);
   EXPECT_EQ(ta.checkpoint_every_steps, tb.checkpoint_every_steps);
+  EXPECT_EQ(ta.init_from, tb.init_from);
   EXPECT_THROW(model::read_model_config(Config::from_string("model: {arch: transformer}", "t")), Error);
   EXPECT_THROW(read_train_config(Config::from_string("train: {val_fraction: 1.5}", "t")), Error);
 }

@@ -127,6 +127,64 @@ TEST(Trainer, ManifestRecordsTheObjectiveAndResumeRefusesAnother) {
   EXPECT_NO_THROW(train({}, tiny(), w, {}, dataset(), run, true, "test"));
 }
 
+TEST(Trainer, InitFromStartsFromAModelsWeights) {
+  // One epoch from a trained model's weights: the first logged loss is that of the model, far
+  // below a fresh run's, and the manifest records where it started.
+  const std::string base = temp_dir("i0"), tuned = temp_dir("i1"), fresh = temp_dir("i2");
+  train({}, tiny(), {}, {}, dataset(), base, false, "test");
+  TrainConfig t = tiny();
+  t.epochs = 1;
+  t.seed = 11;  // another initialisation seed: moot once the weights are copied
+  t.init_from = base + "/model.pt";
+  train({}, t, {}, {}, dataset(), tuned, false, "test");
+  TrainConfig f = t;
+  f.init_from.clear();
+  train({}, f, {}, {}, dataset(), fresh, false, "test");
+  const auto first_val_loss = [](const std::string& run) {
+    std::ifstream log(run + "/log.csv");
+    std::string line;
+    while (std::getline(log, line))
+      if (line.find(",val,") != std::string::npos) {
+        std::stringstream ls(line);
+        std::string cell;
+        for (int c = 0; c < 5; ++c) std::getline(ls, cell, ',');
+        return std::stod(cell);
+      }
+    return -1.0;
+  };
+  const double base_loss = first_val_loss(base);  // after its first of two epochs
+  EXPECT_LT(first_val_loss(tuned), first_val_loss(fresh));
+  EXPECT_LT(first_val_loss(tuned), base_loss);  // a third epoch on the same data
+  const YAML::Node m = YAML::LoadFile(tuned + "/manifest.yaml");
+  EXPECT_EQ(m["objective"]["train"]["init_from"].as<std::string>(), t.init_from);
+  EXPECT_FALSE(YAML::LoadFile(fresh + "/manifest.yaml")["objective"]["train"]["init_from"]);
+  // With a learning rate too small to move a float, the run ends with the model's weights exactly.
+  TrainConfig still = t;
+  still.learning_rate = 1e-30;
+  const std::string copy = temp_dir("i5");
+  train({}, still, {}, {}, dataset(), copy, false, "test");
+  const auto wb = weights_of(base + "/model.pt"), wc = weights_of(copy + "/model.pt");
+  ASSERT_EQ(wb.size(), wc.size());
+  for (size_t i = 0; i < wb.size(); ++i) ASSERT_TRUE(torch::equal(wb[i], wc[i])) << "parameter " << i;
+  // A missing file and another architecture are named.
+  TrainConfig missing = t;
+  missing.init_from = base + "/nope.pt";
+  try {
+    train({}, missing, {}, {}, dataset(), temp_dir("i3"), false, "test");
+    FAIL() << "a missing init model was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nope.pt"), std::string::npos) << e.what();
+  }
+  model::ModelConfig yopo;
+  yopo.arch = model::Arch::kYopo;
+  try {
+    train(yopo, t, {}, {}, dataset(), temp_dir("i4"), false, "test");
+    FAIL() << "an init model of another architecture was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("another architecture"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Trainer, CosineScheduleResumesExactlyButCannotBeLengthened) {
   const std::string a = temp_dir("cos_a"), b = temp_dir("cos_b"), c = temp_dir("cos_c"), d = temp_dir("cos_d");
   TrainConfig cos = tiny();

@@ -12,6 +12,7 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "saga/core/config.hpp"
@@ -90,8 +91,14 @@ Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_
 // Section `check`: choose, among the base planner's candidates in order of their scores, the
 // first the current frame shows clear (with `reach_m` > 0, only out to that far beyond the brake's
 // stopping distance, so that the next frames can still stop it short of anything they find; by
-// default the whole trajectory); when none is, the first clear one of 21 "escapes" (quintics to
-// rest `escape_m` beyond the brake's stopping distance, at yaw 0, +-15, +-30, +-40 deg by pitch 0,
+// default the whole trajectory); when none is, and `keep_previous` is set, the rest of the path it
+// chose last (a candidate or an escape), while the plan starts on it (within 0.1 m and 0.25 m/s),
+// its end is at least as far away as an escape's (escape_m beyond the brake's stop, so that a
+// brake begun when it is given up stops within what was checked) and it is clear by the same
+// rules (anchor kKeepAnchor; the request needs time_s): the "keeps the previous one",
+// without which a vehicle at rest beside a pillar can lose every path it finds to a brake on the
+// next frame and never set off; else the first clear one of 21 "escapes" (quintics to rest
+// `escape_m` beyond the brake's stopping distance, at yaw 0, +-15, +-30, +-40 deg by pitch 0,
 // +-15 deg, nearest the base's choice in direction first; anchor kEscapeAnchor); when none of
 // those is either, the brake (anchor kBrakeAnchor), asking to look `look_deg` towards the more
 // open half of the frame (PlanResult::look_yaw_rad; with `keep_turning`, brake after brake, the
@@ -114,6 +121,7 @@ struct CheckOptions {
   // Braking frame after braking frame, keep turning the way the first one chose (true), or look
   // towards each frame's more open half (false).
   bool keep_turning = true;
+  bool keep_previous = false;  // no candidate clear: fly on along the last path while it is clear
 
   void validate() const;  // throws saga::Error naming the bad field
 };
@@ -147,6 +155,17 @@ class CheckedPlanner : public Planner {
   MotionLimits limits_;
   std::deque<std::vector<Vec3>> memory_;  // world points of the last frames, oldest first
   int turning_ = 0;  // keep_turning: the way the brakes since the last flown path looked (+1 left, -1 right, 0 none)
+  // keep_previous: the last candidate or escape chosen, in the world (as the vehicle flies it).
+  struct Flown {
+    Quintic body;
+    Mat3 R_wb;
+    Vec3 origin;
+    double t0;
+  };
+  std::optional<Flown> previous_;
+  // The rest of previous_ from this request on, in its body frame, when the plan starts on it and
+  // the rest ends at least `min_length_m` from here.
+  std::optional<Quintic> previous_rest(const PlanRequest& request, double min_length_m) const;
 };
 
 // `base` wrapped by section `check` when it is enabled or `force` is set, else `base` itself, for

@@ -26,6 +26,9 @@ struct PlanRequest {
   // check's memory places the points of its last frames by it and R_wb.
   Vec3 position_world = Vec3::Zero();
   Mat3 R_wb = Mat3::Identity();
+  // When the frame was taken (s, any steady clock; NaN: unknown). The depth check keeps flying
+  // its last path by it (CheckOptions::keep_previous); the networks ignore it.
+  double time_s = std::numeric_limits<double>::quiet_NaN();
   // Privileged: the simulator's world, for the expert planner only (null on a vehicle).
   const world::World* world = nullptr;
 };
@@ -35,6 +38,7 @@ inline constexpr int kArrivalAnchor = 1000;
 // Candidate::anchor of the depth check's brake (saga/plan/depth_check.hpp): not a lattice token.
 inline constexpr int kBrakeAnchor = 1001;
 inline constexpr int kEscapeAnchor = 1002;  // the depth check's short escapes
+inline constexpr int kKeepAnchor = 1003;    // the depth check keeps flying its last path
 
 struct Candidate {
   int anchor = 0;          // token index (row-major), or kArrivalAnchor

@@ -28,6 +28,9 @@ struct TrainConfig {
   int checkpoint_every_steps = 500;
   int log_every_steps = 50;
   std::int64_t max_samples = 0;   // use only the first N samples of the dataset (0 = all)
+  // A model file whose weights the run starts from instead of the seeded initialisation
+  // (fine-tuning; its architecture must be the run's); "" = none.
+  std::string init_from;
 };
 
 TrainConfig read_train_config(const Config& config);
