@@ -11,6 +11,8 @@
 #include "commands.hpp"
 #include "saga/core/error.hpp"
 #include "saga/model/model_config.hpp"
+#include "saga/plan/arrival_planner.hpp"
+#include "saga/plan/depth_check.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/trainer.hpp"
@@ -110,6 +112,8 @@ struct PlanArgs {
   std::string state = "0,0,0,0,0,0";
   std::string goal;
   double speed = 0.0;
+  bool as_flown = false;
+  ConfigOptions config;
 };
 
 std::string json_vec(const Vec3& v) {
@@ -119,12 +123,28 @@ std::string json_vec(const Vec3& v) {
   return os.str();
 }
 
+// What a candidate is: a lattice anchor, or one of the wrappers' own manoeuvres.
+const char* own_kind(int anchor) {
+  if (anchor == plan::kArrivalAnchor) return "arrival";
+  if (anchor == plan::kBrakeAnchor) return "brake";
+  if (anchor == plan::kEscapeAnchor) return "escape";
+  if (anchor == plan::kKeepAnchor) return "keep";
+  return nullptr;
+}
+
 void run_plan(const PlanArgs& a) {
   const auto s = parse_numbers(a.state, "--state VX,VY,VZ,AX,AY,AZ", 6, 6);
   const auto g = parse_numbers(a.goal, "--goal GX,GY,GZ", 3, 3);
+  const Config config = load_config(a.config);
   plan::LearnedPlannerOptions opt;
   opt.speed_mps = a.speed;
-  auto planner = plan::LearnedPlanner::from_file(a.model, opt);
+  auto learned = plan::LearnedPlanner::from_file(a.model, opt);
+  const plan::LearnedPlanner& net = *learned;
+  // --as-flown: the network inside the depth check and the arrival stop, as saga eval and saga demo
+  // fly it (the check's memory then holds this one frame).
+  std::unique_ptr<plan::Planner> planner = std::move(learned);
+  if (a.as_flown)
+    planner = plan::with_arrival(plan::with_check(std::move(planner), config, a.speed, /*force=*/true), config, a.speed);
   const world::DepthImage depth = world::read_depth_png_mm(a.depth);
   plan::PlanRequest req;
   req.depth = &depth;
@@ -132,17 +152,33 @@ void run_plan(const PlanArgs& a) {
   req.accel_body = Vec3(s[3], s[4], s[5]);
   req.goal_body = Vec3(g[0], g[1], g[2]);
   planner->plan(req);  // warm-up: the first call allocates
+  planner->reset();    // and the check forgets the warm-up's frame and turn
   const plan::PlanResult r = planner->plan(req);
+  const int cols = net.model_config().lattice.cols;
   std::ostringstream os;
   os.precision(9);
   os << "{\n  \"planner\": \"" << planner->name() << "\",\n  \"status\": \"" << plan::to_string(r.status) << "\",\n"
-     << "  \"speed_mps\": " << planner->limits().max_speed_mps << ",\n  \"horizon_s\": " << planner->horizon() << ",\n"
-     << "  \"latency_ms\": " << r.latency_ms << ",\n  \"chosen\": " << r.chosen << ",\n  \"candidates\": [\n";
+     << "  \"speed_mps\": " << net.limits().max_speed_mps << ",\n  \"horizon_s\": " << net.horizon() << ",\n"
+     << "  \"latency_ms\": " << r.latency_ms << ",\n  \"chosen\": " << r.chosen << ",\n";
+  if (r.chosen >= 0) {
+    const char* kind = own_kind(r.best().anchor);
+    os << "  \"chosen_kind\": \"" << (kind ? kind : "candidate") << "\",\n";
+  }
+  if (std::isfinite(r.look_yaw_rad)) os << "  \"look_yaw_deg\": " << rad2deg(r.look_yaw_rad) << ",\n";
+  os << "  \"candidates\": [\n";
   for (size_t i = 0; i < r.candidates.size(); ++i) {
     const auto& c = r.candidates[i];
-    os << "    {\"anchor\": " << c.anchor << ", \"row\": " << c.anchor / planner->model_config().lattice.cols
-       << ", \"col\": " << c.anchor % planner->model_config().lattice.cols << ", \"score\": " << c.score
-       << ", \"position\": " << json_vec(c.terminal_body.position) << ", \"velocity\": "
+    os << "    {\"anchor\": " << c.anchor;
+    if (const char* kind = own_kind(c.anchor))
+      os << ", \"kind\": \"" << kind << "\"";
+    else
+      os << ", \"row\": " << c.anchor / cols << ", \"col\": " << c.anchor % cols;
+    os << ", \"score\": ";
+    if (std::isfinite(c.score))
+      os << c.score;
+    else
+      os << "null";  // the check's own manoeuvres have no predicted score
+    os << ", \"position\": " << json_vec(c.terminal_body.position) << ", \"velocity\": "
        << json_vec(c.terminal_body.velocity) << ", \"acceleration\": " << json_vec(c.terminal_body.acceleration) << "}"
        << (i + 1 < r.candidates.size() ? "," : "") << "\n";
   }
@@ -201,6 +237,9 @@ void register_plan(CLI::App& app) {
   cmd->add_option("--state", a->state, "VX,VY,VZ,AX,AY,AZ in the body frame")->capture_default_str();
   cmd->add_option("--goal", a->goal, "GX,GY,GZ: goal relative to the vehicle, body frame (m)")->required();
   cmd->add_option("--speed", a->speed, "flight speed (m/s); default the training speed");
+  cmd->add_flag("--as-flown", a->as_flown,
+                "choose as saga eval and saga demo fly: through the depth check (section check) and the arrival stop");
+  add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_plan(*a); });
 }
 
