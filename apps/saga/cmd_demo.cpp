@@ -31,16 +31,8 @@ struct FlyArgs {
   ConfigOptions config;
 };
 
-// What a trace point's plan flew: a lattice candidate, the arrival stop, the check's brake, escape
-// or the rest of its last path.
-const char* plan_kind(int anchor) {
-  if (anchor < 0) return "";
-  if (anchor == plan::kArrivalAnchor) return "arrival";
-  if (anchor == plan::kBrakeAnchor) return "brake";
-  if (anchor == plan::kEscapeAnchor) return "escape";
-  if (anchor == plan::kKeepAnchor) return "keep";
-  return "candidate";
-}
+// What a trace point's plan flew ("" when it did not plan).
+const char* plan_kind(int anchor) { return anchor < 0 ? "" : plan::anchor_kind(anchor); }
 
 // One row per control tick; clearance is the true distance to the nearest obstacle (ground included).
 void write_trace(const std::string& path, const sim::EpisodeResult& r, const world::World& world) {

@@ -123,15 +123,6 @@ std::string json_vec(const Vec3& v) {
   return os.str();
 }
 
-// What a candidate is: a lattice anchor, or one of the wrappers' own manoeuvres.
-const char* own_kind(int anchor) {
-  if (anchor == plan::kArrivalAnchor) return "arrival";
-  if (anchor == plan::kBrakeAnchor) return "brake";
-  if (anchor == plan::kEscapeAnchor) return "escape";
-  if (anchor == plan::kKeepAnchor) return "keep";
-  return nullptr;
-}
-
 void run_plan(const PlanArgs& a) {
   const auto s = parse_numbers(a.state, "--state VX,VY,VZ,AX,AY,AZ", 6, 6);
   const auto g = parse_numbers(a.goal, "--goal GX,GY,GZ", 3, 3);
@@ -160,16 +151,13 @@ void run_plan(const PlanArgs& a) {
   os << "{\n  \"planner\": \"" << planner->name() << "\",\n  \"status\": \"" << plan::to_string(r.status) << "\",\n"
      << "  \"speed_mps\": " << net.limits().max_speed_mps << ",\n  \"horizon_s\": " << net.horizon() << ",\n"
      << "  \"latency_ms\": " << r.latency_ms << ",\n  \"chosen\": " << r.chosen << ",\n";
-  if (r.chosen >= 0) {
-    const char* kind = own_kind(r.best().anchor);
-    os << "  \"chosen_kind\": \"" << (kind ? kind : "candidate") << "\",\n";
-  }
+  if (r.chosen >= 0) os << "  \"chosen_kind\": \"" << plan::anchor_kind(r.best().anchor) << "\",\n";
   if (std::isfinite(r.look_yaw_rad)) os << "  \"look_yaw_deg\": " << rad2deg(r.look_yaw_rad) << ",\n";
   os << "  \"candidates\": [\n";
   for (size_t i = 0; i < r.candidates.size(); ++i) {
     const auto& c = r.candidates[i];
     os << "    {\"anchor\": " << c.anchor;
-    if (const char* kind = own_kind(c.anchor))
+    if (const std::string kind = plan::anchor_kind(c.anchor); kind != "candidate")
       os << ", \"kind\": \"" << kind << "\"";
     else
       os << ", \"row\": " << c.anchor / cols << ", \"col\": " << c.anchor % cols;

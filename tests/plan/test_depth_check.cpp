@@ -435,6 +435,9 @@ TEST(CheckedPlanner, KeepsFlyingItsLastPathWhileNoCandidateIsClearAndItIs) {
   ASSERT_EQ(checked.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
   PlanResult res = checked.plan(request(d1, 1.5, 0.5));
   ASSERT_EQ(res.best().anchor, kKeepAnchor);
+  EXPECT_STREQ(anchor_kind(res.best().anchor), "keep");
+  EXPECT_STREQ(anchor_kind(0), "candidate");
+  EXPECT_STREQ(anchor_kind(kEscapeAnchor), "escape");
   EXPECT_TRUE(std::isnan(res.look_yaw_rad));
   // The rest of the first path in the new body frame: 3 t for t in [0, 8/3 - 0.5], as it was.
   const Quintic& rest = res.best().trajectory;

@@ -39,6 +39,9 @@ inline constexpr int kArrivalAnchor = 1000;
 inline constexpr int kBrakeAnchor = 1001;
 inline constexpr int kEscapeAnchor = 1002;  // the depth check's short escapes
 inline constexpr int kKeepAnchor = 1003;    // the depth check keeps flying its last path
+// What a candidate's anchor names: "candidate" (a lattice token), or the wrappers' own "arrival",
+// "brake", "escape" and "keep".
+const char* anchor_kind(int anchor);
 
 struct Candidate {
   int anchor = 0;          // token index (row-major), or kArrivalAnchor
