@@ -44,7 +44,7 @@ inline constexpr int kKeepAnchor = 1003;    // the depth check keeps flying its 
 const char* anchor_kind(int anchor);
 
 struct Candidate {
-  int anchor = 0;          // token index (row-major), or kArrivalAnchor
+  int anchor = 0;          // token index (row-major), or one of the k*Anchor above
   State terminal_body;     // decoded terminal state
   double score = 0.0;      // predicted cost, lower is better
   Quintic trajectory;      // body frame, from the vehicle at t = 0
