@@ -1,8 +1,8 @@
 // saga demo: fly the shipped SAGA model through one seeded pillar map.
 #include <chrono>
 #include <filesystem>
-#include <iostream>
 #include <iomanip>
+#include <iostream>
 #include <memory>
 #include <sstream>
 

@@ -318,10 +318,10 @@ std::optional<Quintic> CheckedPlanner::previous_rest(const PlanRequest& r, doubl
   const double tau = r.time_s - f.t0, rest = f.body.duration() - tau;
   if (!(tau >= 0.0) || !(rest > 0.0)) return std::nullopt;
   // Into this request's body frame, from its start.
-  const Mat3 R = r.R_wb.transpose() * f.R_wb;
+  const Mat3 R_bw = r.R_wb.transpose(), R = R_bw * f.R_wb;
   const auto at = [&](double t) {
     State s;
-    s.position = r.R_wb.transpose() * (f.origin + f.R_wb * f.body.position(t) - r.position_world);
+    s.position = R_bw * (f.origin + f.R_wb * f.body.position(t) - r.position_world);
     s.velocity = R * f.body.velocity(t);
     s.acceleration = R * f.body.acceleration(t);
     return s;
@@ -343,11 +343,13 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
   if (result.status == PlanStatus::kOk && !result.candidates.empty()) {
     const std::optional<NearField> near = options_.memory_frames > 0 ? std::optional(near_field(r)) : std::nullopt;
     choose(result, r, near ? &*near : nullptr);
-    const int anchor = result.best().anchor;
-    if (anchor == kBrakeAnchor || !std::isfinite(r.time_s))
-      previous_.reset();
-    else if (anchor != kKeepAnchor)  // a kept path stays as it was first chosen
-      previous_ = Flown{result.best().trajectory, r.R_wb, r.position_world, r.time_s};
+    if (options_.keep_previous) {  // only then is it read
+      const int anchor = result.best().anchor;
+      if (anchor == kBrakeAnchor || !std::isfinite(r.time_s))
+        previous_.reset();
+      else if (anchor != kKeepAnchor)  // a kept path stays as it was first chosen
+        previous_ = Flown{result.best().trajectory, r.R_wb, r.position_world, r.time_s};
+    }
   } else {
     previous_.reset();
   }
