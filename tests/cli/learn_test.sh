@@ -28,6 +28,14 @@ head -1 "$work/run/log.csv" | grep -q "^epoch,step,split,samples,loss,traj,score
   || fail "yopo training failed"
 "$saga" train --arch saga-noppe --data "$work/data" --batch 8 --epochs 1 --out "$work/run_noppe" > /dev/null 2>&1 \
   || fail "saga-noppe training failed"
+# Fine-tuning: --init starts from a model file, the manifest says which; a YOPO file does not fit SAGA.
+"$saga" "${train[@]}" --epochs 1 --out "$work/tuned" --init "$work/run/model.pt" > /dev/null 2> "$work/err" \
+  || fail "train --init: $(cat "$work/err")"
+grep -q "init_from: .*run/model.pt" "$work/tuned/manifest.yaml" || fail "the manifest does not name the --init model"
+if "$saga" "${train[@]}" --epochs 1 --out "$work/tuned2" --init "$work/run_yopo/model.pt" > /dev/null 2> "$work/err"; then
+  fail "a YOPO model accepted as --init for SAGA"
+fi
+grep -q "another architecture" "$work/err" || fail "unexpected message: $(cat "$work/err")"
 
 # kill -9 after the first checkpoint, resume, and compare with a run that was never interrupted.
 "$saga" "${train[@]}" --epochs 12 --out "$work/full" > /dev/null 2>&1
