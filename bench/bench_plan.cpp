@@ -8,6 +8,7 @@
 
 #include <thread>
 
+#include "saga/core/allocator.hpp"
 #include "saga/model/conv.hpp"
 #include "saga/model/networks.hpp"
 #include "saga/plan/arrival_planner.hpp"
@@ -210,7 +211,10 @@ void BM_LateConvBatch1(benchmark::State& state) {
 BENCHMARK(BM_LateConvBatch1)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // Training throughput, side by side: forward + cost + backward + AdamW at batch 16, all cores.
+// range(0): the architecture; range(1): 0 = glibc's allocator defaults, 1 = saga::keep_freed_memory()
+// as `saga train` runs (process-wide and not undone: every untuned case is registered first).
 void BM_TrainStep(benchmark::State& state) {
+  if (state.range(1) == 1) keep_freed_memory();
   torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   model::ModelConfig c;
   c.arch = arch_of(state.range(0));
@@ -242,11 +246,14 @@ void BM_TrainStep(benchmark::State& state) {
     l.loss.backward();
     opt.step();
   }
-  state.SetLabel(model::to_string(c.arch));
+  state.SetLabel(model::to_string(c.arch) + (state.range(1) ? " tuned allocator" : " glibc defaults"));
   state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * B,
                                                        benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TrainStep)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TrainStep)
+    ->Args({0, 0})->Args({1, 0})->Args({2, 0})
+    ->Args({0, 1})->Args({1, 1})->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

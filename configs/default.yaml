@@ -34,7 +34,7 @@ pillars:                 # the benchmark protocol of DESIGN.md
   y_min: -20.0
   y_max: 20.0
   z_max: 6.0
-  density_per_m2: 0.125  # 400 pillars in 80 x 40 m (Ego-planner: 200 in 40 x 40 m)
+  density_per_m2: 0.0625 # 200 pillars in 80 x 40 m: one per 4 x 4 m, as YOPO's world (dense protocol: 0.125)
   diameter_min: 0.25
   diameter_max: 1.05
   height_min: 7.0
@@ -121,11 +121,12 @@ cost:                    # training objective (REFERENCE.md 1, de-normalised at 
   smoothness: 0.0012860082304526749   # 10 / 6^5
   acceleration: 0.0046296296296296294 # 1 / 6^3
   safety: 1.0
-  goal: 0.15
+  goal: 0.15             # w_g (SmoothL1(|g|, p_T . g_hat) + goal_lateral * |p_T off the goal line|)
+  goal_lateral: 0.5      # YOPO's lateral part (Euclidean norm, vertical included); 0 = none
   safety_d0_m: 1.2
   safety_sigma_m: 0.6
-  ceiling_m: 4.0         # a virtual ceiling in the safety term at the top of the training poses
-                         # (dataset.pose_z_max_m); 0 = none, the paper's objective
+  ceiling_m: 0.0         # > 0: a virtual ceiling at this height in the safety term; 0 = none, YOPO's
+                         # (the ESDF extends dataset.esdf_above_m above the map); experiments used 4
   safety_samples: 30
   barrier: 0.0           # w_b: this project's barrier on the closest sample (0 = none, the paper's)
   barrier_m: 0.6         # d_b: it charges (max(0, d_b - d_min) / d_b)^2
@@ -145,6 +146,7 @@ augment:                 # motion-state augmentation per sample (REFERENCE.md 1)
   goal_yaw_sigma_deg: 20.0
   goal_pitch_sigma_deg: 10.0
   goal_pull_probability: 0.1
+  goal_pull_min_m: 0.0   # with that probability the goal length is U(goal_pull_min_m, goal_length_m)
 
 dataset:                 # saga dataset (--maps, --samples-per-map, --seed override these)
   maps: 10
@@ -158,11 +160,13 @@ dataset:                 # saga dataset (--maps, --samples-per-map, --seed overr
   forest_density_min: 0.04
   forest_density_max: 0.12
   forest_fraction: 0.5
+  pose_margin_m: 10.0    # poses at least this far inside the map: the central 40 x 40 m, as YOPO
   pose_z_min_m: 0.5
   pose_z_max_m: 4.0
   min_clearance_m: 0.5
   attitude_sigma_deg: 10.0
   esdf_resolution_m: 0.2
+  esdf_above_m: 6.0      # the ESDF reaches this far above the map (YOPO: 6 m), lookups clamped to it
   png_compression: 3
   threads: 0
 
@@ -193,7 +197,8 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   timeout_extra_s: 10.0
   map_margin_m: 5.0      # leaving the region by more than this ends the flight (inside the pillars' surround)
   yaw_rate_limit_rps: 1.5707963267948966
-  goal_yaw_weight: 0.5
+  yaw_policy: yopo       # yopo: along v_hat + (6 |dpsi| / pi) g_hat; blend: (1 - w) v_hat + w g_hat
+  goal_yaw_weight: 0.5   # the blend's w
   max_yaw_from_velocity_deg: 180.0  # the yaw stays this close to the velocity's direction (180 = no limit)
   look_until_reached: true   # a look the planner asked for is finished (true) or dropped when a plan asks none
   odometry_rate_hz: 100.0

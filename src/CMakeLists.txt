@@ -15,6 +15,7 @@ function(saga_module name)
 endfunction()
 
 saga_module(core
+  core/allocator.cpp
   core/anchor_lattice.cpp
   core/config.cpp
   core/decode.cpp

@@ -106,6 +106,33 @@ void run_train(const TrainArgs& a) {
             << "  model -> " << summary.model_path << "\n";
 }
 
+struct ScoreArgs {
+  std::vector<std::string> models;
+  std::string data;
+  bool all = false;
+  std::int64_t max_samples = -1;
+  ConfigOptions config;
+};
+
+// The offline measure of the score head, one line per model: the paper's selection (lowest
+// predicted score) judged by the true J of the 15 candidates.
+void run_score(const ScoreArgs& a) {
+  const Config config = load_config(a.config);
+  train::TrainConfig tc = train::read_train_config(config);
+  if (a.max_samples >= 0) tc.max_samples = a.max_samples;
+  const auto weights = train::read_cost_weights(config);
+  const auto aug = train::read_augment_config(config);
+  std::cout << "| model | samples | top-1 | top-3 | mean regret | score loss | mean J |\n|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& m : a.models) {
+    const train::ScoreReport r = train::score_model(m, a.data, tc, weights, aug, a.all);
+    char line[256];
+    std::snprintf(line, sizeof(line), "| %s | %lld | %.1f%% | %.1f%% | %.4f | %.4f | %.4f |\n", m.c_str(),
+                  static_cast<long long>(r.samples), 100.0 * r.ranking.top1_rate(), 100.0 * r.ranking.top3_rate(),
+                  r.ranking.mean_regret(), r.score_loss, r.mean_cost);
+    std::cout << line << std::flush;
+  }
+}
+
 struct PlanArgs {
   std::string model;
   std::string depth;
@@ -215,6 +242,20 @@ void register_train(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--init", a->init, "start from this model file's weights (fine-tuning; default train.init_from)");
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_train(*a); });
+}
+
+void register_score(CLI::App& app) {
+  auto a = std::make_shared<ScoreArgs>();
+  auto* cmd = app.add_subcommand(
+      "score", "the offline measure of the score head: top-1, top-3 and regret of the lowest predicted score by true J");
+  cmd->add_option("--model", a->models, "model file(s) (saga train); repeat or separate by commas")
+      ->required()
+      ->delimiter(',');
+  cmd->add_option("--data", a->data, "dataset folder (saga dataset)")->required();
+  cmd->add_flag("--all", a->all, "every sample, not only the validation split that saga train holds out");
+  cmd->add_option("--max-samples", a->max_samples, "the first N samples, as saga train --max-samples");
+  add_config_options(*cmd, a->config);
+  cmd->callback([a]() { run_score(*a); });
 }
 
 void register_plan(CLI::App& app) {

@@ -11,6 +11,7 @@ void register_demo(CLI::App& app);
 void register_dataset(CLI::App& app);
 void register_train(CLI::App& app, int argc, char** argv);
 void register_plan(CLI::App& app);
+void register_score(CLI::App& app);
 void register_fly_demo(CLI::App& app);
 void register_eval(CLI::App& app, int argc, char** argv);
 #endif

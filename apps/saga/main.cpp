@@ -5,9 +5,11 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "saga/core/allocator.hpp"
 #include "saga/core/error.hpp"
 
 int main(int argc, char** argv) {
+  saga::keep_freed_memory();  // large activation buffers stay in the heap between calls
   CLI::App app{"saga: self-attention, goal-aware anchor-based local planner for quadrotors"};
   app.set_version_flag("--version", std::string("saga ") + saga::version());
   app.require_subcommand(1);
@@ -22,6 +24,7 @@ int main(int argc, char** argv) {
   saga::cli::register_dataset(app);
   saga::cli::register_train(app, argc, argv);
   saga::cli::register_plan(app);
+  saga::cli::register_score(app);
   saga::cli::register_eval(app, argc, argv);
 #endif
   try {

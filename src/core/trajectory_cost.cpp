@@ -29,7 +29,7 @@ CostWeights read_cost_weights(const Config& config) {
   if (!(w.ceiling_m >= 0.0)) throw error(config.source(), ": cost.ceiling_m must be >= 0 (0 = no ceiling)");
   if (!(w.safety_sigma_m > 0.0)) throw error(config.source(), ": cost.safety_sigma_m must be > 0");
   if (!(w.goal_lateral >= 0.0) || !std::isfinite(w.goal_lateral))
-    throw error(config.source(), ": cost.goal_lateral must be >= 0 (0 = none)");
+    throw error(config.source(), ": cost.goal_lateral must be finite and >= 0 (0 = none), got ", w.goal_lateral);
   if (!(w.barrier >= 0.0) || !std::isfinite(w.barrier)) throw error(config.source(), ": cost.barrier must be >= 0 (0 = none)");
   if (!(w.barrier_m > 0.0) || !std::isfinite(w.barrier_m)) throw error(config.source(), ": cost.barrier_m must be > 0");
   return w;
@@ -51,9 +51,9 @@ TrajectoryCost motion_cost(const Quintic& body, const Vec3& goal_body, const Cos
   const Vec3 g_hat = goal_body / gn, end = body.position(body.duration());
   const double along = end.dot(g_hat);
   c.goal = smooth_l1(along, gn);
-  c.goal_lateral = smooth_l1((end - along * g_hat).norm(), 0.0);
-  c.total = w.smoothness * c.smoothness + w.acceleration * c.acceleration + w.goal * c.goal +
-            w.goal_lateral * c.goal_lateral;
+  c.goal_lateral = (end - along * g_hat).norm();
+  c.total = w.smoothness * c.smoothness + w.acceleration * c.acceleration +
+            w.goal * (c.goal + w.goal_lateral * c.goal_lateral);
   return c;
 }
 

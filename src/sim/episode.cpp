@@ -25,10 +25,32 @@ void EpisodeConfig::validate() const {
       !(odometry_rate_hz > 0) || !(odometry_position_sigma_m >= 0) || !(odometry_velocity_sigma_mps >= 0))
     throw error("episode config: speeds, rates, goal radius, timeout factor and yaw rate limit must be > 0, "
                 "noise sigmas >= 0");
+  if (yaw_policy != "yopo" && yaw_policy != "blend")
+    throw error("episode.yaw_policy must be yopo or blend, got '", yaw_policy, "'");
   if (!(goal_yaw_weight >= 0 && goal_yaw_weight <= 1))
     throw error("episode.goal_yaw_weight must be in [0, 1], got ", goal_yaw_weight);
   if (!(max_yaw_from_velocity_deg >= 0 && max_yaw_from_velocity_deg <= 180))
     throw error("episode.max_yaw_from_velocity_deg must be in [0, 180] (180 = no limit), got ", max_yaw_from_velocity_deg);
+}
+
+std::optional<double> yaw_heading_target(const EpisodeConfig& cfg, double yaw, const Vec3& velocity,
+                                         const Vec3& to_goal) {
+  const Vec3 g(to_goal.x(), to_goal.y(), 0.0), v(velocity.x(), velocity.y(), 0.0);
+  const bool moving = v.norm() > 0.1;
+  Vec3 dir = Vec3::Zero();
+  if (cfg.yaw_policy == "yopo") {
+    if (g.norm() > 1e-9) {
+      const double dpsi = std::remainder(std::atan2(g.y(), g.x()) - yaw, 2.0 * kPi);
+      dir = 6.0 * std::abs(dpsi) / kPi * g.normalized();
+    }
+    if (moving) dir += v.normalized();
+  } else {
+    // As before 2026-12-16, to the last bit: the goal's share first, the velocity's added.
+    dir = cfg.goal_yaw_weight * g.normalized();
+    if (moving) dir += (1.0 - cfg.goal_yaw_weight) * v.normalized();
+  }
+  if (!(dir.head<2>().norm() > 1e-6)) return std::nullopt;
+  return std::atan2(dir.y(), dir.x());
 }
 
 EpisodeConfig read_episode_config(const Config& config) {
@@ -45,6 +67,7 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("timeout_extra_s", c.timeout_extra_s)
       .field("map_margin_m", c.map_margin_m)
       .field("yaw_rate_limit_rps", c.yaw_rate_limit_rps)
+      .field("yaw_policy", c.yaw_policy)
       .field("goal_yaw_weight", c.goal_yaw_weight)
       .field("max_yaw_from_velocity_deg", c.max_yaw_from_velocity_deg)
       .field("look_until_reached", c.look_until_reached)
@@ -197,18 +220,15 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     }
 
     TrackingCommand cmd = active.valid ? active.sample(t) : hold;
-    // Yaw: towards where the planner asked to look, else a blend of the velocity and goal
-    // directions; rate limited.
-    const Vec3 to_goal = map.goal - p_true;
-    Vec3 dir = cfg.goal_yaw_weight * Vec3(to_goal.x(), to_goal.y(), 0).normalized();
+    // Yaw: towards where the planner asked to look, else the yaw policy's heading; rate limited.
     const bool moving = cmd.velocity.head<2>().norm() > 0.1;
-    if (moving) dir += (1.0 - cfg.goal_yaw_weight) * Vec3(cmd.velocity.x(), cmd.velocity.y(), 0).normalized();
-    if (look || dir.head<2>().norm() > 1e-6) {
-      double target = look ? *look : std::atan2(dir.y(), dir.x());
+    const std::optional<double> heading = yaw_heading_target(cfg, yaw, cmd.velocity, map.goal - p_true);
+    if (look || heading) {
+      double target = look ? *look : *heading;
       if (!look && moving && cfg.max_yaw_from_velocity_deg < 180) {
-        const double heading = std::atan2(cmd.velocity.y(), cmd.velocity.x());
+        const double along = std::atan2(cmd.velocity.y(), cmd.velocity.x());
         const double off = deg2rad(cfg.max_yaw_from_velocity_deg);
-        target = wrap(heading + std::clamp(wrap(target - heading), -off, off));
+        target = wrap(along + std::clamp(wrap(target - along), -off, off));
       }
       const double step = std::clamp(wrap(target - yaw), -cfg.yaw_rate_limit_rps * dt, cfg.yaw_rate_limit_rps * dt);
       yaw = wrap(yaw + step);

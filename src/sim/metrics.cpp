@@ -19,7 +19,7 @@ FlightMetrics compute_metrics(const std::vector<TracePoint>& trace, const world:
   int previous_anchor = -1, switches = 0, decisions = 0;
   for (size_t k = 0; k < trace.size(); ++k) {
     const TracePoint& p = trace[k];
-    const double d = world.distance(p.position);
+    const double d = world.obstacle_distance(p.position);  // Avg./Min. Safety: not the ground
     clearance_sum += d;
     m.min_clearance_m = std::min(m.min_clearance_m, d);
     m.max_speed_mps = std::max(m.max_speed_mps, p.velocity.norm());

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include <algorithm>
+
+#include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 
 namespace saga::train {
@@ -21,7 +24,15 @@ AugmentConfig read_augment_config(const Config& config) {
       .field("goal_yaw_sigma_deg", c.goal_yaw_sigma_deg)
       .field("goal_pitch_sigma_deg", c.goal_pitch_sigma_deg)
       .field("goal_pull_probability", c.goal_pull_probability)
+      .field("goal_pull_min_m", c.goal_pull_min_m)
       .finish();
+  if (!(c.goal_length_m > 0.0) || !std::isfinite(c.goal_length_m))
+    throw error(config.source(), ": augment.goal_length_m must be finite and > 0, got ", c.goal_length_m);
+  if (!(c.goal_pull_min_m >= 0.0 && c.goal_pull_min_m <= c.goal_length_m))
+    throw error(config.source(), ": augment.goal_pull_min_m must be in [0, goal_length_m = ", c.goal_length_m, "], got ",
+                c.goal_pull_min_m);
+  if (!(c.goal_pull_probability >= 0.0 && c.goal_pull_probability <= 1.0))
+    throw error(config.source(), ": augment.goal_pull_probability must be in [0, 1], got ", c.goal_pull_probability);
   return c;
 }
 
@@ -50,7 +61,8 @@ MotionSample draw_motion(Rng& rng, const Pose& pose, const MotionLimits& limits,
   const double gy = rng.normal(0.0, deg2rad(c.goal_yaw_sigma_deg));
   const double gp = rng.normal(0.0, deg2rad(c.goal_pitch_sigma_deg));
   double len = c.goal_length_m;
-  if (rng.bernoulli(c.goal_pull_probability)) len = rng.uniform(1.0, c.goal_length_m);
+  // A goal at the vehicle has no direction: the shortest length drawn is 1 mm.
+  if (rng.bernoulli(c.goal_pull_probability)) len = std::max(1e-3, rng.uniform(c.goal_pull_min_m, c.goal_length_m));
   const Vec3 g = len * Vec3(std::cos(gp) * std::cos(gy), std::cos(gp) * std::sin(gy), std::sin(gp));
   // Level (yaw-aligned) frame -> body frame: undo the pose's pitch and roll.
   Pose level;

@@ -140,16 +140,12 @@ CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const
   const auto g_hat = (in.goal / gn).unsqueeze(1);                // [B, 1, 3]
   const auto proj = (end.position * g_hat).sum(2);               // [B, N]
   c.goal = F::smooth_l1_loss(proj, gn.expand_as(proj), F::SmoothL1LossFuncOptions().reduction(torch::kNone));
-  c.total = w.smoothness * c.smoothness + w.safety * c.safety + w.goal * c.goal + w.acceleration * c.acceleration;
-  if (w.goal_lateral > 0.0) {  // this project's: the end's distance from the goal line (off in the paper's)
-    const auto off = end.position - proj.unsqueeze(2) * g_hat;  // [B, N, 3]
-    // The norm's gradient at 0 is undefined: a floor under the squared length keeps it finite.
-    const auto lateral = off.square().sum(2).clamp_min(1e-12).sqrt();
-    c.goal_lateral = F::smooth_l1_loss(lateral, torch::zeros_like(lateral), F::SmoothL1LossFuncOptions().reduction(torch::kNone));
-    c.total = c.total + w.goal_lateral * c.goal_lateral;
-  } else {
-    c.goal_lateral = torch::zeros_like(c.total);
-  }
+  // YOPO's lateral part: the end's plain distance from the start-goal line, w_l of it inside w_g.
+  // The norm's gradient at 0 is undefined: a floor under the squared length keeps it finite.
+  const auto off = end.position - proj.unsqueeze(2) * g_hat;  // [B, N, 3]
+  c.goal_lateral = off.square().sum(2).clamp_min(1e-12).sqrt();
+  c.total = w.smoothness * c.smoothness + w.safety * c.safety +
+            w.goal * (c.goal + w.goal_lateral * c.goal_lateral) + w.acceleration * c.acceleration;
   if (w.barrier > 0.0) {  // this project's barrier on the closest sample (off in the paper's objective)
     c.barrier = torch::relu(w.barrier_m - std::get<0>(d.min(2))).div(w.barrier_m).square();
     c.total = c.total + w.barrier * c.barrier;
@@ -171,7 +167,31 @@ LossTerms planner_loss(const torch::Tensor& u, const torch::Tensor& score, const
   l.acceleration = c.acceleration.mean().detach();
   l.safety = c.safety.mean().detach();
   l.goal = c.goal.mean().detach();
+  l.cost = c.total.detach();
   return l;
+}
+
+RankingCounts& RankingCounts::operator+=(const RankingCounts& o) {
+  samples += o.samples;
+  top1 += o.top1;
+  top3 += o.top3;
+  regret_sum += o.regret_sum;
+  return *this;
+}
+
+RankingCounts ranking_counts(const torch::Tensor& score, const torch::Tensor& cost) {
+  if (score.dim() != 2 || cost.sizes() != score.sizes())
+    throw error("ranking_counts expects scores and costs of one shape [B, N], got ", score.sizes(), " and ", cost.sizes());
+  const auto J = cost.detach().to(torch::kFloat64);
+  const auto choice = std::get<1>(score.detach().min(1, /*keepdim=*/true));  // [B, 1]
+  const auto chosen = J.gather(1, choice);                                     // [B, 1]
+  const auto rank = (J < chosen).sum(1);                                       // [B]
+  RankingCounts r;
+  r.samples = score.size(0);
+  r.top1 = (rank == 0).sum().item<std::int64_t>();
+  r.top3 = (rank < 3).sum().item<std::int64_t>();
+  r.regret_sum = (chosen.squeeze(1) - std::get<0>(J.min(1))).sum().item<double>();
+  return r;
 }
 
 }  // namespace saga::train

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -57,11 +58,13 @@ std::string config_yaml(const DatasetConfig& c, const world::CameraConfig& cam) 
   out << YAML::Key << "forest_density_min" << YAML::Value << c.forest_density_min;
   out << YAML::Key << "forest_density_max" << YAML::Value << c.forest_density_max;
   out << YAML::Key << "forest_fraction" << YAML::Value << c.forest_fraction;
+  out << YAML::Key << "pose_margin_m" << YAML::Value << c.pose_margin_m;
   out << YAML::Key << "pose_z_min_m" << YAML::Value << c.pose_z_min_m;
   out << YAML::Key << "pose_z_max_m" << YAML::Value << c.pose_z_max_m;
   out << YAML::Key << "min_clearance_m" << YAML::Value << c.min_clearance_m;
   out << YAML::Key << "attitude_sigma_deg" << YAML::Value << c.attitude_sigma_deg;
   out << YAML::Key << "esdf_resolution_m" << YAML::Value << c.esdf_resolution_m;
+  out << YAML::Key << "esdf_above_m" << YAML::Value << c.esdf_above_m;
   out << YAML::Key << "png_compression" << YAML::Value << c.png_compression;
   out << YAML::EndMap;
   out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
@@ -121,7 +124,10 @@ std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, c
   world::EsdfConfig ec;
   ec.resolution_m = c.esdf_resolution_m;
   ec.threads = 1;  // maps already run in parallel
-  const world::EsdfGrid esdf = world::EsdfGrid::build(world, ec);
+  world::Aabb region = world.bounds();
+  region.min -= Vec3(ec.margin_m, ec.margin_m, ec.z_margin_m);
+  region.max += Vec3(ec.margin_m, ec.margin_m, c.esdf_above_m);
+  const world::EsdfGrid esdf = world::EsdfGrid::build(world, region, ec);
   const std::string base = map_name(m);
   world::save_map(spec, dir + "/maps/" + base + ".yaml");
   esdf.save(dir + "/maps/" + base + ".esdf");
@@ -144,7 +150,8 @@ std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, c
     if (++tries > 1000LL * c.samples_per_map + 10000)
       throw error("dataset map ", m, ": cannot find poses with ", c.min_clearance_m, " m clearance (map too dense?)");
     Pose pose;
-    pose.position = Vec3(rng.uniform(b.min.x() + 1, b.max.x() - 1), rng.uniform(b.min.y() + 1, b.max.y() - 1),
+    pose.position = Vec3(rng.uniform(b.min.x() + c.pose_margin_m, b.max.x() - c.pose_margin_m),
+                         rng.uniform(b.min.y() + c.pose_margin_m, b.max.y() - c.pose_margin_m),
                          rng.uniform(c.pose_z_min_m, c.pose_z_max_m));
     pose.yaw_rad = rng.uniform(-kPi, kPi);
     pose.pitch_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));
@@ -191,11 +198,13 @@ DatasetConfig read_dataset_config(const Config& config) {
       .field("forest_density_min", c.forest_density_min)
       .field("forest_density_max", c.forest_density_max)
       .field("forest_fraction", c.forest_fraction)
+      .field("pose_margin_m", c.pose_margin_m)
       .field("pose_z_min_m", c.pose_z_min_m)
       .field("pose_z_max_m", c.pose_z_max_m)
       .field("min_clearance_m", c.min_clearance_m)
       .field("attitude_sigma_deg", c.attitude_sigma_deg)
       .field("esdf_resolution_m", c.esdf_resolution_m)
+      .field("esdf_above_m", c.esdf_above_m)
       .field("png_compression", c.png_compression)
       .field("threads", c.threads)
       .finish();
@@ -208,6 +217,11 @@ DatasetSummary generate_dataset(const DatasetConfig& c, const world::CameraConfi
     throw error("dataset needs --maps >= 1 and --samples-per-map >= 1, got ", c.maps, " and ", c.samples_per_map);
   if (!(c.pose_z_max_m > c.pose_z_min_m) || !(c.min_clearance_m >= 0.0))
     throw error("dataset pose height range and clearance are invalid");
+  if (!(c.pose_margin_m >= 0.0) || !(2 * c.pose_margin_m < std::min(c.map_size_x_m, c.map_size_y_m)))
+    throw error("dataset.pose_margin_m must be >= 0 and leave room inside the ", c.map_size_x_m, " x ", c.map_size_y_m,
+                " m map, got ", c.pose_margin_m);
+  if (!(c.esdf_above_m >= 0.0) || !std::isfinite(c.esdf_above_m))
+    throw error("dataset.esdf_above_m must be finite and >= 0, got ", c.esdf_above_m);
   cam.validate();
   fs::create_directories(dir + "/maps");
   fs::create_directories(dir + "/samples");

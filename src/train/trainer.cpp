@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "saga/core/allocator.hpp"
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/model/convert.hpp"
@@ -155,7 +156,9 @@ class Loader {
 struct Averages {
   double loss = 0, traj = 0, score = 0, smooth = 0, safe = 0, goal = 0, acc = 0;
   std::int64_t n = 0;
-  void add(const LossTerms& l, int count) {
+  RankingCounts ranking;
+  void add(const LossTerms& l, const torch::Tensor& predicted, int count) {
+    ranking += ranking_counts(predicted, l.cost);
     loss += l.loss.item<double>() * count;
     traj += l.traj.item<double>() * count;
     score += l.score.item<double>() * count;
@@ -170,13 +173,51 @@ struct Averages {
     os.precision(8);
     const double k = n > 0 ? 1.0 / n : 0.0;
     os << n << "," << loss * k << "," << traj * k << "," << score * k << "," << smooth * k << "," << safe * k << ","
-       << goal * k << "," << acc * k;
+       << goal * k << "," << acc * k << "," << ranking.top1_rate() << "," << ranking.top3_rate() << ","
+       << ranking.mean_regret();
     return os.str();
   }
   double mean_loss() const { return n > 0 ? loss / n : 0.0; }
 };
 
-const char* kCsvHeader = "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,samples_per_s,elapsed_s";
+// top1, top3, regret: the offline measure of the score head (RankingCounts) over the rows' samples.
+const char* kCsvHeader =
+    "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,top1,top3,regret,samples_per_s,"
+    "elapsed_s";
+
+// The samples train() holds out for validation: the first val_fraction of a seeded permutation.
+struct Split {
+  std::vector<std::int64_t> val, train;
+};
+Split split_samples(std::int64_t N, const TrainConfig& tc) {
+  std::vector<std::int64_t> perm(static_cast<size_t>(N));
+  std::iota(perm.begin(), perm.end(), 0);
+  Rng rng(derive_seed(tc.seed, 7));
+  for (std::int64_t i = N - 1; i > 0; --i) std::swap(perm[i], perm[rng.below(static_cast<std::uint64_t>(i + 1))]);
+  const std::int64_t n_val = std::max<std::int64_t>(1, std::llround(N * tc.val_fraction));
+  return {std::vector<std::int64_t>(perm.begin(), perm.begin() + n_val),
+          std::vector<std::int64_t>(perm.begin() + n_val, perm.end())};
+}
+
+// The validation losses and the ranking measure of `net` over `samples` (eval mode, no gradient;
+// the augmentation seeded apart from training's, the same for every epoch and model).
+Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vector<std::int64_t>& samples,
+                     const EsdfBank& bank, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
+                     const AugmentConfig& aug) {
+  torch::NoGradGuard no_grad;
+  const bool training = net->is_training();
+  net->eval();
+  Averages a;
+  const std::int64_t n = static_cast<std::int64_t>(samples.size());
+  for (std::int64_t s = 0; s < n; s += tc.batch_size) {
+    const int count = static_cast<int>(std::min<std::int64_t>(tc.batch_size, n - s));
+    const Batch b = make_batch(ds, samples, s, count, derive_seed(tc.seed, 999), mc, aug);
+    const model::NetOutput out = net->forward(b.depth, b.obs);
+    a.add(planner_loss(out.u, out.score, b.in, bank, mc.lattice, mc.limits, w), out.score, count);
+  }
+  net->train(training);
+  return a;
+}
 
 template <class T>
 void put(YAML::Emitter& e, const char* key, const T& value) {
@@ -195,6 +236,7 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   put(e, "acceleration", w.acceleration);
   put(e, "safety", w.safety);
   put(e, "goal", w.goal);
+  put(e, "goal_lateral", w.goal_lateral);
   put(e, "safety_d0_m", w.safety_d0_m);
   put(e, "safety_sigma_m", w.safety_sigma_m);
   put(e, "ceiling_m", w.ceiling_m);
@@ -218,6 +260,7 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   put(e, "goal_yaw_sigma_deg", g.goal_yaw_sigma_deg);
   put(e, "goal_pitch_sigma_deg", g.goal_pitch_sigma_deg);
   put(e, "goal_pull_probability", g.goal_pull_probability);
+  put(e, "goal_pull_min_m", g.goal_pull_min_m);
   e << YAML::EndMap << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
   put(e, "batch_size", t.batch_size);
   put(e, "learning_rate", t.learning_rate);
@@ -274,6 +317,7 @@ void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, int epoch
 TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const CostWeights& weights,
                    const AugmentConfig& aug, const std::string& data_dir, const std::string& run_dir, bool resume,
                    const std::string& command_line, const std::function<void(const TrainProgress&)>& progress) {
+  keep_freed_memory();  // saga/core/allocator.hpp: no page faults for each step's buffers
   const Dataset ds = Dataset::open(data_dir);
   model::ModelConfig mc = mc_in;
   if (ds.width() != mc.input_width || ds.height() != mc.input_height)
@@ -281,14 +325,9 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
                 mc.input_width, "x", mc.input_height);
   mc.max_depth_m = ds.max_range_m();
   const std::int64_t N = tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
-  std::vector<std::int64_t> perm(static_cast<size_t>(N));
-  std::iota(perm.begin(), perm.end(), 0);
-  {
-    Rng rng(derive_seed(tc.seed, 7));
-    for (std::int64_t i = N - 1; i > 0; --i) std::swap(perm[i], perm[rng.below(static_cast<std::uint64_t>(i + 1))]);
-  }
-  const std::int64_t n_val = std::max<std::int64_t>(1, std::llround(N * tc.val_fraction));
-  const std::vector<std::int64_t> val(perm.begin(), perm.begin() + n_val), train_set(perm.begin() + n_val, perm.end());
+  const Split split = split_samples(N, tc);
+  const std::vector<std::int64_t>& val = split.val;
+  const std::vector<std::int64_t>& train_set = split.train;
   const std::int64_t steps_per_epoch = static_cast<std::int64_t>(train_set.size()) / tc.batch_size;
   if (steps_per_epoch < 1)
     throw error("dataset '", data_dir, "' has ", train_set.size(), " training samples, fewer than one batch of ",
@@ -365,20 +404,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   TrainSummary summary;
   Averages last_val, window;
 
-  auto evaluate = [&]() {
-    torch::NoGradGuard no_grad;
-    net->eval();
-    Averages a;
-    const std::int64_t vb = static_cast<std::int64_t>(val.size());
-    for (std::int64_t s = 0; s < vb; s += tc.batch_size) {
-      const int count = static_cast<int>(std::min<std::int64_t>(tc.batch_size, vb - s));
-      const Batch b = make_batch(ds, val, s, count, derive_seed(tc.seed, 999), mc, aug);
-      const model::NetOutput out = net->forward(b.depth, b.obs);
-      a.add(planner_loss(out.u, out.score, b.in, bank, mc.lattice, mc.limits, weights), count);
-    }
-    net->train();
-    return a;
-  };
+  auto evaluate = [&]() { return evaluate_on(net, ds, val, bank, mc, tc, weights, aug); };
 
   for (int epoch = start_epoch; epoch < tc.epochs; ++epoch) {
     std::vector<std::int64_t> order = train_set;
@@ -403,7 +429,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
       if (tc.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net->parameters(), tc.grad_clip_norm);
       opt.step();
       ++global_step;
-      window.add(l, tc.batch_size);
+      window.add(l, out.score, tc.batch_size);
       const double el = seconds();
       const double rate = (global_step - first_global) * tc.batch_size / std::max(el, 1e-9);
       if (global_step % tc.log_every_steps == 0 || s + 1 == steps_per_epoch) {
@@ -437,6 +463,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   summary.final_val_smoothness = last_val.smooth * k;
   summary.final_val_acc = last_val.acc * k;
   summary.final_val_score = last_val.score * k;
+  summary.final_val_ranking = last_val.ranking;
 
   YAML::Emitter meta;
   meta << YAML::BeginMap;
@@ -460,6 +487,9 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   meta << YAML::Key << "safety" << YAML::Value << summary.final_val_safety;
   meta << YAML::Key << "goal" << YAML::Value << summary.final_val_goal;
   meta << YAML::Key << "acceleration" << YAML::Value << summary.final_val_acc;
+  meta << YAML::Key << "top1" << YAML::Value << last_val.ranking.top1_rate();
+  meta << YAML::Key << "top3" << YAML::Value << last_val.ranking.top3_rate();
+  meta << YAML::Key << "regret" << YAML::Value << last_val.ranking.mean_regret();
   meta << YAML::EndMap;
   meta << YAML::Key << "objective" << YAML::Value << YAML::Load(objective);
   meta << YAML::EndMap;
@@ -469,6 +499,37 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   model::save_model(net, summary.model_path, meta_yaml);
   world::write_file_atomically(run_dir + "/manifest.yaml", net->config().to_yaml() + "\n" + meta_yaml);
   return summary;
+}
+
+ScoreReport score_model(const std::string& model_path, const std::string& data_dir, const TrainConfig& tc,
+                        const CostWeights& weights, const AugmentConfig& aug, bool all_samples) {
+  const Dataset ds = Dataset::open(data_dir);
+  model::LoadedModel loaded = model::load_model(model_path);
+  model::PlannerNet& net = loaded.net;
+  const model::ModelConfig& mc = net->config();
+  if (ds.width() != mc.input_width || ds.height() != mc.input_height)
+    throw error("dataset '", data_dir, "' holds ", ds.width(), "x", ds.height(), " depth images, model '", model_path,
+                "' expects ", mc.input_width, "x", mc.input_height);
+  const std::int64_t N = tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
+  std::vector<std::int64_t> samples;
+  if (all_samples) {
+    samples.resize(static_cast<size_t>(N));
+    std::iota(samples.begin(), samples.end(), 0);
+  } else {
+    samples = split_samples(N, tc).val;
+  }
+  const int threads = tc.threads > 0 ? tc.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  torch::set_num_threads(threads);
+  const EsdfBank bank(ds.esdfs());
+  const Averages a = evaluate_on(net, ds, samples, bank, mc, tc, weights, aug);
+  ScoreReport r;
+  const double k = 1.0 / std::max<std::int64_t>(1, a.n);
+  r.samples = a.n;
+  r.loss = a.loss * k;
+  r.score_loss = a.score * k;
+  r.mean_cost = a.traj * k;
+  r.ranking = a.ranking;
+  return r;
 }
 
 }  // namespace saga::train

@@ -52,8 +52,11 @@ GeometricWorld::CellRange GeometricWorld::cells_of(const Aabb& b) const {
   return {ci(b.min.x()), ci(b.max.x()), cj(b.min.y()), cj(b.max.y())};
 }
 
-double GeometricWorld::distance(const Vec3& p) const {
-  double best = spec_.ground ? p.z() : kInf;
+double GeometricWorld::distance(const Vec3& p) const { return nearest_obstacle(p, spec_.ground ? p.z() : kInf); }
+
+double GeometricWorld::obstacle_distance(const Vec3& p) const { return nearest_obstacle(p, kInf); }
+
+double GeometricWorld::nearest_obstacle(const Vec3& p, double best) const {
   const int ci = static_cast<int>(std::floor((p.x() - x0_) / cell_));
   const int cj = static_cast<int>(std::floor((p.y() - y0_) / cell_));
   const int kmax = std::max({std::abs(ci), std::abs(ci - (nx_ - 1)), std::abs(cj), std::abs(cj - (ny_ - 1))});
@@ -130,7 +133,11 @@ std::optional<double> GeometricWorld::raycast(const Vec3& o, const Vec3& d, doub
 }
 
 double GeometricWorld::distance_brute_force(const Vec3& p) const {
-  double best = spec_.ground ? p.z() : kInf;
+  return std::min(spec_.ground ? p.z() : kInf, obstacle_distance_brute_force(p));
+}
+
+double GeometricWorld::obstacle_distance_brute_force(const Vec3& p) const {
+  double best = kInf;
   for (const auto& o : spec_.obstacles) best = std::min(best, world::signed_distance(o, p));
   return best;
 }

@@ -6,7 +6,7 @@ saga=$1
 work=$2
 rm -rf "$work"
 mkdir -p "$work"
-small=(--set dataset.map_size_x_m=20 --set dataset.map_size_y_m=20)
+small=(--set dataset.map_size_x_m=20 --set dataset.map_size_y_m=20 --set dataset.pose_margin_m=3)
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 "$saga" dataset --maps 2 --samples-per-map 40 --seed 3 --out "$work/data" "${small[@]}" > "$work/ds.out" 2> "$work/ds.err"

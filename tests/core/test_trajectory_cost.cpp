@@ -64,7 +64,7 @@ TEST(TrajectoryCost, RestToRestMinimumJerkAndWorldSamples) {
 
 TEST(TrajectoryCost, LateralGoalTermIsTheEndsDistanceFromTheGoalLine) {
   // The end at L along a direction theta off the goal line: along-track L cos(theta), off-track
-  // L sin(theta); the lateral term is SmoothL1 of the latter, the paper's term sees only the former.
+  // L sin(theta); the lateral term is the latter as it is (YOPO's plain norm), w_l of it under w_g.
   Rng rng(11);
   for (int trial = 0; trial < 40; ++trial) {
     const double L = rng.uniform(1.0, 12.0), theta = rng.uniform(-1.2, 1.2), G = rng.uniform(2.0, 80.0);
@@ -75,19 +75,34 @@ TEST(TrajectoryCost, LateralGoalTermIsTheEndsDistanceFromTheGoalLine) {
     const Quintic q(State{}, end, 2.0);
     CostWeights w;
     w.goal_lateral = rng.uniform(0.01, 1.0);
+    w.goal = rng.uniform(0.05, 1.0);
     const auto c = motion_cost(q, G * g_hat, w);
     const double off = L * std::abs(std::sin(theta)), along = G - L * std::cos(theta);
-    const double expect_lateral = off < 1.0 ? 0.5 * off * off : off - 0.5;
     const double expect_goal = std::abs(along) < 1.0 ? 0.5 * along * along : std::abs(along) - 0.5;
-    EXPECT_NEAR(c.goal_lateral, expect_lateral, 1e-9);
+    EXPECT_NEAR(c.goal_lateral, off, 1e-9);
     EXPECT_NEAR(c.goal, expect_goal, 1e-9);
-    EXPECT_NEAR(c.total - w.goal_lateral * c.goal_lateral, motion_cost(q, G * g_hat, CostWeights{}).total, 1e-9);
+    CostWeights none = w;
+    none.goal_lateral = 0.0;
+    EXPECT_NEAR(c.total - w.goal * w.goal_lateral * off, motion_cost(q, G * g_hat, none).total, 1e-9);
   }
-  // Off by default (the paper's objective), and a negative weight is refused by name.
-  EXPECT_EQ(CostWeights{}.goal_lateral, 0.0);
-  const std::string message =
-      saga::testing::error_message([] { read_cost_weights(Config::from_string("cost: {goal_lateral: -0.1}", "t.yaml")); });
-  EXPECT_NE(message.find("cost.goal_lateral"), std::string::npos) << message;
+  // The default is YOPO's: an end 10 m out and 20 deg off a goal 10 m away costs
+  // w_g (SmoothL1(10 - 10 cos 20) + 0.5 * 10 sin 20) = 0.28 in goal terms, 0.027 without the lateral part.
+  EXPECT_EQ(CostWeights{}.goal_lateral, 0.5);
+  EXPECT_EQ(CostWeights{}.goal, 0.15);
+  State end;
+  const double th = 20.0 * kPi / 180.0;
+  end.position = Vec3(10 * std::cos(th), 10 * std::sin(th), 0);
+  const Quintic q(State{}, end, 2.0);
+  CostWeights only_goal;
+  only_goal.smoothness = only_goal.acceleration = 0.0;
+  EXPECT_NEAR(motion_cost(q, Vec3(10, 0, 0), only_goal).total, 0.2837, 1e-3);
+  only_goal.goal_lateral = 0.0;
+  EXPECT_NEAR(motion_cost(q, Vec3(10, 0, 0), only_goal).total, 0.0272, 1e-3);
+  // A negative or non-finite weight is refused by name.
+  for (const char* bad : {"cost: {goal_lateral: -0.1}", "cost: {goal_lateral: .nan}", "cost: {goal_lateral: .inf}"}) {
+    const std::string message = saga::testing::error_message([&] { read_cost_weights(Config::from_string(bad, "t.yaml")); });
+    EXPECT_NE(message.find("cost.goal_lateral"), std::string::npos) << message;
+  }
 }
 
 TEST(TrajectoryCost, BarrierChargesTheClosestSampleOnly) {
@@ -126,7 +141,7 @@ TEST(TrajectoryCost, VirtualCeilingIsTheNearerObstacleAboveIt) {
   end.position = Vec3(6, 0, 0);
   const Quintic q(start, end, 2.0);
   CostWeights w;
-  EXPECT_EQ(w.ceiling_m, 4.0);  // the default: the top of the training poses' band
+  EXPECT_EQ(w.ceiling_m, 0.0);  // the default: none, as YOPO (its ESDF reaches above the map)
   w.ceiling_m = 0.0;
   const auto far = [](const Vec3&) { return 10.0; };
   const double open = trajectory_cost(q, Vec3(10, 0, 0), Mat3::Identity(), Vec3(0, 0, 3), w, far).safety;

@@ -6,6 +6,7 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
+#include "saga/core/random.hpp"
 #include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/depth_check.hpp"
 #include "saga/sim/episode.hpp"
@@ -294,6 +295,7 @@ class SidewaysPlanner final : public plan::Planner {
 TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
   const world::GeometricWorld w(open_map());
   EpisodeConfig c = short_ideal_flight(6.0);
+  c.yaw_policy = "blend";
   // Goal at yaw 0, velocity at 90 deg: the blend (w = 0.5) settles at 45 deg; held within 30 deg
   // of the velocity, at 60.
   SidewaysPlanner p;
@@ -313,7 +315,24 @@ TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
     const double expected = limit == 180.0 ? blend : velocity_dir - deg2rad(30);
     EXPECT_NEAR(last.yaw_rad, expected, 0.01) << limit;
   }
+  // YOPO's policy settles where the heading is its own target: psi = heading of
+  // v_hat + (6 |gamma - psi| / pi) g_hat, between the velocity's direction and the goal's.
+  c = short_ideal_flight(6.0);
+  ASSERT_EQ(c.yaw_policy, "yopo");
+  {
+    const EpisodeResult r = run_episode(w, p, c);
+    const TracePoint& last = r.trace.back();
+    const auto target = yaw_heading_target(c, last.yaw_rad, last.command_velocity, w.spec().goal - last.position);
+    ASSERT_TRUE(target.has_value());
+    EXPECT_NEAR(*target, last.yaw_rad, 0.01);
+    const double velocity_dir = std::atan2(last.command_velocity.y(), last.command_velocity.x());
+    EXPECT_GT(last.yaw_rad, 0.1);
+    EXPECT_LT(last.yaw_rad, velocity_dir - 0.1);
+  }
   EpisodeConfig bad;
+  bad.yaw_policy = "spin";
+  EXPECT_THROW(bad.validate(), Error);
+  bad.yaw_policy = "yopo";
   bad.max_yaw_from_velocity_deg = 200;
   EXPECT_THROW(bad.validate(), Error);
   bad.max_yaw_from_velocity_deg = 30;
@@ -326,6 +345,33 @@ TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
 
 namespace saga::sim {
 namespace {
+TEST(YawPolicy, HeadingTargetsInClosedForm) {
+  EpisodeConfig c;
+  ASSERT_EQ(c.yaw_policy, "yopo");
+  const auto deg = [](double d) { return d * kPi / 180.0; };
+  // The goal straight ahead (dpsi = 0): the velocity's direction alone.
+  EXPECT_NEAR(*yaw_heading_target(c, 0.0, Vec3(std::cos(deg(30)), std::sin(deg(30)), 0) * 3, Vec3(20, 0, 5)), deg(30), 1e-12);
+  // The goal 90 deg to the left, flying straight: w = 3, heading atan2(3, 1).
+  EXPECT_NEAR(*yaw_heading_target(c, 0.0, Vec3(2, 0, 0), Vec3(0, 7, 0)), std::atan2(3.0, 1.0), 1e-12);
+  // Brute force over random cases: the heading of v_hat + 6 |dpsi| / pi g_hat.
+  Rng rng(5);
+  for (int k = 0; k < 200; ++k) {
+    const double yaw = rng.uniform(-kPi, kPi);
+    const Vec3 v(rng.normal(0, 2), rng.normal(0, 2), rng.normal(0, 1)), g(rng.normal(0, 10), rng.normal(0, 10), 0.0);
+    const double dpsi = std::remainder(std::atan2(g.y(), g.x()) - yaw, 2 * kPi);
+    Vec3 dir = 6.0 * std::abs(dpsi) / kPi * g.normalized();
+    if (v.head<2>().norm() > 0.1) dir += Vec3(v.x(), v.y(), 0).normalized();
+    EXPECT_NEAR(std::remainder(*yaw_heading_target(c, yaw, v, g) - std::atan2(dir.y(), dir.x()), 2 * kPi), 0.0, 1e-12);
+  }
+  // Hovering: towards the goal; hovering facing it: nothing to turn to.
+  EXPECT_NEAR(*yaw_heading_target(c, 0.0, Vec3::Zero(), Vec3(5, 5, 0)), deg(45), 1e-12);
+  EXPECT_FALSE(yaw_heading_target(c, 0.0, Vec3::Zero(), Vec3(5, 0, 0)).has_value());
+  // The blend: (1 - w) v_hat + w g_hat.
+  c.yaw_policy = "blend";
+  c.goal_yaw_weight = 0.25;
+  EXPECT_NEAR(*yaw_heading_target(c, 1.0, Vec3(0, 3, 0), Vec3(4, 0, 0)), std::atan2(0.75, 0.25), 1e-12);
+}
+
 TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   const Config file = Config::load(std::string(SAGA_TEST_CONFIG_DIR) + "/default.yaml");
   const Config none;
@@ -334,6 +380,7 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(a.collision_distance_m, b.collision_distance_m);
   EXPECT_DOUBLE_EQ(a.yaw_rate_limit_rps, b.yaw_rate_limit_rps);
   EXPECT_EQ(a.goal_yaw_weight, b.goal_yaw_weight);
+  EXPECT_EQ(a.yaw_policy, b.yaw_policy);
   EXPECT_EQ(a.max_yaw_from_velocity_deg, b.max_yaw_from_velocity_deg);
   EXPECT_EQ(a.look_until_reached, b.look_until_reached);
   EXPECT_EQ(a.odometry_rate_hz, b.odometry_rate_hz);

@@ -21,6 +21,7 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(a.acceleration, b.acceleration);
   EXPECT_EQ(a.safety, b.safety);
   EXPECT_EQ(a.goal, b.goal);
+  EXPECT_EQ(a.goal_lateral, b.goal_lateral);
   EXPECT_EQ(a.safety_samples, b.safety_samples);
   EXPECT_EQ(a.safety_d0_m, b.safety_d0_m);
   EXPECT_EQ(a.safety_sigma_m, b.safety_sigma_m);
@@ -30,11 +31,14 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   const AugmentConfig ga = read_augment_config(file), gb = read_augment_config(none);
   EXPECT_EQ(ga.vy_sigma, gb.vy_sigma);
   EXPECT_EQ(ga.goal_pull_probability, gb.goal_pull_probability);
+  EXPECT_EQ(ga.goal_pull_min_m, gb.goal_pull_min_m);
   const DatasetConfig da = read_dataset_config(file), db = read_dataset_config(none);
   EXPECT_EQ(da.maps, db.maps);
   EXPECT_EQ(da.samples_per_map, db.samples_per_map);
   EXPECT_EQ(da.pillar_density_max, db.pillar_density_max);
   EXPECT_EQ(da.esdf_resolution_m, db.esdf_resolution_m);
+  EXPECT_EQ(da.esdf_above_m, db.esdf_above_m);
+  EXPECT_EQ(da.pose_margin_m, db.pose_margin_m);
   const TrainConfig ta = read_train_config(file), tb = read_train_config(none);
   EXPECT_EQ(ta.epochs, tb.epochs);
   EXPECT_EQ(ta.batch_size, tb.batch_size);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "saga/core/anchor_lattice.hpp"
+#include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/core/quintic.hpp"
 #include "saga/core/random.hpp"
@@ -79,7 +80,7 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
   const LatticeConfig lc;
   const MotionLimits lim;
   CostWeights w;
-  w.ceiling_m = 0.0;  // the paper's objective first; the ceiling below
+  w.goal_lateral = 0.0;  // without the lateral goal part first; YOPO's default below, and a ceiling
   const AnchorLattice lattice(lc);
   const EsdfBank bank(f.grids);
   const CostTerms c = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w);
@@ -88,8 +89,8 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
   w_barrier.barrier = 10.0;
   w_barrier.barrier_m = 1.5;
   const CostTerms cb = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w_barrier);
-  CostWeights w_lateral = w;
-  w_lateral.goal_lateral = 0.4;
+  const CostWeights w_lateral;  // the default: YOPO's lateral part, w_l = 0.5
+  ASSERT_EQ(w_lateral.goal_lateral, 0.5);
   const CostTerms cl = trajectory_cost(decode_batch(f.u, lc, lim), f.inputs(), bank, lc, lim, w_lateral);
   double lateral_sum = 0;
   int charged = 0;
@@ -141,7 +142,6 @@ TEST(Cost, BatchedCostEqualsDoublePrecisionCoreComputation) {
   }
   EXPECT_GT(charged, 5);  // the barrier was exercised
   EXPECT_GT(lateral_sum, 1.0);  // and the lateral term
-  EXPECT_EQ(c.goal_lateral.abs().sum().item<double>(), 0.0);  // off by default
 }
 
 TEST(Cost, GradientEqualsFiniteDifferences) {
@@ -203,6 +203,42 @@ TEST(Cost, LossCombinesTrajectoryAndScoreTerms) {
   const double s = torch::nn::functional::smooth_l1_loss(score, c.total).item<double>();
   EXPECT_NEAR(l.score.item<double>(), s, 1e-12);
   EXPECT_NEAR(l.loss.item<double>(), l.traj.item<double>() + s, 1e-12);
+}
+
+TEST(Cost, RankingCountsAgreeWithBruteForce) {
+  Rng rng(21);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int B = 1 + static_cast<int>(rng.below(12)), N = 15;
+    auto score = torch::rand({B, N}, torch::kFloat64), cost = torch::rand({B, N}, torch::kFloat64) * 3;
+    if (trial % 4 == 0) cost = score * 2 + 1;  // a perfect ranking
+    const RankingCounts r = ranking_counts(score, cost);
+    std::int64_t top1 = 0, top3 = 0;
+    double regret = 0;
+    for (int b = 0; b < B; ++b) {
+      int choice = 0;
+      for (int n = 1; n < N; ++n)
+        if (score[b][n].item<double>() < score[b][choice].item<double>()) choice = n;
+      const double Jc = cost[b][choice].item<double>();
+      int below = 0;
+      double best = Jc;
+      for (int n = 0; n < N; ++n) {
+        below += cost[b][n].item<double>() < Jc;
+        best = std::min(best, cost[b][n].item<double>());
+      }
+      top1 += below == 0;
+      top3 += below < 3;
+      regret += Jc - best;
+    }
+    EXPECT_EQ(r.samples, B);
+    EXPECT_EQ(r.top1, top1);
+    EXPECT_EQ(r.top3, top3);
+    EXPECT_NEAR(r.regret_sum, regret, 1e-12);
+    if (trial % 4 == 0) {
+      EXPECT_EQ(r.top1, B);
+      EXPECT_NEAR(r.mean_regret(), 0.0, 1e-15);
+    }
+  }
+  EXPECT_THROW(ranking_counts(torch::rand({2, 15}), torch::rand({2, 14})), Error);
 }
 
 }  // namespace

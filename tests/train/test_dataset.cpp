@@ -25,6 +25,7 @@ DatasetConfig small() {
   c.samples_per_map = 30;
   c.map_size_x_m = 20;
   c.map_size_y_m = 20;
+  c.pose_margin_m = 4;  // the central 12 x 12 m
   c.seed = 5;
   return c;
 }
@@ -58,6 +59,8 @@ TEST(Dataset, DeterministicCompleteAndCorrect) {
     EXPECT_GE(w.distance(s.pose.position), 0.5);
     EXPECT_GE(s.pose.position.z(), 0.5);
     EXPECT_LE(s.pose.position.z(), 4.0);
+    EXPECT_LE(std::abs(s.pose.position.x()), 6.0);  // inside the central region
+    EXPECT_LE(std::abs(s.pose.position.y()), 6.0);
     const world::DepthImage img = cam.render(w, s.pose);
     for (size_t k = 0; k < img.depth.size(); k += 13) {
       if (world::DepthImage::is_hit(img.depth[k])) {
@@ -66,8 +69,22 @@ TEST(Dataset, DeterministicCompleteAndCorrect) {
         EXPECT_FALSE(world::DepthImage::is_hit(s.depth[k]));
       }
     }
-    // The stored ESDF is that map's.
-    EXPECT_NEAR(ds.esdfs()[s.map].sample(s.pose.position).distance, w.distance(s.pose.position), 0.15);
+    // The stored ESDF is that map's, and reaches esdf_above_m over the map (no ceiling): above
+    // the pillars' tops the distance is to the nearest top, not to a roof.
+    const world::EsdfGrid& g = ds.esdfs()[s.map];
+    EXPECT_NEAR(g.sample(s.pose.position).distance, w.distance(s.pose.position), 0.15);
+    EXPECT_GE(g.origin().z() + g.resolution() * (g.dims().z() - 1), 6.0 + 6.0 - g.resolution() - 1e-9);
+    const Vec3 high(s.pose.position.x(), s.pose.position.y(), 11.0);
+    EXPECT_NEAR(g.sample(high).distance, w.distance(high), 0.15);
+  }
+  // A margin that leaves no room is refused by name.
+  DatasetConfig bad = small();
+  bad.pose_margin_m = 10;
+  try {
+    generate_dataset(bad, {}, temp_dir("bad"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pose_margin_m"), std::string::npos) << e.what();
   }
 }
 
@@ -129,6 +146,22 @@ TEST(Augment, DistributionsFollowTheReference) {
   EXPECT_NEAR(std::sqrt(vy2_loose / n), 0.45 * 6.0, 0.06);
   EXPECT_NEAR(pulled / static_cast<double>(n), 0.1, 0.01);
   EXPECT_GT(gx / n, 8.0);
+  // The pulled goals' lengths are U(0, 10) m, as YOPO's: mean 5, a tenth of them under 1 m.
+  Rng rg(9);
+  AugmentConfig always = c;
+  always.goal_pull_probability = 1.0;
+  double len_sum = 0;
+  int short_goals = 0;
+  for (int i = 0; i < n; ++i) {
+    const double len = draw_motion(rg, Pose{}, lim, always).goal_body.norm();
+    EXPECT_GE(len, 1e-3);
+    EXPECT_LE(len, 10.0);
+    len_sum += len;
+    short_goals += len < 1.0;
+  }
+  EXPECT_NEAR(len_sum / n, 5.0, 0.1);
+  EXPECT_NEAR(short_goals / static_cast<double>(n), 0.1, 0.01);
+  EXPECT_THROW(read_augment_config(Config::from_string("augment: {goal_pull_min_m: 11}", "t")), Error);
   // With attitude, the level-frame draw is rotated into the body frame.
   Pose tilted;
   tilted.pitch_rad = 0.3;

@@ -27,6 +27,7 @@ const std::string& dataset() {
     c.samples_per_map = 40;
     c.map_size_x_m = 20;
     c.map_size_y_m = 20;
+    c.pose_margin_m = 3;
     generate_dataset(c, {}, d);
     return d;
   }();
@@ -78,6 +79,17 @@ TEST(Trainer, WritesLogModelAndManifestAndLearns) {
   }
   EXPECT_EQ(val_rows, 3);
   EXPECT_GT(train_rows, 5);
+  EXPECT_NE(header.find(",top1,top3,regret,"), std::string::npos) << header;
+  // The offline measure: saga score on the model equals the last validation row's, and is a rate.
+  const ScoreReport r = score_model(run + "/model.pt", dataset(), t, {}, {});
+  EXPECT_EQ(r.samples, 8);
+  EXPECT_EQ(r.ranking.top1_rate(), s.final_val_ranking.top1_rate());
+  EXPECT_EQ(r.ranking.top3_rate(), s.final_val_ranking.top3_rate());
+  EXPECT_NEAR(r.ranking.mean_regret(), s.final_val_ranking.mean_regret(), 1e-9);
+  EXPECT_NEAR(r.loss, s.final_val_loss, 1e-6 * (1 + s.final_val_loss));
+  EXPECT_LE(r.ranking.top1, r.ranking.top3);
+  EXPECT_GE(r.ranking.mean_regret(), 0.0);
+  EXPECT_EQ(score_model(run + "/model.pt", dataset(), t, {}, {}, /*all_samples=*/true).samples, 80);
   EXPECT_LT(last_loss, first_loss) << "the loss goes down";
   const auto m = model::load_model(run + "/model.pt");
   EXPECT_NE(m.metadata_yaml.find("final_val"), std::string::npos);
@@ -114,6 +126,8 @@ TEST(Trainer, ManifestRecordsTheObjectiveAndResumeRefusesAnother) {
   EXPECT_DOUBLE_EQ(m["objective"]["cost"]["ceiling_m"].as<double>(), 3.5);
   EXPECT_DOUBLE_EQ(m["objective"]["cost"]["goal"].as<double>(), 0.25);
   EXPECT_EQ(m["objective"]["train"]["batch_size"].as<int>(), first.batch_size);
+  EXPECT_DOUBLE_EQ(m["objective"]["cost"]["goal_lateral"].as<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(m["objective"]["augment"]["goal_pull_min_m"].as<double>(), 0.0);
   EXPECT_DOUBLE_EQ(m["objective"]["augment"]["goal_length_m"].as<double>(), AugmentConfig{}.goal_length_m);
   // Resuming with another objective (here the default ceiling) is refused and names both.
   try {
@@ -121,7 +135,7 @@ TEST(Trainer, ManifestRecordsTheObjectiveAndResumeRefusesAnother) {
     FAIL() << "a resume with another cost was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("ceiling_m: 3.5"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("ceiling_m: 4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ceiling_m: 0"), std::string::npos) << e.what();
   }
   // A longer run (more epochs) with the same objective resumes.
   EXPECT_NO_THROW(train({}, tiny(), w, {}, dataset(), run, true, "test"));

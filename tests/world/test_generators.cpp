@@ -11,16 +11,16 @@ namespace {
 TEST(Pillars, FollowTheBenchmarkProtocol) {
   for (std::uint64_t seed : {1, 2, 3, 1000}) {
     const MapSpec m = generate_pillars({}, seed);
-    // 0.125 per m^2 over 80 x 40 m, then over the 10 m band around it (100 x 60 - 80 x 40 m^2).
-    ASSERT_EQ(m.obstacles.size(), 400u + 350u);
+    // 0.0625 per m^2 over 80 x 40 m, then over the 10 m band around it (100 x 60 - 80 x 40 m^2).
+    ASSERT_EQ(m.obstacles.size(), 200u + 175u);
     PillarsConfig bare;
     bare.surround_m = 0.0;
     const MapSpec inner = generate_pillars(bare, seed);
-    ASSERT_EQ(inner.obstacles.size(), 400u);
+    ASSERT_EQ(inner.obstacles.size(), 200u);
     for (size_t i = 0; i < m.obstacles.size(); ++i) {
       const Vec3 c = std::get<Cylinder>(m.obstacles[i]).base;
       const bool inside = c.x() >= -40 && c.x() <= 40 && c.y() >= -20 && c.y() <= 20;
-      if (i < 400) {  // the region's own pillars, the same with or without the band
+      if (i < 200) {  // the region's own pillars, the same with or without the band
         EXPECT_TRUE(inside);
         EXPECT_EQ(c, std::get<Cylinder>(inner.obstacles[i]).base);
       } else {

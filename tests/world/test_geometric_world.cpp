@@ -19,6 +19,10 @@ TEST(GeometricWorld, IndexedDistanceEqualsBruteForce) {
         Vec3 p = testing::random_point(rng, w.bounds(), 4.0);
         if (i % 10 == 0) p.z() = rng.uniform(-1, 0);
         EXPECT_DOUBLE_EQ(w.distance(p), w.distance_brute_force(p)) << p.transpose();
+        // Without the ground: the nearest obstacle proper, and never further than with it.
+        const double o = w.obstacle_distance(p);
+        EXPECT_DOUBLE_EQ(o, w.obstacle_distance_brute_force(p)) << p.transpose();
+        EXPECT_DOUBLE_EQ(w.distance(p), std::min(o, p.z())) << p.transpose();
       }
     }
   }

@@ -2,14 +2,16 @@
 // The paper's per-candidate trajectory cost (Training Objective; REFERENCE.md section 1) in
 // double precision for one candidate, and its weights:
 //   J = w_s * int |jerk|^2 + w_a * int |acc|^2 + w_c * mean_k exp(-(d(p_k) - d0) / sigma)
-//       + w_g * SmoothL1(|g|, p_T . g_hat) [+ w_l * SmoothL1(|p_T - (p_T . g_hat) g_hat|, 0)]
+//       + w_g * (SmoothL1(|g|, p_T . g_hat) + w_l * |p_T - (p_T . g_hat) g_hat|)
 //       [+ w_b * max_k (max(0, d_b - d(p_k)) / d_b)^2]
 // The bracketed barrier is this project's, off by default (w_b = 0, the paper's objective): the
 // mean over samples hardly sees one close pass (a sample at 0.25 m adds 0.16 of 30 samples'
 // worth), so the cheapest candidate may skim an obstacle; the barrier charges the closest one.
-// The lateral goal term (w_l) is this project's too, off by default: the paper's goal term only
-// rewards progress along g_hat, so a candidate ending 10 m out and 22 deg off the goal costs
-// w_g * 0.27 = 0.04 more than one towards it: in clutter little pulls a flight back (see README).
+// The goal term is YOPO's guidance cost as of December 2025 (REFERENCE.md 1): progress along the
+// goal direction, plus w_l = 0.5 times the plain Euclidean distance of the end point from the
+// start-goal line (vertical offset included), both under w_g. Without the lateral part
+// (w_l = 0, YOPO's released weights) an end 10 m out and 20 deg off the goal costs w_g * 0.03
+// more than one towards it, less than the score head's error: nothing pulls a flight back.
 // Training evaluates the same J batched in LibTorch (saga::train::trajectory_cost, tested equal
 // to this one); the privileged expert planner ranks candidates with it.
 #include <functional>
@@ -24,14 +26,14 @@ struct CostWeights {
   double smoothness = 10.0 / 7776.0;  // 10 / s^5 at s = 6 m/s: integral of |jerk|^2
   double acceleration = 1.0 / 216.0;  // 1 / s^3: integral of |acc|^2
   double safety = 1.0;                // mean over samples of exp(-(d - d0) / sigma)
-  double goal = 0.15;                 // SmoothL1(|g|, p_T . g_hat)
-  double goal_lateral = 0.0;          // w_l: SmoothL1 of p_T's distance from the goal line (0 = none, the paper's)
+  double goal = 0.15;                 // w_g: SmoothL1(|g|, p_T . g_hat) + w_l * lateral
+  double goal_lateral = 0.5;          // w_l, inside the goal term: p_T's distance from the goal line (0 = none)
   double safety_d0_m = 1.2;
   double safety_sigma_m = 0.6;
-  // > 0: a virtual ceiling at this world height is an obstacle (0 = none, the paper's objective).
-  // The default is the top of the training poses' height band (dataset.pose_z_max_m): without it
-  // the cheapest candidates climb over the pillars, where no training pose ever was.
-  double ceiling_m = 4.0;
+  // > 0: a virtual ceiling at this world height is an obstacle (0 = none, YOPO's and the default:
+  // its ESDF extends above the map, dataset.esdf_above_m, and the lateral goal term charges a
+  // climb). Made J depend on an altitude the network cannot see (experiments used 4).
+  double ceiling_m = 0.0;
   int safety_samples = 30;            // at t = T k / n, k = 1..n
   double barrier = 0.0;               // w_b (0 = none, the paper's objective)
   double barrier_m = 0.6;             // d_b: samples closer than this to an obstacle are charged
@@ -43,6 +45,7 @@ struct CostWeights {
 CostWeights read_cost_weights(const Config& config);
 
 struct TrajectoryCost {
+  // Unweighted terms; goal_lateral is the end's distance from the goal line (m).
   double smoothness = 0, acceleration = 0, safety = 0, goal = 0, goal_lateral = 0, barrier = 0, total = 0;
 };
 

@@ -6,6 +6,7 @@
 // brakes when that runs out. Ends on success, collision, timeout or leaving the map.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,10 @@ struct EpisodeConfig {
   double map_margin_m = 5.0;         // leaving the map's bounds by more than this ends the episode (the
                                      // pillars' surround band, world::PillarsConfig::surround_m, is wider)
   double yaw_rate_limit_rps = 0.5 * kPi;
-  double goal_yaw_weight = 0.5;      // yaw target blends velocity (1 - w) and goal (w) directions
+  // The heading (yaw_heading_target below): "yopo" (YOPO's: along v_hat + w g_hat, w = 6 |dpsi| / pi)
+  // or "blend" (velocity (1 - goal_yaw_weight) and goal (goal_yaw_weight) directions; before 2026-12-16).
+  std::string yaw_policy = "yopo";
+  double goal_yaw_weight = 0.5;      // the blend's goal share
   // ... and stays within this of the velocity's direction (deg; 180 = no limit), so that a
   // forward camera sees where the vehicle goes.
   double max_yaw_from_velocity_deg = 180.0;
@@ -53,6 +57,14 @@ struct EpisodeConfig {
 };
 
 EpisodeConfig read_episode_config(const Config& config);
+
+// The heading the yaw turns towards (rate-limited by the caller), from the current yaw, the
+// reference velocity and the vector to the goal, both world frame (only x, y are used); nullopt
+// when neither gives a direction. "yopo": along v_hat + w g_hat with w = 6 |dpsi| / pi, dpsi the
+// goal's bearing from the current yaw (v_hat = 0 below 0.1 m/s), so the heading turns harder
+// towards a goal far off the axis. "blend": along (1 - goal_yaw_weight) v_hat + goal_yaw_weight g_hat.
+std::optional<double> yaw_heading_target(const EpisodeConfig& config, double yaw, const Vec3& velocity,
+                                         const Vec3& to_goal);
 
 struct EpisodeResult {
   EpisodeOutcome outcome = EpisodeOutcome::kTimeout;

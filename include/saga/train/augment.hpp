@@ -17,7 +17,8 @@ struct AugmentConfig {
   double limit = 1.2;                          // |v| < limit v_max, |a| < limit a_max
   double goal_length_m = 10.0;
   double goal_yaw_sigma_deg = 20.0, goal_pitch_sigma_deg = 10.0;
-  double goal_pull_probability = 0.1;          // goal drawn closer, length U(1 m, goal_length)
+  double goal_pull_probability = 0.1;          // goal drawn closer, length U(goal_pull_min_m, goal_length)
+  double goal_pull_min_m = 0.0;                // YOPO: U(0, 10 m) (experiments before 2026-12-16 used 1)
 };
 
 AugmentConfig read_augment_config(const Config& config);

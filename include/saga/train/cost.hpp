@@ -1,12 +1,13 @@
 #pragma once
 // The differentiable trajectory cost of the paper's Training Objective, batched in LibTorch:
-//   J = w_s * smoothness + w_c * safety + w_g * goal + w_a * acceleration      (per anchor)
+//   J = w_s * smoothness + w_c * safety + w_g * (goal + w_l * lateral) + w_a * acceleration  (per anchor)
 //       [+ w_b * barrier, this project's, off by default: saga/core/trajectory_cost.hpp]
 //   L_traj = mean J,  L_score = SmoothL1(score, J detached),  L = w_traj L_traj + w_score L_score
 // with the term definitions and default weights of REFERENCE.md section 1. Everything is in the
 // body frame of the sample, whose trajectory starts at the origin.
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <vector>
 
 #include "saga/core/anchor_lattice.hpp"
@@ -72,7 +73,24 @@ CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const
 struct LossTerms {
   torch::Tensor loss, traj, score;                 // scalars
   torch::Tensor smoothness, acceleration, safety, goal;  // scalars: batch means of the terms
+  torch::Tensor cost;                              // [B, N] J of every candidate, detached
 };
+
+// The offline measure of the score head: how well the lowest predicted score (the paper's
+// selection) chooses among each sample's candidates, judged by their true J.
+struct RankingCounts {
+  std::int64_t samples = 0;
+  std::int64_t top1 = 0;     // the choice has the lowest J
+  std::int64_t top3 = 0;     // the choice is among the 3 lowest J
+  double regret_sum = 0.0;   // sum of J(choice) - min J
+  RankingCounts& operator+=(const RankingCounts& o);
+  double top1_rate() const { return samples > 0 ? static_cast<double>(top1) / samples : 0.0; }
+  double top3_rate() const { return samples > 0 ? static_cast<double>(top3) / samples : 0.0; }
+  double mean_regret() const { return samples > 0 ? regret_sum / samples : 0.0; }
+};
+// score, cost: [B, N]. Ties in J count in the choice's favour (its rank is the number of
+// candidates with strictly lower J).
+RankingCounts ranking_counts(const torch::Tensor& score, const torch::Tensor& cost);
 
 LossTerms planner_loss(const torch::Tensor& u, const torch::Tensor& score, const CostInputs& in,
                        const EsdfBank& esdf, const LatticeConfig& lattice, const MotionLimits& limits,

@@ -30,10 +30,16 @@ struct DatasetConfig {
   double pillar_density_min = 0.06, pillar_density_max = 0.2;  // per m^2, drawn per map
   double forest_density_min = 0.04, forest_density_max = 0.12;
   double forest_fraction = 0.5;        // share of maps that are forests (alternating)
+  // Poses: x, y uniform at least pose_margin_m inside the map (YOPO: the central 40 x 40 m of a
+  // 60 x 60 m map), z uniform in [pose_z_min_m, pose_z_max_m].
+  double pose_margin_m = 10.0;
   double pose_z_min_m = 0.5, pose_z_max_m = 4.0;
   double min_clearance_m = 0.5;
   double attitude_sigma_deg = 10.0;    // roll and pitch ~ N(0, sigma^2), yaw uniform
   double esdf_resolution_m = 0.2;
+  // The ESDF extends this far above the map (YOPO's map_expand_max: 6 m); lookups beyond the
+  // grid are clamped onto it, so the training cost has no ceiling.
+  double esdf_above_m = 6.0;
   int png_compression = 3;
   int threads = 0;                     // 0 = all cores
 };

@@ -51,6 +51,7 @@ struct TrainSummary {
   double final_train_loss = 0.0, final_val_loss = 0.0;
   double final_val_safety = 0.0, final_val_goal = 0.0, final_val_smoothness = 0.0, final_val_acc = 0.0,
          final_val_score = 0.0;
+  RankingCounts final_val_ranking;  // the offline measure of the score head on the validation split
   std::string model_path;
 };
 
@@ -59,5 +60,17 @@ struct TrainSummary {
 TrainSummary train(const model::ModelConfig& model, const TrainConfig& config, const CostWeights& weights,
                    const AugmentConfig& augment, const std::string& data_dir, const std::string& run_dir, bool resume,
                    const std::string& command_line, const std::function<void(const TrainProgress&)>& progress = {});
+
+// The offline measure of a model file on a dataset: the ranking of its candidates by predicted
+// score against their true J (RankingCounts), the losses beside it. Over the validation split
+// that train() holds out for config's seed and val_fraction (the samples a run trained on that
+// dataset never saw), or over every sample; the augmentation is the validation's.
+struct ScoreReport {
+  std::int64_t samples = 0;
+  double loss = 0.0, score_loss = 0.0, mean_cost = 0.0;
+  RankingCounts ranking;
+};
+ScoreReport score_model(const std::string& model_path, const std::string& data_dir, const TrainConfig& config,
+                        const CostWeights& weights, const AugmentConfig& augment, bool all_samples = false);
 
 }  // namespace saga::train

@@ -14,7 +14,7 @@ namespace saga::world {
 struct PillarsConfig {
   double x_min = -40, x_max = 40, y_min = -20, y_max = 20;  // m
   double z_max = 6.0;                   // top of the flight region (m)
-  double density_per_m2 = 0.125;        // pillars per square metre of the map
+  double density_per_m2 = 0.0625;       // pillars per square metre of the map (YOPO's world: one per 4 x 4 m; dense: 0.125)
   double diameter_min = 0.25, diameter_max = 1.05;  // m
   double height_min = 7.0, height_max = 9.0;        // m, from the ground
   double min_center_spacing = 1.2;      // m between pillar centres

@@ -19,12 +19,14 @@ class GeometricWorld final : public World {
   explicit GeometricWorld(MapSpec spec, const GridIndexConfig& index = {});
 
   double distance(const Vec3& p) const override;
+  double obstacle_distance(const Vec3& p) const override;
   std::optional<double> raycast(const Vec3& origin, const Vec3& dir, double t_max) const override;
   Aabb bounds() const override { return spec_.bounds; }
   void render_depth(const PinholeView& view, std::vector<float>& depth) const override;
 
   // Brute force over every obstacle, for tests and as the reference.
   double distance_brute_force(const Vec3& p) const;
+  double obstacle_distance_brute_force(const Vec3& p) const;
   std::optional<double> raycast_brute_force(const Vec3& origin, const Vec3& dir, double t_max) const;
   // The same image as render_depth by one ray per pixel (World's default path).
   void render_depth_per_ray(const PinholeView& view, std::vector<float>& depth) const;
@@ -36,6 +38,8 @@ class GeometricWorld final : public World {
     int i0, i1, j0, j1;
   };
   CellRange cells_of(const Aabb& box) const;
+  // min(best, the nearest obstacle's signed distance).
+  double nearest_obstacle(const Vec3& p, double best) const;
   // Obstacles whose x-y bounds overlap the disc of `radius` around (x, y), each listed once.
   void gather(double x, double y, double radius, std::vector<int>& out) const;
 

@@ -30,6 +30,9 @@ class World {
   // Distance from p to the nearest obstacle surface (m); negative inside a solid obstacle where
   // the representation knows inside from outside. Includes the ground when the world has one.
   virtual double distance(const Vec3& p) const = 0;
+  // The same without the ground: the distance to the nearest obstacle proper (the benchmark's
+  // Avg./Min. Safety; +inf when there is none). Worlds without a separate ground answer distance.
+  virtual double obstacle_distance(const Vec3& p) const { return distance(p); }
   // Ray parameter of the first hit with t in (0, t_max), nullopt if none.
   virtual std::optional<double> raycast(const Vec3& origin, const Vec3& dir, double t_max) const = 0;
   // Region the world describes (the map's extent).
