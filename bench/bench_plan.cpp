@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 #include <immintrin.h>
 
+#include <chrono>
 #include <thread>
 
 #include "saga/core/allocator.hpp"
@@ -239,13 +240,31 @@ void BM_TrainStep(benchmark::State& state) {
   in.R_wb = torch::eye(3).expand({B, 3, 3}).contiguous();
   in.position = torch::rand({B, 3}) * 4;
   in.map_index = torch::zeros({B}, torch::kInt64);
+  // The step's profile: wall time of each part, per step (ms), beside the total.
+  using Clock = std::chrono::steady_clock;
+  double t_forward = 0, t_cost = 0, t_backward = 0, t_step = 0;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   for (auto _ : state) {
+    const auto t0 = Clock::now();
     const auto out = net->forward(depth, obs);
+    const auto t1 = Clock::now();
     const auto l = train::planner_loss(out.u, out.score, in, bank, c.lattice, c.limits, {});
+    const auto t2 = Clock::now();
     opt.zero_grad();
     l.loss.backward();
+    const auto t3 = Clock::now();
     opt.step();
+    const auto t4 = Clock::now();
+    t_forward += ms(t0, t1);
+    t_cost += ms(t1, t2);
+    t_backward += ms(t2, t3);
+    t_step += ms(t3, t4);
   }
+  const double n = std::max<double>(1.0, static_cast<double>(state.iterations()));
+  state.counters["forward_ms"] = t_forward / n;
+  state.counters["cost_ms"] = t_cost / n;
+  state.counters["backward_ms"] = t_backward / n;
+  state.counters["adamw_ms"] = t_step / n;
   state.SetLabel(model::to_string(c.arch) + (state.range(1) ? " tuned allocator" : " glibc defaults"));
   state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * B,
                                                        benchmark::Counter::kIsRate);

@@ -131,7 +131,9 @@ cost:                    # training objective (REFERENCE.md 1, de-normalised at 
   barrier: 0.0           # w_b: this project's barrier on the closest sample (0 = none, the paper's)
   barrier_m: 0.6         # d_b: it charges (max(0, d_b - d_min) / d_b)^2
   traj: 1.0
-  score: 1.0
+  score: 1.0             # SmoothL1(score, J): the paper's score loss
+  score_ranking: 0.0     # not the paper's: + w times a listwise cross-entropy of softmax(-J/tau) and softmax(-score/tau)
+  ranking_temperature: 0.1  # tau
 
 augment:                 # motion-state augmentation per sample (REFERENCE.md 1)
   vx_offset: 1.2
@@ -216,7 +218,8 @@ arrival:                 # the terminal phase of every planner (saga/plan/arriva
   max_duration_s: 20.0
 
 check:                   # not the paper's: choose the best-scored candidate the depth frame shows clear
-  enabled: true          # (saga/plan/depth_check.hpp), in saga eval and saga demo; false: the paper's argmin
+  enabled: false         # (saga/plan/depth_check.hpp); false: the paper's argmin. saga eval NAME+check and
+                         # saga demo --check fly through it whatever this says
   clearance_m: 0.5       # from every surface point the frame sees, along the whole candidate
   blind_radius_m: 1.0    # path samples this close to the vehicle need not be in view
   brake: true            # none clear: brake straight ahead (false: the best score stands)

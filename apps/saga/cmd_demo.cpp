@@ -27,6 +27,7 @@ struct FlyArgs {
   double speed = 4.0;
   std::string out_dir = "out/demo";
   bool ideal = false;
+  bool check = false;  // fly through the depth check (section check) whatever check.enabled says
   std::string trace;  // CSV of the flight's trace ("" = none)
   ConfigOptions config;
 };
@@ -34,7 +35,8 @@ struct FlyArgs {
 // What a trace point's plan flew ("" when it did not plan).
 const char* plan_kind(int anchor) { return anchor < 0 ? "" : plan::anchor_kind(anchor); }
 
-// One row per control tick; clearance is the true distance to the nearest obstacle (ground included).
+// One row per control tick; clearance is the true distance to the nearest obstacle (ground included;
+// the metrics' Avg./Min. Safety leave the ground out).
 void write_trace(const std::string& path, const sim::EpisodeResult& r, const world::World& world) {
   std::ostringstream os;
   os << std::setprecision(9)
@@ -63,9 +65,10 @@ void run_fly(const FlyArgs& a) {
   const Config config = load_config(a.config);
   plan::LearnedPlannerOptions po;
   po.speed_mps = a.speed;
-  // As every evaluated planner flies: the depth check, then the shared stop at the goal.
+  // As saga eval flies NAME (or NAME+check with --check): the paper's selection or the depth check,
+  // then the shared stop at the goal.
   auto learned = plan::LearnedPlanner::from_file(find_model(a.model), po);
-  auto planner = plan::with_arrival(plan::with_check(std::move(learned), config, a.speed), config, a.speed);
+  auto planner = plan::with_arrival(plan::with_check(std::move(learned), config, a.speed, a.check), config, a.speed);
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
   sim::EpisodeConfig ec = sim::read_episode_config(config);
@@ -120,6 +123,7 @@ void register_fly_demo(CLI::App& app) {
   cmd->add_option("--speed", a->speed, "maximum speed (m/s)")->capture_default_str();
   cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();
   cmd->add_flag("--ideal", a->ideal, "follow the reference exactly instead of flying the quadrotor model");
+  cmd->add_flag("--check", a->check, "choose through the depth check (section check), as saga eval NAME+check");
   cmd->add_option("--trace", a->trace, "also write the flight's trace as CSV (one row per control tick)");
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_fly(*a); });

@@ -24,7 +24,13 @@ CostWeights read_cost_weights(const Config& config) {
       .field("barrier_m", w.barrier_m)
       .field("traj", w.traj)
       .field("score", w.score)
+      .field("score_ranking", w.score_ranking)
+      .field("ranking_temperature", w.ranking_temperature)
       .finish();
+  if (!(w.score_ranking >= 0.0) || !std::isfinite(w.score_ranking))
+    throw error(config.source(), ": cost.score_ranking must be finite and >= 0 (0 = none), got ", w.score_ranking);
+  if (!(w.ranking_temperature > 0.0) || !std::isfinite(w.ranking_temperature))
+    throw error(config.source(), ": cost.ranking_temperature must be finite and > 0, got ", w.ranking_temperature);
   if (w.safety_samples < 1) throw error(config.source(), ": cost.safety_samples must be >= 1");
   if (!(w.ceiling_m >= 0.0)) throw error(config.source(), ": cost.ceiling_m must be >= 0 (0 = no ceiling)");
   if (!(w.safety_sigma_m > 0.0)) throw error(config.source(), ": cost.safety_sigma_m must be > 0");

@@ -163,6 +163,14 @@ LossTerms planner_loss(const torch::Tensor& u, const torch::Tensor& score, const
   l.traj = c.total.mean();
   l.score = F::smooth_l1_loss(score, c.total.detach(), F::SmoothL1LossFuncOptions().reduction(torch::kMean));
   l.loss = w.traj * l.traj + w.score * l.score;
+  if (w.score_ranking > 0.0) {  // this project's listwise ranking term (off in the paper's objective)
+    const auto target = torch::softmax(-c.total.detach() / w.ranking_temperature, 1);
+    const auto log_q = torch::log_softmax(-score / w.ranking_temperature, 1);
+    l.ranking = -(target * log_q).sum(1).mean();
+    l.loss = l.loss + w.score_ranking * l.ranking;
+  } else {
+    l.ranking = torch::zeros({}, score.options());
+  }
   l.smoothness = c.smoothness.mean().detach();
   l.acceleration = c.acceleration.mean().detach();
   l.safety = c.safety.mean().detach();

@@ -247,6 +247,10 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   }
   put(e, "traj", w.traj);
   put(e, "score", w.score);
+  if (w.score_ranking > 0.0) {  // only when on, as the barrier
+    put(e, "score_ranking", w.score_ranking);
+    put(e, "ranking_temperature", w.ranking_temperature);
+  }
   e << YAML::EndMap << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;
   put(e, "vx_offset", g.vx_offset);
   put(e, "vx_lognormal_mu", g.vx_lognormal_mu);

@@ -548,7 +548,11 @@ TEST(CheckOptions, ConfigReaderChecksItsFields) {
   EXPECT_EQ(with_check(std::move(base), off, 4.0).get(), raw);
   EXPECT_EQ(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), off, 4.0, true)->name(),
             "scripted+check");
+  // Off by default: the paper's selection.
   EXPECT_EQ(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), Config(), 4.0)->name(),
+            "scripted");
+  EXPECT_EQ(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}),
+                       Config::from_string("check: {enabled: true}", "t.yaml"), 4.0)->name(),
             "scripted+check");
   EXPECT_THROW(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), Config(), -1.0, true),
                Error);

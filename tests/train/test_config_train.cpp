@@ -28,6 +28,8 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(a.ceiling_m, b.ceiling_m);
   EXPECT_EQ(a.barrier, b.barrier);
   EXPECT_EQ(a.barrier_m, b.barrier_m);
+  EXPECT_EQ(a.score_ranking, b.score_ranking);
+  EXPECT_EQ(a.ranking_temperature, b.ranking_temperature);
   const AugmentConfig ga = read_augment_config(file), gb = read_augment_config(none);
   EXPECT_EQ(ga.vy_sigma, gb.vy_sigma);
   EXPECT_EQ(ga.goal_pull_probability, gb.goal_pull_probability);

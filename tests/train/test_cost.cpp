@@ -205,6 +205,38 @@ TEST(Cost, LossCombinesTrajectoryAndScoreTerms) {
   EXPECT_NEAR(l.loss.item<double>(), l.traj.item<double>() + s, 1e-12);
 }
 
+TEST(Cost, RankingLossIsTheListwiseCrossEntropyAndAgreesWithTheRegression) {
+  const Fixture f(4);
+  const EsdfBank bank(f.grids);
+  CostWeights w;
+  EXPECT_EQ(w.score_ranking, 0.0);  // off by default: the paper's score loss alone
+  const auto score = torch::rand({4, 15}, torch::kFloat64);
+  EXPECT_EQ(planner_loss(f.u, score, f.inputs(), bank, {}, {}, w).ranking.item<double>(), 0.0);
+  w.score_ranking = 0.7;
+  w.ranking_temperature = 0.3;
+  const LossTerms l = planner_loss(f.u, score, f.inputs(), bank, {}, {}, w);
+  const CostTerms c = trajectory_cost(decode_batch(f.u, {}, {}), f.inputs(), bank, {}, {}, w);
+  double ce = 0;
+  for (int b = 0; b < 4; ++b) {
+    double zp = 0, zq = 0;
+    for (int n = 0; n < 15; ++n) {
+      zp += std::exp(-c.total[b][n].item<double>() / 0.3);
+      zq += std::exp(-score[b][n].item<double>() / 0.3);
+    }
+    for (int n = 0; n < 15; ++n)
+      ce -= std::exp(-c.total[b][n].item<double>() / 0.3) / zp * (-score[b][n].item<double>() / 0.3 - std::log(zq));
+  }
+  EXPECT_NEAR(l.ranking.item<double>(), ce / 4, 1e-9);
+  const double smooth = torch::nn::functional::smooth_l1_loss(score, c.total).item<double>();
+  EXPECT_NEAR(l.loss.item<double>(), c.total.mean().item<double>() + smooth + 0.7 * ce / 4, 1e-9);
+  // At score = J its gradient in the score vanishes, as the regression's does.
+  auto exact = c.total.detach().clone().requires_grad_(true);
+  planner_loss(f.u, exact, f.inputs(), bank, {}, {}, w).ranking.backward();
+  EXPECT_LT(exact.grad().abs().max().item<double>(), 1e-12);
+  EXPECT_THROW(read_cost_weights(Config::from_string("cost: {ranking_temperature: 0}", "t")), Error);
+  EXPECT_THROW(read_cost_weights(Config::from_string("cost: {score_ranking: -1}", "t")), Error);
+}
+
 TEST(Cost, RankingCountsAgreeWithBruteForce) {
   Rng rng(21);
   for (int trial = 0; trial < 20; ++trial) {

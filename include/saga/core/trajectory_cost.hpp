@@ -38,7 +38,12 @@ struct CostWeights {
   double barrier = 0.0;               // w_b (0 = none, the paper's objective)
   double barrier_m = 0.6;             // d_b: samples closer than this to an obstacle are charged
   double traj = 1.0;                  // w_traj
-  double score = 1.0;                 // w_score
+  double score = 1.0;                 // w_score: SmoothL1(score, J detached), the paper's score loss
+  // Not the paper's, off by default: w_rank times a listwise ranking cross-entropy between the
+  // candidates' softmax(-J / tau) and softmax(-score / tau) (saga/train/cost.hpp). At score = J it
+  // is at its minimum, so it agrees with the regression and weights the order of the candidates.
+  double score_ranking = 0.0;         // w_rank (0 = none)
+  double ranking_temperature = 0.1;   // tau, in units of J
 };
 
 // The `cost` section; throws saga::Error naming the key for unknown keys or bad values.

@@ -110,7 +110,9 @@ Quintic brake_trajectory(const State& start, double max_accel_mps2, double step_
 // the lowest score as it is (Ego-planner, for one, stops when a collision is less than 1 s ahead,
 // REFERENCE.md 2). The escapes and the brake keep the flight's limits.
 struct CheckOptions {
-  bool enabled = true;
+  // Off by default since 2026-12-16: a plain planner name flies the paper's selection (the lowest
+  // predicted score as it is); NAME+check in saga eval, and saga demo --check, fly through this.
+  bool enabled = false;
   double clearance_m = 0.5;
   double blind_radius_m = 1.0;
   bool brake = true;  // false: when no candidate is clear, the base's own choice stands

@@ -3,6 +3,7 @@
 //   J = w_s * smoothness + w_c * safety + w_g * (goal + w_l * lateral) + w_a * acceleration  (per anchor)
 //       [+ w_b * barrier, this project's, off by default: saga/core/trajectory_cost.hpp]
 //   L_traj = mean J,  L_score = SmoothL1(score, J detached),  L = w_traj L_traj + w_score L_score
+//   [+ w_rank * mean_b CE(softmax(-J_b / tau), softmax(-score_b / tau)), this project's, off by default]
 // with the term definitions and default weights of REFERENCE.md section 1. Everything is in the
 // body frame of the sample, whose trajectory starts at the origin.
 #include <torch/torch.h>
@@ -71,7 +72,7 @@ CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const
                           const LatticeConfig& lattice, const MotionLimits& limits, const CostWeights& w);
 
 struct LossTerms {
-  torch::Tensor loss, traj, score;                 // scalars
+  torch::Tensor loss, traj, score, ranking;        // scalars (ranking 0 when off)
   torch::Tensor smoothness, acceleration, safety, goal;  // scalars: batch means of the terms
   torch::Tensor cost;                              // [B, N] J of every candidate, detached
 };
