@@ -282,6 +282,10 @@ std::string results_table_markdown(const std::vector<EpisodeRecord>& records) {
       os << "\n";
     }
   }
+  os << "\nSuccess Rate over all flights, the other rows over the successful ones (best in bold). Avg. and "
+        "Min. Safety are the distances to the nearest obstacle other than the ground (collisions count the "
+        "ground). A plain planner name flies the paper's selection (the lowest predicted score as it is); "
+        "NAME+check chooses through this project's depth check.\n";
   return os.str();
 }
 

@@ -14,7 +14,27 @@ namespace saga::bench {
 
 namespace {
 const cv::Scalar kColours[] = {cv::Scalar(40, 40, 220), cv::Scalar(220, 120, 0), cv::Scalar(0, 160, 0),
-                               cv::Scalar(160, 0, 160), cv::Scalar(0, 140, 220)};
+                               cv::Scalar(160, 0, 160), cv::Scalar(0, 140, 220), cv::Scalar(120, 120, 120)};
+constexpr int kColourCount = 6;
+
+// A planner's name without its "+check" suffix: NAME and NAME+check share a colour.
+std::string base_name(const std::string& name) {
+  const std::string suffix = "+check";
+  return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0
+             ? name.substr(0, name.size() - suffix.size())
+             : name;
+}
+bool checked(const std::string& name) { return base_name(name) != name; }
+
+// The colour of `name` among `names`: one per base name, in order of first appearance.
+cv::Scalar colour_of(const std::vector<std::string>& names, const std::string& name) {
+  std::vector<std::string> bases;
+  for (const auto& n : names)
+    if (std::find(bases.begin(), bases.end(), base_name(n)) == bases.end()) bases.push_back(base_name(n));
+  const auto it = std::find(bases.begin(), bases.end(), base_name(name));
+  const size_t k = it == bases.end() ? bases.size() : static_cast<size_t>(it - bases.begin());
+  return kColours[k % kColourCount];
+}
 
 void save(const cv::Mat& img, const std::string& path) {
   std::vector<uchar> buf;
@@ -31,7 +51,7 @@ void write_success_rate_png(const std::vector<EpisodeRecord>& records, const std
     if (std::find(speeds.begin(), speeds.end(), r.speed) == speeds.end()) speeds.push_back(r.speed);
   }
   std::sort(speeds.begin(), speeds.end());
-  const int W = 720, H = 480, L = 70, R = 170, T = 40, B = 60;
+  const int W = 760, H = 480, L = 70, R = 210, T = 40, B = 60;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   const double vmin = speeds.front(), vmax = std::max(speeds.back(), vmin + 1.0);
   auto px = [&](double v, double rate) {
@@ -53,7 +73,9 @@ void write_success_rate_png(const std::vector<EpisodeRecord>& records, const std
               cv::LINE_AA);
   cv::putText(img, "success rate", cv::Point(10, 25), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   for (size_t n = 0; n < names.size(); ++n) {
-    const cv::Scalar col = kColours[n % 5];
+    // NAME thick with filled markers, NAME+check in the same colour, thin with open markers.
+    const cv::Scalar col = colour_of(names, names[n]);
+    const bool thin = checked(names[n]);
     std::vector<cv::Point> pts;
     for (double v : speeds) {
       int eps = 0, ok = 0;
@@ -61,9 +83,11 @@ void write_success_rate_png(const std::vector<EpisodeRecord>& records, const std
         if (r.planner == names[n] && r.speed == v) ++eps, ok += r.outcome == sim::EpisodeOutcome::kSuccess;
       if (eps > 0) pts.push_back(px(v, static_cast<double>(ok) / eps));
     }
-    for (size_t k = 1; k < pts.size(); ++k) cv::line(img, pts[k - 1], pts[k], col, 2, cv::LINE_AA);
-    for (const auto& p : pts) cv::circle(img, p, 4, col, cv::FILLED, cv::LINE_AA);
-    cv::line(img, cv::Point(W - R + 15, T + 20 + 22 * static_cast<int>(n)), cv::Point(W - R + 40, T + 20 + 22 * static_cast<int>(n)), col, 2);
+    for (size_t k = 1; k < pts.size(); ++k) cv::line(img, pts[k - 1], pts[k], col, thin ? 1 : 2, cv::LINE_AA);
+    for (const auto& p : pts) cv::circle(img, p, 4, col, thin ? 1 : cv::FILLED, cv::LINE_AA);
+    const int y = T + 20 + 22 * static_cast<int>(n);
+    cv::line(img, cv::Point(W - R + 15, y), cv::Point(W - R + 40, y), col, thin ? 1 : 2);
+    cv::circle(img, cv::Point(W - R + 27, y), 4, col, thin ? 1 : cv::FILLED, cv::LINE_AA);
     cv::putText(img, names[n], cv::Point(W - R + 46, T + 25 + 22 * static_cast<int>(n)), cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
@@ -77,11 +101,16 @@ void write_trajectories_png(const std::vector<EpisodeRecord>& records, const wor
   for (const auto& r : records) {
     if (r.speed != speed || r.episode != episode) continue;
     opt.paths.push_back(r.path);
-    opt.path_colours.push_back(Eigen::Vector3i(static_cast<int>(kColours[names.size() % 5][0]),
-                                               static_cast<int>(kColours[names.size() % 5][1]),
-                                               static_cast<int>(kColours[names.size() % 5][2])));
-    opt.path_labels.push_back(r.planner + " (" + sim::to_string(r.outcome) + ")");
     names.push_back(r.planner);
+  }
+  for (const auto& r : records) {
+    if (r.speed != speed || r.episode != episode) continue;
+    // One colour per base planner; its +check flight a lighter shade of it.
+    const cv::Scalar c = colour_of(names, r.planner);
+    const double mix = checked(r.planner) ? 0.45 : 0.0;
+    const auto shade = [&](int k) { return static_cast<int>(c[k] + mix * (255 - c[k])); };
+    opt.path_colours.push_back(Eigen::Vector3i(shade(0), shade(1), shade(2)));
+    opt.path_labels.push_back(r.planner + " (" + sim::to_string(r.outcome) + ")");
   }
   world::write_top_view(map, path, opt);
 }

@@ -82,6 +82,7 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
   EXPECT_NE(table.find("**"), std::string::npos);
   EXPECT_NE(table.find("2 m/s"), std::string::npos);
   EXPECT_NE(table.find("4 m/s"), std::string::npos);
+  EXPECT_NE(table.find("other than the ground"), std::string::npos) << table;  // the caption
   const std::string csv = results_csv(records);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);  // header + 2 planners x 2 speeds
 }

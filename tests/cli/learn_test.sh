@@ -26,6 +26,14 @@ head -1 "$work/run/log.csv" | grep -q "^epoch,step,split,samples,loss,traj,score
   || fail "log header: $(head -1 "$work/run/log.csv")"
 "$saga" train --arch yopo --data "$work/data" --batch 8 --epochs 1 --out "$work/run_yopo" > /dev/null 2>&1 \
   || fail "yopo training failed"
+# The offline measure of the score head on the validation split (8 of 80 samples), one row a model.
+"$saga" score --model "$work/run/model.pt,$work/run_yopo/model.pt" --data "$work/data" > "$work/score.out" 2> "$work/err" \
+  || fail "score: $(cat "$work/err")"
+grep -q "| top-1 | top-3 | mean regret |" "$work/score.out" || fail "score header: $(cat "$work/score.out")"
+[ "$(grep -c "/model.pt | 8 | [0-9.]*% | [0-9.]*% | " "$work/score.out")" = 2 ] || fail "score rows: $(cat "$work/score.out")"
+grep -q "top1,top3,regret" "$work/run/log.csv" || fail "log.csv has no offline measure: $(head -1 "$work/run/log.csv")"
+if "$saga" score --model "$work/none.pt" --data "$work/data" > /dev/null 2> "$work/err"; then fail "score of a missing model"; fi
+grep -q "none.pt" "$work/err" || fail "unexpected message: $(cat "$work/err")"
 "$saga" train --arch saga-noppe --data "$work/data" --batch 8 --epochs 1 --out "$work/run_noppe" > /dev/null 2>&1 \
   || fail "saga-noppe training failed"
 # Fine-tuning: --init starts from a model file, the manifest says which; a YOPO file does not fit SAGA.

@@ -117,6 +117,15 @@ TEST(Metrics, StraightLineAtConstantSpeed) {
   for (size_t k = 101; k < trace.size(); ++k) trace[k].command_acceleration = Vec3(1, 0, 0);
   EXPECT_NEAR(compute_metrics(trace, w).smoothness, 50.0, 1e-9);
   EXPECT_THROW(compute_metrics({trace[0]}, w), Error);
+  // Avg./Min. Safety leave the ground out: at 0.5 m above it, 2 m from the wall, the safety is 2 m.
+  world::MapSpec grounded = m;
+  grounded.ground = true;
+  const world::GeometricWorld wg(grounded);
+  for (auto& p : trace) p.position.z() = 0.5;
+  const FlightMetrics low = compute_metrics(trace, wg);
+  EXPECT_NEAR(low.avg_clearance_m, 2.0, 1e-12);
+  EXPECT_NEAR(low.min_clearance_m, 2.0, 1e-12);
+  EXPECT_NEAR(wg.distance(trace[0].position), 0.5, 1e-12);  // collisions still count the ground
 }
 
 }  // namespace
