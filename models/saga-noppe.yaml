@@ -1,17 +1,15 @@
-# Manifest of models/saga-noppe.pt: the SAGA w/o PPE ablation (SAGA without the polar positional
-# encoding) trained by this project's pipeline at its default settings (configs/default.yaml,
-# whose objective is the paper's plus a virtual ceiling at 4 m, cost.ceiling_m). It does NOT
-# reach the paper's figures (see evaluation below and the README).
+# Manifest of models/saga-noppe.pt: SAGA w/o PPE (the ablation), trained 2026-12-16 by this project's pipeline at its
+# default settings (configs/default.yaml: YOPO's objective with the lateral goal term, no ceiling,
+# YOPO's pose region and goal lengths), compact backbone, 6 epochs (the paper: 50).
 model: models/saga-noppe.pt
 made_by:
   dataset: ./build/apps/saga/saga dataset --maps 10 --samples-per-map 10000 --seed 1 --out data/train
-  train: ./build/apps/saga/saga train --arch saga-noppe --data data/train --out runs/saga-noppe
-  copy: cp runs/saga-noppe/model.pt models/saga-noppe.pt
+  train: ./build/apps/saga/saga train --arch saga-noppe --data data/train --out runs/saga-noppe --epochs 6 --set train.threads=1
+  copy: cp runs/saga-noppe/model.pt models/saga-noppe.pt && cp runs/saga-noppe/log.csv models/saga-noppe_train_log.csv
   note: >-
-    Run on this project's development machine (2 cores) in one go (saga train --arch saga-noppe ... --epochs 10 --set cost.ceiling_m=4, the same as the default command above since the ceiling became the default).
-    Training with train.threads=1 is bit-for-bit reproducible and a resumed run ends with the
-    weights of an uninterrupted one (both tested); with 2 threads the floating-point reduction
-    order of the thread pool can differ between runs.
+    Run on this project's development machine (2 cores), the three models side by side with one
+    thread each (train.threads=1, so the run is bit-for-bit reproducible), 36-44 min; the dataset
+    took 97 s. The run's own paths (/work/...) are rewritten to the README's below.
 architecture_and_training:
   model:
     arch: saga-noppe
@@ -37,88 +35,77 @@ architecture_and_training:
   limits:
     max_speed_mps: 6
     max_accel_mps2: 6
-  command: /tmp/saga_train_bin3 train --arch saga-noppe --data /tmp/ds100k --out runs/saga-noppe-ceiling4 --epochs 10 --set cost.ceiling_m=4
-  dataset: /tmp/ds100k
+  command: ./build/apps/saga/saga train --arch saga-noppe --data data/train --out runs/saga-noppe --epochs 6 --set train.threads=1
+  dataset: data/train
   dataset_samples: 100000
   dataset_map_seeds: [16426749733908472274, 11307929391937519715, 18243076694608661927, 16110625466869992751, 10792541344497096107, 8397212290477484817, 1369934104214511751, 11820614438990854082, 5757919801465953415, 13420832227164671130]
   seed: 0
-  epochs: 10
+  epochs: 6
   batch_size: 16
   learning_rate: 0.00014999999999999999
-  steps: 56250
-  training_seconds: 2080.230373588
-  threads: 2
-  final_train_loss: 3.7006760072708129
+  lr_schedule: constant
+  steps: 33750
+  training_seconds: 2620.5635431780001
+  threads: 1
+  final_train_loss: 3.3088667249679564
   final_val:
-    loss: 3.6383824394226076
-    score: 0.20717634004354477
-    smoothness: 307.07582243652342
-    safety: 2.4172844829559326
-    goal: 2.741920500946045
-    acceleration: 44.86999942626953
-objective:  # configs/default.yaml sections cost, augment, train (epochs 10)
-  cost:                    # training objective (REFERENCE.md 1, de-normalised at 6 m/s)
-    smoothness: 0.0012860082304526749   # 10 / 6^5
-    acceleration: 0.0046296296296296294 # 1 / 6^3
-    safety: 1.0
-    goal: 0.15
-    safety_d0_m: 1.2
-    safety_sigma_m: 0.6
-    ceiling_m: 4.0         # a virtual ceiling in the safety term at the top of the training poses
-                           # (dataset.pose_z_max_m); 0 = none, the paper's objective
-    safety_samples: 30
-    traj: 1.0
-    score: 1.0
-  augment:                 # motion-state augmentation per sample (REFERENCE.md 1)
-    vx_offset: 1.2
-    vx_lognormal_mu: 0.6
-    vx_lognormal_sigma: 2.0
-    vy_sigma: 0.45
-    vz_sigma: 0.3
-    a_sigma_xy: 0.5
-    a_sigma_z: 0.3
-    limit: 1.2
-    goal_length_m: 10.0
-    goal_yaw_sigma_deg: 20.0
-    goal_pitch_sigma_deg: 10.0
-    goal_pull_probability: 0.1
-  train:
-    epochs: 10
-    batch_size: 16
-    learning_rate: 0.00015
-    weight_decay: 0.01
-    grad_clip_norm: 5.0
-    val_fraction: 0.1
-    seed: 0
-    threads: 0
-    checkpoint_every_steps: 500
-    log_every_steps: 50
-    max_samples: 0
-dataset_map_seeds_note: >-
-  The training maps are 60 x 60 m pillar and forest maps whose generator seeds (listed above) are
-  derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1049
-  (and the density sweep the same seeds at other densities).
+    loss: 3.3446950061798097
+    score: 0.19689476208686829
+    smoothness: 234.04142382812501
+    safety: 2.0367345369338992
+    goal: 2.9092058967590333
+    acceleration: 37.909662762451177
+    top1: 0.1757
+    top3: 0.45300000000000001
+    regret: 0.29608719024658203
+  objective:
+    cost:
+      smoothness: 0.0012860082304526749
+      acceleration: 0.0046296296296296294
+      safety: 1
+      goal: 0.14999999999999999
+      goal_lateral: 0.5
+      safety_d0_m: 1.2
+      safety_sigma_m: 0.59999999999999998
+      ceiling_m: 0
+      safety_samples: 30
+      traj: 1
+      score: 1
+    augment:
+      vx_offset: 1.2
+      vx_lognormal_mu: 0.59999999999999998
+      vx_lognormal_sigma: 2
+      vy_sigma: 0.45000000000000001
+      vz_sigma: 0.29999999999999999
+      a_sigma_xy: 0.5
+      a_sigma_z: 0.29999999999999999
+      limit: 1.2
+      goal_length_m: 10
+      goal_yaw_sigma_deg: 20
+      goal_pitch_sigma_deg: 10
+      goal_pull_probability: 0.10000000000000001
+      goal_pull_min_m: 0
+    train:
+      batch_size: 16
+      learning_rate: 0.00014999999999999999
+      weight_decay: 0.01
+      grad_clip_norm: 5
+      val_fraction: 0.10000000000000001
+      seed: 0
+      max_samples: 0
+offline_measure:  # the validation split (10,000 samples); saga score --model models/saga-noppe.pt --data data/train
+  top1: 0.1757
+  top3: 0.4530
+  mean_regret: 0.2961
+  note: final_val's top1/top3/regret above (tests/train/test_trainer.cpp checks that saga score gives the same)
 evaluation:
-  command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
-  protocol: DESIGN.md pillars benchmark (0.125 pillars per m^2, maps with the 10 m band of pillars around the region since commit 5abef6c), SO3 controller, planning from the reference state at 30 Hz
-  arrival: every planner ends with the shared stop at the goal (configs/default.yaml section arrival)
-  check: every planner chooses through the depth check (section check, not the paper's; since commit 887d002), asking to look aside when it brakes (check.look_deg, since commit 768dd1a), with the memory of the last 30 frames, turns finished and kept in one direction (check.memory_frames, episode.look_until_reached, check.keep_turning; since commit e427091)
-  success_rate: {2: 0.82, 3: 0.80, 4: 0.92, 5: 0.86, 6: 0.94}
-  min_safety_m_successful: {2: 0.49, 3: 0.51, 4: 0.51, 5: 0.53, 6: 0.52}
+  command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo,saga+check,saga-noppe+check,yopo+check --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
+  protocol: DESIGN.md pillars benchmark at 0.0625 pillars per m^2 with the 10 m band, SO3 controller, YOPO's yaw policy, planning from the reference state at 30 Hz, the shared arrival stop; Avg./Min. Safety without the ground
+  paper_selection:  # saga-noppe: the lowest predicted score as it is
+    success_rate: {2: 0.56, 3: 0.66, 4: 0.58, 5: 0.68, 6: 0.66}
+    avg_safety_m_successful: {2: 2.28, 3: 2.26, 4: 2.29, 5: 2.29, 6: 2.27}
+    min_safety_m_successful: {2: 0.70, 3: 0.65, 4: 0.72, 5: 0.62, 6: 0.71}
+  with_check:  # saga-noppe+check
+    success_rate: {2: 0.94, 3: 0.96, 4: 0.98, 5: 0.96, 6: 0.98}
+    min_safety_m_successful: {2: 0.72, 3: 0.71, 4: 0.74, 5: 0.75, 6: 0.76}
   table: results/main/table.md
-  without_memory:  # --set check.memory_frames=0 --set episode.look_until_reached=false --set check.keep_turning=false (results/experiments/check_no_memory, results/main of the morning of 2026-12-13)
-    success_rate: {2: 0.72, 3: 0.76, 4: 0.84, 5: 0.84, 6: 0.94}
-    min_safety_m_successful: {2: 0.48, 3: 0.48, 4: 0.49, 5: 0.51, 6: 0.50}
-  without_look:  # --set check.look_deg=0 and the memory, finished turns and kept direction off (results/experiments/check_no_look, results/main until the morning of 2026-12-13)
-    success_rate: {2: 0.76, 3: 0.62, 4: 0.82, 5: 0.86, 6: 0.92}
-    min_safety_m_successful: {2: 0.49, 3: 0.50, 4: 0.49, 5: 0.52, 6: 0.50}
-  paper_selection:  # --set check.enabled=false, the same maps (results/experiments/paper_selection)
-    success_rate: {2: 0.18, 3: 0.08, 4: 0.16, 5: 0.18, 6: 0.10}
-    min_safety_m_successful: {2: 0.33, 3: 0.34, 4: 0.33, 5: 0.34, 6: 0.35}
-  paper_clutter:  # --set pillars.density_per_m2=0.05 (results/density/density_0.05)
-    success_rate: {2: 0.86, 3: 0.82, 4: 0.86}
-    min_safety_m_successful: {2: 0.82, 3: 0.82, 4: 0.87}
-  before_check_and_band:  # results/experiments/no_check (the results/main of 2026-12-12)
-    success_rate: {2: 0.24, 3: 0.18, 4: 0.14, 5: 0.14, 6: 0.20}
-    min_safety_m_successful: {2: 0.39, 3: 0.39, 4: 0.46, 5: 0.43, 6: 0.42}
-  density_sweep: results/density/table.md (scripts/density_sweep.sh results/density 0.03,0.05,0.08 saga,saga-noppe,yopo 2,3,4 50; 0.125 is results/main)
