@@ -109,3 +109,7 @@ evaluation:
     success_rate: {2: 0.94, 3: 0.96, 4: 0.98, 5: 0.96, 6: 0.98}
     min_safety_m_successful: {2: 0.72, 3: 0.71, 4: 0.74, 5: 0.75, 6: 0.76}
   table: results/main/table.md
+  dense:  # --set pillars.density_per_m2=0.125, results/dense
+    paper_selection_success_rate: {2: 0.26, 3: 0.30, 4: 0.30, 5: 0.32, 6: 0.38}
+    with_check_success_rate: {2: 0.58, 3: 0.62, 4: 0.68, 5: 0.70, 6: 0.66}
+    table: results/dense/table.md

@@ -109,3 +109,7 @@ evaluation:
     success_rate: {2: 0.98, 3: 0.98, 4: 1.00, 5: 1.00, 6: 1.00}
     min_safety_m_successful: {2: 0.67, 3: 0.66, 4: 0.66, 5: 0.68, 6: 0.65}
   table: results/main/table.md
+  dense:  # --set pillars.density_per_m2=0.125, results/dense
+    paper_selection_success_rate: {2: 0.24, 3: 0.36, 4: 0.34, 5: 0.38, 6: 0.34}
+    with_check_success_rate: {2: 0.66, 3: 0.74, 4: 0.86, 5: 0.84, 6: 0.78}
+    table: results/dense/table.md

@@ -109,3 +109,7 @@ evaluation:
     success_rate: {2: 0.98, 3: 1.00, 4: 1.00, 5: 1.00, 6: 1.00}
     min_safety_m_successful: {2: 0.66, 3: 0.63, 4: 0.65, 5: 0.66, 6: 0.69}
   table: results/main/table.md
+  dense:  # --set pillars.density_per_m2=0.125, results/dense
+    paper_selection_success_rate: {2: 0.32, 3: 0.16, 4: 0.20, 5: 0.20, 6: 0.26}
+    with_check_success_rate: {2: 0.84, 3: 0.90, 4: 0.96, 5: 0.96, 6: 0.90}
+    table: results/dense/table.md

@@ -12,6 +12,6 @@ int main() {
   const double d = world.distance(world.spec().start);
   std::cout << "consumer: saga " << saga::version() << ", " << world.spec().obstacles.size()
             << " pillars, clearance " << d << " m, quintic end " << q.position(2.0).x() << "\n";
-  return (world.spec().obstacles.size() == 400 + 350 &&  // the region, then the band around it
+  return (world.spec().obstacles.size() == 200 + 175 &&  // the region, then the band around it
            d > 0 && q.position(2.0).x() == 5.0) ? 0 : 1;
 }

@@ -37,7 +37,9 @@ TEST(Episode, ReachesTheGoalOnAnEmptyMap) {
     // A path is never shorter than the straight line to the goal radius.
     EXPECT_GE(r.metrics.length_m, 70.0 - 1.5 - 1e-9);
     EXPECT_LT(r.metrics.length_m, 70.5);
-    EXPECT_NEAR(r.metrics.avg_clearance_m, 1.5, 0.1);  // the ground, 1.5 m below
+    // Avg./Min. Safety leave the ground out: with no obstacle at all they are infinite.
+    EXPECT_TRUE(std::isinf(r.metrics.avg_clearance_m));
+    EXPECT_TRUE(std::isinf(r.metrics.min_clearance_m));
     EXPECT_GT(r.plans, 600);                           // 30 Hz over ~23 s
     EXPECT_LT(r.metrics.max_speed_mps, 3.0 * 1.4);  // the test planner's quintics overshoot a little
     EXPECT_GT(r.end_time_s, 68.5 / 3.0);
