@@ -98,13 +98,11 @@ void write_trajectories_png(const std::vector<EpisodeRecord>& records, const wor
                             int episode, const std::string& path) {
   world::TopViewOptions opt;
   std::vector<std::string> names;
+  for (const auto& r : records)
+    if (r.speed == speed && r.episode == episode) names.push_back(r.planner);
   for (const auto& r : records) {
     if (r.speed != speed || r.episode != episode) continue;
     opt.paths.push_back(r.path);
-    names.push_back(r.planner);
-  }
-  for (const auto& r : records) {
-    if (r.speed != speed || r.episode != episode) continue;
     // One colour per base planner; its +check flight a lighter shade of it.
     const cv::Scalar c = colour_of(names, r.planner);
     const double mix = checked(r.planner) ? 0.45 : 0.0;

@@ -185,6 +185,18 @@ const char* kCsvHeader =
     "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,top1,top3,regret,samples_per_s,"
     "elapsed_s";
 
+// The samples a run uses: the first max_samples of the dataset (all when 0).
+std::int64_t usable_samples(const Dataset& ds, const TrainConfig& tc) {
+  return tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
+}
+
+// LibTorch's intra-op threads for train.threads (0 = all cores); returns the count.
+int use_threads(const TrainConfig& tc) {
+  const int threads = tc.threads > 0 ? tc.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  torch::set_num_threads(threads);
+  return threads;
+}
+
 // The samples train() holds out for validation: the first val_fraction of a seeded permutation.
 struct Split {
   std::vector<std::int64_t> val, train;
@@ -328,7 +340,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
     throw error("dataset '", data_dir, "' holds ", ds.width(), "x", ds.height(), " depth images, the model expects ",
                 mc.input_width, "x", mc.input_height);
   mc.max_depth_m = ds.max_range_m();
-  const std::int64_t N = tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
+  const std::int64_t N = usable_samples(ds, tc);
   const Split split = split_samples(N, tc);
   const std::vector<std::int64_t>& val = split.val;
   const std::vector<std::int64_t>& train_set = split.train;
@@ -336,8 +348,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   if (steps_per_epoch < 1)
     throw error("dataset '", data_dir, "' has ", train_set.size(), " training samples, fewer than one batch of ",
                 tc.batch_size);
-  const int threads = tc.threads > 0 ? tc.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  torch::set_num_threads(threads);
+  const int threads = use_threads(tc);
 
   fs::create_directories(run_dir);
   const std::string objective = objective_yaml(weights, aug, tc);
@@ -514,7 +525,7 @@ ScoreReport score_model(const std::string& model_path, const std::string& data_d
   if (ds.width() != mc.input_width || ds.height() != mc.input_height)
     throw error("dataset '", data_dir, "' holds ", ds.width(), "x", ds.height(), " depth images, model '", model_path,
                 "' expects ", mc.input_width, "x", mc.input_height);
-  const std::int64_t N = tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
+  const std::int64_t N = usable_samples(ds, tc);
   std::vector<std::int64_t> samples;
   if (all_samples) {
     samples.resize(static_cast<size_t>(N));
@@ -522,8 +533,7 @@ ScoreReport score_model(const std::string& model_path, const std::string& data_d
   } else {
     samples = split_samples(N, tc).val;
   }
-  const int threads = tc.threads > 0 ? tc.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  torch::set_num_threads(threads);
+  use_threads(tc);
   const EsdfBank bank(ds.esdfs());
   const Averages a = evaluate_on(net, ds, samples, bank, mc, tc, weights, aug);
   ScoreReport r;
