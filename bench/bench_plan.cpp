@@ -103,13 +103,13 @@ void BM_ArrivalCheck(benchmark::State& state) {
   State start;
   start.velocity = Vec3(4, 0, 0);
   const Vec3 goal(6, 0.5, 0);
-  bool clear = false;
+  plan::PathVerdict verdict = plan::PathVerdict::kOutOfView;
   for (auto _ : state) {
-    const auto q = plan::arrival_trajectory(start, goal, MotionLimits{4.0, 6.0 * 4.0 * 4.0 / 36.0}, o);
-    clear = q && plan::path_clear_in_depth(*q, depth, world::CameraConfig{}, o.clearance_m, o.blind_radius_m);
-    benchmark::DoNotOptimize(clear);
+    const auto q = plan::arrival_trajectory(start, goal, MotionLimits{4.0, 6.0 * 4.0 * 4.0 / 36.0}, o.search());
+    if (q) verdict = plan::check_path_in_depth(*q, depth, world::CameraConfig{}, o.clearance_m, o.blind_radius_m);
+    benchmark::DoNotOptimize(verdict);
   }
-  state.SetLabel(clear ? "clear" : "blocked");
+  state.SetLabel(plan::to_string(verdict));
 }
 BENCHMARK(BM_ArrivalCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
@@ -166,9 +166,9 @@ void BM_DepthCheck(benchmark::State& state) {
     anchor = res.best().anchor;
     benchmark::DoNotOptimize(anchor);
   }
-  std::string label = "candidate " + std::to_string(anchor);
-  if (anchor == plan::kEscapeAnchor) label = "escape";
-  if (anchor == plan::kBrakeAnchor) label = arg == 2 ? "all blocked: brake, no look" : "all blocked: brake and look";
+  const plan::CheckState chosen = checked.state();
+  std::string label = chosen == plan::CheckState::kLattice ? "candidate " + std::to_string(anchor) : to_string(chosen);
+  if (chosen == plan::CheckState::kBrake) label = arg == 2 ? "all blocked: brake, no look" : "all blocked: brake and look";
   state.SetLabel(arg >= 3 ? label + ", no memory" : label);
 }
 BENCHMARK(BM_DepthCheck)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);

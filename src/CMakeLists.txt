@@ -72,14 +72,20 @@ endif()
 saga_module(plan
   plan/arrival_planner.cpp
   plan/depth_check.cpp
+  plan/depth_frame.cpp
   plan/expert_planner.cpp
+  plan/flight_stack.cpp
+  plan/manoeuvres.cpp
   plan/oracle_scored_planner.cpp
+  plan/pilot.cpp
   plan/planner.cpp
+  plan/yaw_policy.cpp
 )
 target_link_libraries(saga_plan PUBLIC saga_world)
 
 if(SAGA_WITH_TORCH)
   saga_module(learned
+    plan/flight_planner.cpp
     plan/learned_planner.cpp
   )
   target_link_libraries(saga_learned PUBLIC saga_plan saga_model)
@@ -89,6 +95,7 @@ saga_module(sim
   sim/episode.cpp
   sim/metrics.cpp
   sim/quadrotor.cpp
+  sim/vehicle.cpp
 )
 target_link_libraries(saga_sim PUBLIC saga_world saga_plan)
 
@@ -96,4 +103,4 @@ saga_module(bench
   bench/evaluation.cpp
   bench/figures.cpp
 )
-target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE Threads::Threads nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)

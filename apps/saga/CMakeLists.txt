@@ -5,7 +5,7 @@ add_executable(saga_cli
   cmd_world.cpp
 )
 set_target_properties(saga_cli PROPERTIES OUTPUT_NAME saga)
-target_link_libraries(saga_cli PRIVATE saga::world saga::sim CLI11::CLI11)
+target_link_libraries(saga_cli PRIVATE saga::world saga::sim CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(SAGA_WITH_TORCH)
   target_sources(saga_cli PRIVATE cmd_learn.cpp cmd_demo.cpp cmd_eval.cpp)
   target_link_libraries(saga_cli PRIVATE saga::train saga::learned saga::sim saga::bench)

@@ -9,9 +9,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saga/core/error.hpp"
-#include "saga/plan/arrival_planner.hpp"
-#include "saga/plan/depth_check.hpp"
-#include "saga/plan/learned_planner.hpp"
+#include "saga/plan/flight_planner.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/image_io.hpp"
@@ -32,21 +30,19 @@ struct FlyArgs {
   ConfigOptions config;
 };
 
-// What a trace point's plan flew ("" when it did not plan).
-const char* plan_kind(int anchor) { return anchor < 0 ? "" : plan::anchor_kind(anchor); }
-
 // One row per control tick; clearance is the true distance to the nearest obstacle (ground included;
 // the metrics' Avg./Min. Safety leave the ground out).
 void write_trace(const std::string& path, const sim::EpisodeResult& r, const world::World& world) {
   std::ostringstream os;
   os << std::setprecision(9)
-     << "t_s,x,y,z,vx,vy,vz,cmd_x,cmd_y,cmd_z,cmd_vx,cmd_vy,cmd_vz,yaw_rad,clearance_m,anchor,plan,latency_ms\n";
+     << "t_s,x,y,z,vx,vy,vz,cmd_x,cmd_y,cmd_z,cmd_vx,cmd_vy,cmd_vz,yaw_rad,clearance_m,plan,anchor,latency_ms\n";
   for (const auto& p : r.trace) {
     os << p.t;
     for (const Vec3* v : {&p.position, &p.velocity, &p.command_position, &p.command_velocity})
       os << ',' << v->x() << ',' << v->y() << ',' << v->z();
-    os << ',' << p.yaw_rad << ',' << world.distance(p.position) << ',' << p.chosen_anchor << ','
-       << plan_kind(p.chosen_anchor) << ',' << p.planning_latency_ms << '\n';
+    // plan: where a new plan at this tick came from ("" when none); anchor: its lattice token or -1.
+    os << ',' << p.yaw_rad << ',' << world.distance(p.position) << ',' << (p.planned ? plan::to_string(p.source) : "")
+       << ',' << p.chosen_anchor << ',' << p.planning_latency_ms << '\n';
   }
   world::write_file_atomically(path, os.str());
 }
@@ -63,12 +59,13 @@ std::string find_model(const std::string& path) {
 void run_fly(const FlyArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const Config config = load_config(a.config);
-  plan::LearnedPlannerOptions po;
-  po.speed_mps = a.speed;
   // As saga eval flies NAME (or NAME+check with --check): the paper's selection or the depth check,
   // then the shared stop at the goal.
-  auto learned = plan::LearnedPlanner::from_file(find_model(a.model), po);
-  auto planner = plan::with_arrival(plan::with_check(std::move(learned), config, a.speed, a.check), config, a.speed);
+  const plan::FlightStackConfig stack = plan::read_flight_stack_config(config);
+  plan::PlannerSpec name;
+  name.base = find_model(a.model);
+  name.check = a.check;
+  auto planner = plan::wrap_flight_stack(plan::make_base_planner(name, stack, a.speed), name.check, stack, a.speed);
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
   sim::EpisodeConfig ec = sim::read_episode_config(config);

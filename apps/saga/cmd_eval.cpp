@@ -13,11 +13,7 @@
 #include "saga/bench/evaluation.hpp"
 #include "saga/bench/figures.hpp"
 #include "saga/core/error.hpp"
-#include "saga/plan/arrival_planner.hpp"
-#include "saga/plan/expert_planner.hpp"
-#include "saga/plan/learned_planner.hpp"
-#include "saga/plan/depth_check.hpp"
-#include "saga/plan/oracle_scored_planner.hpp"
+#include "saga/plan/flight_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
 
@@ -47,13 +43,6 @@ std::vector<std::string> split_names(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   if (out.empty()) throw error("--planners must name at least one planner");
   return out;
-}
-
-// Whether `name` ends with `suffix` (and has more before it); if so, removes it.
-bool strip_suffix(std::string& name, const std::string& suffix) {
-  if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) return false;
-  name.resize(name.size() - suffix.size());
-  return true;
 }
 
 // Beside the results: the command that made them and the configuration it ran with (every
@@ -95,30 +84,11 @@ void run_eval(const EvalArgs& a) {
   c.threads = a.threads;
   if (std::sscanf(a.shard.c_str(), "%d/%d", &c.shard_index, &c.shard_count) != 2)
     throw error("--shard must look like I/N, got '", a.shard, "'");
-  const auto make_planner = [&](std::string name, double speed) -> std::unique_ptr<plan::Planner> {
-    if (name == "expert") {  // privileged: the training cost on the true obstacle distances
-      plan::ExpertPlannerOptions e;
-      e.lattice = read_lattice(config);
-      e.limits = read_motion_limits(config);
-      e.weights = read_cost_weights(config);
-      e.speed_mps = speed;
-      return std::make_unique<plan::ExpertPlanner>(e);
-    }
-    plan::LearnedPlannerOptions o;
-    o.speed_mps = speed;
-    if (strip_suffix(name, "+oracle")) {  // NAME+oracle: the model's candidates, ranked on the true map
-      auto base = plan::LearnedPlanner::from_file(a.models_dir + "/" + name + ".pt", o);
-      const MotionLimits trained = base->training_limits();
-      return std::make_unique<plan::OracleScoredPlanner>(std::move(base), trained, read_cost_weights(config), speed);
-    }
-    return plan::LearnedPlanner::from_file(a.models_dir + "/" + name + ".pt", o);
-  };
-  // NAME+check: NAME with the depth check of section `check` whether or not it is enabled there.
-  // Every planner ends with the same terminal phase (section `arrival`).
-  const auto factory = [&](std::string name, double speed) {
-    const bool forced = strip_suffix(name, "+check");
-    auto base = make_planner(name, speed);
-    return plan::with_arrival(plan::with_check(std::move(base), config, speed, forced), config, speed);
+  // Every planner by its name's grammar (saga/plan/flight_stack.hpp), with the terminal phase of
+  // section `arrival`.
+  const plan::FlightStackConfig stack = plan::read_flight_stack_config(config, a.models_dir);
+  const auto factory = [&stack](const std::string& name, double speed) {
+    return plan::make_flight_planner(name, stack, speed);
   };
   // Fail early on a missing model, before any worker starts.
   for (const auto& n : c.planners) factory(n, c.speeds.front());

@@ -7,12 +7,13 @@
 #include <memory>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saga/core/error.hpp"
 #include "saga/model/model_config.hpp"
-#include "saga/plan/arrival_planner.hpp"
-#include "saga/plan/depth_check.hpp"
+#include "saga/plan/flight_stack.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/trainer.hpp"
@@ -143,12 +144,10 @@ struct PlanArgs {
   ConfigOptions config;
 };
 
-std::string json_vec(const Vec3& v) {
-  std::ostringstream os;
-  os.precision(9);
-  os << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
-  return os.str();
-}
+nlohmann::json json_vec(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+// A number, or null where it is not finite (JSON has no NaN or inf).
+nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 void run_plan(const PlanArgs& a) {
   const auto s = parse_numbers(a.state, "--state VX,VY,VZ,AX,AY,AZ", 6, 6);
@@ -162,7 +161,7 @@ void run_plan(const PlanArgs& a) {
   // fly it (the check's memory then holds this one frame).
   std::unique_ptr<plan::Planner> planner = std::move(learned);
   if (a.as_flown)
-    planner = plan::with_arrival(plan::with_check(std::move(planner), config, a.speed, /*force=*/true), config, a.speed);
+    planner = plan::wrap_flight_stack(std::move(planner), /*check=*/true, plan::read_flight_stack_config(config), a.speed);
   const world::DepthImage depth = world::read_depth_png_mm(a.depth);
   plan::PlanRequest req;
   req.depth = &depth;
@@ -173,44 +172,42 @@ void run_plan(const PlanArgs& a) {
   planner->reset();    // and the check forgets the warm-up's frame and turn
   const plan::PlanResult r = planner->plan(req);
   const int cols = net.model_config().lattice.cols;
-  std::ostringstream os;
-  os.precision(9);
-  os << "{\n  \"planner\": \"" << planner->name() << "\",\n  \"status\": \"" << plan::to_string(r.status) << "\",\n"
-     << "  \"speed_mps\": " << net.limits().max_speed_mps << ",\n  \"horizon_s\": " << net.horizon() << ",\n"
-     << "  \"latency_ms\": " << r.latency_ms << ",\n  \"chosen\": " << r.chosen << ",\n";
-  if (r.chosen >= 0) os << "  \"chosen_kind\": \"" << plan::anchor_kind(r.best().anchor) << "\",\n";
-  if (std::isfinite(r.look_yaw_rad)) os << "  \"look_yaw_deg\": " << rad2deg(r.look_yaw_rad) << ",\n";
-  os << "  \"candidates\": [\n";
-  for (size_t i = 0; i < r.candidates.size(); ++i) {
-    const auto& c = r.candidates[i];
-    os << "    {\"anchor\": " << c.anchor;
-    if (const std::string kind = plan::anchor_kind(c.anchor); kind != "candidate")
-      os << ", \"kind\": \"" << kind << "\"";
-    else
-      os << ", \"row\": " << c.anchor / cols << ", \"col\": " << c.anchor % cols;
-    os << ", \"score\": ";
-    if (std::isfinite(c.score))
-      os << c.score;
-    else
-      os << "null";  // the check's own manoeuvres have no predicted score
-    os << ", \"position\": " << json_vec(c.terminal_body.position) << ", \"velocity\": "
-       << json_vec(c.terminal_body.velocity) << ", \"acceleration\": " << json_vec(c.terminal_body.acceleration) << "}"
-       << (i + 1 < r.candidates.size() ? "," : "") << "\n";
+  nlohmann::ordered_json out;
+  out["planner"] = planner->name();
+  out["status"] = plan::to_string(r.status);
+  out["speed_mps"] = net.limits().max_speed_mps;
+  out["horizon_s"] = net.horizon();
+  out["latency_ms"] = r.latency_ms;
+  out["chosen"] = r.chosen;
+  if (r.chosen >= 0) out["chosen_source"] = plan::to_string(r.best().source);
+  if (std::isfinite(r.look_yaw_rad)) out["look_yaw_deg"] = rad2deg(r.look_yaw_rad);
+  nlohmann::ordered_json candidates = nlohmann::ordered_json::array();
+  for (const auto& c : r.candidates) {
+    nlohmann::ordered_json j;
+    j["source"] = plan::to_string(c.source);
+    if (c.source == plan::PlanSource::kLattice) {
+      j["anchor"] = c.anchor;
+      j["row"] = c.anchor / cols;
+      j["col"] = c.anchor % cols;
+    }
+    j["score"] = json_number(c.score);  // the check's own manoeuvres have no predicted score
+    j["position"] = json_vec(c.terminal_body.position);
+    j["velocity"] = json_vec(c.terminal_body.velocity);
+    j["acceleration"] = json_vec(c.terminal_body.acceleration);
+    candidates.push_back(j);
   }
-  os << "  ]";
+  out["candidates"] = candidates;
   if (r.chosen >= 0) {
     const auto& q = r.best().trajectory;
-    os << ",\n  \"trajectory\": {\"frame\": \"body\", \"duration_s\": " << q.duration()
-       << ", \"coefficients_increasing_powers\": [";
+    nlohmann::ordered_json coefficients = nlohmann::ordered_json::array();
     for (int k = 0; k < 3; ++k) {
-      os << (k ? ", " : "") << "[";
-      for (int m = 0; m < 6; ++m) os << (m ? ", " : "") << q.coeffs()(k, m);
-      os << "]";
+      nlohmann::ordered_json row = nlohmann::ordered_json::array();
+      for (int m = 0; m < 6; ++m) row.push_back(q.coeffs()(k, m));
+      coefficients.push_back(row);
     }
-    os << "]}";
+    out["trajectory"] = {{"frame", "body"}, {"duration_s", q.duration()}, {"coefficients_increasing_powers", coefficients}};
   }
-  os << "\n}\n";
-  std::cout << os.str();
+  std::cout << out.dump(2) << "\n";
 }
 
 }  // namespace

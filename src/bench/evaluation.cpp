@@ -7,7 +7,10 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <regex>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "saga/core/error.hpp"
 #include "saga/world/generators.hpp"
@@ -94,6 +97,7 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
 
 namespace {
 
+// A number for the CSV and the table: 10 significant digits.
 std::string num(double v) {
   std::ostringstream os;
   os.precision(10);
@@ -101,81 +105,81 @@ std::string num(double v) {
   return os.str();
 }
 
-// Value of "key": in a flat JSON object written by to_json_line.
-std::string field(const std::string& line, const std::string& key) {
-  const std::string k = "\"" + key + "\": ";
-  const auto p = line.find(k);
-  if (p == std::string::npos) throw error("episode record lacks '", key, "': ", line.substr(0, 80));
-  size_t s = p + k.size(), e = s;
-  if (line[s] == '"') {
-    e = line.find('"', s + 1);
-    return line.substr(s + 1, e - s - 1);
-  }
-  if (line[s] == '[') {
-    e = line.find("]]", s);
-    return line.substr(s, e + 2 - s);
-  }
-  while (e < line.size() && line[e] != ',' && line[e] != '}') ++e;
-  return line.substr(s, e - s);
-}
+// JSON has no NaN or inf: non-finite numbers are written as null and read back as NaN.
+nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); }
 
-double to_d(const std::string& s, const std::string& line) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str()) throw error("episode record: '", s, "' is not a number in ", line.substr(0, 80));
-  return v;
+double number_at(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw error("episode record lacks '", key, "'");
+  if (it->is_null()) return std::nan("");
+  if (!it->is_number()) throw error("episode record: '", key, "' is ", it->dump(), ", not a number");
+  return it->get<double>();
 }
 
 }  // namespace
 
 std::string to_json_line(const EpisodeRecord& r) {
-  std::ostringstream os;
-  os << "{\"planner\": \"" << r.planner << "\", \"speed\": " << num(r.speed) << ", \"episode\": " << r.episode
-     << ", \"map_seed\": " << r.map_seed << ", \"outcome\": \"" << sim::to_string(r.outcome) << "\""
-     << ", \"time_s\": " << num(r.metrics.time_s) << ", \"length_m\": " << num(r.metrics.length_m)
-     << ", \"avg_safety_m\": " << num(r.metrics.avg_clearance_m) << ", \"min_safety_m\": "
-     << num(r.metrics.min_clearance_m) << ", \"smoothness\": " << num(r.metrics.smoothness)
-     << ", \"latency_ms\": " << num(r.metrics.mean_latency_ms) << ", \"max_speed_mps\": "
-     << num(r.metrics.max_speed_mps) << ", \"anchor_switch_rate\": " << num(r.metrics.anchor_switch_rate)
-     << ", \"plans\": " << r.plans << ", \"sim_time_s\": " << num(r.sim_time_s)
-     << ", \"wall_s\": " << num(r.wall_s) << ", \"path\": [";
-  for (size_t i = 0; i < r.path.size(); ++i)
-    os << (i ? ", " : "") << "[" << num(r.path[i].x()) << ", " << num(r.path[i].y()) << ", " << num(r.path[i].z()) << "]";
-  os << (r.path.empty() ? "[]]" : "]") << "}";
-  return os.str();
+  nlohmann::ordered_json j;
+  j["planner"] = r.planner;
+  j["speed"] = number(r.speed);
+  j["episode"] = r.episode;
+  j["map_seed"] = r.map_seed;
+  j["outcome"] = sim::to_string(r.outcome);
+  j["time_s"] = number(r.metrics.time_s);
+  j["length_m"] = number(r.metrics.length_m);
+  j["avg_safety_m"] = number(r.metrics.avg_clearance_m);
+  j["min_safety_m"] = number(r.metrics.min_clearance_m);
+  j["smoothness"] = number(r.metrics.smoothness);
+  j["latency_ms"] = number(r.metrics.mean_latency_ms);
+  j["max_speed_mps"] = number(r.metrics.max_speed_mps);
+  j["anchor_switch_rate"] = number(r.metrics.anchor_switch_rate);
+  j["plans"] = r.plans;
+  j["sim_time_s"] = number(r.sim_time_s);
+  j["wall_s"] = number(r.wall_s);
+  nlohmann::ordered_json path = nlohmann::ordered_json::array();
+  for (const Vec3& p : r.path) path.push_back({number(p.x()), number(p.y()), number(p.z())});
+  j["path"] = path;
+  return j.dump();
 }
 
 EpisodeRecord from_json_line(const std::string& line) {
-  EpisodeRecord r;
-  r.planner = field(line, "planner");
-  r.speed = to_d(field(line, "speed"), line);
-  r.episode = static_cast<int>(to_d(field(line, "episode"), line));
-  r.map_seed = std::stoull(field(line, "map_seed"));
-  const std::string o = field(line, "outcome");
-  bool known = false;
-  for (auto oc : {sim::EpisodeOutcome::kSuccess, sim::EpisodeOutcome::kCollision, sim::EpisodeOutcome::kTimeout,
-                  sim::EpisodeOutcome::kLeftMap})
-    if (sim::to_string(oc) == o) r.outcome = oc, known = true;
-  if (!known) throw error("episode record: unknown outcome '", o, "'");
-  r.metrics.time_s = to_d(field(line, "time_s"), line);
-  r.metrics.length_m = to_d(field(line, "length_m"), line);
-  r.metrics.avg_clearance_m = to_d(field(line, "avg_safety_m"), line);
-  r.metrics.min_clearance_m = to_d(field(line, "min_safety_m"), line);
-  r.metrics.smoothness = to_d(field(line, "smoothness"), line);
-  r.metrics.mean_latency_ms = to_d(field(line, "latency_ms"), line);
-  r.metrics.max_speed_mps = to_d(field(line, "max_speed_mps"), line);
-  // Added later: records written before it read as NaN.
-  r.metrics.anchor_switch_rate = line.find("\"anchor_switch_rate\": ") == std::string::npos
-                                     ? std::nan("") : to_d(field(line, "anchor_switch_rate"), line);
-  r.plans = static_cast<int>(to_d(field(line, "plans"), line));
-  r.sim_time_s = to_d(field(line, "sim_time_s"), line);
-  r.wall_s = to_d(field(line, "wall_s"), line);
-  std::string path = field(line, "path");
-  for (size_t p = path.find('[', 1); p != std::string::npos; p = path.find('[', p + 1)) {
-    double x, y, z;
-    if (std::sscanf(path.c_str() + p, "[%lf, %lf, %lf]", &x, &y, &z) == 3) r.path.emplace_back(x, y, z);
+  // Records written before 2026-12-16 print non-finite numbers bare (inf, -inf, nan): read as null.
+  static const std::regex bare_non_finite(R"((:\s*|\[\s*|,\s*)-?(inf|nan)\b)");
+  nlohmann::json j = nlohmann::json::parse(std::regex_replace(line, bare_non_finite, "$1null"), nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw error("episode record is not a JSON object: ", line.substr(0, 80));
+  try {
+    EpisodeRecord r;
+    r.planner = j.at("planner").get<std::string>();
+    r.speed = number_at(j, "speed");
+    r.episode = j.at("episode").get<int>();
+    r.map_seed = j.at("map_seed").get<std::uint64_t>();
+    const std::string o = j.at("outcome").get<std::string>();
+    bool known = false;
+    for (auto oc : {sim::EpisodeOutcome::kSuccess, sim::EpisodeOutcome::kCollision, sim::EpisodeOutcome::kTimeout,
+                    sim::EpisodeOutcome::kLeftMap})
+      if (sim::to_string(oc) == o) r.outcome = oc, known = true;
+    if (!known) throw error("episode record: unknown outcome '", o, "'");
+    r.metrics.time_s = number_at(j, "time_s");
+    r.metrics.length_m = number_at(j, "length_m");
+    r.metrics.avg_clearance_m = number_at(j, "avg_safety_m");
+    r.metrics.min_clearance_m = number_at(j, "min_safety_m");
+    r.metrics.smoothness = number_at(j, "smoothness");
+    r.metrics.mean_latency_ms = number_at(j, "latency_ms");
+    r.metrics.max_speed_mps = number_at(j, "max_speed_mps");
+    // Added later: records written before it read as NaN.
+    r.metrics.anchor_switch_rate = j.contains("anchor_switch_rate") ? number_at(j, "anchor_switch_rate") : std::nan("");
+    r.plans = j.at("plans").get<int>();
+    r.sim_time_s = number_at(j, "sim_time_s");
+    r.wall_s = number_at(j, "wall_s");
+    for (const auto& p : j.at("path")) {
+      if (!p.is_array() || p.size() != 3) throw error("episode record: a path point is ", p.dump(), ", not [x, y, z]");
+      r.path.emplace_back(p[0].is_null() ? std::nan("") : p[0].get<double>(), p[1].is_null() ? std::nan("") : p[1].get<double>(),
+                          p[2].is_null() ? std::nan("") : p[2].get<double>());
+    }
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw error("episode record: ", e.what(), " in ", line.substr(0, 80));
   }
-  return r;
 }
 
 namespace {

@@ -33,30 +33,6 @@ ArrivalOptions read_arrival_options(const Config& config) {
   return o;
 }
 
-std::optional<Quintic> arrival_trajectory(const State& start, const Vec3& goal_body, const MotionLimits& limits,
-                                          const ArrivalOptions& options) {
-  State end;
-  end.position = goal_body;
-  // A start already beyond a limit (tracking overshoot) may keep to its own speed or acceleration.
-  const double v_limit = std::max(limits.max_speed_mps, start.velocity.norm());
-  const double a_limit = std::max(limits.max_accel_mps2, start.acceleration.norm());
-  // No duration shorter than the straight distance at full speed can stay within the speed limit.
-  const double step = options.duration_step_s;
-  const double lower = std::max(step, step * std::floor((goal_body - start.position).norm() / v_limit / step));
-  const auto sampled_within = [&](const Quintic& q) {  // a cheap necessary condition first
-    for (int k = 1; k < 8; ++k) {
-      const double t = q.duration() * k / 8;
-      if (q.velocity(t).norm() > v_limit || q.acceleration(t).norm() > a_limit) return false;
-    }
-    return true;
-  };
-  for (double T = lower; T <= options.max_duration_s + 1e-9; T += step) {
-    Quintic q(start, end, T);
-    if (sampled_within(q) && q.max_speed() <= v_limit && q.max_acceleration() <= a_limit) return q;
-  }
-  return std::nullopt;
-}
-
 ArrivalPlanner::ArrivalPlanner(std::unique_ptr<Planner> base, const ArrivalOptions& options,
                                const MotionLimits& flight_limits, const world::CameraConfig& camera)
     : base_(std::move(base)), options_(options), limits_(flight_limits), camera_(camera) {
@@ -74,11 +50,13 @@ PlanResult ArrivalPlanner::plan(const PlanRequest& r) {
     State start;
     start.velocity = r.velocity_body;
     start.acceleration = r.accel_body;
-    if (auto q = arrival_trajectory(start, r.goal_body, limits_, options_);
-        q && path_clear_in_depth(*q, *r.depth, camera_, options_.clearance_m, options_.blind_radius_m)) {
+    if (auto q = arrival_trajectory(start, r.goal_body, limits_, options_.search());
+        q && check_path_in_depth(*q, *r.depth, camera_, options_.clearance_m, options_.blind_radius_m) ==
+                 PathVerdict::kClear) {
       PlanResult result;
       Candidate c;
-      c.anchor = kArrivalAnchor;
+      c.source = PlanSource::kArrival;
+      c.anchor = -1;
       c.terminal_body.position = r.goal_body;
       c.trajectory = *q;
       result.candidates.push_back(c);
@@ -91,13 +69,6 @@ PlanResult ArrivalPlanner::plan(const PlanRequest& r) {
   // The whole step, the arrival check included.
   result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
-}
-
-std::unique_ptr<Planner> with_arrival(std::unique_ptr<Planner> base, const Config& config, double speed_mps) {
-  const ArrivalOptions options = read_arrival_options(config);
-  if (!options.enabled) return base;
-  return std::make_unique<ArrivalPlanner>(std::move(base), options, flight_limits(config, speed_mps),
-                                          world::read_camera(config));
 }
 
 }  // namespace saga::plan

@@ -9,13 +9,11 @@
 namespace saga::plan {
 
 ExpertPlanner::ExpertPlanner(const ExpertPlannerOptions& options) : options_(options), lattice_(options.lattice) {
-  options_.limits.validate();
-  if (options_.speed_mps < 0.0 || !std::isfinite(options_.speed_mps))
-    throw error("expert planner speed must be >= 0 m/s (0 = training speed), got ", options_.speed_mps);
   if (options_.refine_steps < 1 || options_.radius_u.empty() || options_.speed_u.empty())
     throw error("expert planner needs at least one refinement step, radius and speed");
-  ratio_ = options_.speed_mps > 0.0 ? options_.speed_mps / options_.limits.max_speed_mps : 1.0;
-  limits_ = options_.limits.scaled(ratio_);
+  const SpeedScale scale = SpeedScale::of(options_.limits, options_.speed_mps);
+  ratio_ = scale.ratio;
+  limits_ = scale.limits;
   horizon_train_s_ = horizon_s(options_.lattice, options_.limits);
   horizon_s_ = horizon_train_s_ / ratio_;
 }
@@ -23,10 +21,7 @@ ExpertPlanner::ExpertPlanner(const ExpertPlannerOptions& options) : options_(opt
 PlanResult ExpertPlanner::plan(const PlanRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   if (r.world == nullptr) throw error("the expert planner needs the simulator's world (PlanRequest::world)");
-  if (!r.velocity_body.allFinite() || !r.accel_body.allFinite() || !r.goal_body.allFinite() ||
-      !r.position_world.allFinite() || !r.R_wb.allFinite())
-    throw error("expert planner: the vehicle state, pose and goal must be finite");
-  if (r.goal_body.norm() < 1e-3) throw error("goal is at the vehicle (", r.goal_body.norm(), " m away): nothing to plan");
+  validate(r, 0, 0);  // the expert reads the world, not the depth image
   const world::World& world = *r.world;
   const auto distance = [&world](const Vec3& p) { return world.distance(p); };
 

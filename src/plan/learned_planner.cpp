@@ -12,11 +12,12 @@ namespace saga::plan {
 LearnedPlanner::LearnedPlanner(model::PlannerNet net, const LearnedPlannerOptions& options)
     : net_(std::move(net)), options_(options), lattice_(net_->config().lattice) {
   const auto& mc = net_->config();
-  if (options_.speed_mps < 0.0 || !std::isfinite(options_.speed_mps))
-    throw error("planner speed must be >= 0 m/s (0 = training speed), got ", options_.speed_mps);
-  const double ratio = options_.speed_mps > 0.0 ? options_.speed_mps / mc.limits.max_speed_mps : 1.0;
-  limits_ = mc.limits.scaled(ratio);
-  horizon_s_ = horizon_s(mc.lattice, mc.limits) / ratio;
+  const SpeedScale scale = SpeedScale::of(mc.limits, options_.speed_mps);
+  limits_ = scale.limits;
+  horizon_s_ = horizon_s(mc.lattice, mc.limits) / scale.ratio;
+  // The network sees the state normalised at the training speed: scaled back by the ratio the
+  // limits carry.
+  state_ratio_ = limits_.max_speed_mps / mc.limits.max_speed_mps;
   net_->eval();
   depth_buffer_ = torch::empty({1, 1, mc.input_height, mc.input_width}, torch::kFloat32);
 }
@@ -31,25 +32,9 @@ std::string LearnedPlanner::name() const { return model::to_string(net_->config(
 PlanResult LearnedPlanner::plan(const PlanRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& mc = net_->config();
-  if (r.depth == nullptr) throw error("plan request has no depth image");
+  validate(r, mc.input_width, mc.input_height);
   const world::DepthImage& d = *r.depth;
-  if (d.width != mc.input_width || d.height != mc.input_height ||
-      d.depth.size() != static_cast<size_t>(d.width) * d.height)
-    throw error("depth image is ", d.width, "x", d.height, ", the model expects ", mc.input_width, "x", mc.input_height);
-  for (size_t k = 0; k < d.depth.size(); ++k) {
-    const float v = d.depth[k];
-    if (std::isnan(v) || v == -std::numeric_limits<float>::infinity() || v < 0.0f)
-      throw error("depth pixel ", k % d.width, ",", k / d.width, " is ", v,
-                  " (expected a depth >= 0 m, or +inf for no return)");
-  }
-  if (!r.velocity_body.allFinite() || !r.accel_body.allFinite())
-    throw error("vehicle state must be finite: velocity (", r.velocity_body.transpose(), "), acceleration (",
-                r.accel_body.transpose(), ")");
-  if (!r.goal_body.allFinite()) throw error("goal must be finite, got (", r.goal_body.transpose(), ")");
-  if (r.goal_body.norm() < 1e-3) throw error("goal is at the vehicle (", r.goal_body.norm(), " m away): nothing to plan");
-
-  // The network sees the state normalised at the training speed: scale it back by the ratio.
-  const double ratio = limits_.max_speed_mps / mc.limits.max_speed_mps;
+  const double ratio = state_ratio_;
   const Observation o = normalize_observation(r.velocity_body / ratio, r.accel_body / (ratio * ratio), r.goal_body,
                                               mc.limits, mc.goal_scale_m);
   model::depth_into_tensor(d.depth.data(), d.width, d.height, mc.max_depth_m, depth_buffer_.data_ptr<float>());

@@ -12,9 +12,7 @@ OracleScoredPlanner::OracleScoredPlanner(std::unique_ptr<Planner> base, const Mo
                                          const CostWeights& weights, double speed_mps)
     : base_(std::move(base)), weights_(weights) {
   if (!base_) throw error("the oracle-scored planner needs a base planner");
-  training_limits.validate();
-  if (speed_mps < 0.0 || !std::isfinite(speed_mps)) throw error("planner speed must be >= 0 m/s, got ", speed_mps);
-  ratio_ = speed_mps > 0.0 ? speed_mps / training_limits.max_speed_mps : 1.0;
+  ratio_ = SpeedScale::of(training_limits, speed_mps).ratio;
 }
 
 PlanResult OracleScoredPlanner::plan(const PlanRequest& r) {

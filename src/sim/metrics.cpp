@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include "saga/core/error.hpp"
 #include "saga/plan/planner.hpp"
@@ -16,20 +18,22 @@ FlightMetrics compute_metrics(const std::vector<TracePoint>& trace, const world:
   m.min_clearance_m = std::numeric_limits<double>::infinity();
   int planned = 0;
   double latency_sum = 0.0;
-  int previous_anchor = -1, switches = 0, decisions = 0;
+  std::optional<std::pair<plan::PlanSource, int>> previous;
+  int switches = 0, decisions = 0;
   for (size_t k = 0; k < trace.size(); ++k) {
     const TracePoint& p = trace[k];
     const double d = world.obstacle_distance(p.position);  // Avg./Min. Safety: not the ground
     clearance_sum += d;
     m.min_clearance_m = std::min(m.min_clearance_m, d);
     m.max_speed_mps = std::max(m.max_speed_mps, p.velocity.norm());
-    if (p.chosen_anchor >= 0) {
-      if (p.chosen_anchor != plan::kArrivalAnchor) {  // the planner's own plans, not the shared stop
+    if (p.planned) {
+      if (p.source != plan::PlanSource::kArrival) {  // the planner's own plans, not the shared stop
         ++planned;
         latency_sum += p.planning_latency_ms;
       }
-      if (previous_anchor >= 0 && p.chosen_anchor != previous_anchor) ++switches;
-      previous_anchor = p.chosen_anchor;
+      const std::pair<plan::PlanSource, int> choice(p.source, p.chosen_anchor);
+      if (previous && choice != *previous) ++switches;
+      previous = choice;
       ++decisions;
     }
     if (k > 0) {

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -34,7 +35,7 @@ EvalConfig config() {
 }
 
 std::string without_wall_time(std::string s) {
-  const auto p = s.find("\"wall_s\": ");
+  const auto p = s.find("\"wall_s\":");
   const auto e = s.find(',', p);
   return s.erase(p, e - p);
 }
@@ -69,13 +70,32 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
     EXPECT_EQ(to_json_line(back), to_json_line(r));
   }
   EXPECT_THROW(from_json_line("{\"planner\": \"x\"}"), Error);
-  // A record written before anchor_switch_rate existed still reads, the rate as NaN.
-  std::string old = to_json_line(records.front());
-  const auto at = old.find(", \"anchor_switch_rate\": ");
-  ASSERT_NE(at, std::string::npos);
-  old.erase(at, old.find(", \"plans\": ") - at);
-  EXPECT_TRUE(std::isnan(from_json_line(old).metrics.anchor_switch_rate));
-  EXPECT_EQ(from_json_line(old).plans, records.front().plans);
+  EXPECT_THROW(from_json_line("not json"), Error);
+  EXPECT_THROW(from_json_line("[1, 2]"), Error);
+  std::string wrong = to_json_line(records.front());
+  wrong.replace(wrong.find("\"plans\":"), 8, "\"plans\":\"x\",\"_\":");
+  EXPECT_THROW(from_json_line(wrong), Error);
+  // A record as written before 2026-12-16 (", "-separated, 10 digits, a bare inf on a map with no
+  // obstacles, no anchor_switch_rate): still read, the rate and the inf as NaN.
+  const std::string old =
+      "{\"planner\": \"saga\", \"speed\": 2, \"episode\": 3, \"map_seed\": 1003, \"outcome\": \"success\", "
+      "\"time_s\": 41.5, \"length_m\": 70.01234567, \"avg_safety_m\": inf, \"min_safety_m\": inf, "
+      "\"smoothness\": 1.25, \"latency_ms\": 0.9, \"max_speed_mps\": 2.1, \"plans\": 1245, \"sim_time_s\": 41.5, "
+      "\"wall_s\": 3.2, \"path\": [[-35, 0, 1.5], [-34.5, 0.1, 1.5]]}";
+  const EpisodeRecord o = from_json_line(old);
+  EXPECT_EQ(o.planner, "saga");
+  EXPECT_EQ(o.map_seed, 1003u);
+  EXPECT_EQ(o.plans, 1245);
+  EXPECT_DOUBLE_EQ(o.metrics.length_m, 70.01234567);
+  EXPECT_TRUE(std::isnan(o.metrics.anchor_switch_rate));
+  EXPECT_TRUE(std::isnan(o.metrics.avg_clearance_m));
+  ASSERT_EQ(o.path.size(), 2u);
+  EXPECT_EQ(o.path[1], Vec3(-34.5, 0.1, 1.5));
+  // What is written is JSON: no bare non-finite numbers.
+  EpisodeRecord r = records.front();
+  r.metrics.min_clearance_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(to_json_line(r).find("inf"), std::string::npos);
+  EXPECT_NE(to_json_line(r).find("\"min_safety_m\":null"), std::string::npos);
   const std::string table = results_table_markdown(records);
   EXPECT_NE(table.find("| Velocity | Metric | goal | straight |"), std::string::npos) << table;
   EXPECT_NE(table.find("Success Rate"), std::string::npos);

@@ -74,12 +74,12 @@ for key in '"chosen"' '"candidates"' '"coefficients_increasing_powers"' '"latenc
 done
 [ "$(grep -c '"anchor"' "$work/plan.json")" -eq 15 ] || fail "plan JSON must list 15 candidates"
 grep -q '"speed_mps": 3' "$work/plan.json" || fail "speed not applied"
-grep -q '"chosen_kind": "candidate"' "$work/plan.json" || fail "plain plan must choose a lattice candidate"
+grep -q '"chosen_source": "lattice"' "$work/plan.json" || fail "plain plan must choose a lattice candidate"
 # As flown: the same network through the depth check and the arrival stop.
 "$saga" plan --model "$work/run/model.pt" --depth "$work/depth.png" --state 2,0,0,0,0,0 --goal 20,0,0 --speed 3 \
   --as-flown > "$work/flown.json" 2> "$work/plan.err" || fail "plan --as-flown: $(cat "$work/plan.err")"
 grep -q '"planner": "saga+check' "$work/flown.json" || fail "plan --as-flown did not fly the check: $(head -3 "$work/flown.json")"
-grep -Eq '"chosen_kind": "(candidate|escape|brake)"' "$work/flown.json" || fail "plan --as-flown names no choice"
+grep -Eq '"chosen_source": "(lattice|escape|brake)"' "$work/flown.json" || fail "plan --as-flown names no choice"
 [ "$(grep -c '"row"' "$work/flown.json")" -eq 15 ] || fail "plan --as-flown must list the 15 lattice candidates"
 if grep -qi 'nan\|inf' "$work/flown.json"; then fail "plan --as-flown wrote a number JSON cannot hold"; fi
 if "$saga" plan --model "$work/run/model.pt" --depth "$work/depth.png" --goal 20,0,0 --as-flown \

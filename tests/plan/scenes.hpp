@@ -3,10 +3,22 @@
 #include <algorithm>
 
 #include "saga/core/quintic.hpp"
+#include "saga/plan/depth_frame.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/geometric_world.hpp"
 
 namespace saga::plan::testing {
+
+inline bool clear(PathVerdict v) { return v == PathVerdict::kClear; }
+
+// A straight path at constant speed from the origin to `end`.
+inline Quintic straight(const Vec3& end, double speed = 3.0) {
+  State s, e;
+  s.velocity = speed * end.normalized();
+  e.position = end;
+  e.velocity = speed * end.normalized();
+  return Quintic(s, e, end.norm() / speed);
+}
 
 // A pillar map with the camera at the origin, looking along world x at 1.5 m.
 struct Scene {

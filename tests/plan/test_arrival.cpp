@@ -16,6 +16,7 @@ namespace {
 
 using testing::sampled_max;
 using testing::Scene;
+using testing::clear;
 
 TEST(ArrivalTrajectory, FromRestMatchesTheClosedFormMinimumJerkDuration) {
   // Rest to rest over D in T: peak speed 15 D / (8 T), peak acceleration 10 D / (sqrt(3) T^2).
@@ -24,7 +25,7 @@ TEST(ArrivalTrajectory, FromRestMatchesTheClosedFormMinimumJerkDuration) {
     for (const MotionLimits& lim : {MotionLimits{2.0, 0.67}, MotionLimits{4.0, 2.67}, MotionLimits{6.0, 6.0}}) {
       const double T_exact = std::max(15.0 * D / (8.0 * lim.max_speed_mps),
                                       std::sqrt(10.0 * D / (std::sqrt(3.0) * lim.max_accel_mps2)));
-      const auto q = arrival_trajectory(State{}, Vec3(D, 0, 0), lim, o);
+      const auto q = arrival_trajectory(State{}, Vec3(D, 0, 0), lim, o.search());
       ASSERT_TRUE(q.has_value());
       EXPECT_GE(q->duration(), T_exact - 1e-9) << D;
       EXPECT_LT(q->duration(), T_exact + o.duration_step_s + 1e-9) << D;
@@ -41,7 +42,7 @@ TEST(ArrivalTrajectory, EndsAtTheGoalAtRestWithinLimitsAndNoGridDurationIsShorte
     if (s.velocity.norm() > 4.0) s.velocity *= 3.9 / s.velocity.norm();
     s.acceleration = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5));
     const Vec3 goal(rng.uniform(-2, 7), rng.uniform(-4, 4), rng.uniform(-0.5, 0.5));
-    const auto q = arrival_trajectory(s, goal, lim, o);
+    const auto q = arrival_trajectory(s, goal, lim, o.search());
     ASSERT_TRUE(q.has_value()) << trial;
     const State end = q->state(q->duration());
     EXPECT_LT((end.position - goal).norm(), 1e-9);
@@ -62,41 +63,41 @@ TEST(ArrivalTrajectory, EndsAtTheGoalAtRestWithinLimitsAndNoGridDurationIsShorte
 Quintic straight_to(const Vec3& goal_body, double speed = 3.0) {
   State s;
   s.velocity = speed * goal_body.normalized();
-  return *arrival_trajectory(s, goal_body, MotionLimits{4.0, 2.67}, ArrivalOptions{});
+  return *arrival_trajectory(s, goal_body, MotionLimits{4.0, 2.67});
 }
 
 TEST(PathClearInDepth, ClosedFormCases) {
   Scene open;
-  EXPECT_TRUE(path_clear_in_depth(straight_to(Vec3(6, 0, 0)), open.depth(), open.camera, 0.5, 1.0));
-  EXPECT_TRUE(path_clear_in_depth(straight_to(Vec3(6, 2, 0)), open.depth(), open.camera, 0.5, 1.0));
+  EXPECT_TRUE(clear(check_path_in_depth(straight_to(Vec3(6, 0, 0)), open.depth(), open.camera, 0.5, 1.0)));
+  EXPECT_TRUE(clear(check_path_in_depth(straight_to(Vec3(6, 2, 0)), open.depth(), open.camera, 0.5, 1.0)));
   // The ground, 1.5 m below: a path down to 0.8 m keeps 0.5 m of it (it is not clear at 0.3 m).
-  EXPECT_TRUE(path_clear_in_depth(straight_to(Vec3(6, 0, -0.7)), open.depth(), open.camera, 0.5, 1.0));
-  EXPECT_FALSE(path_clear_in_depth(straight_to(Vec3(6, 0, -1.2)), open.depth(), open.camera, 0.5, 1.0));
+  EXPECT_TRUE(clear(check_path_in_depth(straight_to(Vec3(6, 0, -0.7)), open.depth(), open.camera, 0.5, 1.0)));
+  EXPECT_FALSE(clear(check_path_in_depth(straight_to(Vec3(6, 0, -1.2)), open.depth(), open.camera, 0.5, 1.0)));
   // Out of view: to the side (the camera sees +-45 deg) or behind.
-  EXPECT_FALSE(path_clear_in_depth(straight_to(Vec3(1, 5, 0)), open.depth(), open.camera, 0.5, 1.0));
-  EXPECT_FALSE(path_clear_in_depth(straight_to(Vec3(-5, 0, 0), 0.0), open.depth(), open.camera, 0.5, 1.0));
+  EXPECT_FALSE(clear(check_path_in_depth(straight_to(Vec3(1, 5, 0)), open.depth(), open.camera, 0.5, 1.0)));
+  EXPECT_FALSE(clear(check_path_in_depth(straight_to(Vec3(-5, 0, 0), 0.0), open.depth(), open.camera, 0.5, 1.0)));
   // A pillar on the straight line; beside it with 0.35 m and with 0.75 m of surface clearance.
   for (double gap : {-1.0, 0.35, 0.75}) {
     Scene s;
     const double r = 0.3;
     s.pillar(4.0, gap < 0 ? 0.0 : gap + r, r);
-    EXPECT_EQ(path_clear_in_depth(straight_to(Vec3(6, 0, 0)), s.depth(), s.camera, 0.5, 1.0), gap > 0.5) << gap;
+    EXPECT_EQ(clear(check_path_in_depth(straight_to(Vec3(6, 0, 0)), s.depth(), s.camera, 0.5, 1.0)), gap > 0.5) << gap;
   }
   // A goal hidden behind a wide pillar: the space there is unseen.
   Scene wall;
   wall.pillar(7.0, 0.0, 1.0);
-  EXPECT_FALSE(path_clear_in_depth(straight_to(Vec3(8.5, 0, 0)), wall.depth(), wall.camera, 0.5, 1.0));
+  EXPECT_FALSE(clear(check_path_in_depth(straight_to(Vec3(8.5, 0, 0)), wall.depth(), wall.camera, 0.5, 1.0)));
   // A pillar beside the vehicle, out of view, more than the clearance from the path.
   Scene beside;
   beside.pillar(0.0, 1.0, 0.3);
-  EXPECT_TRUE(path_clear_in_depth(straight_to(Vec3(6, 0, 0)), beside.depth(), beside.camera, 0.5, 1.0));
+  EXPECT_TRUE(clear(check_path_in_depth(straight_to(Vec3(6, 0, 0)), beside.depth(), beside.camera, 0.5, 1.0)));
   // A wrong image is an error that names both sizes.
   world::DepthImage small;
   small.width = 80;
   small.height = 48;
   small.depth.assign(80 * 48, world::DepthImage::kNoHit);
   try {
-    path_clear_in_depth(straight_to(Vec3(6, 0, 0)), small, open.camera, 0.5, 1.0);
+    clear(check_path_in_depth(straight_to(Vec3(6, 0, 0)), small, open.camera, 0.5, 1.0));
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("80x48"), std::string::npos) << e.what();
@@ -122,9 +123,9 @@ TEST(PathClearInDepth, AClearPathKeepsItsClearanceOnTheTrueMapOverSeededScenes) 
     State st;
     st.velocity = Vec3(rng.uniform(0.5, 4), rng.uniform(-1, 1), rng.uniform(-0.3, 0.3));
     const Vec3 goal(rng.uniform(2, 7.5), rng.uniform(-3, 3), rng.uniform(-0.4, 0.4));
-    const auto q = arrival_trajectory(st, goal, MotionLimits{4.0, 2.67}, ArrivalOptions{});
+    const auto q = arrival_trajectory(st, goal, MotionLimits{4.0, 2.67});
     ASSERT_TRUE(q.has_value());
-    if (!path_clear_in_depth(*q, s.depth(), s.camera, clearance, 1.0)) continue;
+    if (!clear(check_path_in_depth(*q, s.depth(), s.camera, clearance, 1.0))) continue;
     ++passed;
     const Mat3 R = world_from_body(s.pose);
     for (int k = 0; k <= 200; ++k) {
@@ -168,7 +169,7 @@ TEST(ArrivalPlanner, StopsAtAVisibleGoalWithinItsRadiusAndLeavesEverythingElseTo
   r.goal_body = Vec3(6, 0.5, 0);
   PlanResult res = p.plan(r);
   ASSERT_EQ(res.status, PlanStatus::kOk);
-  EXPECT_EQ(res.best().anchor, kArrivalAnchor);
+  EXPECT_EQ(res.best().source, PlanSource::kArrival);
   EXPECT_LT((res.best().trajectory.position(res.best().trajectory.duration()) - r.goal_body).norm(), 1e-9);
   EXPECT_LT(res.best().trajectory.velocity(0).x() - 3.0, 1e-12);
   EXPECT_GE(res.latency_ms, 0.0);
@@ -197,10 +198,6 @@ TEST(ArrivalOptions, ConfigReaderChecksItsFields) {
   EXPECT_NE(message("arrival: {radius_m: -1}").find("arrival.radius_m"), std::string::npos);
   EXPECT_NE(message("arrival: {clearance: 1}").find("unknown key 'clearance'"), std::string::npos);
   EXPECT_NE(message("arrival: {max_duration_s: .nan}").find("max_duration_s"), std::string::npos);
-  // with_arrival: disabled leaves the base as it is.
-  auto base = std::make_unique<FixedPlanner>();
-  Planner* raw = base.get();
-  EXPECT_EQ(with_arrival(std::move(base), c, 4.0).get(), raw);
 }
 
 }  // namespace

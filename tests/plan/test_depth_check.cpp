@@ -15,81 +15,10 @@
 namespace saga::plan {
 namespace {
 
+using testing::clear;
 using testing::sampled_max;
 using testing::Scene;
-
-TEST(Brake, StraightStopMatchesTheClosedForm) {
-  // From v0, decelerating at A from t = 0 to rest with zero acceleration: the speed is the cubic
-  // v0 (1 - x s + (2x - 3) s^2 + (2 - x) s^3), s = t / T, x = A T / v0, whose deceleration stays
-  // within A exactly when x >= 3/2; the stop lies v0 T / 2 - A T^2 / 12 ahead (0.5625 v0^2 / A at
-  // the shortest T, against 0.5 for a constant deceleration). Near rest A is |v0| / 0.25 s.
-  for (double v0 : {0.3, 2.0, 4.0})
-    for (double a_max : {0.67, 2.67, 6.0}) {
-      State s;
-      s.velocity = Vec3(v0, 0, 0);
-      s.acceleration = Vec3(0.5, 0.2, 0);  // replaced by the brake's own
-      const Quintic q = brake_trajectory(s, a_max);
-      const double A = std::min(a_max, v0 / 0.25);
-      const double T_exact = 1.5 * v0 / A;
-      EXPECT_GE(q.duration(), T_exact - 1e-9) << v0 << " " << a_max;
-      EXPECT_LT(q.duration(), T_exact + 0.05 + 1e-9) << v0 << " " << a_max;
-      const double T = q.duration();
-      EXPECT_NEAR(q.position(T).x(), v0 * T / 2 - A * T * T / 12, 1e-9);
-      EXPECT_NEAR(q.acceleration(0).x(), -A, 1e-9);
-      EXPECT_NEAR(q.acceleration(0).y(), 0.0, 1e-12);
-      for (int k = 0; k <= 100; ++k) EXPECT_GE(q.velocity(T * k / 100).x(), -1e-9);  // never backwards
-    }
-}
-
-TEST(Brake, EndsAtRestWithinTheLimitAndNoGridDurationIsShorter) {
-  Rng rng(5);
-  for (int trial = 0; trial < 40; ++trial) {
-    State s;
-    s.velocity = Vec3(rng.uniform(0, 4), rng.uniform(-1.5, 1.5), rng.uniform(-0.5, 0.5));
-    s.acceleration = Vec3(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-0.5, 0.5));
-    const double a_max = std::min(2.67, s.velocity.norm() / 0.25);  // A
-    const Quintic q = brake_trajectory(s, 2.67);
-    const State end = q.state(q.duration());
-    EXPECT_LT(end.velocity.norm(), 1e-9);
-    EXPECT_LT(end.acceleration.norm(), 1e-9);
-    EXPECT_LT((q.state(0).velocity - s.velocity).norm(), 1e-12);
-    EXPECT_LE(sampled_max(q, true), a_max * (1 + 1e-6)) << trial;
-    // The same stop one grid step shorter breaks the limit.
-    State from = q.state(0);
-    const double T = q.duration() - 0.05;
-    if (T > 1e-6) {
-      State stop;
-      stop.position = from.velocity * (T / 2) + from.acceleration * (T * T / 12);
-      EXPECT_GT(sampled_max(Quintic(from, stop, T), true), a_max * (1 + 1e-6)) << trial;
-    }
-  }
-  EXPECT_THROW(brake_trajectory(State{}, 0.0), Error);
-  State bad;
-  bad.velocity.x() = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(brake_trajectory(bad, 2.0), Error);
-}
-
-Quintic straight(const Vec3& end, double speed = 3.0) {
-  State s, e;
-  s.velocity = speed * end.normalized();
-  e.position = end;
-  e.velocity = speed * end.normalized();
-  return Quintic(s, e, end.norm() / speed);
-}
-
-TEST(DepthFrameCheck, OneFrameForManyPathsAgreesWithTheSingleCheck) {
-  Rng rng(21);
-  for (int scene = 0; scene < 30; ++scene) {
-    Scene s;
-    for (int k = 0; k < 6; ++k) s.pillar(rng.uniform(2, 12), rng.uniform(-6, 6), rng.uniform(0.15, 0.5));
-    const world::DepthImage d = s.depth();
-    const DepthFrameCheck frame(d, s.camera);
-    for (int k = 0; k < 10; ++k) {
-      const Quintic q = straight(Vec3(rng.uniform(2, 10), rng.uniform(-5, 5), rng.uniform(-0.8, 0.8)));
-      EXPECT_EQ(frame.path_clear(q, 0.5, 1.0), path_clear_in_depth(q, d, s.camera, 0.5, 1.0));
-    }
-  }
-}
+using testing::straight;
 
 // Candidates scored as given, chosen by their lowest score.
 class ScriptedPlanner final : public Planner {
@@ -123,10 +52,10 @@ TEST(DepthFrameCheck, ReachLimitsHowFarAlongThePathItMustBeClear) {
   const world::DepthImage d = s.depth();
   const DepthFrameCheck frame(d, s.camera);
   const Quintic q = straight(Vec3(10, 0, 0));
-  EXPECT_FALSE(frame.path_clear(q, 0.5, 1.0));
-  EXPECT_TRUE(frame.path_clear(q, 0.5, 1.0, 6.0));
-  EXPECT_FALSE(frame.path_clear(q, 0.5, 1.0, 6.5));
-  EXPECT_TRUE(path_clear_in_depth(q, d, s.camera, 0.5, 1.0, 6.0));
+  EXPECT_FALSE(clear(frame.check(q, 0.5, 1.0)));
+  EXPECT_TRUE(clear(frame.check(q, 0.5, 1.0, 6.0)));
+  EXPECT_FALSE(clear(frame.check(q, 0.5, 1.0, 6.5)));
+  EXPECT_TRUE(clear(check_path_in_depth(q, d, s.camera, 0.5, 1.0, 6.0)));
   // Through the checked planner: reach_m beyond the brake's stop. At 3 m/s with 2.67 m/s^2 the
   // brake stops in 3 * T / 2 - 2.67 T^2 / 12 with T the grid duration; 3 m beyond that is short
   // of the pillar, so the blocked path is flown rather than an escape.
@@ -174,7 +103,7 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   CheckedPlanner escaping(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{ends[0]}),
                           per_frame, s.camera, lim);
   res = escaping.plan(r);
-  ASSERT_EQ(res.best().anchor, kEscapeAnchor);
+  ASSERT_EQ(res.best().source, PlanSource::kEscape);
   const Quintic& e = res.best().trajectory;
   State now;
   now.velocity = r.velocity_body;
@@ -183,7 +112,7 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   EXPECT_GT(std::abs(e.position(e.duration()).y()), 0.5);  // aside, not through the pillar
   EXPECT_LT(e.velocity(e.duration()).norm(), 1e-9);
   EXPECT_LE(e.max_acceleration(), lim.max_accel_mps2 + 1e-9);
-  EXPECT_TRUE(path_clear_in_depth(e, d, s.camera, 0.5, 1.0));
+  EXPECT_TRUE(clear(check_path_in_depth(e, d, s.camera, 0.5, 1.0)));
 
   // A wall ahead leaves no escape: the brake, at rest straight ahead.
   Scene walled;
@@ -191,7 +120,7 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   const world::DepthImage dw = walled.depth();
   r.depth = &dw;
   res = escaping.plan(r);
-  ASSERT_EQ(res.best().anchor, kBrakeAnchor);
+  ASSERT_EQ(res.best().source, PlanSource::kBrake);
   EXPECT_LT(res.best().trajectory.velocity(res.best().trajectory.duration()).norm(), 1e-9);
   EXPECT_NEAR(res.best().trajectory.position(res.best().trajectory.duration()).y(), 0.0, 1e-9);
   // Braking, it asks to look look_deg towards the more open half: the wall ends 1.5 m left of
@@ -204,7 +133,7 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   EXPECT_NEAR(res.look_yaw_rad, deg2rad(CheckOptions{}.look_deg) * open_side(dw, dw.height / 6, 20.0), 1e-12);
   r.depth = &dl;
   res = escaping.plan(r);
-  ASSERT_EQ(res.best().anchor, kBrakeAnchor);
+  ASSERT_EQ(res.best().source, PlanSource::kBrake);
   EXPECT_NEAR(res.look_yaw_rad, deg2rad(60.0), 1e-12);
   Scene open_right = open_left;
   for (auto& o : open_right.spec.obstacles) {
@@ -214,7 +143,7 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
   const world::DepthImage dr = open_right.depth();
   r.depth = &dr;
   res = escaping.plan(r);
-  ASSERT_EQ(res.best().anchor, kBrakeAnchor);
+  ASSERT_EQ(res.best().source, PlanSource::kBrake);
   EXPECT_NEAR(res.look_yaw_rad, -deg2rad(60.0), 1e-12);
   // Not when something is clear, nor with look_deg 0.
   r.depth = &d;
@@ -225,7 +154,7 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
                        s.camera, lim);
   r.depth = &dl;
   res = still.plan(r);
-  EXPECT_EQ(res.best().anchor, kBrakeAnchor);
+  EXPECT_EQ(res.best().source, PlanSource::kBrake);
   EXPECT_TRUE(std::isnan(res.look_yaw_rad));
   r.depth = &dw;
 
@@ -290,77 +219,6 @@ TEST(CheckedPlanner, KeepsTurningTheWayItBeganWhileItBrakes) {
   }
 }
 
-TEST(NearField, HoldsAPathsFirstMetresToTheClearanceOrToNoCloserThanNow) {
-  // A thin pole of points, vertical through (0, y0), from z = -1 to 1 every 0.05 m: a point's
-  // distance to the nearest is at most 0.025 m more than to the pole's axis.
-  const auto pole = [](double x0, double y0) {
-    std::vector<Vec3> p;
-    for (int k = -20; k <= 20; ++k) p.emplace_back(x0, y0, 0.05 * k);
-    return NearField(p);
-  };
-  Rng rng(3);
-  const NearField right = pole(0.0, -0.8);
-  for (int k = 0; k < 50; ++k) {
-    const Vec3 p(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-0.9, 0.9));
-    const double axis = std::hypot(p.x(), p.y() + 0.8);
-    EXPECT_GE(right.distance(p), axis - 1e-12);
-    EXPECT_LE(right.distance(p), std::hypot(axis, 0.025) + 1e-12);
-  }
-  EXPECT_EQ(NearField({}).distance(Vec3::Zero()), std::numeric_limits<double>::infinity());
-  // 0.8 m to the right: ahead is clear, towards it is not (within the first metre).
-  EXPECT_TRUE(right.path_clear(straight(Vec3(10, 0, 0)), 0.5, 1.0));
-  EXPECT_FALSE(right.path_clear(straight(Vec3(0.6, -3, 0)), 0.5, 1.0));
-  EXPECT_TRUE(right.path_clear(straight(Vec3(0.6, -3, 0)), 0.5, 0.0));  // nothing exempt, nothing held
-  EXPECT_TRUE(NearField({}).path_clear(straight(Vec3(0.6, -3, 0)), 0.5, 1.0));
-  // Beyond the first metre it is the frame's business: a pole 2 m ahead on the path.
-  EXPECT_TRUE(pole(2.0, 0.0).path_clear(straight(Vec3(10, 0, 0)), 0.5, 1.0));
-  EXPECT_FALSE(pole(1.3, 0.0).path_clear(straight(Vec3(10, 0, 0)), 0.5, 1.0));
-  // Already 0.3 m from a pole, inside the clearance: away and along are fine, closer is not
-  // (straight towards (3, -3) passes 0.21 m from it).
-  const NearField close = pole(0.0, -0.3);
-  EXPECT_TRUE(close.path_clear(straight(Vec3(0, 3, 0)), 0.5, 1.0));
-  EXPECT_TRUE(close.path_clear(straight(Vec3(10, 0, 0)), 0.5, 1.0));
-  EXPECT_FALSE(close.path_clear(straight(Vec3(3, -3, 0)), 0.5, 1.0));
-  EXPECT_FALSE(close.path_clear(straight(Vec3(0, -3, 0)), 0.5, 1.0));
-}
-
-TEST(SurfacePoints, EveryPointOnASurfaceWithinTheRadiusOnePerVoxel) {
-  Rng rng(8);
-  for (int scene = 0; scene < 8; ++scene) {
-    Scene s;
-    s.camera.pitch_deg = scene % 2 ? 10.0 : 0.0;  // the extrinsic pitch, as the check's frame has it
-    for (int k = 0; k < 8; ++k) s.pillar(rng.uniform(1.5, 9), rng.uniform(-5, 5), rng.uniform(0.15, 0.5));
-    const world::DepthImage d = s.depth();
-    const world::GeometricWorld w(s.spec);
-    int hits = 0;
-    for (float v : d.depth) hits += world::DepthImage::is_hit(v);
-    // A voxel too small to merge anything: one point per hit (of every second pixel and row).
-    EXPECT_EQ(surface_points(d, s.camera, 1e9, 1e-6).size(), static_cast<size_t>(hits));
-    int even = 0;
-    for (int v = 0; v < d.height; v += 2)
-      for (int u = 0; u < d.width; u += 2) even += world::DepthImage::is_hit(d.at(u, v));
-    EXPECT_EQ(surface_points(d, s.camera, 1e9, 1e-6, 2).size(), static_cast<size_t>(even));
-    const std::vector<Vec3> points = surface_points(d, s.camera, 4.0, 0.1);
-    ASSERT_FALSE(points.empty());
-    std::set<std::array<long, 3>> voxels;
-    for (const Vec3& p : points) {
-      EXPECT_LE(p.norm(), 4.0 + 1e-9);
-      // Body frame: the scene's camera pose is the vehicle, unrotated.
-      EXPECT_LT(std::abs(w.distance(s.pose.position + p)), 2e-3) << p.transpose();
-      voxels.insert({std::lround(std::floor(p.x() / 0.1)), std::lround(std::floor(p.y() / 0.1)),
-                     std::lround(std::floor(p.z() / 0.1))});
-    }
-    EXPECT_EQ(voxels.size(), points.size());  // no two in one voxel
-  }
-  Scene s;
-  world::DepthImage small = s.depth();
-  small.width = 80;
-  EXPECT_NE(saga::testing::error_message([&] { surface_points(small, s.camera, 4.0, 0.1); }).find("80x"),
-            std::string::npos);
-  EXPECT_THROW(surface_points(s.depth(), s.camera, 4.0, 0.0), Error);
-  EXPECT_THROW(surface_points(s.depth(), s.camera, 4.0, 0.1, 0), Error);
-}
-
 TEST(CheckedPlanner, RemembersWhatEarlierFramesSawBesideThePath) {
   // A pillar (r 0.15) that the first frame sees 2.4 m ahead. 2 m on it is out of the frame (its
   // edge about 48 deg from the axis), 0.48 m from the vehicle, and the best-scored candidate,
@@ -380,8 +238,8 @@ TEST(CheckedPlanner, RemembersWhatEarlierFramesSawBesideThePath) {
   first.position_world = s.pose.position;
   second.depth = &now;
   second.position_world = on.pose.position;
-  ASSERT_TRUE(path_clear_in_depth(straight(ends[0].first), now, s.camera, 0.5, 1.0));  // the frame alone
-  ASSERT_FALSE(path_clear_in_depth(straight(ends[0].first), before, s.camera, 0.5, 1.0));
+  ASSERT_TRUE(clear(check_path_in_depth(straight(ends[0].first), now, s.camera, 0.5, 1.0)));  // the frame alone
+  ASSERT_FALSE(clear(check_path_in_depth(straight(ends[0].first), before, s.camera, 0.5, 1.0)));
   for (int frames : {0, 1, 2, 30}) {
     CheckOptions o;
     o.memory_frames = frames;
@@ -427,17 +285,20 @@ TEST(CheckedPlanner, KeepsFlyingItsLastPathWhileNoCandidateIsClearAndItIs) {
   const auto planner = [&](const CheckOptions& o) {
     return CheckedPlanner(std::make_unique<ScriptedPlanner>(ends), o, camera_only.camera, lim);
   };
-  ASSERT_FALSE(path_clear_in_depth(straight(ends[0].first), d1, camera_only.camera, 0.5, 1.0));
+  ASSERT_FALSE(clear(check_path_in_depth(straight(ends[0].first), d1, camera_only.camera, 0.5, 1.0)));
 
   CheckOptions keep;
   keep.keep_previous = true;
   CheckedPlanner checked = planner(keep);
   ASSERT_EQ(checked.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
   PlanResult res = checked.plan(request(d1, 1.5, 0.5));
-  ASSERT_EQ(res.best().anchor, kKeepAnchor);
-  EXPECT_STREQ(anchor_kind(res.best().anchor), "keep");
-  EXPECT_STREQ(anchor_kind(0), "candidate");
-  EXPECT_STREQ(anchor_kind(kEscapeAnchor), "escape");
+  ASSERT_EQ(res.best().source, PlanSource::kKeep);
+  EXPECT_STREQ(to_string(res.best().source), "keep");
+  EXPECT_EQ(res.best().anchor, -1);
+  EXPECT_STREQ(to_string(PlanSource::kLattice), "lattice");
+  EXPECT_STREQ(to_string(PlanSource::kEscape), "escape");
+  EXPECT_EQ(checked.state(), CheckState::kKeep);
+  EXPECT_STREQ(to_string(checked.state()), "keep");
   EXPECT_TRUE(std::isnan(res.look_yaw_rad));
   // The rest of the first path in the new body frame: 3 t for t in [0, 8/3 - 0.5], as it was.
   const Quintic& rest = res.best().trajectory;
@@ -449,80 +310,49 @@ TEST(CheckedPlanner, KeepsFlyingItsLastPathWhileNoCandidateIsClearAndItIs) {
   }
   // Again a frame on: still the first path, not the rest of the rest.
   res = checked.plan(request(d2, 3.0, 1.0));
-  ASSERT_EQ(res.best().anchor, kKeepAnchor);
+  ASSERT_EQ(res.best().source, PlanSource::kKeep);
   EXPECT_NEAR(res.best().trajectory.duration(), 8.0 / 3.0 - 1.0, 1e-12);
   EXPECT_LT((res.best().trajectory.position(res.best().trajectory.duration()) - Vec3(5, 0, 0)).norm(), 1e-9);
   // Its end nearer than an escape's (t = 2.1 s: 1.7 m left; the brake stops in 1.7 m, the escape
   // 2 m beyond): not kept.
-  EXPECT_NE(checked.plan(request(d3, 6.3, 2.1)).best().anchor, kKeepAnchor);
+  EXPECT_NE(checked.plan(request(d3, 6.3, 2.1)).best().source, PlanSource::kKeep);
 
   // Not kept: with the option off, the default (an escape instead), without a time, off the path (0.3 m
   // aside, or 0.5 m/s slower), or when its rest is blocked too.
   const auto second_frame = [&](const CheckOptions& o, PlanRequest r) {
     CheckedPlanner c = planner(o);
     EXPECT_EQ(c.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
-    return c.plan(r).best().anchor;
+    return c.plan(r).best().source;
   };
   EXPECT_FALSE(CheckOptions{}.keep_previous);  // the default
-  EXPECT_EQ(second_frame(CheckOptions{}, request(d1, 1.5, 0.5)), kEscapeAnchor);
+  EXPECT_EQ(second_frame(CheckOptions{}, request(d1, 1.5, 0.5)), PlanSource::kEscape);
   PlanRequest untimed = request(d1, 1.5, 0.5);
   untimed.time_s = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(second_frame(keep, untimed), kEscapeAnchor);
+  EXPECT_EQ(second_frame(keep, untimed), PlanSource::kEscape);
   PlanRequest aside = request(d1, 1.5, 0.5);
   aside.position_world.y() = 0.3;
-  EXPECT_NE(second_frame(keep, aside), kKeepAnchor);
+  EXPECT_NE(second_frame(keep, aside), PlanSource::kKeep);
   PlanRequest slower = request(d1, 1.5, 0.5);
   slower.velocity_body.x() = 2.5;
-  EXPECT_NE(second_frame(keep, slower), kKeepAnchor);
+  EXPECT_NE(second_frame(keep, slower), PlanSource::kKeep);
   Scene nearer;
   nearer.pillar(8.3, 0.0, 0.3);  // the rest ends 0.2 m from it
   nearer.pose.position = Vec3(1.5, 0, 1.5);
   const world::DepthImage dn = nearer.depth();
-  EXPECT_NE(second_frame(keep, request(dn, 1.5, 0.5)), kKeepAnchor);
+  EXPECT_NE(second_frame(keep, request(dn, 1.5, 0.5)), PlanSource::kKeep);
   // A brake, or a new flight, forgets the path.
   CheckedPlanner forgetting = planner(keep);
   ASSERT_EQ(forgetting.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
   forgetting.reset();
-  EXPECT_EQ(forgetting.plan(request(d1, 1.5, 0.5)).best().anchor, kEscapeAnchor);
+  EXPECT_EQ(forgetting.plan(request(d1, 1.5, 0.5)).best().source, PlanSource::kEscape);
   Scene walled;  // a wall 2.6 m ahead of the vehicle 0.1 s along the path
   for (double y = -8; y <= 8; y += 0.3) walled.pillar(2.9, y, 0.2);
   walled.pose.position = Vec3(0.3, 0, 1.5);
   const world::DepthImage dw = walled.depth();
   CheckedPlanner braking = planner(keep);
   ASSERT_EQ(braking.plan(request(d0, 0.0, 0.0)).best().anchor, 0);
-  ASSERT_EQ(braking.plan(request(dw, 0.3, 0.1)).best().anchor, kBrakeAnchor);  // the rest is walled off too
-  EXPECT_NE(braking.plan(request(d1, 1.5, 0.5)).best().anchor, kKeepAnchor);
-}
-
-TEST(OpenSide, MeanNearestDepthOfTheMiddleBandPerHalf) {
-  // Synthetic frames: each column's nearest hit in the band, capped at the range, no hit = range.
-  Rng rng(5);
-  const auto between = [&rng](int lo, int hi) { return lo + static_cast<int>(rng.below(static_cast<std::uint64_t>(hi - lo + 1))); };
-  for (int trial = 0; trial < 50; ++trial) {
-    world::DepthImage d;
-    d.width = 2 * between(2, 40) + between(0, 1);  // odd widths too
-    d.height = between(3, 30);
-    d.depth.assign(static_cast<size_t>(d.width * d.height), world::DepthImage::kNoHit);
-    for (auto& v : d.depth)
-      if (rng.bernoulli(0.6)) v = static_cast<float>(rng.uniform(0.3, 30.0));
-    const int band = between(0, d.height / 2);
-    const double range = 20.0;
-    double left = 0, right = 0;  // brute force
-    for (int u = 0; u < d.width; ++u) {
-      double nearest = range;
-      for (int v = 0; v < d.height; ++v)
-        if (std::abs(v - d.height / 2) <= band && d.at(u, v) < nearest) nearest = d.at(u, v);
-      if (2 * u + 1 < d.width) left += nearest;
-      if (2 * u + 1 > d.width) right += nearest;
-    }
-    EXPECT_EQ(open_side(d, band, range), left >= right ? 1 : -1) << "trial " << trial;
-  }
-  world::DepthImage empty;
-  empty.width = 4, empty.height = 2;
-  empty.depth.assign(8, world::DepthImage::kNoHit);
-  EXPECT_EQ(open_side(empty, 1, 20.0), 1);  // a tie: left
-  empty.depth.resize(7);
-  EXPECT_NE(saga::testing::error_message([&] { open_side(empty, 1, 20.0); }).find("4x2"), std::string::npos);
+  ASSERT_EQ(braking.plan(request(dw, 0.3, 0.1)).best().source, PlanSource::kBrake);  // the rest is walled off too
+  EXPECT_NE(braking.plan(request(d1, 1.5, 0.5)).best().source, PlanSource::kKeep);
 }
 
 TEST(CheckOptions, ConfigReaderChecksItsFields) {
@@ -541,31 +371,6 @@ TEST(CheckOptions, ConfigReaderChecksItsFields) {
   EXPECT_EQ(read_check_options(Config::from_string("check: {look_deg: 0}", "t.yaml")).look_deg, 0.0);
   EXPECT_TRUE(read_check_options(Config::from_string("check: {keep_previous: true}", "t.yaml")).keep_previous);
   EXPECT_NE(message("check: {clear: 1}").find("unknown key 'clear'"), std::string::npos);
-  // with_check: off and not forced leaves the base as it is; forced wraps it.
-  auto base = std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{});
-  Planner* raw = base.get();
-  const Config off = Config::from_string("check: {enabled: false}", "t.yaml");
-  EXPECT_EQ(with_check(std::move(base), off, 4.0).get(), raw);
-  EXPECT_EQ(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), off, 4.0, true)->name(),
-            "scripted+check");
-  // Off by default: the paper's selection.
-  EXPECT_EQ(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), Config(), 4.0)->name(),
-            "scripted");
-  EXPECT_EQ(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}),
-                       Config::from_string("check: {enabled: true}", "t.yaml"), 4.0)->name(),
-            "scripted+check");
-  EXPECT_THROW(with_check(std::make_unique<ScriptedPlanner>(std::vector<std::pair<Vec3, double>>{}), Config(), -1.0, true),
-               Error);
-}
-
-TEST(FlightLimits, TrainingLimitsScaledToTheFlightSpeed) {
-  const MotionLimits trained;  // 6 m/s, 6 m/s^2
-  const MotionLimits at4 = flight_limits(Config(), 4.0);
-  EXPECT_DOUBLE_EQ(at4.max_speed_mps, 4.0);
-  EXPECT_DOUBLE_EQ(at4.max_accel_mps2, trained.max_accel_mps2 * (4.0 / 6.0) * (4.0 / 6.0));
-  EXPECT_DOUBLE_EQ(flight_limits(Config(), 0.0).max_speed_mps, trained.max_speed_mps);  // 0: the training speed
-  EXPECT_THROW(flight_limits(Config(), -1.0), Error);
-  EXPECT_THROW(flight_limits(Config(), std::numeric_limits<double>::quiet_NaN()), Error);
 }
 
 }  // namespace

@@ -86,7 +86,7 @@ TEST(Episode, TheArrivalPhaseTurnsAPlannerThatMissesTheGoalIntoASuccess) {
   // The stop took over within its radius and slowed the vehicle down on the way in.
   int arrival_plans = 0;
   for (const auto& p : r.trace) {
-    if (p.chosen_anchor == plan::kArrivalAnchor) {
+    if (p.planned && p.source == plan::PlanSource::kArrival) {
       ++arrival_plans;
       EXPECT_LT((p.position - open_map().goal).norm(), plan::ArrivalOptions{}.radius_m + 0.1);
     }
@@ -126,7 +126,7 @@ TEST(Episode, TheDepthCheckTakesAPlannerThatAimsThroughAPillarAroundIt) {
   const EpisodeResult r = run_episode(w, checked, c);
   EXPECT_EQ(r.outcome, EpisodeOutcome::kSuccess);
   int escapes = 0;
-  for (const auto& p : r.trace) escapes += p.chosen_anchor == plan::kEscapeAnchor;
+  for (const auto& p : r.trace) escapes += p.planned && p.source == plan::PlanSource::kEscape;
   EXPECT_GT(escapes, 0);
   // The frames kept it 0.5 m from the pillar's surface, less what one frame cannot see.
   double closest = 1e9;
@@ -232,7 +232,7 @@ EpisodeConfig short_ideal_flight(double seconds) {
 TEST(Episode, ThePlannerCanAskToLookAside) {
   const world::GeometricWorld w(open_map());
   EpisodeConfig c = short_ideal_flight(4.0);
-  const double rate = c.yaw_rate_limit_rps, dt = 1.0 / c.control_rate_hz;
+  const double rate = c.yaw.rate_limit_rps, dt = 1.0 / c.control_rate_hz;
   const auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
   // Asked on every frame: it turns left at the rate limit, a new 60 deg once it reaches one (on
   // the next frame), so after 3 s it has turned more than 60 deg and at most the rate limit allows.
@@ -249,7 +249,7 @@ TEST(Episode, ThePlannerCanAskToLookAside) {
   EXPECT_LE(turned, rate * 3.0 + 1e-9);
   // To the right, then nothing asked after 0.5 s: dropped at once (look_until_reached off), it
   // turns back to the goal (yaw 0) and stays.
-  c.look_until_reached = false;
+  c.yaw.look_until_reached = false;
   LookingPlanner briefly(-deg2rad(60), 0.5);
   const EpisodeResult b = run_episode(w, briefly, c);
   double lowest = 0;
@@ -259,7 +259,7 @@ TEST(Episode, ThePlannerCanAskToLookAside) {
   EXPECT_NEAR(b.trace.back().yaw_rad, 0.0, 1e-9);
   // Held until reached, the same request is finished first (45 deg in the 0.5 s, then on to 60
   // at the rate limit), and then given back.
-  c.look_until_reached = true;
+  c.yaw.look_until_reached = true;
   LookingPlanner held(-deg2rad(60), 0.5);
   const EpisodeResult h = run_episode(w, held, c);
   lowest = 0;
@@ -297,12 +297,12 @@ class SidewaysPlanner final : public plan::Planner {
 TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
   const world::GeometricWorld w(open_map());
   EpisodeConfig c = short_ideal_flight(6.0);
-  c.yaw_policy = "blend";
+  c.yaw.policy = plan::YawPolicy::kBlend;
   // Goal at yaw 0, velocity at 90 deg: the blend (w = 0.5) settles at 45 deg; held within 30 deg
   // of the velocity, at 60.
   SidewaysPlanner p;
   for (double limit : {180.0, 30.0}) {
-    c.max_yaw_from_velocity_deg = limit;
+    c.yaw.max_yaw_from_velocity_deg = limit;
     const EpisodeResult r = run_episode(w, p, c);
     EXPECT_EQ(p.resets_, limit == 180.0 ? 1 : 2);
     EXPECT_GT(p.plans_, 100);  // this flight's plans only: the reset came first
@@ -320,11 +320,11 @@ TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
   // YOPO's policy settles where the heading is its own target: psi = heading of
   // v_hat + (6 |gamma - psi| / pi) g_hat, between the velocity's direction and the goal's.
   c = short_ideal_flight(6.0);
-  ASSERT_EQ(c.yaw_policy, "yopo");
+  ASSERT_EQ(c.yaw.policy, plan::YawPolicy::kYopo);
   {
     const EpisodeResult r = run_episode(w, p, c);
     const TracePoint& last = r.trace.back();
-    const auto target = yaw_heading_target(c, last.yaw_rad, last.command_velocity, w.spec().goal - last.position);
+    const auto target = plan::yaw_heading_target(c.yaw, last.yaw_rad, last.command_velocity, w.spec().goal - last.position);
     ASSERT_TRUE(target.has_value());
     EXPECT_NEAR(*target, last.yaw_rad, 0.01);
     const double velocity_dir = std::atan2(last.command_velocity.y(), last.command_velocity.x());
@@ -332,13 +332,11 @@ TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
     EXPECT_LT(last.yaw_rad, velocity_dir - 0.1);
   }
   EpisodeConfig bad;
-  bad.yaw_policy = "spin";
+  EXPECT_THROW(read_episode_config(Config::from_string("episode: {yaw_policy: spin}", "t.yaml")), Error);
+  bad.yaw.max_yaw_from_velocity_deg = 200;
   EXPECT_THROW(bad.validate(), Error);
-  bad.yaw_policy = "yopo";
-  bad.max_yaw_from_velocity_deg = 200;
-  EXPECT_THROW(bad.validate(), Error);
-  bad.max_yaw_from_velocity_deg = 30;
-  bad.goal_yaw_weight = 1.5;
+  bad.yaw.max_yaw_from_velocity_deg = 30;
+  bad.yaw.goal_yaw_weight = 1.5;
   EXPECT_THROW(bad.validate(), Error);
 }
 
@@ -347,32 +345,6 @@ TEST(Episode, TheYawKeepsTheVelocityInViewAndEveryFlightStartsWithAReset) {
 
 namespace saga::sim {
 namespace {
-TEST(YawPolicy, HeadingTargetsInClosedForm) {
-  EpisodeConfig c;
-  ASSERT_EQ(c.yaw_policy, "yopo");
-  const auto deg = [](double d) { return d * kPi / 180.0; };
-  // The goal straight ahead (dpsi = 0): the velocity's direction alone.
-  EXPECT_NEAR(*yaw_heading_target(c, 0.0, Vec3(std::cos(deg(30)), std::sin(deg(30)), 0) * 3, Vec3(20, 0, 5)), deg(30), 1e-12);
-  // The goal 90 deg to the left, flying straight: w = 3, heading atan2(3, 1).
-  EXPECT_NEAR(*yaw_heading_target(c, 0.0, Vec3(2, 0, 0), Vec3(0, 7, 0)), std::atan2(3.0, 1.0), 1e-12);
-  // Brute force over random cases: the heading of v_hat + 6 |dpsi| / pi g_hat.
-  Rng rng(5);
-  for (int k = 0; k < 200; ++k) {
-    const double yaw = rng.uniform(-kPi, kPi);
-    const Vec3 v(rng.normal(0, 2), rng.normal(0, 2), rng.normal(0, 1)), g(rng.normal(0, 10), rng.normal(0, 10), 0.0);
-    const double dpsi = std::remainder(std::atan2(g.y(), g.x()) - yaw, 2 * kPi);
-    Vec3 dir = 6.0 * std::abs(dpsi) / kPi * g.normalized();
-    if (v.head<2>().norm() > 0.1) dir += Vec3(v.x(), v.y(), 0).normalized();
-    EXPECT_NEAR(std::remainder(*yaw_heading_target(c, yaw, v, g) - std::atan2(dir.y(), dir.x()), 2 * kPi), 0.0, 1e-12);
-  }
-  // Hovering: towards the goal; hovering facing it: nothing to turn to.
-  EXPECT_NEAR(*yaw_heading_target(c, 0.0, Vec3::Zero(), Vec3(5, 5, 0)), deg(45), 1e-12);
-  EXPECT_FALSE(yaw_heading_target(c, 0.0, Vec3::Zero(), Vec3(5, 0, 0)).has_value());
-  // The blend: (1 - w) v_hat + w g_hat.
-  c.yaw_policy = "blend";
-  c.goal_yaw_weight = 0.25;
-  EXPECT_NEAR(*yaw_heading_target(c, 1.0, Vec3(0, 3, 0), Vec3(4, 0, 0)), std::atan2(0.75, 0.25), 1e-12);
-}
 
 TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   const Config file = Config::load(std::string(SAGA_TEST_CONFIG_DIR) + "/default.yaml");
@@ -380,11 +352,11 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   const EpisodeConfig a = read_episode_config(file), b = read_episode_config(none);
   EXPECT_EQ(a.max_speed_mps, b.max_speed_mps);
   EXPECT_EQ(a.collision_distance_m, b.collision_distance_m);
-  EXPECT_DOUBLE_EQ(a.yaw_rate_limit_rps, b.yaw_rate_limit_rps);
-  EXPECT_EQ(a.goal_yaw_weight, b.goal_yaw_weight);
-  EXPECT_EQ(a.yaw_policy, b.yaw_policy);
-  EXPECT_EQ(a.max_yaw_from_velocity_deg, b.max_yaw_from_velocity_deg);
-  EXPECT_EQ(a.look_until_reached, b.look_until_reached);
+  EXPECT_DOUBLE_EQ(a.yaw.rate_limit_rps, b.yaw.rate_limit_rps);
+  EXPECT_EQ(a.yaw.goal_yaw_weight, b.yaw.goal_yaw_weight);
+  EXPECT_EQ(a.yaw.policy, b.yaw.policy);
+  EXPECT_EQ(a.yaw.max_yaw_from_velocity_deg, b.yaw.max_yaw_from_velocity_deg);
+  EXPECT_EQ(a.yaw.look_until_reached, b.yaw.look_until_reached);
   EXPECT_EQ(a.odometry_rate_hz, b.odometry_rate_hz);
   EXPECT_EQ(a.depth_noise, b.depth_noise);
   const QuadrotorParams qa = read_quadrotor_params(file), qb = read_quadrotor_params(none);

@@ -88,6 +88,7 @@ TEST(Metrics, StraightLineAtConstantSpeed) {
     p.command_position = p.position;
     p.command_velocity = p.velocity;
     if (k % 10 == 0) {
+      p.planned = true;
       p.chosen_anchor = 7;
       p.planning_latency_ms = 1.0 + (k % 20 == 0);
     }
@@ -108,10 +109,16 @@ TEST(Metrics, StraightLineAtConstantSpeed) {
   trace[50].chosen_anchor = 7;
   // The shared arrival stop from k = 210 on (5 plans: 220 and 240 of 2 ms, three of 1 ms) is a
   // decision (one switch into it) but not the planner's latency: 11 of 2 ms and 10 of 1 ms remain.
-  for (int k = 210; k <= 250; k += 10) trace[static_cast<size_t>(k)].chosen_anchor = plan::kArrivalAnchor;
+  for (int k = 210; k <= 250; k += 10) {
+    trace[static_cast<size_t>(k)].source = plan::PlanSource::kArrival;
+    trace[static_cast<size_t>(k)].chosen_anchor = -1;
+  }
   EXPECT_NEAR(compute_metrics(trace, w).mean_latency_ms, (11 * 2.0 + 10 * 1.0) / 21.0, 1e-12);
   EXPECT_NEAR(compute_metrics(trace, w).anchor_switch_rate, 1.0 / 25.0, 1e-15);
-  for (int k = 210; k <= 250; k += 10) trace[static_cast<size_t>(k)].chosen_anchor = 7;
+  for (int k = 210; k <= 250; k += 10) {
+    trace[static_cast<size_t>(k)].source = plan::PlanSource::kLattice;
+    trace[static_cast<size_t>(k)].chosen_anchor = 7;
+  }
   // A commanded acceleration step of 1 m/s^2 over one 0.02 s interval: (1 / 0.02)^2 * 0.02 = 50.
   trace[100].command_acceleration = Vec3(1, 0, 0);
   for (size_t k = 101; k < trace.size(); ++k) trace[k].command_acceleration = Vec3(1, 0, 0);

@@ -24,6 +24,15 @@ struct Pose {
   double roll_rad = 0.0;   // right wing down positive
 };
 
+// A position command: what a planner's trajectory gives a position controller at one instant
+// (Ego-planner's and Fast-planner's PositionCommand carries the same).
+struct TrackingCommand {
+  Vec3 position = Vec3::Zero();      // m, world
+  Vec3 velocity = Vec3::Zero();      // m/s
+  Vec3 acceleration = Vec3::Zero();  // m/s^2 (feed-forward)
+  double yaw_rad = 0.0;
+};
+
 constexpr double kPi = 3.14159265358979323846;
 constexpr double deg2rad(double deg) { return deg * kPi / 180.0; }
 constexpr double rad2deg(double rad) { return rad * 180.0 / kPi; }

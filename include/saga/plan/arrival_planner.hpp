@@ -8,12 +8,14 @@
 // rest once it is within 7.5 m, Fast-planner tries an analytic one-shot to the goal
 // (REFERENCE.md 2 and 3).
 //
-// "Clear" is path_clear_in_depth (saga/plan/depth_check.hpp), with the options' clearance.
+// "Clear" is check_path_in_depth (saga/plan/depth_frame.hpp), with the options' clearance; the
+// stop is arrival_trajectory (saga/plan/manoeuvres.hpp).
 #include <memory>
 
 #include "saga/core/config.hpp"
 #include "saga/core/decode.hpp"
-#include "saga/plan/depth_check.hpp"
+#include "saga/plan/depth_frame.hpp"
+#include "saga/plan/manoeuvres.hpp"
 #include "saga/plan/planner.hpp"
 #include "saga/world/camera.hpp"
 
@@ -28,16 +30,10 @@ struct ArrivalOptions {
   double max_duration_s = 20.0;  // no feasible duration up to this: no stop
 
   void validate() const;  // throws saga::Error naming the bad field
+  StopSearch search() const { return {duration_step_s, max_duration_s}; }
 };
 
-ArrivalOptions read_arrival_options(const Config& config);
-
-// The stop: a quintic from `start` (body frame, at the origin) to `goal_body` at rest whose speed
-// and acceleration stay within `limits` (or within the start's own speed and acceleration where
-// those are higher), with the shortest such duration on the options' grid; nullopt when there is
-// none up to max_duration_s.
-std::optional<Quintic> arrival_trajectory(const State& start, const Vec3& goal_body, const MotionLimits& limits,
-                                          const ArrivalOptions& options);
+ArrivalOptions read_arrival_options(const Config& config);  // section `arrival`, validated
 
 class ArrivalPlanner : public Planner {
  public:
@@ -55,10 +51,5 @@ class ArrivalPlanner : public Planner {
   MotionLimits limits_;
   world::CameraConfig camera_;
 };
-
-// `base` with the configuration's terminal phase (section `arrival`) for a flight at `speed_mps`
-// (0 = the training speed of section `limits`): the limits are those of section `limits` scaled
-// to the speed, the camera that of section `camera`. Returns `base` itself when it is disabled.
-std::unique_ptr<Planner> with_arrival(std::unique_ptr<Planner> base, const Config& config, double speed_mps);
 
 }  // namespace saga::plan

@@ -35,6 +35,7 @@ class LearnedPlanner final : public Planner {
   AnchorLattice lattice_;
   MotionLimits limits_;
   double horizon_s_;
+  double state_ratio_;  // flight speed / training speed, as limits_ carries it
   torch::Tensor depth_buffer_;
 };
 

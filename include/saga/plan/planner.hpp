@@ -33,20 +33,19 @@ struct PlanRequest {
   const world::World* world = nullptr;
 };
 
-// Candidate::anchor of the shared arrival stop (saga/plan/arrival_planner.hpp): not a lattice token.
-inline constexpr int kArrivalAnchor = 1000;
-// Candidate::anchor of the depth check's brake (saga/plan/depth_check.hpp): not a lattice token.
-inline constexpr int kBrakeAnchor = 1001;
-inline constexpr int kEscapeAnchor = 1002;  // the depth check's short escapes
-inline constexpr int kKeepAnchor = 1003;    // the depth check keeps flying its last path
-// What a candidate's anchor names: "candidate" (a lattice token), or the wrappers' own "arrival",
-// "brake", "escape" and "keep".
-const char* anchor_kind(int anchor);
+// Where a plan came from: one of the lattice's candidates (Candidate::anchor names which), or a
+// manoeuvre of the wrappers every planner flies with: the arrival stop
+// (saga/plan/arrival_planner.hpp), or the depth check's kept path, escapes and brake
+// (saga/plan/depth_check.hpp).
+enum class PlanSource { kLattice, kArrival, kKeep, kEscape, kBrake };
+// "lattice", "arrival", "keep", "escape", "brake": what JSON, traces and tables print.
+const char* to_string(PlanSource s);
 
 struct Candidate {
-  int anchor = 0;          // token index (row-major), or one of the k*Anchor above
+  PlanSource source = PlanSource::kLattice;
+  int anchor = 0;          // the lattice token (row-major) of a kLattice candidate; -1 for a manoeuvre
   State terminal_body;     // decoded terminal state
-  double score = 0.0;      // predicted cost, lower is better
+  double score = 0.0;      // predicted cost, lower is better (NaN for a manoeuvre)
   Quintic trajectory;      // body frame, from the vehicle at t = 0
 };
 
@@ -62,11 +61,22 @@ struct PlanResult {
   const Candidate& best() const { return candidates.at(static_cast<size_t>(chosen)); }
 };
 
-// The speed and acceleration limits of a flight at `speed_mps` (0 = the training speed): section
-// `limits` scaled as the networks' outputs are (v * ratio, a * ratio^2). Throws saga::Error for a
-// negative or non-finite speed. The wrappers every planner flies with (arrival stop, depth check)
-// keep to these.
-MotionLimits flight_limits(const Config& config, double speed_mps);
+// A flight at another speed than the training speed (REFERENCE.md's time scaling): speeds x r,
+// accelerations x r^2, durations / r, with r = speed / training speed. Computed once, by the
+// builder (saga/plan/flight_stack.hpp), for every part of a planner stack.
+struct SpeedScale {
+  double ratio = 1.0;
+  MotionLimits limits;  // the training limits scaled to the flight
+
+  // `speed_mps` 0 = the training speed; throws saga::Error for a negative or non-finite speed.
+  static SpeedScale of(const MotionLimits& trained, double speed_mps);
+};
+
+// Throws saga::Error naming what is wrong with a request: no depth image or one whose size is not
+// `width` x `height`, a depth pixel that is NaN, -inf or negative, a non-finite velocity,
+// acceleration, goal or pose, a goal at the vehicle. Every planner that reads a part of the
+// request calls this one check.
+void validate(const PlanRequest& request, int width, int height);
 
 class Planner {
  public:

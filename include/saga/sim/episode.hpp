@@ -1,9 +1,9 @@
 #pragma once
-// The receding-horizon episode (DESIGN.md benchmark protocol): on every depth frame the planner
-// plans from the reference state; the new trajectory replaces the current one; commands are
-// sampled at the control rate and tracked by the SO3 controller (or followed exactly in the
-// ideal mode). When a planner returns no usable trajectory the vehicle keeps the previous one and
-// brakes when that runs out. Ends on success, collision, timeout or leaving the map.
+// The receding-horizon episode (DESIGN.md benchmark protocol): the planning side is the
+// vehicle's (saga/plan/pilot.hpp: a plan per depth frame from the reference state, commands at
+// the control rate, the yaw policy); the simulator adds the camera, the vehicle (ideal or
+// SO3-tracked, saga/sim/vehicle.hpp) with its odometry, and the outcome checks. Ends on success,
+// collision, timeout or leaving the map.
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -12,6 +12,7 @@
 
 #include "saga/core/config.hpp"
 #include "saga/plan/planner.hpp"
+#include "saga/plan/yaw_policy.hpp"
 #include "saga/sim/metrics.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/world/camera.hpp"
@@ -34,17 +35,8 @@ struct EpisodeConfig {
   double timeout_extra_s = 10.0;
   double map_margin_m = 5.0;         // leaving the map's bounds by more than this ends the episode (the
                                      // pillars' surround band, world::PillarsConfig::surround_m, is wider)
-  double yaw_rate_limit_rps = 0.5 * kPi;
-  // The heading (yaw_heading_target below): "yopo" (YOPO's: along v_hat + w g_hat, w = 6 |dpsi| / pi)
-  // or "blend" (velocity (1 - goal_yaw_weight) and goal (goal_yaw_weight) directions; before 2026-12-16).
-  std::string yaw_policy = "yopo";
-  double goal_yaw_weight = 0.5;      // the blend's goal share
-  // ... and stays within this of the velocity's direction (deg; 180 = no limit), so that a
-  // forward camera sees where the vehicle goes.
-  double max_yaw_from_velocity_deg = 180.0;
-  // A heading the planner asked to look towards is held until reached (true) or only until a
-  // plan asks for nothing (false).
-  bool look_until_reached = true;
+  plan::YawConfig yaw;               // keys yaw_policy, yaw_rate_limit_rps, goal_yaw_weight,
+                                     // max_yaw_from_velocity_deg, look_until_reached
   // Sensors: odometry at its own rate with optional Gaussian noise (used when planning from
   // odometry), and the camera's noise model on the depth frames; all seeded by noise_seed.
   double odometry_rate_hz = 100.0;
@@ -57,14 +49,6 @@ struct EpisodeConfig {
 };
 
 EpisodeConfig read_episode_config(const Config& config);
-
-// The heading the yaw turns towards (rate-limited by the caller), from the current yaw, the
-// reference velocity and the vector to the goal, both world frame (only x, y are used); nullopt
-// when neither gives a direction. "yopo": along v_hat + w g_hat with w = 6 |dpsi| / pi, dpsi the
-// goal's bearing from the current yaw (v_hat = 0 below 0.1 m/s), so the heading turns harder
-// towards a goal far off the axis. "blend": along (1 - goal_yaw_weight) v_hat + goal_yaw_weight g_hat.
-std::optional<double> yaw_heading_target(const EpisodeConfig& config, double yaw, const Vec3& velocity,
-                                         const Vec3& to_goal);
 
 struct EpisodeResult {
   EpisodeOutcome outcome = EpisodeOutcome::kTimeout;

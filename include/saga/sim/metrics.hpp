@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "saga/core/types.hpp"
+#include "saga/plan/planner.hpp"
 #include "saga/world/world.hpp"
 
 namespace saga::sim {
@@ -17,7 +18,9 @@ struct TracePoint {
   Vec3 command_velocity = Vec3::Zero();
   Vec3 command_acceleration = Vec3::Zero();
   double yaw_rad = 0.0;
-  int chosen_anchor = -1;                  // -1 when no new plan at this point
+  bool planned = false;                    // a new plan was flown from this point
+  plan::PlanSource source = plan::PlanSource::kLattice;  // where it came from
+  int chosen_anchor = -1;                  // its lattice token (kLattice), else -1
   double planning_latency_ms = 0.0;        // of the plan made at this point, 0 if none
 };
 
@@ -29,7 +32,8 @@ struct FlightMetrics {
   double smoothness = 0.0;          // m^2 / s^5
   double mean_latency_ms = 0.0;     // over the points the planner planned at (not the shared arrival stop)
   double max_speed_mps = 0.0;
-  // Decision consistency: the share of plans whose chosen anchor differs from the previous plan's.
+  // Decision consistency: the share of plans whose choice (source and lattice token) differs from
+  // the previous plan's.
   double anchor_switch_rate = 0.0;
 };
 

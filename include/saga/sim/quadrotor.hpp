@@ -61,12 +61,6 @@ struct ControllerGains {
 
 ControllerGains read_controller_gains(const Config& config);
 
-struct TrackingCommand {
-  Vec3 position = Vec3::Zero();      // m, world
-  Vec3 velocity = Vec3::Zero();      // m/s
-  Vec3 acceleration = Vec3::Zero();  // m/s^2 (feed-forward)
-  double yaw_rad = 0.0;
-};
 
 class So3Controller {
  public:

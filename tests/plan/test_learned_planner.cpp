@@ -4,7 +4,9 @@
 
 #include "saga/core/error.hpp"
 #include "saga/model/model_file.hpp"
+#include "saga/plan/flight_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
+#include "support/temp_dir.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
@@ -94,6 +96,38 @@ TEST(LearnedPlanner, BadInputIsAClearError) {
   q.depth = nullptr;
   EXPECT_NE(message(q).find("no depth"), std::string::npos);
   EXPECT_THROW(LearnedPlanner::from_file("/nonexistent/model.pt"), Error);
+}
+
+TEST(FlightPlanner, BuildsEveryNameTheBenchmarkTakes) {
+  const std::string dir = saga::testing::temp_dir("flight_planner");
+  model::PlannerNet saga_net = net(model::Arch::kSaga);
+  model::save_model(saga_net, dir + "/saga.pt");
+  FlightStackConfig stack = read_flight_stack_config(Config(), dir);
+  stack.arrival.enabled = false;
+  EXPECT_EQ(make_flight_planner("saga", stack, 3.0)->name(), "saga");
+  EXPECT_EQ(make_flight_planner("saga+check", stack, 3.0)->name(), "saga+check");
+  EXPECT_EQ(make_flight_planner("saga+oracle+check", stack, 3.0)->name(), "saga+oracle+check");
+  EXPECT_EQ(make_flight_planner("expert", stack, 3.0)->name(), "expert");
+  EXPECT_EQ(make_flight_planner(dir + "/saga.pt", stack, 3.0)->name(), "saga");
+  // A missing model names the command that makes one.
+  try {
+    make_flight_planner("yopo", stack, 3.0);
+    ADD_FAILURE() << "a missing model was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("saga train"), std::string::npos) << e.what();
+  }
+  // The network planned through the stack equals the network alone (the check off, no arrival).
+  const world::DepthImage d = depth_from_start();
+  PlanRequest r;
+  r.depth = &d;
+  r.velocity_body = Vec3(2, 0, 0);
+  r.goal_body = Vec3(30, 5, 0);
+  LearnedPlannerOptions o;
+  o.speed_mps = 3.0;
+  const PlanResult alone = LearnedPlanner::from_file(dir + "/saga.pt", o)->plan(r);
+  const PlanResult stacked = make_flight_planner("saga", stack, 3.0)->plan(r);
+  EXPECT_EQ(stacked.chosen, alone.chosen);
+  EXPECT_EQ(stacked.best().trajectory.coeffs(), alone.best().trajectory.coeffs());
 }
 
 }  // namespace

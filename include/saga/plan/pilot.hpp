@@ -1,0 +1,81 @@
+#pragma once
+// The receding-horizon loop's planning side, the same on a vehicle as in the simulator: a plan
+// per depth frame, the new trajectory replacing the current one, commands sampled from it at the
+// control rate with the yaw of saga/plan/yaw_policy.hpp. The vehicle's side (sensors, the
+// position controller) calls it; saga::sim::run_episode is one such caller.
+//
+// Per depth frame: frame_due(t), then replan(...) with the state to plan from (the reference's,
+// reference(t), or the odometry's). Per control tick: command(t, ...). When a plan fails the
+// vehicle keeps the current trajectory, and holds its end point at rest once that runs out.
+#include <optional>
+
+#include "saga/core/quintic.hpp"
+#include "saga/core/types.hpp"
+#include "saga/plan/planner.hpp"
+#include "saga/plan/yaw_policy.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/world.hpp"
+
+namespace saga::plan {
+
+// When the next depth frame is planned on: every 1 / rate_hz s from t = 0.
+class ReplanClock {
+ public:
+  explicit ReplanClock(double rate_hz);
+  // Whether a frame is due at `t` (s); if so the next one is scheduled.
+  bool due(double t);
+
+ private:
+  double period_s_;  // 1 / rate
+  double next_s_ = 0.0;  // when the next frame is due
+};
+
+// A body-frame trajectory flown from where and when it was planned.
+struct FlownTrajectory {
+  Quintic body;                  // from the vehicle at its t = 0, body frame
+  Mat3 R_wb = Mat3::Identity();  // the attitude it was planned in
+  Vec3 origin = Vec3::Zero();    // the world position it starts at
+  double t0 = 0.0;               // the time it starts at
+
+  // The command at time t (yaw left 0); past the end, the end point at rest.
+  TrackingCommand sample(double t) const;
+};
+
+// The state a plan starts from, world frame.
+struct VehicleState {
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 acceleration = Vec3::Zero();
+};
+
+class Pilot {
+ public:
+  // Hovers at `start` with heading `yaw_rad` until the first plan. Calls planner.reset(): a new flight.
+  Pilot(Planner& planner, const YawConfig& yaw, const Vec3& start, double yaw_rad);
+
+  // The reference at `t`: the current trajectory, or the hover point before the first plan (yaw
+  // is the current one).
+  TrackingCommand reference(double t) const;
+
+  // Plans on a depth frame from `from` (world) with the vehicle's attitude `R_wb` towards
+  // `goal` (world), at time `t`; `world` is the simulator's, for the privileged planners only
+  // (null on a vehicle). An ok plan is flown from `t`. nullopt when the goal is at the vehicle
+  // (nothing to plan). Throws what the planner throws for invalid input.
+  std::optional<PlanResult> replan(double t, const world::DepthImage& depth, const VehicleState& from, const Mat3& R_wb,
+                                   const Vec3& goal, const world::World* world = nullptr);
+
+  // The command at `t`: the reference, with the yaw stepped `dt` towards its target from the
+  // vehicle at `position` towards `goal` (world).
+  TrackingCommand command(double t, const Vec3& position, const Vec3& goal, double dt);
+
+  double yaw() const { return yaw_.yaw(); }
+  bool flying() const { return trajectory_.has_value(); }
+
+ private:
+  Planner& planner_;                          // the flight's planner stack
+  YawController yaw_;                         // where the vehicle looks
+  TrackingCommand hold_;                      // before the first plan: hover here
+  std::optional<FlownTrajectory> trajectory_;  // the trajectory being flown
+};
+
+}  // namespace saga::plan

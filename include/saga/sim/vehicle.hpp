@@ -1,0 +1,56 @@
+#pragma once
+// The simulated vehicle of an episode: the quadrotor model under the SO3 controller, or an ideal
+// vehicle that follows the reference exactly (differentially flat attitude), with odometry at its
+// own rate and optional Gaussian noise. What a real vehicle's controller and state estimator are
+// to saga::plan::Pilot.
+#include <functional>
+
+#include "saga/core/random.hpp"
+#include "saga/core/types.hpp"
+#include "saga/plan/pilot.hpp"
+#include "saga/sim/quadrotor.hpp"
+#include "saga/world/world.hpp"
+
+namespace saga::sim {
+
+struct OdometryConfig {
+  double rate_hz = 100.0;
+  double position_sigma_m = 0.0;
+  double velocity_sigma_mps = 0.0;
+};
+
+class SimulatedVehicle {
+ public:
+  // At rest at `start` with heading `yaw_rad`; `ideal`: follow the reference exactly. `odometry_seed`
+  // seeds the odometry's noise.
+  SimulatedVehicle(bool ideal, const QuadrotorParams& params, const ControllerGains& gains,
+                   const OdometryConfig& odometry, std::uint64_t odometry_seed, const Vec3& start, double yaw_rad);
+
+  Vec3 position() const;  // true, world
+  Vec3 velocity() const;
+  Mat3 attitude() const;  // R_wb
+  // The last odometry sample (position and velocity with noise, acceleration as is).
+  const plan::VehicleState& odometry() const { return odometry_; }
+
+  // Flies `reference` (the command at a time, yaw set by the caller) from `t` to `t + dt` at
+  // `yaw_rad`, in substeps of the model's integration step; true when it comes within
+  // `collision_m` of an obstacle of `world` (checked at every substep, where the flight stops).
+  bool advance(const std::function<TrackingCommand(double)>& reference, double t, double dt, double yaw_rad,
+               const world::World& world, double collision_m);
+
+ private:
+  void sample_odometry(double t, const Vec3& p, const Vec3& v, const Vec3& a);
+
+  bool ideal_;                   // follows the reference exactly
+  QuadrotorParams params_;       // the model
+  So3Controller controller_;     // its position controller
+  Quadrotor quad_;               // its state (SO3 mode)
+  Vec3 ideal_p_, ideal_v_ = Vec3::Zero(), ideal_a_ = Vec3::Zero();  // the ideal vehicle's state
+  Mat3 ideal_R_;                 // and attitude
+  OdometryConfig odometry_config_;
+  Rng odometry_rng_;
+  double next_odometry_s_ = 0.0;  // when the next sample is taken
+  plan::VehicleState odometry_;   // the last sample
+};
+
+}  // namespace saga::sim

@@ -1,0 +1,32 @@
+#include "saga/plan/flight_planner.hpp"
+
+#include "saga/plan/expert_planner.hpp"
+#include "saga/plan/learned_planner.hpp"
+#include "saga/plan/oracle_scored_planner.hpp"
+
+namespace saga::plan {
+
+std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const FlightStackConfig& c, double speed_mps) {
+  if (spec.is_expert()) {  // privileged: the training cost on the true obstacle distances
+    ExpertPlannerOptions e;
+    e.lattice = c.lattice;
+    e.limits = c.limits;
+    e.weights = c.weights;
+    e.speed_mps = speed_mps;
+    return std::make_unique<ExpertPlanner>(e);
+  }
+  LearnedPlannerOptions o;
+  o.speed_mps = speed_mps;
+  o.threads = c.threads;
+  auto learned = LearnedPlanner::from_file(spec.model_path(c.models_dir), o);
+  if (!spec.oracle) return learned;
+  const MotionLimits trained = learned->training_limits();
+  return std::make_unique<OracleScoredPlanner>(std::move(learned), trained, c.weights, speed_mps);
+}
+
+std::unique_ptr<Planner> make_flight_planner(const std::string& name, const FlightStackConfig& c, double speed_mps) {
+  const PlannerSpec spec = PlannerSpec::parse(name);
+  return wrap_flight_stack(make_base_planner(spec, c, speed_mps), spec.check, c, speed_mps);
+}
+
+}  // namespace saga::plan

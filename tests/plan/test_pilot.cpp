@@ -1,0 +1,112 @@
+// The planning side of the receding-horizon loop a vehicle and the simulator share.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "saga/core/error.hpp"
+#include "saga/core/frames.hpp"
+#include "saga/plan/pilot.hpp"
+
+namespace saga::plan {
+namespace {
+
+TEST(ReplanClock, OneFramePerPeriodOverAnyTickRate) {
+  // 30 Hz frames over 50 Hz control ticks: 30 frames in each second, the first at t = 0.
+  ReplanClock clock(30.0);
+  int frames = 0;
+  for (int k = 0; k < 50 * 10; ++k) frames += clock.due(k / 50.0);
+  EXPECT_EQ(frames, 300);
+  ReplanClock once(30.0);
+  EXPECT_TRUE(once.due(0.0));
+  EXPECT_FALSE(once.due(0.02));
+  EXPECT_TRUE(once.due(0.04));
+  EXPECT_THROW(ReplanClock(0.0), Error);
+  EXPECT_THROW(ReplanClock(std::nan("")), Error);
+}
+
+TEST(FlownTrajectory, SamplesTheBodyPathInTheWorldAndHoldsItsEndAtRest) {
+  State s, e;
+  e.position = Vec3(4, 0, 0);
+  e.velocity = Vec3(1, 0, 0);
+  FlownTrajectory f{Quintic(s, e, 2.0), rot_z(kPi / 2), Vec3(10, 20, 1), 5.0};
+  const TrackingCommand mid = f.sample(6.0);
+  const Vec3 p = f.body.position(1.0);
+  EXPECT_LT((mid.position - Vec3(10 - p.y(), 20 + p.x(), 1 + p.z())).norm(), 1e-12);  // body x is world y
+  EXPECT_LT((mid.velocity - rot_z(kPi / 2) * f.body.velocity(1.0)).norm(), 1e-12);
+  const TrackingCommand after = f.sample(9.0);
+  EXPECT_LT((after.position - Vec3(10, 24, 1)).norm(), 1e-12);
+  EXPECT_EQ(after.velocity, Vec3::Zero());
+  EXPECT_EQ(after.acceleration, Vec3::Zero());
+}
+
+// Flies 2 m straight along body x in 1 s, or fails when told to; counts plans and resets.
+class StepPlanner final : public Planner {
+ public:
+  PlanResult plan(const PlanRequest& r) override {
+    ++plans;
+    last = r;
+    PlanResult res;
+    if (fail) {
+      res.status = PlanStatus::kNoFeasibleCandidate;
+      return res;
+    }
+    State start, end;
+    start.velocity = r.velocity_body;
+    end.position = Vec3(2, 0, 0);
+    Candidate c;
+    c.trajectory = Quintic(start, end, 1.0);
+    res.candidates.push_back(c);
+    res.chosen = 0;
+    res.look_yaw_rad = look;
+    return res;
+  }
+  std::string name() const override { return "step"; }
+  void reset() override { ++resets; }
+  int plans = 0, resets = 0;
+  bool fail = false;
+  double look = std::nan("");
+  PlanRequest last;
+};
+
+TEST(Pilot, HoversUntilThePlanFliesItAndKeepsItWhenAPlanFails) {
+  StepPlanner planner;
+  Pilot pilot(planner, YawConfig{}, Vec3(1, 2, 3), 0.0);
+  EXPECT_EQ(planner.resets, 1);  // a new flight
+  EXPECT_FALSE(pilot.flying());
+  EXPECT_EQ(pilot.reference(5.0).position, Vec3(1, 2, 3));
+  world::DepthImage depth;
+  // The request in the body frame (yawed 90 deg left): the goal 10 m along world +y is body +x.
+  const Mat3 R = rot_z(kPi / 2);
+  const auto r = pilot.replan(1.0, depth, VehicleState{Vec3(1, 2, 3), Vec3(0, 1, 0), Vec3::Zero()}, R, Vec3(1, 12, 3));
+  ASSERT_TRUE(r.has_value());
+  EXPECT_LT((planner.last.goal_body - Vec3(10, 0, 0)).norm(), 1e-12);
+  EXPECT_LT((planner.last.velocity_body - Vec3(1, 0, 0)).norm(), 1e-12);
+  EXPECT_EQ(planner.last.time_s, 1.0);
+  EXPECT_TRUE(pilot.flying());
+  EXPECT_LT((pilot.reference(2.0).position - Vec3(1, 4, 3)).norm(), 1e-12);  // its end, 2 m along world +y
+  // A failed plan leaves the trajectory as it was.
+  planner.fail = true;
+  pilot.replan(1.5, depth, VehicleState{Vec3(1, 3, 3)}, R, Vec3(1, 12, 3));
+  EXPECT_LT((pilot.reference(2.0).position - Vec3(1, 4, 3)).norm(), 1e-12);
+  // The goal at the vehicle: nothing to plan.
+  const int before = planner.plans;
+  EXPECT_FALSE(pilot.replan(2.0, depth, VehicleState{Vec3(1, 12, 3)}, R, Vec3(1, 12, 3)).has_value());
+  EXPECT_EQ(planner.plans, before);
+}
+
+TEST(Pilot, CommandsTurnTheYawAsThePlanAsksWithinTheRateLimit) {
+  StepPlanner planner;
+  planner.look = -kPi / 2;  // look right
+  YawConfig yc;
+  Pilot pilot(planner, yc, Vec3::Zero(), 0.0);
+  world::DepthImage depth;
+  pilot.replan(0.0, depth, VehicleState{}, Mat3::Identity(), Vec3(20, 0, 0));
+  const double dt = 0.02;
+  const TrackingCommand c = pilot.command(0.0, Vec3::Zero(), Vec3(20, 0, 0), dt);
+  EXPECT_NEAR(c.yaw_rad, -yc.rate_limit_rps * dt, 1e-15);
+  EXPECT_EQ(pilot.yaw(), c.yaw_rad);
+  EXPECT_EQ(c.position, pilot.reference(0.0).position);
+}
+
+}  // namespace
+}  // namespace saga::plan
