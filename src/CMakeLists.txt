@@ -19,12 +19,14 @@ saga_module(core
   core/anchor_lattice.cpp
   core/config.cpp
   core/decode.cpp
+  core/file_io.cpp
   core/frames.cpp
+  core/parallel.cpp
   core/polynomial.cpp
   core/quintic.cpp
   core/trajectory_cost.cpp
 )
-target_link_libraries(saga_core PUBLIC Eigen3::Eigen yaml-cpp)
+target_link_libraries(saga_core PUBLIC Eigen3::Eigen yaml-cpp PRIVATE Threads::Threads)
 target_compile_definitions(saga_core PRIVATE SAGA_VERSION_STRING="${PROJECT_VERSION}"
   SAGA_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
   SAGA_INSTALL_CONFIG_DIR="${CMAKE_INSTALL_FULL_DATADIR}/saga/configs")

@@ -44,7 +44,7 @@ void write_trace(const std::string& path, const sim::EpisodeResult& r, const wor
     os << ',' << p.yaw_rad << ',' << world.distance(p.position) << ',' << (p.planned ? plan::to_string(p.source) : "")
        << ',' << p.chosen_anchor << ',' << p.planning_latency_ms << '\n';
   }
-  world::write_file_atomically(path, os.str());
+  write_file_atomically(path, os.str());
 }
 
 std::string find_model(const std::string& path) {

@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <tuple>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -50,13 +49,13 @@ std::vector<std::string> split_names(const std::string& s) {
 void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::string& dir, const Config& config,
                    std::uint64_t seed, const std::string& command_line) {
   std::filesystem::create_directories(dir);
-  world::write_file_atomically(dir + "/command.txt", command_line + "\n");
-  world::write_file_atomically(dir + "/config.yaml", "# the configuration of: " + command_line + "\n" + config.dump() + "\n");
+  write_file_atomically(dir + "/command.txt", command_line + "\n");
+  write_file_atomically(dir + "/config.yaml", "# the configuration of: " + command_line + "\n" + config.dump() + "\n");
   std::string jsonl;
   for (const auto& r : records) jsonl += bench::to_json_line(r) + "\n";
-  world::write_file_atomically(dir + "/episodes.jsonl", jsonl);
-  world::write_file_atomically(dir + "/results.csv", bench::results_csv(records));
-  world::write_file_atomically(dir + "/table.md", bench::results_table_markdown(records));
+  write_file_atomically(dir + "/episodes.jsonl", jsonl);
+  write_file_atomically(dir + "/results.csv", bench::results_csv(records));
+  write_file_atomically(dir + "/table.md", bench::results_table_markdown(records));
   bench::write_success_rate_png(records, dir + "/success_rate.png");
   std::vector<double> speeds;
   int first_episode = -1;
@@ -112,8 +111,7 @@ void run_merge(const EvalArgs& a) {
   if (a.merge_out.empty() || a.merge_inputs.empty()) throw error("saga eval merge: give --out DIR and shard folders");
   std::vector<bench::EpisodeRecord> records;
   for (const auto& dir : a.merge_inputs) {
-    std::ifstream in(dir + "/episodes.jsonl");
-    if (!in) throw error("shard '", dir, "' has no episodes.jsonl");
+    std::istringstream in(read_file(dir + "/episodes.jsonl", "shard episodes"));
     for (std::string line; std::getline(in, line);)
       if (!line.empty()) records.push_back(bench::from_json_line(line));
   }

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "saga/core/error.hpp"
+#include "saga/core/parallel.hpp"
 #include "saga/world/generators.hpp"
 
 namespace saga::bench {
@@ -40,58 +41,52 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
   const sim::ControllerGains gains = sim::read_controller_gains(sim_config);
   const world::PillarsConfig pillars = world::read_pillars(sim_config.section("pillars"), sim_config.source() + ": pillars");
   std::vector<EpisodeRecord> records(jobs.size());
-  std::atomic<int> next{0}, done{0};
-  std::mutex error_mutex;
-  std::string first_error;
+  std::atomic<int> done{0};
   const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&]() {
-    // One planner per (name, speed) and thread: networks are not shared between threads.
-    std::map<std::pair<std::string, double>, std::unique_ptr<plan::Planner>> planners;
-    for (int k; (k = next.fetch_add(1)) < static_cast<int>(jobs.size());) {
-      const Job& j = jobs[static_cast<size_t>(k)];
-      try {
-        auto& planner = planners[{j.planner, j.speed}];
-        if (!planner) planner = factory(j.planner, j.speed);
-        const auto w0 = std::chrono::steady_clock::now();
-        EpisodeRecord r;
-        r.planner = j.planner;
-        r.speed = j.speed;
-        r.episode = j.episode;
-        r.map_seed = c.seed + static_cast<std::uint64_t>(j.episode);
-        const world::GeometricWorld world(world::generate_pillars(pillars, r.map_seed));
-        sim::EpisodeConfig ec = base;
-        ec.max_speed_mps = j.speed;
-        const sim::EpisodeResult res = sim::run_episode(world, *planner, ec, camera, vehicle, gains);
-        r.outcome = res.outcome;
-        r.metrics = res.metrics;
-        r.sim_time_s = res.end_time_s;
-        r.plans = res.plans;
-        const int stride = std::max(1, static_cast<int>(std::lround(ec.control_rate_hz / 5.0)));
-        for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);
-        r.path.push_back(res.trace.back().position);
-        r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-        records[static_cast<size_t>(k)] = std::move(r);
-        ++done;
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (first_error.empty()) first_error = j.planner + " at " + std::to_string(j.speed) + " m/s: " + e.what();
-        next = static_cast<int>(jobs.size());
-      }
+  const auto report = [&] {
+    if (progress)
+      progress({done.load(), static_cast<int>(jobs.size()),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+  };
+  // One planner per (name, speed) and worker: networks are not shared between threads.
+  const int threads = std::min(resolve_threads(c.threads), std::max(1, static_cast<int>(jobs.size())));
+  std::vector<std::map<std::pair<std::string, double>, std::unique_ptr<plan::Planner>>> planners(
+      static_cast<size_t>(threads));
+  const auto fly = [&](int k, int worker) {
+    const Job& j = jobs[static_cast<size_t>(k)];
+    try {
+      auto& planner = planners[static_cast<size_t>(worker)][{j.planner, j.speed}];
+      if (!planner) planner = factory(j.planner, j.speed);
+      const auto w0 = std::chrono::steady_clock::now();
+      EpisodeRecord r;
+      r.planner = j.planner;
+      r.speed = j.speed;
+      r.episode = j.episode;
+      r.map_seed = c.seed + static_cast<std::uint64_t>(j.episode);
+      const world::GeometricWorld world(world::generate_pillars(pillars, r.map_seed));
+      sim::EpisodeConfig ec = base;
+      ec.max_speed_mps = j.speed;
+      const sim::EpisodeResult res = sim::run_episode(world, *planner, ec, camera, vehicle, gains);
+      r.outcome = res.outcome;
+      r.metrics = res.metrics;
+      r.sim_time_s = res.end_time_s;
+      r.plans = res.plans;
+      const int stride = std::max(1, static_cast<int>(std::lround(ec.control_rate_hz / 5.0)));
+      for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);
+      r.path.push_back(res.trace.back().position);
+      r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      records[static_cast<size_t>(k)] = std::move(r);
+      ++done;
+    } catch (const std::exception& e) {
+      throw error(j.planner, " at ", j.speed, " m/s: ", e.what());
     }
   };
-  const int threads = c.threads > 0 ? c.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::min<int>(threads, static_cast<int>(jobs.size())); ++t) pool.emplace_back(worker);
-  while (progress && done.load() < static_cast<int>(jobs.size()) && first_error.empty()) {
-    progress({done.load(), static_cast<int>(jobs.size()),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  try {
+    parallel_for(static_cast<int>(jobs.size()), threads, fly, report);
+  } catch (const std::exception& e) {
+    throw error("evaluation failed: ", e.what());
   }
-  for (auto& t : pool) t.join();
-  if (!first_error.empty()) throw error("evaluation failed: ", first_error);
-  if (progress)
-    progress({done.load(), static_cast<int>(jobs.size()),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+  report();
   return records;
 }
 

@@ -39,7 +39,7 @@ cv::Scalar colour_of(const std::vector<std::string>& names, const std::string& n
 void save(const cv::Mat& img, const std::string& path) {
   std::vector<uchar> buf;
   if (!cv::imencode(".png", img, buf)) throw error("cannot encode '", path, "'");
-  world::write_file_atomically(path, std::string(buf.begin(), buf.end()));
+  write_file_atomically(path, std::string(buf.begin(), buf.end()));
 }
 }  // namespace
 

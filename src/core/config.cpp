@@ -1,4 +1,5 @@
 #include "saga/core/config.hpp"
+#include "saga/core/file_io.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -25,11 +26,7 @@ void merge_into(YAML::Node target, const YAML::Node& source) {
 }  // namespace
 
 Config Config::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw error("config file '", path, "' cannot be opened (does it exist?)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return from_string(ss.str(), path);
+  return from_string(read_file(path, "config file"), path);
 }
 
 Config Config::from_string(const std::string& yaml_text, const std::string& source_name) {

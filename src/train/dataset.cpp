@@ -14,6 +14,8 @@
 #include <thread>
 
 #include "saga/core/error.hpp"
+#include "saga/core/file_io.hpp"
+#include "saga/core/parallel.hpp"
 #include "saga/core/random.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
@@ -168,7 +170,7 @@ std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, c
     ++s;
     ++samples_done;
   }
-  world::write_file_atomically(dir + "/samples/" + base + ".bin", blob);
+  write_file_atomically(dir + "/samples/" + base + ".bin", blob);
   return static_cast<std::int64_t>(blob.size()) + static_cast<std::int64_t>(esdf.data().size() * 4);
 }
 
@@ -228,14 +230,11 @@ DatasetSummary generate_dataset(const DatasetConfig& c, const world::CameraConfi
   const std::string cfg = config_yaml(c, cam);
   const std::string cfg_path = dir + "/config.yaml";
   if (fs::exists(cfg_path)) {
-    std::ifstream in(cfg_path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    if (ss.str() != cfg)
+    if (read_file(cfg_path, "dataset configuration") != cfg)
       throw error("folder '", dir, "' holds a dataset made with another configuration (", cfg_path,
                   "); use a new --out folder or delete it");
   } else {
-    world::write_file_atomically(cfg_path, cfg);
+    write_file_atomically(cfg_path, cfg);
   }
   const auto t0 = std::chrono::steady_clock::now();
   DatasetSummary summary;
@@ -249,36 +248,23 @@ DatasetSummary generate_dataset(const DatasetConfig& c, const world::CameraConfi
     }
   }
   std::atomic<std::int64_t> samples_done{static_cast<std::int64_t>(summary.maps_reused) * c.samples_per_map};
-  std::atomic<int> next{0}, maps_done{summary.maps_reused};
+  std::atomic<int> maps_done{summary.maps_reused};
   std::atomic<std::int64_t> bytes{0};
-  std::mutex error_mutex;
-  std::string first_error;
-  auto worker = [&]() {
-    for (int k; (k = next.fetch_add(1)) < static_cast<int>(todo.size());) {
-      try {
-        bytes += build_map(c, cam, dir, todo[k], samples_done);
-        ++maps_done;
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (first_error.empty()) first_error = e.what();
-        next = static_cast<int>(todo.size());
-      }
-    }
-  };
-  const int threads = c.threads > 0 ? c.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::min<int>(threads, static_cast<int>(todo.size())); ++t) pool.emplace_back(worker);
   const std::int64_t total = static_cast<std::int64_t>(c.maps) * c.samples_per_map;
-  while (true) {
-    if (progress) {
+  const auto report = [&] {
+    if (progress)
       progress({maps_done.load(), c.maps, samples_done.load(), total,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
-    }
-    if (maps_done.load() + (first_error.empty() ? 0 : c.maps) >= c.maps) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  };
+  try {
+    parallel_for(static_cast<int>(todo.size()), c.threads, [&](int k, int) {
+      bytes += build_map(c, cam, dir, todo[static_cast<size_t>(k)], samples_done);
+      ++maps_done;
+    }, report);
+  } catch (const std::exception& e) {
+    throw error("dataset generation failed: ", e.what());
   }
-  for (auto& th : pool) th.join();
-  if (!first_error.empty()) throw error("dataset generation failed: ", first_error);
+  report();
 
   // Manifest: everything a reader needs to know, written last.
   std::int64_t total_bytes = 0;
@@ -301,7 +287,7 @@ DatasetSummary generate_dataset(const DatasetConfig& c, const world::CameraConfi
     out << YAML::Key << "samples" << YAML::Value << c.samples_per_map << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
-  world::write_file_atomically(dir + "/manifest.yaml", cfg + std::string(out.c_str()) + "\n");
+  write_file_atomically(dir + "/manifest.yaml", cfg + std::string(out.c_str()) + "\n");
   summary.samples = total;
   summary.bytes = total_bytes;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -316,10 +302,7 @@ Dataset Dataset::open(const std::string& dir) {
   Dataset d;
   YAML::Node root;
   try {
-    std::ifstream in(mpath);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    d.manifest_ = ss.str();
+    d.manifest_ = read_file(mpath, "dataset manifest");
     root = YAML::Load(d.manifest_);
   } catch (const YAML::Exception& e) {
     throw error("dataset manifest '", mpath, "' is not valid YAML: ", e.what());
@@ -336,11 +319,7 @@ Dataset Dataset::open(const std::string& dir) {
     d.map_seeds_.push_back(maps[m]["seed"].as<std::uint64_t>());
     d.esdfs_.push_back(world::EsdfGrid::load(dir + "/maps/" + name + ".esdf"));
     const std::string spath = dir + "/samples/" + name + ".bin";
-    std::ifstream in(spath, std::ios::binary);
-    if (!in) throw error("dataset sample file '", spath, "' is missing");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string blob = ss.str();
+    std::string blob = read_file(spath, "dataset sample file");
     SampleHeader h{};
     if (blob.size() < sizeof(h)) throw error("dataset sample file '", spath, "' is truncated");
     std::memcpy(&h, blob.data(), sizeof(h));

@@ -403,12 +403,12 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
       std::getline(ls, s, ',');
       if (!s.empty() && std::stoll(s) <= global_step) kept << line << "\n";
     }
-    world::write_file_atomically(log_path, kept.str());
+    write_file_atomically(log_path, kept.str());
   } else {
     if (fs::exists(ckpt) && !resume)
       throw error("run folder '", run_dir, "' already holds a checkpoint: pass --resume to continue it, or use a new --out");
     if (!tc.init_from.empty()) init_weights(net, tc.init_from);
-    world::write_file_atomically(log_path, std::string(kCsvHeader) + "\n");
+    write_file_atomically(log_path, std::string(kCsvHeader) + "\n");
   }
   std::ofstream log(log_path, std::ios::app);
 
@@ -512,7 +512,7 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   summary.model_path = run_dir + "/model.pt";
   net->eval();
   model::save_model(net, summary.model_path, meta_yaml);
-  world::write_file_atomically(run_dir + "/manifest.yaml", net->config().to_yaml() + "\n" + meta_yaml);
+  write_file_atomically(run_dir + "/manifest.yaml", net->config().to_yaml() + "\n" + meta_yaml);
   return summary;
 }
 

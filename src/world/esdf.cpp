@@ -1,14 +1,13 @@
 #include "saga/world/esdf.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 #include "saga/core/error.hpp"
+#include "saga/core/parallel.hpp"
 #include "saga/world/map_io.hpp"
 
 namespace saga::world {
@@ -51,19 +50,11 @@ EsdfGrid EsdfGrid::build(const World& world, const Aabb& region, const EsdfConfi
   Eigen::Vector3i dims;
   for (int k = 0; k < 3; ++k) dims(k) = static_cast<int>(std::floor((region.max(k) - region.min(k)) / res + 1e-9)) + 1;
   EsdfGrid grid(region.min, res, dims);
-  const int threads = config.threads > 0 ? config.threads : std::max(1u, std::thread::hardware_concurrency());
-  std::atomic<int> next_slab{0};
-  auto work = [&]() {
-    // Slabs of constant y keep neighbouring queries close together (warm caches).
-    for (int j; (j = next_slab.fetch_add(1)) < dims.y();) {
-      for (int k = 0; k < dims.z(); ++k)
-        for (int i = 0; i < dims.x(); ++i) grid.at(i, j, k) = static_cast<float>(std::min(world.distance(grid.node(i, j, k)), 1e4));
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  // Slabs of constant y keep neighbouring queries close together (warm caches).
+  parallel_for(dims.y(), config.threads, [&](int j, int) {
+    for (int k = 0; k < dims.z(); ++k)
+      for (int i = 0; i < dims.x(); ++i) grid.at(i, j, k) = static_cast<float>(std::min(world.distance(grid.node(i, j, k)), 1e4));
+  });
   return grid;
 }
 

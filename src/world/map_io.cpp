@@ -172,35 +172,10 @@ MapSpec map_from_yaml(const std::string& text, const std::string& source) {
   return spec;
 }
 
-void write_file_atomically(const std::string& path, const std::string& contents) {
-  const std::filesystem::path target(path);
-  if (target.has_parent_path() && !std::filesystem::exists(target.parent_path()))
-    throw error("cannot write '", path, "': folder '", target.parent_path().string(), "' does not exist");
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw error("cannot write '", tmp, "' (permissions or disk?)");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw error("writing '", path, "' failed (disk full?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw error("cannot move '", tmp, "' to '", path, "'");
-  }
-}
-
 void save_map(const MapSpec& spec, const std::string& path) { write_file_atomically(path, map_to_yaml(spec)); }
 
 MapSpec load_map(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw error("map file '", path, "' cannot be opened (does it exist?)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return map_from_yaml(ss.str(), path);
+  return map_from_yaml(read_file(path, "map file"), path);
 }
 
 LoadedWorld load_world(const std::string& path, double voxel_m, bool ground) {

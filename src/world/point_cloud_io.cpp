@@ -14,14 +14,6 @@ namespace saga::world {
 
 namespace {
 
-std::string read_all(const std::string& path, const char* kind) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw error(kind, " file '", path, "' cannot be opened (does it exist?)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Reads one header line starting at pos; returns false at the end of the data.
 bool next_line(const std::string& data, size_t& pos, std::string& line) {
   if (pos >= data.size()) return false;
@@ -105,7 +97,7 @@ std::string lzf_decompress(const unsigned char* in, size_t in_len, size_t out_le
 }  // namespace
 
 PointCloud read_pcd(const std::string& path) {
-  const std::string data = read_all(path, "PCD");
+  const std::string data = read_file(path, "PCD file");
   size_t pos = 0;
   std::string line;
   std::vector<std::string> fields, types;
@@ -260,7 +252,7 @@ char ply_kind(const std::string& t) {
 }  // namespace
 
 PointCloud read_ply(const std::string& path) {
-  const std::string data = read_all(path, "PLY");
+  const std::string data = read_file(path, "PLY file");
   size_t pos = 0;
   std::string line;
   if (!next_line(data, pos, line) || line != "ply") throw error("PLY file '", path, "': does not start with 'ply'");

@@ -4,6 +4,8 @@
 #include <memory>
 #include <string>
 
+#include "saga/core/file_io.hpp"
+
 #include "saga/world/map.hpp"
 #include "saga/world/world.hpp"
 
@@ -24,9 +26,5 @@ struct LoadedWorld {
 
 // By extension: .yaml/.yml (exact map), .pcd, .ply (point clouds, `voxel_m` voxels for rays).
 LoadedWorld load_world(const std::string& path, double voxel_m = 0.1, bool ground = true);
-
-// Writes `contents` to `path` through a temporary file in the same folder and a rename, so a
-// reader never sees a partial file. Throws saga::Error naming the path on failure.
-void write_file_atomically(const std::string& path, const std::string& contents);
 
 }  // namespace saga::world
