@@ -65,6 +65,7 @@ if(SAGA_WITH_TORCH)
     train/cost.cpp
     train/dataset.cpp
     train/trainer.cpp
+    train/training_parts.cpp
   )
   target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads)
 endif()

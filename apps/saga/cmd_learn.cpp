@@ -88,8 +88,9 @@ void run_train(const TrainArgs& a) {
   if (a.max_samples >= 0) tc.max_samples = a.max_samples;
   if (a.seed_given) tc.seed = a.seed;
   if (!a.init.empty()) tc.init_from = a.init;
-  const auto summary = train::train(mc, tc, train::read_cost_weights(config), train::read_augment_config(config), a.data,
-                                    a.out, a.resume, a.command_line, [](const train::TrainProgress& p) {
+  const train::TrainJob job{mc,    tc,    train::read_cost_weights(config), train::read_augment_config(config),
+                            a.data, a.out, a.resume,                         a.command_line};
+  const auto summary = train::train(job, [](const train::TrainProgress& p) {
     static auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
     if (!progress_due(last, p.step >= p.steps_total)) return;
     const int width = 24;

@@ -20,7 +20,8 @@
 #include "saga/model/convert.hpp"
 #include "saga/model/model_file.hpp"
 #include "saga/train/dataset.hpp"
-#include "saga/world/map_io.hpp"
+#include "saga/core/file_io.hpp"
+#include "training_parts.hpp"
 
 namespace saga::train {
 
@@ -63,437 +64,203 @@ double learning_rate_at(const TrainConfig& c, std::int64_t step, std::int64_t st
 
 namespace {
 
-struct Batch {
-  torch::Tensor depth, obs;
-  CostInputs in;
-};
+using namespace detail;
 
-Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std::int64_t first, int count,
-                 std::uint64_t aug_seed, const model::ModelConfig& mc, const AugmentConfig& aug) {
-  Batch b;
-  const int H = ds.height(), W = ds.width();
-  b.depth = torch::empty({count, 1, H, W}, torch::kFloat32);
-  b.obs = torch::empty({count, 9}, torch::kFloat32);
-  b.in.velocity = torch::empty({count, 3}, torch::kFloat32);
-  b.in.acceleration = torch::empty({count, 3}, torch::kFloat32);
-  b.in.goal = torch::empty({count, 3}, torch::kFloat32);
-  b.in.R_wb = torch::empty({count, 3, 3}, torch::kFloat32);
-  b.in.position = torch::empty({count, 3}, torch::kFloat32);
-  b.in.map_index = torch::empty({count}, torch::kInt64);
-  float* depth = b.depth.data_ptr<float>();
-  for (int k = 0; k < count; ++k) {
-    const std::int64_t idx = order[static_cast<size_t>(first + k)];
-    const Sample s = ds.sample(idx);
-    model::depth_into_tensor(s.depth.data(), W, H, mc.max_depth_m, depth + static_cast<size_t>(k) * H * W);
-    Rng rng(derive_seed(aug_seed, static_cast<std::uint64_t>(idx)));
-    const MotionSample m = draw_motion(rng, s.pose, mc.limits, aug);
-    const Observation o = normalize_observation(m.velocity_body, m.accel_body, m.goal_body, mc.limits, mc.goal_scale_m);
-    const Mat3 R = world_from_body(s.pose);
-    for (int j = 0; j < 3; ++j) {
-      b.in.velocity[k][j] = m.velocity_body(j);
-      b.in.acceleration[k][j] = m.accel_body(j);
-      b.in.goal[k][j] = m.goal_body(j);
-      b.in.position[k][j] = s.pose.position(j);
-      for (int i = 0; i < 3; ++i) b.in.R_wb[k][j][i] = R(j, i);
-    }
-    for (int j = 0; j < 9; ++j) b.obs[k][j] = o(j);
-    b.in.map_index[k] = s.map;
-  }
-  return b;
-}
-
-// Background producer of the batches of one epoch, so that decoding overlaps the network.
-class Loader {
+// One training run: set up (or resumed) in the constructor, then its epochs, each followed by the
+// validation and a checkpoint, then the model file and its manifest.
+class Trainer {
  public:
-  Loader(std::function<Batch(std::int64_t)> make, std::int64_t first, std::int64_t last)
-      : make_(std::move(make)), thread_([this, first, last] { run(first, last); }) {}
-  ~Loader() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-  Batch next() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait(lock, [&] { return !queue_.empty() || !error_.empty(); });
-    if (!error_.empty()) throw Error(error_);
-    Batch b = std::move(queue_.front());
-    queue_.pop_front();
-    cv_.notify_all();
-    return b;
-  }
+  explicit Trainer(const TrainJob& job);
+  TrainSummary run(const std::function<void(const TrainProgress&)>& progress);
 
  private:
-  void run(std::int64_t first, std::int64_t last) {
-    for (std::int64_t s = first; s < last; ++s) {
-      Batch b;
-      try {
-        b = make_(s);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        error_ = e.what();
-        cv_.notify_all();
-        return;
-      }
-      std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait(lock, [&] { return queue_.size() < 4 || stop_; });
-      if (stop_) return;
-      queue_.push_back(std::move(b));
-      cv_.notify_all();
-    }
-  }
-  std::function<Batch(std::int64_t)> make_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<Batch> queue_;
-  std::string error_;
-  bool stop_ = false;
-  std::thread thread_;
+  void resume();  // the checkpoint's weights, optimiser and position; the log up to it
+  void start();   // a fresh run: no checkpoint there, optional init_from, a new log
+  void run_epoch(int epoch, std::int64_t first_step, std::ofstream& log,
+                 const std::function<void(const TrainProgress&)>& progress);
+  Averages evaluate() { return evaluate_on(net_, ds_, split_.val, bank_, mc_, tc_, job_.weights, job_.augment); }
+  double elapsed() const;  // this run's wall time so far
+  TrainSummary summary(const Averages& val) const;
+  void write_model(TrainSummary& summary, const Averages& val);  // model.pt and manifest.yaml
+
+  TrainJob job_;                   // as asked
+  const TrainConfig& tc_;          // job_.train
+  Dataset ds_;                     // the samples
+  model::ModelConfig mc_;          // job_.model with the dataset's depth range and the run's seed
+  std::int64_t samples_;           // usable samples
+  Split split_;                    // validation and training samples
+  std::int64_t steps_per_epoch_;   // whole batches of the training samples
+  int threads_;                    // LibTorch's intra-op threads
+  std::string objective_;          // objective_yaml: what a checkpoint must match
+  std::string ckpt_, log_path_;    // in the run folder
+  EsdfBank bank_;                  // the dataset's ESDFs, for the cost
+  model::PlannerNet net_;          // being trained
+  std::unique_ptr<torch::optim::AdamW> opt_;
+  RunPosition at_;                 // where the run continues from
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  std::int64_t first_global_ = 0;  // the global step this run started at
+  double final_train_loss_ = 0.0;  // of the last train row
+  Averages window_;                // the train rows' running sums
 };
 
-struct Averages {
-  double loss = 0, traj = 0, score = 0, smooth = 0, safe = 0, goal = 0, acc = 0;
-  std::int64_t n = 0;
-  RankingCounts ranking;
-  void add(const LossTerms& l, const torch::Tensor& predicted, int count) {
-    ranking += ranking_counts(predicted, l.cost);
-    loss += l.loss.item<double>() * count;
-    traj += l.traj.item<double>() * count;
-    score += l.score.item<double>() * count;
-    smooth += l.smoothness.item<double>() * count;
-    safe += l.safety.item<double>() * count;
-    goal += l.goal.item<double>() * count;
-    acc += l.acceleration.item<double>() * count;
-    n += count;
-  }
-  std::string csv() const {
-    std::ostringstream os;
-    os.precision(8);
-    const double k = n > 0 ? 1.0 / n : 0.0;
-    os << n << "," << loss * k << "," << traj * k << "," << score * k << "," << smooth * k << "," << safe * k << ","
-       << goal * k << "," << acc * k << "," << ranking.top1_rate() << "," << ranking.top3_rate() << ","
-       << ranking.mean_regret();
-    return os.str();
-  }
-  double mean_loss() const { return n > 0 ? loss / n : 0.0; }
-};
-
-// top1, top3, regret: the offline measure of the score head (RankingCounts) over the rows' samples.
-const char* kCsvHeader =
-    "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,top1,top3,regret,samples_per_s,"
-    "elapsed_s";
-
-// The samples a run uses: the first max_samples of the dataset (all when 0).
-std::int64_t usable_samples(const Dataset& ds, const TrainConfig& tc) {
-  return tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
-}
-
-// LibTorch's intra-op threads for train.threads (0 = all cores); returns the count.
-int use_threads(const TrainConfig& tc) {
-  const int threads = tc.threads > 0 ? tc.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  torch::set_num_threads(threads);
-  return threads;
-}
-
-// The samples train() holds out for validation: the first val_fraction of a seeded permutation.
-struct Split {
-  std::vector<std::int64_t> val, train;
-};
-Split split_samples(std::int64_t N, const TrainConfig& tc) {
-  std::vector<std::int64_t> perm(static_cast<size_t>(N));
-  std::iota(perm.begin(), perm.end(), 0);
-  Rng rng(derive_seed(tc.seed, 7));
-  for (std::int64_t i = N - 1; i > 0; --i) std::swap(perm[i], perm[rng.below(static_cast<std::uint64_t>(i + 1))]);
-  const std::int64_t n_val = std::max<std::int64_t>(1, std::llround(N * tc.val_fraction));
-  return {std::vector<std::int64_t>(perm.begin(), perm.begin() + n_val),
-          std::vector<std::int64_t>(perm.begin() + n_val, perm.end())};
-}
-
-// The validation losses and the ranking measure of `net` over `samples` (eval mode, no gradient;
-// the augmentation seeded apart from training's, the same for every epoch and model).
-Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vector<std::int64_t>& samples,
-                     const EsdfBank& bank, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
-                     const AugmentConfig& aug) {
-  torch::NoGradGuard no_grad;
-  const bool training = net->is_training();
-  net->eval();
-  Averages a;
-  const std::int64_t n = static_cast<std::int64_t>(samples.size());
-  for (std::int64_t s = 0; s < n; s += tc.batch_size) {
-    const int count = static_cast<int>(std::min<std::int64_t>(tc.batch_size, n - s));
-    const Batch b = make_batch(ds, samples, s, count, derive_seed(tc.seed, 999), mc, aug);
-    const model::NetOutput out = net->forward(b.depth, b.obs);
-    a.add(planner_loss(out.u, out.score, b.in, bank, mc.lattice, mc.limits, w), out.score, count);
-  }
-  net->train(training);
-  return a;
-}
-
-template <class T>
-void put(YAML::Emitter& e, const char* key, const T& value) {
-  e << YAML::Key << key << YAML::Value << value;
-}
-
-// What the weights are trained for besides the network: the cost, the state augmentation and the
-// optimisation settings that change the result (not threads or log cadence, nor the epoch count
-// unless the learning-rate schedule depends on it). The manifest records it; a checkpoint
-// carries it, so a resume cannot switch objective half way.
-std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t) {
-  YAML::Emitter e;
-  e.SetDoublePrecision(17);
-  e << YAML::BeginMap << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
-  put(e, "smoothness", w.smoothness);
-  put(e, "acceleration", w.acceleration);
-  put(e, "safety", w.safety);
-  put(e, "goal", w.goal);
-  put(e, "goal_lateral", w.goal_lateral);
-  put(e, "safety_d0_m", w.safety_d0_m);
-  put(e, "safety_sigma_m", w.safety_sigma_m);
-  put(e, "ceiling_m", w.ceiling_m);
-  put(e, "safety_samples", w.safety_samples);
-  if (w.barrier > 0.0) {  // only when on: the objective of every earlier checkpoint stays the same text
-    put(e, "barrier", w.barrier);
-    put(e, "barrier_m", w.barrier_m);
-  }
-  put(e, "traj", w.traj);
-  put(e, "score", w.score);
-  if (w.score_ranking > 0.0) {  // only when on, as the barrier
-    put(e, "score_ranking", w.score_ranking);
-    put(e, "ranking_temperature", w.ranking_temperature);
-  }
-  e << YAML::EndMap << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;
-  put(e, "vx_offset", g.vx_offset);
-  put(e, "vx_lognormal_mu", g.vx_lognormal_mu);
-  put(e, "vx_lognormal_sigma", g.vx_lognormal_sigma);
-  put(e, "vy_sigma", g.vy_sigma);
-  put(e, "vz_sigma", g.vz_sigma);
-  put(e, "a_sigma_xy", g.a_sigma_xy);
-  put(e, "a_sigma_z", g.a_sigma_z);
-  put(e, "limit", g.limit);
-  put(e, "goal_length_m", g.goal_length_m);
-  put(e, "goal_yaw_sigma_deg", g.goal_yaw_sigma_deg);
-  put(e, "goal_pitch_sigma_deg", g.goal_pitch_sigma_deg);
-  put(e, "goal_pull_probability", g.goal_pull_probability);
-  put(e, "goal_pull_min_m", g.goal_pull_min_m);
-  e << YAML::EndMap << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
-  put(e, "batch_size", t.batch_size);
-  put(e, "learning_rate", t.learning_rate);
-  if (t.lr_schedule != "constant") {  // absent for constant, so older checkpoints still resume
-    put(e, "lr_schedule", t.lr_schedule);
-    put(e, "lr_schedule_epochs", t.epochs);
-  }
-  put(e, "weight_decay", t.weight_decay);
-  put(e, "grad_clip_norm", t.grad_clip_norm);
-  put(e, "val_fraction", t.val_fraction);
-  put(e, "seed", t.seed);
-  put(e, "max_samples", t.max_samples);
-  if (!t.init_from.empty()) put(e, "init_from", t.init_from);  // only when set, as the barrier
-  e << YAML::EndMap << YAML::EndMap;
-  return e.c_str();
-}
-
-// The weights of model file `path` into `net`, whose architecture it must have (all but the
-// initialisation seed, which the copied weights make moot).
-void init_weights(model::PlannerNet& net, const std::string& path) {
-  const model::LoadedModel from = model::load_model(path);
-  model::ModelConfig theirs = from.net->config();
-  theirs.seed = net->config().seed;
-  if (theirs.to_yaml() != net->config().to_yaml())
-    throw error("train.init_from: model file '", path, "' has another architecture:\n", from.net->config().to_yaml(),
-                "\nthis run builds\n", net->config().to_yaml());
-  torch::NoGradGuard no_grad;
-  const auto params = from.net->named_parameters(), buffers = from.net->named_buffers();
-  for (auto& p : net->named_parameters()) p.value().copy_(params[p.key()]);
-  for (auto& b : net->named_buffers()) b.value().copy_(buffers[b.key()]);
-}
-
-void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, int epoch, std::int64_t step_in_epoch,
-                     std::int64_t global_step, double elapsed, const std::string& objective, const std::string& path) {
-  torch::serialize::OutputArchive a;
-  torch::serialize::OutputArchive w, o;
-  net->save(w);
-  opt.save(o);
-  a.write("net", w);
-  a.write("optimizer", o);
-  a.write("epoch", c10::IValue(static_cast<int64_t>(epoch)));
-  a.write("step_in_epoch", c10::IValue(static_cast<int64_t>(step_in_epoch)));
-  a.write("global_step", c10::IValue(static_cast<int64_t>(global_step)));
-  a.write("elapsed_s", c10::IValue(elapsed));
-  a.write("config", c10::IValue(net->config().to_yaml()));
-  a.write("objective", c10::IValue(objective));
-  const std::string tmp = path + ".tmp";
-  a.save_to(tmp);
-  fs::rename(tmp, path);
-}
-
-}  // namespace
-
-TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const CostWeights& weights,
-                   const AugmentConfig& aug, const std::string& data_dir, const std::string& run_dir, bool resume,
-                   const std::string& command_line, const std::function<void(const TrainProgress&)>& progress) {
-  keep_freed_memory();  // saga/core/allocator.hpp: no page faults for each step's buffers
-  const Dataset ds = Dataset::open(data_dir);
-  model::ModelConfig mc = mc_in;
+model::ModelConfig run_model(const TrainJob& job, const Dataset& ds) {
+  model::ModelConfig mc = job.model;
   if (ds.width() != mc.input_width || ds.height() != mc.input_height)
-    throw error("dataset '", data_dir, "' holds ", ds.width(), "x", ds.height(), " depth images, the model expects ",
+    throw error("dataset '", job.data_dir, "' holds ", ds.width(), "x", ds.height(), " depth images, the model expects ",
                 mc.input_width, "x", mc.input_height);
   mc.max_depth_m = ds.max_range_m();
-  const std::int64_t N = usable_samples(ds, tc);
-  const Split split = split_samples(N, tc);
-  const std::vector<std::int64_t>& val = split.val;
-  const std::vector<std::int64_t>& train_set = split.train;
-  const std::int64_t steps_per_epoch = static_cast<std::int64_t>(train_set.size()) / tc.batch_size;
-  if (steps_per_epoch < 1)
-    throw error("dataset '", data_dir, "' has ", train_set.size(), " training samples, fewer than one batch of ",
-                tc.batch_size);
-  const int threads = use_threads(tc);
+  mc.seed = job.train.seed;
+  return mc;
+}
 
-  fs::create_directories(run_dir);
-  const std::string objective = objective_yaml(weights, aug, tc);
-  const std::string ckpt = run_dir + "/checkpoint.pt", log_path = run_dir + "/log.csv";
-  const EsdfBank bank(ds.esdfs());
-  mc.seed = tc.seed;
-  model::PlannerNet net = model::make_network(mc);
-  torch::optim::AdamW opt(net->parameters(),
-                          torch::optim::AdamWOptions(tc.learning_rate).weight_decay(tc.weight_decay));
-  int start_epoch = 0;
-  std::int64_t start_step = 0, global_step = 0;
-  double elapsed_before = 0.0;
-  if (resume && fs::exists(ckpt)) {
-    torch::serialize::InputArchive a;
-    try {
-      a.load_from(ckpt);
-    } catch (const c10::Error& e) {
-      throw error("checkpoint '", ckpt, "' cannot be read: ", e.what_without_backtrace());
-    }
-    c10::IValue cfg, ep, st, gs, el;
-    a.read("config", cfg);
-    if (cfg.toStringRef() != net->config().to_yaml())
-      throw error("checkpoint '", ckpt, "' was made with another model configuration; use a new --out folder");
-    c10::IValue obj;
-    if (a.try_read("objective", obj) && obj.toStringRef() != objective)
-      throw error("checkpoint '", ckpt, "' was trained with other cost, augment or train settings:\n",
-                  obj.toStringRef(), "\nthis run asks for\n", objective,
-                  "\npass the settings it was started with (see its manifest), or use a new --out folder");
-    torch::serialize::InputArchive w, o;
-    a.read("net", w);
-    a.read("optimizer", o);
-    net->load(w);
-    opt.load(o);
-    a.read("epoch", ep);
-    a.read("step_in_epoch", st);
-    a.read("global_step", gs);
-    a.read("elapsed_s", el);
-    start_epoch = static_cast<int>(ep.toInt());
-    start_step = st.toInt();
-    global_step = gs.toInt();
-    elapsed_before = el.toDouble();
-    // Keep the log rows up to the checkpoint: what came after it is trained again.
-    std::ifstream in(log_path);
-    std::ostringstream kept;
-    kept << kCsvHeader << "\n";
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::stringstream ls(line);
-      std::string e, s;
-      std::getline(ls, e, ',');
-      std::getline(ls, s, ',');
-      if (!s.empty() && std::stoll(s) <= global_step) kept << line << "\n";
-    }
-    write_file_atomically(log_path, kept.str());
-  } else {
-    if (fs::exists(ckpt) && !resume)
-      throw error("run folder '", run_dir, "' already holds a checkpoint: pass --resume to continue it, or use a new --out");
-    if (!tc.init_from.empty()) init_weights(net, tc.init_from);
-    write_file_atomically(log_path, std::string(kCsvHeader) + "\n");
+Trainer::Trainer(const TrainJob& job)
+    : job_(job),
+      tc_(job_.train),
+      ds_(Dataset::open(job_.data_dir)),
+      mc_(run_model(job_, ds_)),
+      samples_(usable_samples(ds_, tc_)),
+      split_(split_samples(samples_, tc_)),
+      steps_per_epoch_(static_cast<std::int64_t>(split_.train.size()) / tc_.batch_size),
+      threads_(use_threads(tc_)),
+      objective_(objective_yaml(job_.weights, job_.augment, tc_)),
+      ckpt_(job_.run_dir + "/checkpoint.pt"),
+      log_path_(job_.run_dir + "/log.csv"),
+      bank_(ds_.esdfs()),
+      net_(model::make_network(mc_)) {
+  if (steps_per_epoch_ < 1)
+    throw error("dataset '", job_.data_dir, "' has ", split_.train.size(), " training samples, fewer than one batch of ",
+                tc_.batch_size);
+  fs::create_directories(job_.run_dir);
+  opt_ = std::make_unique<torch::optim::AdamW>(
+      net_->parameters(), torch::optim::AdamWOptions(tc_.learning_rate).weight_decay(tc_.weight_decay));
+  if (job_.resume && fs::exists(ckpt_))
+    resume();
+  else
+    start();
+  first_global_ = at_.global_step;
+}
+
+void Trainer::resume() {
+  at_ = load_checkpoint(net_, *opt_, objective_, ckpt_);
+  // Keep the log rows up to the checkpoint: what came after it is trained again.
+  std::istringstream in(fs::exists(log_path_) ? read_file(log_path_, "training log") : std::string());
+  std::ostringstream kept;
+  kept << kCsvHeader << "\n";
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string e, s;
+    std::getline(ls, e, ',');
+    std::getline(ls, s, ',');
+    char* end = nullptr;
+    const long long step = std::strtoll(s.c_str(), &end, 10);
+    if (!s.empty() && *end == '\0' && step <= at_.global_step) kept << line << "\n";
   }
-  std::ofstream log(log_path, std::ios::app);
+  write_file_atomically(log_path_, kept.str());
+}
 
-  const auto t0 = std::chrono::steady_clock::now();
-  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  const std::int64_t steps_total = steps_per_epoch * tc.epochs;
-  const std::int64_t first_global = global_step;
-  TrainSummary summary;
-  Averages last_val, window;
+void Trainer::start() {
+  if (fs::exists(ckpt_) && !job_.resume)
+    throw error("run folder '", job_.run_dir, "' already holds a checkpoint: pass --resume to continue it, or use a new --out");
+  if (!tc_.init_from.empty()) init_weights(net_, tc_.init_from);
+  write_file_atomically(log_path_, std::string(kCsvHeader) + "\n");
+}
 
-  auto evaluate = [&]() { return evaluate_on(net, ds, val, bank, mc, tc, weights, aug); };
+double Trainer::elapsed() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+}
 
-  for (int epoch = start_epoch; epoch < tc.epochs; ++epoch) {
-    std::vector<std::int64_t> order = train_set;
-    Rng rng(derive_seed(tc.seed, 100 + static_cast<std::uint64_t>(epoch)));
-    for (std::int64_t i = static_cast<std::int64_t>(order.size()) - 1; i > 0; --i)
-      std::swap(order[i], order[rng.below(static_cast<std::uint64_t>(i + 1))]);
-    const std::uint64_t aug_seed = derive_seed(tc.seed, 10000 + static_cast<std::uint64_t>(epoch));
-    const std::int64_t first = epoch == start_epoch ? start_step : 0;
-    Loader loader([&](std::int64_t s) { return make_batch(ds, order, s * tc.batch_size, tc.batch_size, aug_seed, mc, aug); },
-                  first, steps_per_epoch);
-    net->train();
-    for (std::int64_t s = first; s < steps_per_epoch; ++s) {
-      const Batch b = loader.next();
-      const model::NetOutput out = net->forward(b.depth, b.obs);
-      const LossTerms l = planner_loss(out.u, out.score, b.in, bank, mc.lattice, mc.limits, weights);
-      if (!std::isfinite(l.loss.item<double>()))
-        throw error("training diverged at step ", global_step, " (loss is not finite); lower train.learning_rate");
-      const double lr = learning_rate_at(tc, global_step, steps_total);
-      for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
-      opt.zero_grad();
-      l.loss.backward();
-      if (tc.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net->parameters(), tc.grad_clip_norm);
-      opt.step();
-      ++global_step;
-      window.add(l, out.score, tc.batch_size);
-      const double el = seconds();
-      const double rate = (global_step - first_global) * tc.batch_size / std::max(el, 1e-9);
-      if (global_step % tc.log_every_steps == 0 || s + 1 == steps_per_epoch) {
-        log << epoch << "," << global_step << ",train," << window.csv() << "," << rate << "," << el + elapsed_before
-            << "\n";
-        log.flush();
-        summary.final_train_loss = window.mean_loss();
-        window = Averages();
-      }
-      if (progress) {
-        progress({epoch + 1, tc.epochs, global_step, steps_total, rate,
-                  (steps_total - global_step) * tc.batch_size / std::max(rate, 1e-9), l.loss.item<double>()});
-      }
-      if (tc.checkpoint_every_steps > 0 && global_step % tc.checkpoint_every_steps == 0)
-        save_checkpoint(net, opt, epoch, s + 1, global_step, el + elapsed_before, objective, ckpt);
+void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
+                        const std::function<void(const TrainProgress&)>& progress) {
+  std::vector<std::int64_t> order = split_.train;
+  Rng rng(derive_seed(tc_.seed, 100 + static_cast<std::uint64_t>(epoch)));
+  for (std::int64_t i = static_cast<std::int64_t>(order.size()) - 1; i > 0; --i)
+    std::swap(order[i], order[rng.below(static_cast<std::uint64_t>(i + 1))]);
+  const std::uint64_t aug_seed = derive_seed(tc_.seed, 10000 + static_cast<std::uint64_t>(epoch));
+  Loader loader(
+      [&](std::int64_t s) { return make_batch(ds_, order, s * tc_.batch_size, tc_.batch_size, aug_seed, mc_, job_.augment); },
+      first, steps_per_epoch_);
+  const std::int64_t steps_total = steps_per_epoch_ * tc_.epochs;
+  net_->train();
+  for (std::int64_t s = first; s < steps_per_epoch_; ++s) {
+    const Batch b = loader.next();
+    const model::NetOutput out = net_->forward(b.depth, b.obs);
+    const LossTerms l = planner_loss(out.u, out.score, b.in, bank_, mc_.lattice, mc_.limits, job_.weights);
+    if (!std::isfinite(l.loss.item<double>()))
+      throw error("training diverged at step ", at_.global_step, " (loss is not finite); lower train.learning_rate");
+    const double lr = learning_rate_at(tc_, at_.global_step, steps_total);
+    for (auto& group : opt_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+    opt_->zero_grad();
+    l.loss.backward();
+    if (tc_.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net_->parameters(), tc_.grad_clip_norm);
+    opt_->step();
+    ++at_.global_step;
+    window_.add(l, out.score, tc_.batch_size);
+    const double el = elapsed();
+    const double rate = (at_.global_step - first_global_) * tc_.batch_size / std::max(el, 1e-9);
+    if (at_.global_step % tc_.log_every_steps == 0 || s + 1 == steps_per_epoch_) {
+      log << epoch << "," << at_.global_step << ",train," << window_.csv() << "," << rate << ","
+          << el + at_.elapsed_s << "\n";
+      log.flush();
+      final_train_loss_ = window_.mean(window_.loss);
+      window_ = Averages();
     }
-    last_val = evaluate();
-    log << epoch << "," << global_step << ",val," << last_val.csv() << ",0," << seconds() + elapsed_before << "\n";
+    if (progress)
+      progress({epoch + 1, tc_.epochs, at_.global_step, steps_total, rate,
+                (steps_total - at_.global_step) * tc_.batch_size / std::max(rate, 1e-9), l.loss.item<double>()});
+    if (tc_.checkpoint_every_steps > 0 && at_.global_step % tc_.checkpoint_every_steps == 0)
+      save_checkpoint(net_, *opt_, {epoch, s + 1, at_.global_step, el + at_.elapsed_s}, objective_, ckpt_);
+  }
+}
+
+TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progress) {
+  std::ofstream log(log_path_, std::ios::app);
+  Averages val;
+  for (int epoch = at_.epoch; epoch < tc_.epochs; ++epoch) {
+    run_epoch(epoch, epoch == at_.epoch ? at_.step_in_epoch : 0, log, progress);
+    val = evaluate();
+    log << epoch << "," << at_.global_step << ",val," << val.csv() << ",0," << elapsed() + at_.elapsed_s << "\n";
     log.flush();
-    save_checkpoint(net, opt, epoch + 1, 0, global_step, seconds() + elapsed_before, objective, ckpt);
+    save_checkpoint(net_, *opt_, {epoch + 1, 0, at_.global_step, elapsed() + at_.elapsed_s}, objective_, ckpt_);
   }
-  if (last_val.n == 0) last_val = evaluate();
+  if (val.n == 0) val = evaluate();
+  TrainSummary s = summary(val);
+  write_model(s, val);
+  return s;
+}
 
-  summary.steps = global_step;
-  summary.seconds = seconds();
-  summary.samples_per_s = (global_step - first_global) * tc.batch_size / std::max(summary.seconds, 1e-9);
-  const double k = 1.0 / std::max<std::int64_t>(1, last_val.n);
-  summary.final_val_loss = last_val.loss * k;
-  summary.final_val_safety = last_val.safe * k;
-  summary.final_val_goal = last_val.goal * k;
-  summary.final_val_smoothness = last_val.smooth * k;
-  summary.final_val_acc = last_val.acc * k;
-  summary.final_val_score = last_val.score * k;
-  summary.final_val_ranking = last_val.ranking;
+TrainSummary Trainer::summary(const Averages& val) const {
+  TrainSummary s;
+  s.steps = at_.global_step;
+  s.seconds = elapsed();
+  s.samples_per_s = (at_.global_step - first_global_) * tc_.batch_size / std::max(s.seconds, 1e-9);
+  s.final_train_loss = final_train_loss_;
+  s.final_val_loss = val.mean(val.loss);
+  s.final_val_safety = val.mean(val.safe);
+  s.final_val_goal = val.mean(val.goal);
+  s.final_val_smoothness = val.mean(val.smooth);
+  s.final_val_acc = val.mean(val.acc);
+  s.final_val_score = val.mean(val.score);
+  s.final_val_ranking = val.ranking;
+  return s;
+}
 
+void Trainer::write_model(TrainSummary& summary, const Averages& val) {
   YAML::Emitter meta;
   meta << YAML::BeginMap;
-  meta << YAML::Key << "command" << YAML::Value << command_line;
-  meta << YAML::Key << "dataset" << YAML::Value << data_dir;
-  meta << YAML::Key << "dataset_samples" << YAML::Value << N;
-  meta << YAML::Key << "dataset_map_seeds" << YAML::Value << YAML::Flow << ds.map_seeds();
-  meta << YAML::Key << "seed" << YAML::Value << tc.seed;
-  meta << YAML::Key << "epochs" << YAML::Value << tc.epochs;
-  meta << YAML::Key << "batch_size" << YAML::Value << tc.batch_size;
-  meta << YAML::Key << "learning_rate" << YAML::Value << tc.learning_rate;
-  meta << YAML::Key << "lr_schedule" << YAML::Value << tc.lr_schedule;
-  meta << YAML::Key << "steps" << YAML::Value << global_step;
-  meta << YAML::Key << "training_seconds" << YAML::Value << summary.seconds + elapsed_before;
-  meta << YAML::Key << "threads" << YAML::Value << threads;
+  meta << YAML::Key << "command" << YAML::Value << job_.command_line;
+  meta << YAML::Key << "dataset" << YAML::Value << job_.data_dir;
+  meta << YAML::Key << "dataset_samples" << YAML::Value << samples_;
+  meta << YAML::Key << "dataset_map_seeds" << YAML::Value << YAML::Flow << ds_.map_seeds();
+  meta << YAML::Key << "seed" << YAML::Value << tc_.seed;
+  meta << YAML::Key << "epochs" << YAML::Value << tc_.epochs;
+  meta << YAML::Key << "batch_size" << YAML::Value << tc_.batch_size;
+  meta << YAML::Key << "learning_rate" << YAML::Value << tc_.learning_rate;
+  meta << YAML::Key << "lr_schedule" << YAML::Value << tc_.lr_schedule;
+  meta << YAML::Key << "steps" << YAML::Value << at_.global_step;
+  meta << YAML::Key << "training_seconds" << YAML::Value << summary.seconds + at_.elapsed_s;
+  meta << YAML::Key << "threads" << YAML::Value << threads_;
   meta << YAML::Key << "final_train_loss" << YAML::Value << summary.final_train_loss;
   meta << YAML::Key << "final_val" << YAML::Value << YAML::BeginMap;
   meta << YAML::Key << "loss" << YAML::Value << summary.final_val_loss;
@@ -502,18 +269,25 @@ TrainSummary train(const model::ModelConfig& mc_in, const TrainConfig& tc, const
   meta << YAML::Key << "safety" << YAML::Value << summary.final_val_safety;
   meta << YAML::Key << "goal" << YAML::Value << summary.final_val_goal;
   meta << YAML::Key << "acceleration" << YAML::Value << summary.final_val_acc;
-  meta << YAML::Key << "top1" << YAML::Value << last_val.ranking.top1_rate();
-  meta << YAML::Key << "top3" << YAML::Value << last_val.ranking.top3_rate();
-  meta << YAML::Key << "regret" << YAML::Value << last_val.ranking.mean_regret();
+  meta << YAML::Key << "top1" << YAML::Value << val.ranking.top1_rate();
+  meta << YAML::Key << "top3" << YAML::Value << val.ranking.top3_rate();
+  meta << YAML::Key << "regret" << YAML::Value << val.ranking.mean_regret();
   meta << YAML::EndMap;
-  meta << YAML::Key << "objective" << YAML::Value << YAML::Load(objective);
+  meta << YAML::Key << "objective" << YAML::Value << YAML::Load(objective_);
   meta << YAML::EndMap;
   const std::string meta_yaml = std::string(meta.c_str()) + "\n";
-  summary.model_path = run_dir + "/model.pt";
-  net->eval();
-  model::save_model(net, summary.model_path, meta_yaml);
-  write_file_atomically(run_dir + "/manifest.yaml", net->config().to_yaml() + "\n" + meta_yaml);
-  return summary;
+  summary.model_path = job_.run_dir + "/model.pt";
+  net_->eval();
+  model::save_model(net_, summary.model_path, meta_yaml);
+  write_file_atomically(job_.run_dir + "/manifest.yaml", net_->config().to_yaml() + "\n" + meta_yaml);
+}
+
+}  // namespace
+
+TrainSummary train(const TrainJob& job, const std::function<void(const TrainProgress&)>& progress) {
+  keep_freed_memory();  // saga/core/allocator.hpp: no page faults for each step's buffers
+  Trainer trainer(job);
+  return trainer.run(progress);
 }
 
 ScoreReport score_model(const std::string& model_path, const std::string& data_dir, const TrainConfig& tc,
@@ -525,17 +299,17 @@ ScoreReport score_model(const std::string& model_path, const std::string& data_d
   if (ds.width() != mc.input_width || ds.height() != mc.input_height)
     throw error("dataset '", data_dir, "' holds ", ds.width(), "x", ds.height(), " depth images, model '", model_path,
                 "' expects ", mc.input_width, "x", mc.input_height);
-  const std::int64_t N = usable_samples(ds, tc);
+  const std::int64_t N = detail::usable_samples(ds, tc);
   std::vector<std::int64_t> samples;
   if (all_samples) {
     samples.resize(static_cast<size_t>(N));
     std::iota(samples.begin(), samples.end(), 0);
   } else {
-    samples = split_samples(N, tc).val;
+    samples = detail::split_samples(N, tc).val;
   }
-  use_threads(tc);
+  detail::use_threads(tc);
   const EsdfBank bank(ds.esdfs());
-  const Averages a = evaluate_on(net, ds, samples, bank, mc, tc, weights, aug);
+  const detail::Averages a = detail::evaluate_on(net, ds, samples, bank, mc, tc, weights, aug);
   ScoreReport r;
   const double k = 1.0 / std::max<std::int64_t>(1, a.n);
   r.samples = a.n;

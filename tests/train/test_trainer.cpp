@@ -17,6 +17,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The run of a TrainJob, its fields as arguments.
+TrainSummary train(const model::ModelConfig& m, const TrainConfig& t, const CostWeights& w, const AugmentConfig& a,
+                   const std::string& data, const std::string& run, bool resume, const std::string& command,
+                   const std::function<void(const TrainProgress&)>& progress = {}) {
+  return saga::train::train(TrainJob{m, t, w, a, data, run, resume, command}, progress);
+}
+
 std::string temp_dir(const char* name) { return saga::testing::temp_dir(name, /*create=*/false); }
 
 const std::string& dataset() {

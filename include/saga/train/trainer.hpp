@@ -55,11 +55,21 @@ struct TrainSummary {
   std::string model_path;
 };
 
-// Trains a network of `model` on the dataset in `data_dir`, writing into `run_dir`:
-// log.csv, checkpoint.pt, model.pt and manifest.yaml.
-TrainSummary train(const model::ModelConfig& model, const TrainConfig& config, const CostWeights& weights,
-                   const AugmentConfig& augment, const std::string& data_dir, const std::string& run_dir, bool resume,
-                   const std::string& command_line, const std::function<void(const TrainProgress&)>& progress = {});
+// What a training run trains, on what, and where it writes.
+struct TrainJob {
+  model::ModelConfig model;  // the network (its seed is train.seed's)
+  TrainConfig train;         // the optimisation
+  CostWeights weights;       // the objective
+  AugmentConfig augment;     // the motion states drawn per sample
+  std::string data_dir;      // saga dataset's folder
+  std::string run_dir;       // log.csv, checkpoint.pt, model.pt and manifest.yaml
+  bool resume = false;       // continue from run_dir's checkpoint
+  std::string command_line;  // what the manifest records as the command that made the model
+};
+
+// Trains job.model on job.data_dir, writing into job.run_dir: log.csv, checkpoint.pt, model.pt
+// and manifest.yaml (saga/train/trainer.cpp's Trainer: resume, epochs, evaluation, manifest).
+TrainSummary train(const TrainJob& job, const std::function<void(const TrainProgress&)>& progress = {});
 
 // The offline measure of a model file on a dataset: the ranking of its candidates by predicted
 // score against their true J (RankingCounts), the losses beside it. Over the validation split

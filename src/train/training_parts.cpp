@@ -1,0 +1,279 @@
+#include "training_parts.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <sstream>
+
+#include "saga/core/error.hpp"
+#include "saga/core/frames.hpp"
+#include "saga/core/parallel.hpp"
+#include "saga/model/convert.hpp"
+#include "saga/model/model_file.hpp"
+
+namespace saga::train::detail {
+
+Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std::int64_t first, int count,
+                 std::uint64_t aug_seed, const model::ModelConfig& mc, const AugmentConfig& aug) {
+  Batch b;
+  const int H = ds.height(), W = ds.width();
+  b.depth = torch::empty({count, 1, H, W}, torch::kFloat32);
+  b.obs = torch::empty({count, 9}, torch::kFloat32);
+  b.in.velocity = torch::empty({count, 3}, torch::kFloat32);
+  b.in.acceleration = torch::empty({count, 3}, torch::kFloat32);
+  b.in.goal = torch::empty({count, 3}, torch::kFloat32);
+  b.in.R_wb = torch::empty({count, 3, 3}, torch::kFloat32);
+  b.in.position = torch::empty({count, 3}, torch::kFloat32);
+  b.in.map_index = torch::empty({count}, torch::kInt64);
+  float* depth = b.depth.data_ptr<float>();
+  for (int k = 0; k < count; ++k) {
+    const std::int64_t idx = order[static_cast<size_t>(first + k)];
+    const Sample s = ds.sample(idx);
+    model::depth_into_tensor(s.depth.data(), W, H, mc.max_depth_m, depth + static_cast<size_t>(k) * H * W);
+    Rng rng(derive_seed(aug_seed, static_cast<std::uint64_t>(idx)));
+    const MotionSample m = draw_motion(rng, s.pose, mc.limits, aug);
+    const Observation o = normalize_observation(m.velocity_body, m.accel_body, m.goal_body, mc.limits, mc.goal_scale_m);
+    const Mat3 R = world_from_body(s.pose);
+    for (int j = 0; j < 3; ++j) {
+      b.in.velocity[k][j] = m.velocity_body(j);
+      b.in.acceleration[k][j] = m.accel_body(j);
+      b.in.goal[k][j] = m.goal_body(j);
+      b.in.position[k][j] = s.pose.position(j);
+      for (int i = 0; i < 3; ++i) b.in.R_wb[k][j][i] = R(j, i);
+    }
+    for (int j = 0; j < 9; ++j) b.obs[k][j] = o(j);
+    b.in.map_index[k] = s.map;
+  }
+  return b;
+}
+
+Loader::Loader(std::function<Batch(std::int64_t)> make, std::int64_t first, std::int64_t last)
+    : make_(std::move(make)), thread_([this, first, last] { run(first, last); }) {}
+
+Loader::~Loader() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+Batch Loader::next() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_.wait(lock, [&] { return !queue_.empty() || !error_.empty(); });
+  if (!error_.empty()) throw Error(error_);
+  Batch b = std::move(queue_.front());
+  queue_.pop_front();
+  cv_.notify_all();
+  return b;
+}
+
+void Loader::run(std::int64_t first, std::int64_t last) {
+  for (std::int64_t s = first; s < last; ++s) {
+    Batch b;
+    try {
+      b = make_(s);
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      error_ = e.what();
+      cv_.notify_all();
+      return;
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait(lock, [&] { return queue_.size() < 4 || stop_; });
+    if (stop_) return;
+    queue_.push_back(std::move(b));
+    cv_.notify_all();
+  }
+}
+
+void Averages::add(const LossTerms& l, const torch::Tensor& predicted, int count) {
+  ranking += ranking_counts(predicted, l.cost);
+  loss += l.loss.item<double>() * count;
+  traj += l.traj.item<double>() * count;
+  score += l.score.item<double>() * count;
+  smooth += l.smoothness.item<double>() * count;
+  safe += l.safety.item<double>() * count;
+  goal += l.goal.item<double>() * count;
+  acc += l.acceleration.item<double>() * count;
+  n += count;
+}
+
+std::string Averages::csv() const {
+  std::ostringstream os;
+  os.precision(8);
+  const double k = n > 0 ? 1.0 / n : 0.0;
+  os << n << "," << loss * k << "," << traj * k << "," << score * k << "," << smooth * k << "," << safe * k << ","
+     << goal * k << "," << acc * k << "," << ranking.top1_rate() << "," << ranking.top3_rate() << ","
+     << ranking.mean_regret();
+  return os.str();
+}
+
+const char* const kCsvHeader =
+    "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,top1,top3,regret,samples_per_s,"
+    "elapsed_s";
+
+std::int64_t usable_samples(const Dataset& ds, const TrainConfig& tc) {
+  return tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
+}
+
+int use_threads(const TrainConfig& tc) {
+  const int threads = resolve_threads(tc.threads);
+  torch::set_num_threads(threads);
+  return threads;
+}
+
+Split split_samples(std::int64_t N, const TrainConfig& tc) {
+  std::vector<std::int64_t> perm(static_cast<size_t>(N));
+  std::iota(perm.begin(), perm.end(), 0);
+  Rng rng(derive_seed(tc.seed, 7));
+  for (std::int64_t i = N - 1; i > 0; --i) std::swap(perm[i], perm[rng.below(static_cast<std::uint64_t>(i + 1))]);
+  const std::int64_t n_val = std::max<std::int64_t>(1, std::llround(N * tc.val_fraction));
+  return {std::vector<std::int64_t>(perm.begin(), perm.begin() + n_val),
+          std::vector<std::int64_t>(perm.begin() + n_val, perm.end())};
+}
+
+Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vector<std::int64_t>& samples,
+                     const EsdfBank& bank, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
+                     const AugmentConfig& aug) {
+  torch::NoGradGuard no_grad;
+  const bool training = net->is_training();
+  net->eval();
+  Averages a;
+  const std::int64_t n = static_cast<std::int64_t>(samples.size());
+  for (std::int64_t s = 0; s < n; s += tc.batch_size) {
+    const int count = static_cast<int>(std::min<std::int64_t>(tc.batch_size, n - s));
+    const Batch b = make_batch(ds, samples, s, count, derive_seed(tc.seed, 999), mc, aug);
+    const model::NetOutput out = net->forward(b.depth, b.obs);
+    a.add(planner_loss(out.u, out.score, b.in, bank, mc.lattice, mc.limits, w), out.score, count);
+  }
+  net->train(training);
+  return a;
+}
+
+namespace {
+template <class T>
+void put(YAML::Emitter& e, const char* key, const T& value) {
+  e << YAML::Key << key << YAML::Value << value;
+}
+}  // namespace
+
+std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::BeginMap << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
+  put(e, "smoothness", w.smoothness);
+  put(e, "acceleration", w.acceleration);
+  put(e, "safety", w.safety);
+  put(e, "goal", w.goal);
+  put(e, "goal_lateral", w.goal_lateral);
+  put(e, "safety_d0_m", w.safety_d0_m);
+  put(e, "safety_sigma_m", w.safety_sigma_m);
+  put(e, "ceiling_m", w.ceiling_m);
+  put(e, "safety_samples", w.safety_samples);
+  if (w.barrier > 0.0) {  // only when on: the objective of every earlier checkpoint stays the same text
+    put(e, "barrier", w.barrier);
+    put(e, "barrier_m", w.barrier_m);
+  }
+  put(e, "traj", w.traj);
+  put(e, "score", w.score);
+  if (w.score_ranking > 0.0) {  // only when on, as the barrier
+    put(e, "score_ranking", w.score_ranking);
+    put(e, "ranking_temperature", w.ranking_temperature);
+  }
+  e << YAML::EndMap << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;
+  put(e, "vx_offset", g.vx_offset);
+  put(e, "vx_lognormal_mu", g.vx_lognormal_mu);
+  put(e, "vx_lognormal_sigma", g.vx_lognormal_sigma);
+  put(e, "vy_sigma", g.vy_sigma);
+  put(e, "vz_sigma", g.vz_sigma);
+  put(e, "a_sigma_xy", g.a_sigma_xy);
+  put(e, "a_sigma_z", g.a_sigma_z);
+  put(e, "limit", g.limit);
+  put(e, "goal_length_m", g.goal_length_m);
+  put(e, "goal_yaw_sigma_deg", g.goal_yaw_sigma_deg);
+  put(e, "goal_pitch_sigma_deg", g.goal_pitch_sigma_deg);
+  put(e, "goal_pull_probability", g.goal_pull_probability);
+  put(e, "goal_pull_min_m", g.goal_pull_min_m);
+  e << YAML::EndMap << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
+  put(e, "batch_size", t.batch_size);
+  put(e, "learning_rate", t.learning_rate);
+  if (t.lr_schedule != "constant") {  // absent for constant, so older checkpoints still resume
+    put(e, "lr_schedule", t.lr_schedule);
+    put(e, "lr_schedule_epochs", t.epochs);
+  }
+  put(e, "weight_decay", t.weight_decay);
+  put(e, "grad_clip_norm", t.grad_clip_norm);
+  put(e, "val_fraction", t.val_fraction);
+  put(e, "seed", t.seed);
+  put(e, "max_samples", t.max_samples);
+  if (!t.init_from.empty()) put(e, "init_from", t.init_from);  // only when set, as the barrier
+  e << YAML::EndMap << YAML::EndMap;
+  return e.c_str();
+}
+
+void init_weights(model::PlannerNet& net, const std::string& path) {
+  const model::LoadedModel from = model::load_model(path);
+  model::ModelConfig theirs = from.net->config();
+  theirs.seed = net->config().seed;
+  if (theirs.to_yaml() != net->config().to_yaml())
+    throw error("train.init_from: model file '", path, "' has another architecture:\n", from.net->config().to_yaml(),
+                "\nthis run builds\n", net->config().to_yaml());
+  torch::NoGradGuard no_grad;
+  const auto params = from.net->named_parameters(), buffers = from.net->named_buffers();
+  for (auto& p : net->named_parameters()) p.value().copy_(params[p.key()]);
+  for (auto& b : net->named_buffers()) b.value().copy_(buffers[b.key()]);
+}
+
+void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const RunPosition& at,
+                     const std::string& objective, const std::string& path) {
+  torch::serialize::OutputArchive a;
+  torch::serialize::OutputArchive w, o;
+  net->save(w);
+  opt.save(o);
+  a.write("net", w);
+  a.write("optimizer", o);
+  a.write("epoch", c10::IValue(static_cast<int64_t>(at.epoch)));
+  a.write("step_in_epoch", c10::IValue(static_cast<int64_t>(at.step_in_epoch)));
+  a.write("global_step", c10::IValue(static_cast<int64_t>(at.global_step)));
+  a.write("elapsed_s", c10::IValue(at.elapsed_s));
+  a.write("config", c10::IValue(net->config().to_yaml()));
+  a.write("objective", c10::IValue(objective));
+  const std::string tmp = path + ".tmp";
+  a.save_to(tmp);
+  std::filesystem::rename(tmp, path);
+}
+
+RunPosition load_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const std::string& objective,
+                            const std::string& path) {
+  torch::serialize::InputArchive a;
+  try {
+    a.load_from(path);
+  } catch (const c10::Error& e) {
+    throw error("checkpoint '", path, "' cannot be read: ", e.what_without_backtrace());
+  }
+  c10::IValue cfg, ep, st, gs, el;
+  a.read("config", cfg);
+  if (cfg.toStringRef() != net->config().to_yaml())
+    throw error("checkpoint '", path, "' was made with another model configuration; use a new --out folder");
+  c10::IValue obj;
+  if (a.try_read("objective", obj) && obj.toStringRef() != objective)
+    throw error("checkpoint '", path, "' was trained with other cost, augment or train settings:\n",
+                obj.toStringRef(), "\nthis run asks for\n", objective,
+                "\npass the settings it was started with (see its manifest), or use a new --out folder");
+  torch::serialize::InputArchive w, o;
+  a.read("net", w);
+  a.read("optimizer", o);
+  net->load(w);
+  opt.load(o);
+  a.read("epoch", ep);
+  a.read("step_in_epoch", st);
+  a.read("global_step", gs);
+  a.read("elapsed_s", el);
+  return {static_cast<int>(ep.toInt()), st.toInt(), gs.toInt(), el.toDouble()};
+}
+
+}  // namespace saga::train::detail
