@@ -40,7 +40,9 @@ saga_module(world
   world/image_io.cpp
   world/map_io.cpp
   world/obstacles.cpp
-  world/point_cloud_io.cpp
+  world/point_cloud_parts.cpp
+  world/point_cloud_pcd.cpp
+  world/point_cloud_ply.cpp
   world/point_cloud_world.cpp
 )
 target_link_libraries(saga_world PUBLIC saga_core PRIVATE nanoflann::nanoflann Threads::Threads

@@ -123,6 +123,34 @@ TEST(PointCloudIo, MalformedAndTruncatedFilesNameTheProblem) {
   EXPECT_NE(error_of(dir + "/missing.pcd").find("cannot be opened"), std::string::npos);
 }
 
+TEST(PointCloudIo, HeadersWhoseSizesLieAreRefusedByName) {
+  const std::string dir = temp_dir();
+  const auto pcd = [&](const std::string& name, const std::string& header, const std::string& data) {
+    std::ofstream(dir + "/" + name, std::ios::binary) << header << data;
+    return error_of(dir + "/" + name);
+  };
+  const std::string xyz = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+  // SIZE that does not match TYPE, a COUNT or SIZE so large a point's bytes overflow, counts out of range.
+  EXPECT_NE(pcd("f2.pcd", "FIELDS x y z\nSIZE 2 4 4\nTYPE F F F\nPOINTS 1\nDATA ascii\n", "1 2 3\n").find("TYPE F and SIZE 2"),
+            std::string::npos);
+  EXPECT_NE(pcd("i3.pcd", "FIELDS x y z i\nSIZE 4 4 4 3\nTYPE F F F I\nPOINTS 1\nDATA ascii\n", "1 2 3 4\n").find("SIZE"),
+            std::string::npos);
+  EXPECT_NE(pcd("count.pcd", xyz + "COUNT 1 1 2147483647\nPOINTS 1\nDATA binary\n", "").find("COUNT"), std::string::npos);
+  EXPECT_NE(pcd("wide.pcd", xyz + "COUNT 1 1 1000\nPOINTS 1\nDATA binary\n", "").find("more than 1024 bytes"),
+            std::string::npos);
+  EXPECT_NE(pcd("points.pcd", xyz + "POINTS 99999999999999999999\nDATA binary\n", "").find("POINTS"), std::string::npos);
+  EXPECT_NE(pcd("neg.pcd", xyz + "WIDTH -3\nDATA binary\n", "").find("WIDTH"), std::string::npos);
+  EXPECT_NE(pcd("huge.pcd", xyz + "WIDTH 2000000000\nHEIGHT 2\nDATA binary\n", "").find("exceeds"),
+            std::string::npos);
+  // More data than POINTS says: refused, not silently dropped.
+  const std::string two_points(24, '\0');
+  EXPECT_NE(pcd("extra.pcd", xyz + "POINTS 1\nDATA binary\n", two_points).find("more than its 1 points"),
+            std::string::npos);
+  EXPECT_NE(pcd("extra_a.pcd", xyz + "POINTS 1\nDATA ascii\n", "1 2 3\n4 5 6\n").find("more data"), std::string::npos);
+  // The exact amount reads.
+  EXPECT_EQ(pcd("ok.pcd", xyz + "POINTS 2\nDATA binary\n", std::string(24, '\0')), "<no error>");
+}
+
 TEST(PointCloudWorld, NearestPointDistanceEqualsBruteForce) {
   const PointCloudWorld w(random_cloud(3, 3000), 0.1, /*ground=*/true);
   Rng rng(4);
