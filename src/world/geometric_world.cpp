@@ -1,6 +1,7 @@
 #include "saga/world/geometric_world.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <limits>
 
@@ -175,6 +176,97 @@ void GeometricWorld::gather(double x, double y, double radius, std::vector<int>&
   }
 }
 
+namespace {
+
+// The pixels an obstacle can cover, and how near it can come.
+struct Footprint {
+  int obstacle, u0, u1, v0, v1;
+  double z_min;  // lower bound of the z-depth of any point of the obstacle
+};
+
+// The footprint of box `b` in `view`, or nullopt when nothing of it is in front of the camera
+// nearer than `far`. The box is clipped to the half space in front of the camera: the corners in
+// front plus the points where its edges cross the near plane. z is linear, so the smallest z of
+// these points bounds the z-depth of everything inside the box.
+std::optional<Footprint> box_footprint(const Aabb& b, int obstacle, const PinholeView& view, const Mat3& R_ow,
+                                       double far) {
+  constexpr double kNear = 1e-3;
+  static constexpr int kEdges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                                        {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  const Vec3& o = view.origin;
+  Vec3 c[8];
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 w((k & 1) ? b.max.x() : b.min.x(), (k & 2) ? b.max.y() : b.min.y(), (k & 4) ? b.max.z() : b.min.z());
+    c[k] = R_ow * (w - o);
+  }
+  double umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf, zmin = kInf;
+  auto add = [&](const Vec3& q) {
+    const double u = view.fx * q.x() / q.z() + view.cx, v = view.fy * q.y() / q.z() + view.cy;
+    umin = std::min(umin, u);
+    umax = std::max(umax, u);
+    vmin = std::min(vmin, v);
+    vmax = std::max(vmax, v);
+    zmin = std::min(zmin, q.z());
+  };
+  bool any = false;
+  for (const auto& q : c) {
+    if (q.z() >= kNear) {
+      add(q);
+      any = true;
+    }
+  }
+  for (const auto& e : kEdges) {
+    const Vec3 &a = c[e[0]], &bb = c[e[1]];
+    if ((a.z() < kNear) != (bb.z() < kNear)) {
+      const double s = (kNear - a.z()) / (bb.z() - a.z());
+      add(a + s * (bb - a));
+      any = true;
+    }
+  }
+  if (!any || zmin >= far) return std::nullopt;
+  // Pixel u's ray passes through image coordinate u + 0.5; one pixel of slack on each side.
+  Footprint f;
+  f.obstacle = obstacle;
+  f.u0 = std::max(0, static_cast<int>(std::ceil(std::max(umin, -1e6) - 0.5)) - 1);
+  f.u1 = std::min(view.width - 1, static_cast<int>(std::floor(std::min(umax, 1e6) - 0.5)) + 1);
+  f.v0 = std::max(0, static_cast<int>(std::ceil(std::max(vmin, -1e6) - 0.5)) - 1);
+  f.v1 = std::min(view.height - 1, static_cast<int>(std::floor(std::min(vmax, 1e6) - 0.5)) + 1);
+  f.z_min = zmin;
+  if (f.u0 > f.u1 || f.v0 > f.v1) return std::nullopt;
+  return f;
+}
+
+// The side of a vertical cylinder seen by a camera level with it (a cap can only be reached
+// through the side): a 2-D ray-circle test with one constant per obstacle. False when the camera
+// is inside the circle (the general test then decides).
+bool rasterize_level_side(const Cylinder& cyl, const Footprint& f, const Vec3& o, const std::vector<Vec3>& dirs,
+                          int W, std::vector<double>& buffer) {
+  const double z0 = std::min(cyl.base.z(), cyl.top.z()), z1 = std::max(cyl.base.z(), cyl.top.z());
+  const double ox = o.x() - cyl.base.x(), oy = o.y() - cyl.base.y();
+  const double C = ox * ox + oy * oy - cyl.radius * cyl.radius;
+  if (!(C > 0.0)) return false;
+  for (int v = f.v0; v <= f.v1; ++v) {
+    for (int u = f.u0; u <= f.u1; ++u) {
+      const size_t k = static_cast<size_t>(v) * W + u;
+      if (buffer[k] <= f.z_min) continue;
+      const Vec3& d = dirs[k];
+      const double A = d.x() * d.x() + d.y() * d.y();
+      const double B = ox * d.x() + oy * d.y();
+      if (B >= 0.0 || A <= 0.0) continue;  // moving away from the axis
+      const double disc = B * B - A * C;
+      if (disc < 0.0) continue;
+      const double t = C / (-B + std::sqrt(disc));  // the nearer root, stably
+      if (t > 0.0 && t < buffer[k]) {
+        const double z = o.z() + t * d.z();
+        if (z >= z0 && z <= z1) buffer[k] = t;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 void GeometricWorld::render_depth(const PinholeView& view, std::vector<float>& depth) const {
   const int W = view.width, H = view.height;
   const double far = view.max_depth_m;
@@ -183,75 +275,25 @@ void GeometricWorld::render_depth(const PinholeView& view, std::vector<float>& d
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) dirs[static_cast<size_t>(v) * W + u] = view.direction(u, v);
   const Vec3& o = view.origin;
-
   if (spec_.ground && o.z() > 0.0) {
     for (size_t k = 0; k < dirs.size(); ++k) ground_hit(o, dirs[k], buffer[k]);
   }
 
-  // The farthest point a ray of z-depth `far` can reach: the longest (corner) ray.
+  // The obstacles in reach (the farthest point a ray of z-depth `far` can reach: the longest,
+  // corner ray), near to far, so that pixels already closer than an obstacle's nearest point skip
+  // it at the cost of one comparison (occlusion culling).
   const double corner = Vec3((0.5 * W + std::abs(view.cx - 0.5 * W)) / view.fx,
                              (0.5 * H + std::abs(view.cy - 0.5 * H)) / view.fy, 1.0).norm();
   std::vector<int> candidates;
   gather(o.x(), o.y(), far * corner, candidates);
   const Mat3 R_ow = view.R_wo.transpose();
-  constexpr double kNear = 1e-3;
-  static constexpr int kEdges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
-                                        {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
-  struct Footprint {
-    int obstacle, u0, u1, v0, v1;
-    double z_min;  // lower bound of the z-depth of any point of the obstacle
-  };
   std::vector<Footprint> visible;
   visible.reserve(candidates.size());
   for (int idx : candidates) {
     const Aabb& b = obstacle_bounds_[idx];
     if (b.distance(o) >= far * corner) continue;
-    Vec3 c[8];
-    for (int k = 0; k < 8; ++k) {
-      const Vec3 w((k & 1) ? b.max.x() : b.min.x(), (k & 2) ? b.max.y() : b.min.y(),
-                   (k & 4) ? b.max.z() : b.min.z());
-      c[k] = R_ow * (w - o);
-    }
-    // Projected bounds of the box clipped to the half space in front of the camera: the corners
-    // in front plus the points where the box's edges cross the near plane. z is linear, so the
-    // smallest z of these points bounds the z-depth of everything inside the box.
-    double umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf, zmin = kInf;
-    auto add = [&](const Vec3& q) {
-      const double u = view.fx * q.x() / q.z() + view.cx, v = view.fy * q.y() / q.z() + view.cy;
-      umin = std::min(umin, u);
-      umax = std::max(umax, u);
-      vmin = std::min(vmin, v);
-      vmax = std::max(vmax, v);
-      zmin = std::min(zmin, q.z());
-    };
-    bool any = false;
-    for (const auto& q : c) {
-      if (q.z() >= kNear) {
-        add(q);
-        any = true;
-      }
-    }
-    for (const auto& e : kEdges) {
-      const Vec3 &a = c[e[0]], &bb = c[e[1]];
-      if ((a.z() < kNear) != (bb.z() < kNear)) {
-        const double s = (kNear - a.z()) / (bb.z() - a.z());
-        add(a + s * (bb - a));
-        any = true;
-      }
-    }
-    if (!any || zmin >= far) continue;
-    // Pixel u's ray passes through image coordinate u + 0.5; one pixel of slack on each side.
-    Footprint f;
-    f.obstacle = idx;
-    f.u0 = std::max(0, static_cast<int>(std::ceil(std::max(umin, -1e6) - 0.5)) - 1);
-    f.u1 = std::min(W - 1, static_cast<int>(std::floor(std::min(umax, 1e6) - 0.5)) + 1);
-    f.v0 = std::max(0, static_cast<int>(std::ceil(std::max(vmin, -1e6) - 0.5)) - 1);
-    f.v1 = std::min(H - 1, static_cast<int>(std::floor(std::min(vmax, 1e6) - 0.5)) + 1);
-    f.z_min = zmin;
-    if (f.u0 <= f.u1 && f.v0 <= f.v1) visible.push_back(f);
+    if (const auto f = box_footprint(b, idx, view, R_ow, far)) visible.push_back(*f);
   }
-  // Near to far, so that pixels already closer than an obstacle's nearest point skip it at the
-  // cost of one comparison (occlusion culling).
   std::sort(visible.begin(), visible.end(), [](const Footprint& a, const Footprint& b) {
     return a.z_min < b.z_min || (a.z_min == b.z_min && a.obstacle < b.obstacle);
   });
@@ -259,34 +301,9 @@ void GeometricWorld::render_depth(const PinholeView& view, std::vector<float>& d
     const Obstacle& ob = spec_.obstacles[f.obstacle];
     const Cylinder* cyl = std::get_if<Cylinder>(&ob);
     const bool vertical = cyl && cyl->base.x() == cyl->top.x() && cyl->base.y() == cyl->top.y();
-    const double z0 = vertical ? std::min(cyl->base.z(), cyl->top.z()) : 0.0;
-    const double z1 = vertical ? std::max(cyl->base.z(), cyl->top.z()) : 0.0;
-    if (vertical && o.z() >= z0 && o.z() <= z1) {
-      // A camera level with a vertical cylinder sees its side first (a cap can only be reached
-      // through the side): a 2-D ray-circle test with one constant per obstacle.
-      const double ox = o.x() - cyl->base.x(), oy = o.y() - cyl->base.y();
-      const double C = ox * ox + oy * oy - cyl->radius * cyl->radius;
-      if (C > 0.0) {
-        for (int v = f.v0; v <= f.v1; ++v) {
-          for (int u = f.u0; u <= f.u1; ++u) {
-            const size_t k = static_cast<size_t>(v) * W + u;
-            if (buffer[k] <= f.z_min) continue;
-            const Vec3& d = dirs[k];
-            const double A = d.x() * d.x() + d.y() * d.y();
-            const double B = ox * d.x() + oy * d.y();
-            if (B >= 0.0 || A <= 0.0) continue;  // moving away from the axis
-            const double disc = B * B - A * C;
-            if (disc < 0.0) continue;
-            const double t = C / (-B + std::sqrt(disc));  // the nearer root, stably
-            if (t > 0.0 && t < buffer[k]) {
-              const double z = o.z() + t * d.z();
-              if (z >= z0 && z <= z1) buffer[k] = t;
-            }
-          }
-        }
-        continue;
-      }
-    }
+    if (vertical && o.z() >= std::min(cyl->base.z(), cyl->top.z()) && o.z() <= std::max(cyl->base.z(), cyl->top.z()) &&
+        rasterize_level_side(*cyl, f, o, dirs, W, buffer))
+      continue;
     for (int v = f.v0; v <= f.v1; ++v) {
       for (int u = f.u0; u <= f.u1; ++u) {
         const size_t k = static_cast<size_t>(v) * W + u;

@@ -99,22 +99,28 @@ void write_depth_preview(const DepthImage& image, double max_range_m, const std:
   write_png(path, big);
 }
 
-void write_top_view(const MapSpec& spec, const std::string& path, const TopViewOptions& opt) {
-  const double ppm = opt.pixels_per_m;
-  if (!(ppm > 0.0 && ppm <= 100.0)) throw error("top view pixels_per_m must be in (0, 100], got ", ppm);
-  const int margin = 40;
-  const double w_m = spec.bounds.max.x() - spec.bounds.min.x(), h_m = spec.bounds.max.y() - spec.bounds.min.y();
-  const int W = static_cast<int>(std::ceil(w_m * ppm)) + 2 * margin;
-  // The legend gets rows of its own below the map, so that it never covers an obstacle.
-  const int legend_rows = static_cast<int>(std::min(opt.path_labels.size(), opt.paths.size()));
-  const int map_bottom = static_cast<int>(std::ceil(h_m * ppm)) + margin;
-  const int H = map_bottom + margin + 16 * legend_rows;
-  if (static_cast<double>(W) * H > 1e8) throw error("top view of ", W, "x", H, " pixels is too large");
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  auto px = [&](const Vec3& p) {
+namespace {
+
+// A top view being drawn: the image and the map-to-pixel transform (x right, y up).
+struct TopCanvas {
+  const MapSpec& spec;
+  double ppm;            // pixels per metre
+  int margin;            // pixels around the map
+  int W, H, map_bottom;  // the image's size, and the map's lowest row (the legend is below it)
+  cv::Mat img;
+
+  cv::Point px(const Vec3& p) const {
     return cv::Point(static_cast<int>(std::lround(margin + (p.x() - spec.bounds.min.x()) * ppm)),
                      static_cast<int>(std::lround(margin + (spec.bounds.max.y() - p.y()) * ppm)));
-  };
+  }
+};
+
+// The map's outline and its obstacles' footprints.
+void draw_obstacles(TopCanvas& canvas) {
+  cv::Mat& img = canvas.img;
+  const MapSpec& spec = canvas.spec;
+  const double ppm = canvas.ppm;
+  const auto px = [&](const Vec3& p) { return canvas.px(p); };
   cv::rectangle(img, px(Vec3(spec.bounds.min.x(), spec.bounds.max.y(), 0)),
                 px(Vec3(spec.bounds.max.x(), spec.bounds.min.y(), 0)), cv::Scalar(180, 180, 180), 1);
   const cv::Scalar obstacle(60, 60, 60);
@@ -143,6 +149,13 @@ void write_top_view(const MapSpec& spec, const std::string& path, const TopViewO
                cv::Scalar(200, 120, 0), t, cv::LINE_AA);
     }
   }
+}
+
+// The candidate fans (thin grey), then the path coloured by speed with its colour bar.
+void draw_fans_and_speed(TopCanvas& canvas, const TopViewOptions& opt) {
+  cv::Mat& img = canvas.img;
+  const int W = canvas.W, H = canvas.H, margin = canvas.margin;
+  const auto px = [&](const Vec3& p) { return canvas.px(p); };
   for (const auto& fan : opt.fans) {
     for (size_t k = 1; k < fan.size(); ++k)
       cv::line(img, px(fan[k - 1]), px(fan[k]), cv::Scalar(185, 185, 185), 1, cv::LINE_AA);
@@ -170,6 +183,13 @@ void write_top_view(const MapSpec& spec, const std::string& path, const TopViewO
     cv::putText(img, label, cv::Point(x0 + 205, y0 + 10), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
+}
+
+// The labelled paths and their legend below the map.
+void draw_paths(TopCanvas& canvas, const TopViewOptions& opt) {
+  cv::Mat& img = canvas.img;
+  const int W = canvas.W, map_bottom = canvas.map_bottom;
+  const auto px = [&](const Vec3& p) { return canvas.px(p); };
   for (size_t n = 0; n < opt.paths.size(); ++n) {
     const auto& path_pts = opt.paths[n];
     const cv::Scalar col = n < opt.path_colours.size()
@@ -183,6 +203,16 @@ void write_top_view(const MapSpec& spec, const std::string& path, const TopViewO
                   cv::LINE_AA);
     }
   }
+}
+
+// Start, goal, the scale bar and the title.
+void draw_marks(TopCanvas& canvas) {
+  cv::Mat& img = canvas.img;
+  const MapSpec& spec = canvas.spec;
+  const double ppm = canvas.ppm;
+  const int H = canvas.H, margin = canvas.margin;
+  const double w_m = spec.bounds.max.x() - spec.bounds.min.x();
+  const auto px = [&](const Vec3& p) { return canvas.px(p); };
   cv::circle(img, px(spec.start), 7, cv::Scalar(0, 170, 0), cv::FILLED, cv::LINE_AA);
   cv::putText(img, "start", px(spec.start) + cv::Point(-18, -12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 130, 0), 1, cv::LINE_AA);
@@ -201,7 +231,29 @@ void write_top_view(const MapSpec& spec, const std::string& path, const TopViewO
                             std::to_string(spec.obstacles.size()) + " obstacles";
   cv::putText(img, title, cv::Point(margin, margin / 2 + 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
-  write_png(path, img);
+}
+
+}  // namespace
+
+void write_top_view(const MapSpec& spec, const std::string& path, const TopViewOptions& opt) {
+  const double ppm = opt.pixels_per_m;
+  if (!(ppm > 0.0 && ppm <= 100.0)) throw error("top view pixels_per_m must be in (0, 100], got ", ppm);
+  const int margin = 40;
+  const double w_m = spec.bounds.max.x() - spec.bounds.min.x(), h_m = spec.bounds.max.y() - spec.bounds.min.y();
+  if (!(w_m >= 0 && h_m >= 0 && std::isfinite(w_m) && std::isfinite(h_m)) || w_m * ppm > 1e5 || h_m * ppm > 1e5)
+    throw error("top view of a ", w_m, " x ", h_m, " m map at ", ppm, " pixels per metre is too large");
+  const int W = static_cast<int>(std::ceil(w_m * ppm)) + 2 * margin;
+  // The legend gets rows of its own below the map, so that it never covers an obstacle.
+  const int legend_rows = static_cast<int>(std::min(opt.path_labels.size(), opt.paths.size()));
+  const int map_bottom = static_cast<int>(std::ceil(h_m * ppm)) + margin;
+  const int H = map_bottom + margin + 16 * legend_rows;
+  if (static_cast<double>(W) * H > 1e8) throw error("top view of ", W, "x", H, " pixels is too large");
+  TopCanvas canvas{spec, ppm, margin, W, H, map_bottom, cv::Mat(H, W, CV_8UC3, cv::Scalar(255, 255, 255))};
+  draw_obstacles(canvas);
+  draw_fans_and_speed(canvas, opt);
+  draw_paths(canvas, opt);
+  draw_marks(canvas);
+  write_png(path, canvas.img);
 }
 
 }  // namespace saga::world
