@@ -25,6 +25,7 @@ endif()
 # find_package(saga) from another CMake project, against an install of this build.
 add_test(NAME consumer_find_package COMMAND ${CMAKE_COMMAND}
   -DSAGA_BUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+  -DMODELS=${PROJECT_SOURCE_DIR}/models -DWITH_TORCH=${SAGA_WITH_TORCH}
   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 
 if(SAGA_WITH_TORCH)

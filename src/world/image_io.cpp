@@ -175,7 +175,7 @@ void draw_fans_and_speed(TopCanvas& canvas, const TopViewOptions& opt) {
     for (size_t k = 1; k < opt.speed_path.size(); ++k)
       cv::line(img, px(opt.speed_path[k - 1]), px(opt.speed_path[k]), colour_of(opt.speeds[k]), 3, cv::LINE_AA);
     // Colour bar, bottom right.
-    const int x0 = W - 260, y0 = H - margin / 2 - 6;
+    const int x0 = W - 300, y0 = H - margin / 2 - 6;
     for (int i = 0; i < 200; ++i)
       cv::line(img, cv::Point(x0 + i, y0), cv::Point(x0 + i, y0 + 10), colour_of(vmax * i / 199.0), 1);
     char label[64];
