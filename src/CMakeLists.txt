@@ -72,6 +72,12 @@ if(SAGA_WITH_TORCH)
   target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads)
 endif()
 
+# The local map of the classical planners: occupancy fused from depth frames, its ESDF.
+saga_module(mapping
+  mapping/occupancy_map.cpp
+)
+target_link_libraries(saga_mapping PUBLIC saga_world)
+
 # The Planner interface carries no LibTorch, so that the simulator, the benchmark and the
 # classical baselines build without it; the learned planners live in saga::learned.
 saga_module(plan

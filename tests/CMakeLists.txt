@@ -62,3 +62,7 @@ gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
 add_executable(test_bench bench/test_evaluation.cpp)
 target_link_libraries(test_bench PRIVATE saga::bench GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_bench DISCOVERY_TIMEOUT 60)
+
+add_executable(test_mapping mapping/test_occupancy_map.cpp)
+target_link_libraries(test_mapping PRIVATE saga::mapping GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_mapping DISCOVERY_TIMEOUT 60)

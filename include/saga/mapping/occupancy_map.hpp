@@ -1,0 +1,99 @@
+#pragma once
+// The local map the classical planners build from the depth camera (Ego-planner's and
+// Fast-planner's grid map, REFERENCE.md 2 and 3): a 0.1 m occupancy grid in a box that moves with
+// the vehicle (a ring buffer: cells that leave the box are forgotten), fused from each depth frame
+// by ray casting with log-odds, and inflated by the vehicle's radius.
+//
+// Fusion, per frame: every pixel (every `pixel_stride`-th of every `pixel_stride`-th row) with a
+// depth in [depth_min_m, depth_max_m] gives a ray from the camera to its surface point; a pixel
+// with no return, or beyond depth_max_m, gives a ray to max_ray_m that ends in free space
+// (Ego-planner's depth filter); NaN, negative and nearer depths give none. A ray longer than
+// max_ray_m is cut there and ends free. A ray is walked from its end back to the camera: its end
+// cell is a hit when it ends on a surface, each cell after it a miss, and the walk stops at a cell
+// another ray of the frame already walked through (Ego-planner's order: near the camera the rays
+// share their cells). A cell takes one update per frame, a hit when it had at least as many hits
+// as misses. Log-odds start unknown, are clamped to [logit(p_min), logit(p_max)], and a cell is
+// occupied at >= logit(p_occupied). For planning, unknown space counts as free, as in Ego-planner.
+// Inflation is kept as a count per cell, exact as cells turn occupied or free or leave the box;
+// a cell entering the box starts uninflated (an occupied cell within the inflation of the old
+// boundary, 10 m from the vehicle, does not reach it).
+#include <cstdint>
+#include <vector>
+
+#include "saga/core/config.hpp"
+#include "saga/core/types.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/obstacles.hpp"
+
+namespace saga::mapping {
+
+struct OccupancyConfig {
+  double resolution_m = 0.1;
+  Vec3 size_m = Vec3(20, 20, 5);  // the box around the vehicle
+  double p_hit = 0.65, p_miss = 0.35;
+  double p_min = 0.12, p_max = 0.90;  // clamps
+  double p_occupied = 0.80;
+  double max_ray_m = 4.5;
+  double depth_min_m = 0.2, depth_max_m = 5.0;
+  int pixel_stride = 2;          // Ego-planner's skip_pixel
+  double inflation_m = 0.1;      // occupied cells grow by this in every axis (a cube of voxels, <= 15)
+
+  void validate() const;  // throws saga::Error naming the bad field (as map.KEY)
+};
+
+OccupancyConfig read_occupancy_config(const Config& config);  // section `map`
+
+enum class Occupancy { kUnknown, kFree, kOccupied };
+
+// Integer cell coordinates in the world (floor(p / resolution)).
+using Cell = Eigen::Vector3i;
+
+class OccupancyMap {
+ public:
+  explicit OccupancyMap(const OccupancyConfig& config = {});
+
+  // Centres the box on `position` (world): cells that leave it are forgotten (unknown).
+  void move_to(const Vec3& position);
+  // Fuses one depth frame taken by `camera` from vehicle pose `body_pose` (world). Throws
+  // saga::Error when the image's size is not the camera's. Returns the number of rays cast.
+  int fuse(const world::DepthImage& depth, const world::CameraConfig& camera, const Pose& body_pose);
+  // The same for a camera view given directly.
+  int fuse(const world::DepthImage& depth, const world::PinholeView& view);
+
+  Occupancy occupancy(const Vec3& p) const;  // kUnknown outside the box
+  // Occupied after inflation: what a planner must not enter (unknown space is free).
+  bool blocked(const Vec3& p) const;
+  bool blocked(const Cell& c) const;
+  bool occupied(const Cell& c) const;  // before inflation
+  float log_odds(const Cell& c) const;  // kUnknownLogOdds when unknown or outside
+
+  Cell cell_of(const Vec3& p) const;
+  Vec3 centre_of(const Cell& c) const;
+  bool in_box(const Cell& c) const;
+  Cell box_min() const { return lo_; }  // the box's first cell
+  Eigen::Vector3i dims() const { return n_; }
+  world::Aabb box() const;             // in metres
+  const OccupancyConfig& config() const { return config_; }
+
+  static constexpr float kUnknownLogOdds = -1e9f;
+
+ private:
+  size_t index(const Cell& c) const;  // ring-buffer index of a cell in the box
+  void reset_cell(size_t i);
+  void visit(const Cell& c, size_t i, bool hit);  // a ray's count for this frame (i: c's ring index)
+  void cast(const Vec3& camera, const Vec3& point, bool surface);
+  void inflate(const Cell& centre, int change);  // +-1 on the inflation count of the cube around centre
+
+  OccupancyConfig config_;
+  Eigen::Vector3i n_;        // box size in cells
+  Cell lo_ = Cell::Zero();   // the box's first cell
+  float l_hit_, l_miss_, l_min_, l_max_, l_occ_;  // log-odds
+  std::vector<float> log_odds_;
+  int inflation_cells_ = 0;                 // the inflation cube's half size
+  std::vector<std::uint16_t> inflated_;    // occupied cells whose inflation cube holds this cell
+  std::vector<std::uint32_t> counts_;         // this frame's hits (low 16 bits) and misses (high 16 bits)
+  std::vector<std::uint32_t> touched_;        // ring indices this frame touched (once each)
+  std::vector<Cell> touched_cells_;
+};
+
+}  // namespace saga::mapping
