@@ -74,6 +74,7 @@ endif()
 
 # The local map of the classical planners: occupancy fused from depth frames, its ESDF.
 saga_module(mapping
+  mapping/local_esdf.cpp
   mapping/occupancy_map.cpp
 )
 target_link_libraries(saga_mapping PUBLIC saga_world)

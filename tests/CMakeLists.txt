@@ -63,6 +63,6 @@ add_executable(test_bench bench/test_evaluation.cpp)
 target_link_libraries(test_bench PRIVATE saga::bench GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_bench DISCOVERY_TIMEOUT 60)
 
-add_executable(test_mapping mapping/test_occupancy_map.cpp)
+add_executable(test_mapping mapping/test_occupancy_map.cpp mapping/test_local_esdf.cpp)
 target_link_libraries(test_mapping PRIVATE saga::mapping GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_mapping DISCOVERY_TIMEOUT 60)

@@ -266,6 +266,15 @@ int OccupancyMap::fuse(const world::DepthImage& depth, const world::PinholeView&
   return rays;
 }
 
+void OccupancyMap::set(const Cell& c, Occupancy o) {
+  if (!in_box(c)) throw error("occupancy map: cell (", c.transpose(), ") is outside the box");
+  float& l = log_odds_[index(c)];
+  const bool was = l >= l_occ_;
+  l = o == Occupancy::kOccupied ? l_max_ : o == Occupancy::kFree ? l_min_ : kUnknownLogOdds;
+  const bool is = l >= l_occ_;
+  if (is != was) inflate(c, is ? 1 : -1);
+}
+
 float OccupancyMap::log_odds(const Cell& c) const { return in_box(c) ? log_odds_[index(c)] : kUnknownLogOdds; }
 
 bool OccupancyMap::occupied(const Cell& c) const { return in_box(c) && log_odds_[index(c)] >= l_occ_; }

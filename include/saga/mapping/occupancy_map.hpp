@@ -60,6 +60,11 @@ class OccupancyMap {
   // The same for a camera view given directly.
   int fuse(const world::DepthImage& depth, const world::PinholeView& view);
 
+  // Sets a cell of the box as if fused to the clamp (occupied: p_max, free: p_min) or forgotten
+  // (unknown), inflation included: hand-made maps for tests and scripted scenes. Throws
+  // saga::Error for a cell outside the box.
+  void set(const Cell& c, Occupancy o);
+
   Occupancy occupancy(const Vec3& p) const;  // kUnknown outside the box
   // Occupied after inflation: what a planner must not enter (unknown space is free).
   bool blocked(const Vec3& p) const;
