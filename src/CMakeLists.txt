@@ -17,6 +17,7 @@ endfunction()
 saga_module(core
   core/allocator.cpp
   core/anchor_lattice.cpp
+  core/bspline.cpp
   core/config.cpp
   core/decode.cpp
   core/file_io.cpp
