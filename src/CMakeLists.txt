@@ -25,6 +25,7 @@ saga_module(core
   core/parallel.cpp
   core/polynomial.cpp
   core/quintic.cpp
+  core/trajectory.cpp
   core/trajectory_cost.cpp
 )
 target_link_libraries(saga_core PUBLIC Eigen3::Eigen yaml-cpp PRIVATE Threads::Threads)

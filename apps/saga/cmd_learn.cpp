@@ -199,7 +199,7 @@ void run_plan(const PlanArgs& a) {
   }
   out["candidates"] = candidates;
   if (r.chosen >= 0) {
-    const auto& q = r.best().trajectory;
+    const Quintic& q = r.best().trajectory.quintic();
     nlohmann::ordered_json coefficients = nlohmann::ordered_json::array();
     for (int k = 0; k < 3; ++k) {
       nlohmann::ordered_json row = nlohmann::ordered_json::array();

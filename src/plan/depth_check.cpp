@@ -145,7 +145,7 @@ PlanResult CheckedPlanner::plan(const PlanRequest& r) {
       if (state_ == CheckState::kBrake || !std::isfinite(r.time_s))
         previous_.reset();
       else if (state_ != CheckState::kKeep)  // a kept path stays as it was first chosen
-        previous_ = Flown{result.best().trajectory, r.R_wb, r.position_world, r.time_s};
+        previous_ = Flown{result.best().trajectory.quintic(), r.R_wb, r.position_world, r.time_s};
     }
   } else {
     previous_.reset();
@@ -186,7 +186,7 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const Near
   });
   base_verdict_ = PathVerdict::kClear;
   for (size_t i : order) {
-    const PathVerdict v = check(result.candidates[i].trajectory);
+    const PathVerdict v = check(result.candidates[i].trajectory.quintic());
     if (i == base_choice) base_verdict_ = v;
     if (v == PathVerdict::kClear) {
       result.chosen = static_cast<int>(i);
@@ -207,7 +207,7 @@ void CheckedPlanner::choose(PlanResult& result, const PlanRequest& r, const Near
   // instead of overshooting its end and coming back; nearest the base's choice first.
   if (options_.escape_m > 0) {
     const double escape_reach = options_.escape_m + stop_m();
-    const Quintic& chosen = result.best().trajectory;
+    const Quintic& chosen = result.best().trajectory.quintic();
     for (const Vec3& direction : escape_directions(chosen.position(chosen.duration())))
       if (const auto q = arrival_trajectory(start, escape_reach * direction, limits_);
           q && check(*q) == PathVerdict::kClear) {

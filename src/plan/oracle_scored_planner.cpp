@@ -31,7 +31,7 @@ PlanResult OracleScoredPlanner::plan(const PlanRequest& r) {
   double best = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < res.candidates.size(); ++i) {
     Candidate& c = res.candidates[i];
-    const Quintic& q = c.trajectory;
+    const Quintic& q = c.trajectory.quintic();
     const Quintic q_train(to_training(q.state(0.0)), to_training(q.state(q.duration())), q.duration() * ratio_);
     c.score = trajectory_cost(q_train, r.goal_body, r.R_wb, r.position_world, weights_, distance).total;
     if (c.score < best) {

@@ -22,6 +22,7 @@ const char* to_string(PlanSource s) {
     case PlanSource::kKeep: return "keep";
     case PlanSource::kEscape: return "escape";
     case PlanSource::kBrake: return "brake";
+    case PlanSource::kSpline: return "spline";
   }
   return "?";
 }

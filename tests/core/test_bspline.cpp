@@ -5,6 +5,7 @@
 #include "saga/core/bspline.hpp"
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
+#include "saga/core/trajectory.hpp"
 
 namespace saga {
 namespace {
@@ -94,6 +95,25 @@ TEST(UniformBspline, BadInputIsAClearError) {
   EXPECT_THROW(UniformBspline(std::vector<Vec3>(4, Vec3::Constant(std::nan(""))), 0.1), Error);
   EXPECT_THROW(UniformBspline::fit({Vec3::Zero()}, 0.1, {}, {}, {}, {}), Error);
   EXPECT_THROW(UniformBspline(std::vector<Vec3>(4, Vec3::Zero()), 0.1).derivative(0.0, 4), Error);
+}
+
+TEST(Trajectory, AQuinticOrTheTailOfABsplineSampledAlike) {
+  State s, e;
+  e.position = Vec3(4, 1, 0);
+  const Quintic q(s, e, 2.0);
+  const Trajectory tq = q;
+  EXPECT_TRUE(tq.is_quintic());
+  EXPECT_EQ(tq.position(0.7), q.position(0.7));
+  EXPECT_EQ(tq.duration(), 2.0);
+  Rng rng(6);
+  const UniformBspline b(random_points(rng, 8), 0.5);
+  const Trajectory tail(b, 0.8);
+  EXPECT_FALSE(tail.is_quintic());
+  EXPECT_THROW(tail.quintic(), Error);
+  EXPECT_DOUBLE_EQ(tail.duration(), b.duration() - 0.8);
+  EXPECT_EQ(tail.position(0.3), b.position(1.1));
+  EXPECT_EQ(tail.state(0.3).acceleration, b.acceleration(1.1));
+  EXPECT_THROW(Trajectory(b, b.duration() + 0.1), Error);
 }
 
 }  // namespace

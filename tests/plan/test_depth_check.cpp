@@ -104,7 +104,7 @@ TEST(CheckedPlanner, TakesTheBestScoredClearCandidateThenAnEscapeThenTheBrake) {
                           per_frame, s.camera, lim);
   res = escaping.plan(r);
   ASSERT_EQ(res.best().source, PlanSource::kEscape);
-  const Quintic& e = res.best().trajectory;
+  const Quintic& e = res.best().trajectory.quintic();
   State now;
   now.velocity = r.velocity_body;
   const Quintic b = brake_trajectory(now, lim.max_accel_mps2);
@@ -301,7 +301,7 @@ TEST(CheckedPlanner, KeepsFlyingItsLastPathWhileNoCandidateIsClearAndItIs) {
   EXPECT_STREQ(to_string(checked.state()), "keep");
   EXPECT_TRUE(std::isnan(res.look_yaw_rad));
   // The rest of the first path in the new body frame: 3 t for t in [0, 8/3 - 0.5], as it was.
-  const Quintic& rest = res.best().trajectory;
+  const Quintic& rest = res.best().trajectory.quintic();
   EXPECT_NEAR(rest.duration(), 8.0 / 3.0 - 0.5, 1e-12);
   for (int k = 0; k <= 20; ++k) {
     const double t = rest.duration() * k / 20;

@@ -61,7 +61,7 @@ TEST(ExpertPlanner, ChoosesTheCheapestCandidateOfItsGridByBruteForce) {
           }
       EXPECT_NEAR(res.candidates[i].score, anchor_best, 1e-9) << "anchor " << i;
       // The candidate's trajectory is the one its score was computed for.
-      const double J = trajectory_cost(res.candidates[i].trajectory, r.goal_body, r.R_wb, r.position_world, o.weights,
+      const double J = trajectory_cost(res.candidates[i].trajectory.quintic(), r.goal_body, r.R_wb, r.position_world, o.weights,
                                        [&w](const Vec3& x) { return w.distance(x); }).total;
       EXPECT_NEAR(J, anchor_best, 1e-9);
       best = std::min(best, anchor_best);
@@ -81,7 +81,7 @@ TEST(ExpertPlanner, GoesAroundAPillarOnTheGoalLine) {
   const PlanResult res = p.plan(request_at(w, pose, Vec3(3, 0, 0), Vec3(30, 0, 2.5)));
   ASSERT_EQ(res.status, PlanStatus::kOk);
   double clearance = std::numeric_limits<double>::infinity();
-  const Quintic& q = res.best().trajectory;
+  const Quintic& q = res.best().trajectory.quintic();
   for (int k = 0; k <= 100; ++k) clearance = std::min(clearance, w.distance(pose.position + q.position(q.duration() * k / 100)));
   EXPECT_GT(clearance, 0.6);
   EXPECT_GT(q.position(q.duration()).x(), 4.0);  // past the pillar, not stopped before it

@@ -127,7 +127,7 @@ TEST(FlightPlanner, BuildsEveryNameTheBenchmarkTakes) {
   const PlanResult alone = LearnedPlanner::from_file(dir + "/saga.pt", o)->plan(r);
   const PlanResult stacked = make_flight_planner("saga", stack, 3.0)->plan(r);
   EXPECT_EQ(stacked.chosen, alone.chosen);
-  EXPECT_EQ(stacked.best().trajectory.coeffs(), alone.best().trajectory.coeffs());
+  EXPECT_EQ(stacked.best().trajectory.quintic().coeffs(), alone.best().trajectory.quintic().coeffs());
 }
 
 }  // namespace

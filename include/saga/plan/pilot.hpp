@@ -9,7 +9,7 @@
 // vehicle keeps the current trajectory, and holds its end point at rest once that runs out.
 #include <optional>
 
-#include "saga/core/quintic.hpp"
+#include "saga/core/trajectory.hpp"
 #include "saga/core/types.hpp"
 #include "saga/plan/planner.hpp"
 #include "saga/plan/yaw_policy.hpp"
@@ -32,7 +32,7 @@ class ReplanClock {
 
 // A body-frame trajectory flown from where and when it was planned.
 struct FlownTrajectory {
-  Quintic body;                  // from the vehicle at its t = 0, body frame
+  Trajectory body;               // from the vehicle at its t = 0, body frame
   Mat3 R_wb = Mat3::Identity();  // the attitude it was planned in
   Vec3 origin = Vec3::Zero();    // the world position it starts at
   double t0 = 0.0;               // the time it starts at

@@ -8,6 +8,7 @@
 #include "saga/core/config.hpp"
 #include "saga/core/decode.hpp"
 #include "saga/core/quintic.hpp"
+#include "saga/core/trajectory.hpp"
 #include "saga/core/types.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/world.hpp"
@@ -37,8 +38,9 @@ struct PlanRequest {
 // manoeuvre of the wrappers every planner flies with: the arrival stop
 // (saga/plan/arrival_planner.hpp), or the depth check's kept path, escapes and brake
 // (saga/plan/depth_check.hpp).
-enum class PlanSource { kLattice, kArrival, kKeep, kEscape, kBrake };
-// "lattice", "arrival", "keep", "escape", "brake": what JSON, traces and tables print.
+// A classical planner's optimised B-spline is kSpline.
+enum class PlanSource { kLattice, kArrival, kKeep, kEscape, kBrake, kSpline };
+// "lattice", "arrival", "keep", "escape", "brake", "spline": what JSON, traces and tables print.
 const char* to_string(PlanSource s);
 
 struct Candidate {
@@ -46,7 +48,7 @@ struct Candidate {
   int anchor = 0;          // the lattice token (row-major) of a kLattice candidate; -1 for a manoeuvre
   State terminal_body;     // decoded terminal state
   double score = 0.0;      // predicted cost, lower is better (NaN for a manoeuvre)
-  Quintic trajectory;      // body frame, from the vehicle at t = 0
+  Trajectory trajectory;   // body frame, from the vehicle at t = 0 (a quintic but for the classical planners)
 };
 
 struct PlanResult {
