@@ -245,3 +245,36 @@ controller:              # SO3 controller gains (REFERENCE.md 4)
   kv: [3.4, 3.4, 4.0]
   kR: [1.0, 1.0, 1.0]
   kOm: [0.07, 0.07, 0.1]
+
+map:                     # the classical planners' local map (saga/mapping/occupancy_map.hpp; REFERENCE.md 2)
+  resolution_m: 0.1
+  size_m: [20, 20, 5]    # a box around the vehicle, a ring buffer
+  p_hit: 0.65
+  p_miss: 0.35
+  p_min: 0.12
+  p_max: 0.90
+  p_occupied: 0.80
+  max_ray_m: 4.5
+  depth_min_m: 0.2
+  depth_max_m: 5.0
+  pixel_stride: 2        # Ego-planner's skip_pixel
+  inflation_m: 0.25      # the vehicle radius (episode.collision_distance_m): 3 voxels
+
+ego:                     # Ego-planner (saga/plan/ego_planner.hpp; REFERENCE.md 2); max_vel_mps = the tested speed
+  control_spacing_m: 0.4
+  max_vel_mps: 2.0
+  max_acc_mps2: 3.0
+  local_target_m: 7.5
+  lambda_smooth: 1.0
+  lambda_collision: 0.5
+  lambda_feasibility: 0.1
+  clearance_m: 0.5
+  lbfgs_memory: 16
+  lbfgs_iterations: 200
+  max_rebounds: 20
+  replan_distance_m: 1.5
+  no_replan_goal_m: 2.0
+  check_fraction: 0.6666666666666666
+  emergency_s: 1.0
+  search_max_expansions: 200000
+  search_time_limit_s: 0.2

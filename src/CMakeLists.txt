@@ -87,15 +87,19 @@ saga_module(plan
   plan/arrival_planner.cpp
   plan/depth_check.cpp
   plan/depth_frame.cpp
+  plan/ego_optimizer.cpp
+  plan/ego_planner.cpp
   plan/expert_planner.cpp
   plan/flight_stack.cpp
+  plan/grid_astar.cpp
   plan/manoeuvres.cpp
   plan/oracle_scored_planner.cpp
   plan/pilot.cpp
   plan/planner.cpp
   plan/yaw_policy.cpp
 )
-target_link_libraries(saga_plan PUBLIC saga_world)
+find_library(SAGA_LBFGS_LIBRARY lbfgs REQUIRED)
+target_link_libraries(saga_plan PUBLIC saga_world saga_mapping PRIVATE ${SAGA_LBFGS_LIBRARY})
 
 if(SAGA_WITH_TORCH)
   saga_module(learned

@@ -21,6 +21,7 @@ namespace {
 
 struct FlyArgs {
   std::string model = "models/saga.pt";
+  std::string planner;  // a planner name as saga eval takes (default: the --model file)
   std::uint64_t seed = 7;
   double speed = 4.0;
   std::string out_dir = "out/demo";
@@ -61,10 +62,14 @@ void run_fly(const FlyArgs& a) {
   const Config config = load_config(a.config);
   // As saga eval flies NAME (or NAME+check with --check): the paper's selection or the depth check,
   // then the shared stop at the goal.
-  const plan::FlightStackConfig stack = plan::read_flight_stack_config(config);
+  const plan::FlightStackConfig stack = plan::read_flight_stack_config(config, find_model("models"));
   plan::PlannerSpec name;
-  name.base = find_model(a.model);
-  name.check = a.check;
+  if (a.planner.empty()) {
+    name.base = find_model(a.model);
+  } else {
+    name = plan::PlannerSpec::parse(a.planner);
+  }
+  name.check = name.check || a.check;
   auto planner = plan::wrap_flight_stack(plan::make_base_planner(name, stack, a.speed), name.check, stack, a.speed);
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
@@ -76,6 +81,7 @@ void run_fly(const FlyArgs& a) {
   const auto observer = [&](double, const plan::PlanResult& r, const Vec3& origin, const Mat3& R) {
     if (plan_count++ % 20 != 0) return;  // a fan every ~0.7 s
     for (const auto& c : r.candidates) {
+      if (c.source == plan::PlanSource::kKeep) continue;  // the path flown on is no new candidate
       std::vector<Vec3> line;
       for (int k = 0; k <= 10; ++k) line.push_back(origin + R * c.trajectory.position(c.trajectory.duration() * k / 10));
       fans.push_back(line);
@@ -116,6 +122,7 @@ void register_fly_demo(CLI::App& app) {
   auto a = std::make_shared<FlyArgs>();
   auto* cmd = app.add_subcommand("demo", "fly the shipped SAGA model through a seeded pillar map and draw the flight");
   cmd->add_option("--model", a->model, "model file")->capture_default_str();
+  cmd->add_option("--planner", a->planner, "a planner name as saga eval takes (saga, yopo+check, ego-planner...) instead of --model");
   cmd->add_option("--seed", a->seed, "map seed")->capture_default_str();
   cmd->add_option("--speed", a->speed, "maximum speed (m/s)")->capture_default_str();
   cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();

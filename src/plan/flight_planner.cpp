@@ -1,5 +1,10 @@
 #include "saga/plan/flight_planner.hpp"
 
+#include <cmath>
+
+#include "saga/core/error.hpp"
+
+#include "saga/plan/ego_planner.hpp"
 #include "saga/plan/expert_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/plan/oracle_scored_planner.hpp"
@@ -7,6 +12,7 @@
 namespace saga::plan {
 
 std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const FlightStackConfig& c, double speed_mps) {
+  if (speed_mps < 0 || !std::isfinite(speed_mps)) throw error("planner speed must be >= 0 m/s, got ", speed_mps);
   if (spec.is_expert()) {  // privileged: the training cost on the true obstacle distances
     ExpertPlannerOptions e;
     e.lattice = c.lattice;
@@ -14,6 +20,11 @@ std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const Flight
     e.weights = c.weights;
     e.speed_mps = speed_mps;
     return std::make_unique<ExpertPlanner>(e);
+  }
+  if (spec.is_classical()) {  // Ego-planner at the flight's speed
+    EgoOptions e = c.ego;
+    if (speed_mps > 0) e.max_vel_mps = speed_mps;
+    return std::make_unique<EgoPlanner>(e, c.map, c.camera);
   }
   LearnedPlannerOptions o;
   o.speed_mps = speed_mps;

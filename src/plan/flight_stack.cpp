@@ -9,6 +9,8 @@ void FlightStackConfig::validate() const {
   camera.validate();
   check.validate();
   arrival.validate();
+  ego.validate();
+  map.validate();
   if (threads < 1 || threads > 1024) throw error("planner threads must be in [1, 1024], got ", threads);
 }
 
@@ -20,6 +22,8 @@ FlightStackConfig read_flight_stack_config(const Config& config, const std::stri
   c.camera = world::read_camera(config);
   c.check = read_check_options(config);
   c.arrival = read_arrival_options(config);
+  c.ego = read_ego_options(config);
+  c.map = mapping::read_occupancy_config(config);
   c.models_dir = models_dir;
   c.validate();
   return c;
@@ -47,6 +51,7 @@ PlannerSpec PlannerSpec::parse(const std::string& name) {
   if (s.base.empty() || s.base.find('+') != std::string::npos)
     throw error("planner name '", name, "' is not BASE[+oracle][+check] (BASE: expert, a model name or a .pt file)");
   if (s.oracle && s.is_expert()) throw error("planner name '", name, "': the expert ranks on the true map already");
+  if (s.oracle && s.is_classical()) throw error("planner name '", name, "': +oracle ranks a network's candidates");
   return s;
 }
 

@@ -36,7 +36,7 @@ struct OccupancyConfig {
   double max_ray_m = 4.5;
   double depth_min_m = 0.2, depth_max_m = 5.0;
   int pixel_stride = 2;          // Ego-planner's skip_pixel
-  double inflation_m = 0.1;      // occupied cells grow by this in every axis (a cube of voxels, <= 15)
+  double inflation_m = 0.25;     // the vehicle radius: occupied cells grow by this in every axis (a cube of voxels, <= 15)
 
   void validate() const;  // throws saga::Error naming the bad field (as map.KEY)
 };

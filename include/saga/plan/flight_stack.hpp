@@ -12,6 +12,8 @@
 #include "saga/core/trajectory_cost.hpp"
 #include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/depth_check.hpp"
+#include "saga/plan/ego_optimizer.hpp"
+#include "saga/mapping/occupancy_map.hpp"
 #include "saga/plan/planner.hpp"
 #include "saga/world/camera.hpp"
 
@@ -25,6 +27,8 @@ struct FlightStackConfig {
   world::CameraConfig camera;         // the camera of the depth frames
   CheckOptions check;                 // section check (check.enabled: a plain name flies it too)
   ArrivalOptions arrival;             // section arrival
+  EgoOptions ego;                     // section ego (max_vel_mps: the flight's speed replaces it)
+  mapping::OccupancyConfig map;       // section map: the classical planners' local map
   std::string models_dir = "models";  // where a model name's NAME.pt is
   int threads = 1;                    // intra-op threads of a network
 
@@ -34,8 +38,9 @@ struct FlightStackConfig {
 // Sections limits, lattice, cost, camera, check and arrival of `config`, validated.
 FlightStackConfig read_flight_stack_config(const Config& config, const std::string& models_dir = "models");
 
-// A planner's name: BASE[+oracle][+check], the suffixes in either order. BASE is "expert", a
-// model name (models_dir/BASE.pt) or a model file (a path: ending in .pt or with a folder).
+// A planner's name: BASE[+oracle][+check], the suffixes in either order. BASE is "expert",
+// "ego-planner", a model name (models_dir/BASE.pt) or a model file (a path: ending in .pt or
+// with a folder).
 struct PlannerSpec {
   std::string base;
   bool oracle = false;  // the base's candidates ranked by the training cost on the true map
@@ -43,6 +48,7 @@ struct PlannerSpec {
 
   static PlannerSpec parse(const std::string& name);  // throws saga::Error for an empty or malformed name
   bool is_expert() const { return base == "expert"; }
+  bool is_classical() const { return base == "ego-planner"; }
   bool is_model_file() const;                          // BASE ends in .pt or names a folder
   std::string model_path(const std::string& models_dir) const;
 };

@@ -56,6 +56,11 @@ struct PlanResult {
   int chosen = -1;                   // index into candidates
   std::vector<Candidate> candidates; // every anchor's candidate
   double latency_ms = 0.0;           // the whole planning step
+  // Parts of it, where a planner reports them (the classical planners: map fusion, search,
+  // optimisation; 0 where there is no such part).
+  struct Parts {
+    double map_ms = 0.0, search_ms = 0.0, optimise_ms = 0.0;
+  } parts;
   // A heading change the planner asks for (rad, body frame, left positive), or NaN for none: a
   // forward camera sees nothing beside the vehicle, so a planner with no way ahead can ask to
   // look elsewhere (the depth check does when it brakes). The vehicle's yaw owner decides.
