@@ -1,5 +1,7 @@
 // saga demo: fly the shipped SAGA model through one seeded pillar map.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -48,6 +50,23 @@ void write_trace(const std::string& path, const sim::EpisodeResult& r, const wor
   write_file_atomically(path, os.str());
 }
 
+// The q-quantile of `v` (nearest rank; NaN when empty).
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+}
+
+// For a planner that reports its parts: the replans' latency and the map fusion per frame.
+std::string parts_line(const std::vector<double>& replan_ms, const std::vector<double>& map_ms) {
+  if (replan_ms.empty() && map_ms.empty()) return "";
+  std::ostringstream os;
+  os << std::setprecision(3) << "\n  replans        " << replan_ms.size() << ", median " << quantile(replan_ms, 0.5)
+     << " ms, p95 " << quantile(replan_ms, 0.95) << " ms (map fusion included)"
+     << "\n  map fusion     median " << quantile(map_ms, 0.5) << " ms, p95 " << quantile(map_ms, 0.95) << " ms a frame";
+  return os.str();
+}
+
 std::string find_model(const std::string& path) {
   if (std::filesystem::exists(path)) return path;
 #ifdef SAGA_SOURCE_DIR
@@ -78,7 +97,10 @@ void run_fly(const FlyArgs& a) {
   if (a.ideal) ec.ideal_tracking = true;
   std::vector<std::vector<Vec3>> fans;
   int plan_count = 0;
+  std::vector<double> replan_ms, map_ms;  // the classical planners' parts
   const auto observer = [&](double, const plan::PlanResult& r, const Vec3& origin, const Mat3& R) {
+    if (r.parts.map_ms > 0) map_ms.push_back(r.parts.map_ms);
+    if (r.best().source == plan::PlanSource::kSpline) replan_ms.push_back(r.latency_ms);
     if (plan_count++ % 20 != 0) return;  // a fan every ~0.7 s
     for (const auto& c : r.candidates) {
       if (c.source == plan::PlanSource::kKeep) continue;  // the path flown on is no new candidate
@@ -111,7 +133,7 @@ void run_fly(const FlyArgs& a) {
             << "\n  min safety     " << m.min_clearance_m << " m"
             << "\n  smoothness     " << m.smoothness << " m^2/s^5"
             << "\n  max speed      " << m.max_speed_mps << " m/s"
-            << "\n  planning       " << r.plans << " plans, mean " << m.mean_latency_ms << " ms"
+            << "\n  planning       " << r.plans << " plans, mean " << m.mean_latency_ms << " ms" << parts_line(replan_ms, map_ms)
             << "\n  picture        " << png << (a.trace.empty() ? "" : "\n  trace          " + a.trace)
             << "\n  done in " << wall << " s\n";
 }
