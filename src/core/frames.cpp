@@ -1,5 +1,8 @@
 #include "saga/core/frames.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <cmath>
 
 #include "saga/core/error.hpp"
@@ -63,6 +66,15 @@ void require_finite(const Vec3& v, const char* what) {
   if (!v.allFinite()) {
     throw error(what, " must be finite, got (", v.x(), ", ", v.y(), ", ", v.z(), ")");
   }
+}
+
+Pose pose_of(const Vec3& p, const Mat3& R) {
+  Pose pose;
+  pose.position = p;
+  pose.yaw_rad = std::atan2(R(1, 0), R(0, 0));
+  pose.pitch_rad = std::asin(std::clamp(R(2, 0), -1.0, 1.0));
+  pose.roll_rad = std::atan2(R(2, 1), R(2, 2));
+  return pose;
 }
 
 }  // namespace saga

@@ -68,13 +68,7 @@ namespace {
 
 // Appends a manoeuvre of the check's own (not one of the base's candidates) and chooses it.
 void choose_own(PlanResult& result, PlanSource source, const Quintic& q) {
-  Candidate c;
-  c.source = source;
-  c.anchor = -1;
-  c.trajectory = q;
-  c.terminal_body = q.state(q.duration());
-  c.score = std::numeric_limits<double>::quiet_NaN();
-  result.candidates.push_back(c);
+  result.candidates.push_back(manoeuvre(source, q));
   result.chosen = static_cast<int>(result.candidates.size()) - 1;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "saga/core/error.hpp"
+#include "saga/core/frames.hpp"
 #include "saga/plan/manoeuvres.hpp"
 
 namespace saga::plan {
@@ -15,15 +16,6 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The body pose (ZYX, nose-up pitch positive) of a position and attitude.
-Pose pose_of(const Vec3& p, const Mat3& R) {
-  Pose pose;
-  pose.position = p;
-  pose.yaw_rad = std::atan2(R(1, 0), R(0, 0));
-  pose.pitch_rad = std::asin(std::clamp(R(2, 0), -1.0, 1.0));
-  pose.roll_rad = std::atan2(R(2, 1), R(2, 2));
-  return pose;
-}
 
 // The same curve in the body frame of a plan (R_wb, origin): B-splines are affine invariant.
 UniformBspline to_body(const UniformBspline& world, const Mat3& R_wb, const Vec3& origin) {
@@ -32,15 +24,6 @@ UniformBspline to_body(const UniformBspline& world, const Mat3& R_wb, const Vec3
   return UniformBspline(std::move(q), world.knot_span());
 }
 
-Candidate candidate(PlanSource source, const Trajectory& t) {
-  Candidate c;
-  c.source = source;
-  c.anchor = -1;
-  c.trajectory = t;
-  c.terminal_body = t.state(t.duration());
-  c.score = std::numeric_limits<double>::quiet_NaN();
-  return c;
-}
 
 }  // namespace
 
@@ -111,7 +94,7 @@ PlanResult EgoPlanner::plan(const PlanRequest& r) {
   const Vec3 goal = p + r.R_wb * r.goal_body;
   const bool timed = std::isfinite(r.time_s);
   const auto finish = [&](PlanSource source, const Trajectory& t) {
-    result.candidates.push_back(candidate(source, t));
+    result.candidates.push_back(manoeuvre(source, t));
     result.chosen = 0;
     result.latency_ms = ms_since(t0);
     return result;

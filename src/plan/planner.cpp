@@ -27,6 +27,16 @@ const char* to_string(PlanSource s) {
   return "?";
 }
 
+Candidate manoeuvre(PlanSource source, const Trajectory& t) {
+  Candidate c;
+  c.source = source;
+  c.anchor = -1;
+  c.trajectory = t;
+  c.terminal_body = t.state(t.duration());
+  c.score = std::numeric_limits<double>::quiet_NaN();
+  return c;
+}
+
 SpeedScale SpeedScale::of(const MotionLimits& trained, double speed_mps) {
   trained.validate();
   if (speed_mps < 0.0 || !std::isfinite(speed_mps))

@@ -62,15 +62,6 @@ EpisodeConfig read_episode_config(const Config& config) {
 
 namespace {
 
-Pose pose_of(const Vec3& p, const Mat3& R) {
-  Pose pose;
-  pose.position = p;
-  // ZYX Euler angles with nose-up pitch positive (saga::world_from_body).
-  pose.yaw_rad = std::atan2(R(1, 0), R(0, 0));
-  pose.pitch_rad = std::asin(std::clamp(R(2, 0), -1.0, 1.0));
-  pose.roll_rad = std::atan2(R(2, 1), R(2, 2));
-  return pose;
-}
 
 // The outcome at a control tick, if the flight ends there (collisions are the vehicle's).
 std::optional<EpisodeOutcome> outcome_at(const Vec3& p, double t, const Vec3& goal, double goal_radius_m,

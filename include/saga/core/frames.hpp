@@ -11,6 +11,10 @@ Mat3 rot_z(double angle_rad);
 // World-from-body rotation of a pose. Nose-up pitch is a negative rotation about body y.
 Mat3 world_from_body(const Pose& pose);
 
+// The pose (ZYX yaw, nose-up pitch, roll) of a position and a world-from-body rotation: the
+// inverse of world_from_body.
+Pose pose_of(const Vec3& position, const Mat3& R_wb);
+
 // Body-from-optical rotation of a camera looking along body x, pitched up by camera_pitch_rad.
 // Optical frame: z forward, x right, y down.
 Mat3 body_from_optical(double camera_pitch_rad);

@@ -51,6 +51,10 @@ struct Candidate {
   Trajectory trajectory;   // body frame, from the vehicle at t = 0 (a quintic but for the classical planners)
 };
 
+// A candidate that is no lattice token: a manoeuvre or a classical planner's trajectory, with
+// its terminal state and no score (NaN).
+Candidate manoeuvre(PlanSource source, const Trajectory& trajectory);
+
 struct PlanResult {
   PlanStatus status = PlanStatus::kOk;
   int chosen = -1;                   // index into candidates
