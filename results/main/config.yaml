@@ -1,2 +1,2 @@
-# the configuration of: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo,saga+check,saga-noppe+check,yopo+check --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
+# the configuration of: ./build/apps/saga/saga eval merge --out results/main results/main
 {}

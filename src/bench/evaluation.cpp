@@ -206,10 +206,21 @@ std::map<std::pair<double, std::string>, Aggregate> aggregate(const std::vector<
   return m;
 }
 
+// The paper's selection first, in the paper's columns (SAGA, SAGA w/o PPE, YOPO, Ego-planner,
+// Fast-planner), then the +oracle and then the +check variants in the same order; other
+// planners after those of their group, as they first appear.
 std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records) {
   std::vector<std::string> names;
   for (const auto& r : records)
     if (std::find(names.begin(), names.end(), r.planner) == names.end()) names.push_back(r.planner);
+  static const std::vector<std::string> paper{"saga", "saga-noppe", "yopo", "ego-planner", "fast-planner"};
+  const auto rank = [](const std::string& name) {
+    const size_t plus = name.find('+');
+    const std::string base = name.substr(0, plus), suffix = plus == std::string::npos ? "" : name.substr(plus);
+    const auto at = std::find(paper.begin(), paper.end(), base);
+    return std::pair<int, int>(suffix.empty() ? 0 : suffix == "+oracle" ? 1 : 2, static_cast<int>(at - paper.begin()));
+  };
+  std::stable_sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
   return names;
 }
 

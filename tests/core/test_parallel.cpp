@@ -29,12 +29,17 @@ TEST(ParallelFor, RunsEveryIndexOnceOnAnyThreadCount) {
 }
 
 TEST(ParallelFor, TheFirstExceptionStopsNewItemsAndIsRethrown) {
+  // One worker: items run in order, and none after the one that threw.
   std::atomic<int> ran{0};
-  EXPECT_THROW(parallel_for(10000, 2, [&](int i, int) {
+  EXPECT_THROW(parallel_for(10000, 1, [&](int i, int) {
     ++ran;
     if (i == 3) throw std::runtime_error("item 3");
   }), std::runtime_error);
-  EXPECT_LT(ran.load(), 10000);
+  EXPECT_EQ(ran.load(), 4);
+  // Several: the exception still comes back to the caller.
+  EXPECT_THROW(parallel_for(100, 2, [&](int i, int) {
+    if (i == 50) throw std::runtime_error("item 50");
+  }), std::runtime_error);
   // The tick runs on the calling thread while the workers do.
   std::atomic<bool> release{false};
   int ticks = 0;
