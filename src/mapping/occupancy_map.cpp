@@ -130,17 +130,28 @@ void OccupancyMap::move_to(const Vec3& position) {
     // The slabs of this axis that leave the box: all of it when the shift is a box or more.
     const int leaving = std::min(std::abs(shift), n_(axis));
     const int first = shift > 0 ? lo_(axis) : lo_(axis) + n_(axis) - leaving;
+    // Walk each leaving slab in ring order (no division per cell): the ring coordinate w of
+    // axis a belongs to the cell lo_(a) + ((w - wrap(lo_(a))) mod n(a)).
+    const Eigen::Vector3i w0(wrap(lo_.x(), n_.x()), wrap(lo_.y(), n_.y()), wrap(lo_.z(), n_.z()));
+    const auto cell_at = [&](const Eigen::Vector3i& w) {
+      Cell c;
+      for (int k = 0; k < 3; ++k) c(k) = lo_(k) + (w(k) - w0(k) + n_(k)) % n_(k);
+      return c;
+    };
     for (int s = first; s < first + leaving; ++s) {
-      Cell c = lo_;
-      c(axis) = s;
-      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-      for (int i = 0; i < n_(a1); ++i)
-        for (int j = 0; j < n_(a2); ++j) {
-          c(a1) = lo_(a1) + i;
-          c(a2) = lo_(a2) + j;
-          const size_t k = index(c);
-          if (log_odds_[k] >= l_occ_) inflate(c, -1);  // its inflation leaves with it
-          reset_cell(k);
+      Eigen::Vector3i lo_w = Eigen::Vector3i::Zero(), hi_w = n_;
+      lo_w(axis) = wrap(s, n_(axis));
+      hi_w(axis) = lo_w(axis) + 1;
+      Eigen::Vector3i w;
+      for (w.x() = lo_w.x(); w.x() < hi_w.x(); ++w.x())
+        for (w.y() = lo_w.y(); w.y() < hi_w.y(); ++w.y()) {
+          const size_t row = (static_cast<size_t>(w.x()) * n_.y() + w.y()) * n_.z();
+          for (w.z() = lo_w.z(); w.z() < hi_w.z(); ++w.z()) {
+            const size_t k = row + w.z();
+            if (log_odds_[k] >= l_occ_) inflate(cell_at(w), -1);  // its inflation leaves with it
+            log_odds_[k] = kUnknownLogOdds;
+            inflated_[k] = 0;
+          }
         }
     }
     lo_(axis) = target(axis);

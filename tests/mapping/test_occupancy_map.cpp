@@ -161,6 +161,19 @@ TEST(OccupancyMap, InflationGrowsOccupiedCellsByACubeOfVoxels) {
         const bool inside = std::abs(dx) <= 2 && std::abs(dy) <= 2 && std::abs(dz) <= 2;
         EXPECT_EQ(map.blocked(c), inside) << dx << " " << dy << " " << dz;
       }
+  // The box moves so that the occupied cell leaves it and its neighbours stay: their inflation
+  // leaves with it.
+  {
+    OccupancyMap moving(cfg);
+    moving.move_to(Vec3(0, 0, 1.5));
+    for (int f = 0; f < 8; ++f) moving.fuse(flat(v, 3.0f), v);
+    ASSERT_TRUE(moving.blocked(Cell(end + Cell(1, 0, 0))));
+    moving.move_to(moving.centre_of(Cell(end.x() + 1 + moving.dims().x() / 2, 0, end.z())));
+    ASSERT_EQ(moving.box_min().x(), end.x() + 1);
+    EXPECT_FALSE(moving.in_box(end));
+    EXPECT_FALSE(moving.blocked(Cell(end + Cell(1, 0, 0))));
+    EXPECT_FALSE(moving.blocked(Cell(end + Cell(2, 1, 0))));
+  }
   // The obstacle goes: so does its inflation.
   for (int f = 0; f < 12; ++f) map.fuse(flat(v, world::DepthImage::kNoHit), v);
   EXPECT_FALSE(map.blocked(end));
