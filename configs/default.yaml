@@ -278,3 +278,25 @@ ego:                     # Ego-planner (saga/plan/ego_planner.hpp; REFERENCE.md 
   emergency_s: 1.0
   search_max_expansions: 200000
   search_time_limit_s: 0.2
+
+fast:                    # Fast-planner (saga/plan/fast_planner.hpp; REFERENCE.md 3); max_vel_mps = the tested speed
+  max_vel_mps: 3.0
+  max_acc_mps2: 2.0
+  control_spacing_m: 0.4
+  lambda_smooth: 10.0
+  lambda_dist: 5.0
+  lambda_feas: 0.00001
+  lambda_end: 0.01
+  dist0_m: 0.4
+  max_evaluations: 300
+  max_time_s: 0.0        # REFERENCE.md's 5 ms cap is off: a wall-clock limit makes flights machine-dependent
+  realloc_passes: 3
+  realloc_max_ratio: 1.1
+  tau_s: 0.6
+  w_time: 10.0
+  lambda_heu: 5.0
+  horizon_m: 7.0
+  max_expansions: 20000
+  replan_interval_s: 1.0
+  check_fraction: 0.6666666666666666
+  emergency_s: 1.0

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libnanoflann-dev nlohmann-json3-dev liblbfgs-dev
+  libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libnanoflann-dev nlohmann-json3-dev liblbfgs-dev libnlopt-cxx-dev
   libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libgloo-dev
   # LibTorch calls the system BLAS: without OpenBLAS it gets the reference BLAS, ~27x slower.

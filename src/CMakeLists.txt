@@ -85,13 +85,17 @@ target_link_libraries(saga_mapping PUBLIC saga_world)
 # classical baselines build without it; the learned planners live in saga::learned.
 saga_module(plan
   plan/arrival_planner.cpp
+  plan/classical_planner.cpp
   plan/depth_check.cpp
   plan/depth_frame.cpp
   plan/ego_optimizer.cpp
   plan/ego_planner.cpp
   plan/expert_planner.cpp
+  plan/fast_optimizer.cpp
+  plan/fast_planner.cpp
   plan/flight_stack.cpp
   plan/grid_astar.cpp
+  plan/kino_astar.cpp
   plan/manoeuvres.cpp
   plan/oracle_scored_planner.cpp
   plan/pilot.cpp
@@ -99,7 +103,8 @@ saga_module(plan
   plan/yaw_policy.cpp
 )
 find_library(SAGA_LBFGS_LIBRARY lbfgs REQUIRED)
-target_link_libraries(saga_plan PUBLIC saga_world saga_mapping PRIVATE ${SAGA_LBFGS_LIBRARY})
+find_package(NLopt REQUIRED)
+target_link_libraries(saga_plan PUBLIC saga_world saga_mapping PRIVATE ${SAGA_LBFGS_LIBRARY} NLopt::nlopt)
 
 if(SAGA_WITH_TORCH)
   saga_module(learned

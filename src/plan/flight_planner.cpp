@@ -6,6 +6,7 @@
 
 #include "saga/plan/ego_planner.hpp"
 #include "saga/plan/expert_planner.hpp"
+#include "saga/plan/fast_planner.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/plan/oracle_scored_planner.hpp"
 
@@ -21,10 +22,15 @@ std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const Flight
     e.speed_mps = speed_mps;
     return std::make_unique<ExpertPlanner>(e);
   }
-  if (spec.is_classical()) {  // Ego-planner at the flight's speed
+  if (spec.base == "ego-planner") {  // at the flight's speed
     EgoOptions e = c.ego;
     if (speed_mps > 0) e.max_vel_mps = speed_mps;
     return std::make_unique<EgoPlanner>(e, c.map, c.camera);
+  }
+  if (spec.base == "fast-planner") {
+    FastOptions f = c.fast;
+    if (speed_mps > 0) f.max_vel_mps = speed_mps;
+    return std::make_unique<FastPlanner>(f, c.map, c.camera);
   }
   LearnedPlannerOptions o;
   o.speed_mps = speed_mps;

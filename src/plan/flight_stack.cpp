@@ -10,6 +10,7 @@ void FlightStackConfig::validate() const {
   check.validate();
   arrival.validate();
   ego.validate();
+  fast.validate();
   map.validate();
   if (threads < 1 || threads > 1024) throw error("planner threads must be in [1, 1024], got ", threads);
 }
@@ -23,6 +24,7 @@ FlightStackConfig read_flight_stack_config(const Config& config, const std::stri
   c.check = read_check_options(config);
   c.arrival = read_arrival_options(config);
   c.ego = read_ego_options(config);
+  c.fast = read_fast_options(config);
   c.map = mapping::read_occupancy_config(config);
   c.models_dir = models_dir;
   c.validate();

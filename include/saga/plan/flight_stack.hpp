@@ -13,6 +13,7 @@
 #include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/depth_check.hpp"
 #include "saga/plan/ego_optimizer.hpp"
+#include "saga/plan/fast_optimizer.hpp"
 #include "saga/mapping/occupancy_map.hpp"
 #include "saga/plan/planner.hpp"
 #include "saga/world/camera.hpp"
@@ -28,6 +29,7 @@ struct FlightStackConfig {
   CheckOptions check;                 // section check (check.enabled: a plain name flies it too)
   ArrivalOptions arrival;             // section arrival
   EgoOptions ego;                     // section ego (max_vel_mps: the flight's speed replaces it)
+  FastOptions fast;                   // section fast (the same)
   mapping::OccupancyConfig map;       // section map: the classical planners' local map
   std::string models_dir = "models";  // where a model name's NAME.pt is
   int threads = 1;                    // intra-op threads of a network
@@ -39,7 +41,7 @@ struct FlightStackConfig {
 FlightStackConfig read_flight_stack_config(const Config& config, const std::string& models_dir = "models");
 
 // A planner's name: BASE[+oracle][+check], the suffixes in either order. BASE is "expert",
-// "ego-planner", a model name (models_dir/BASE.pt) or a model file (a path: ending in .pt or
+// "ego-planner", "fast-planner", a model name (models_dir/BASE.pt) or a model file (a path: ending in .pt or
 // with a folder).
 struct PlannerSpec {
   std::string base;
@@ -48,7 +50,7 @@ struct PlannerSpec {
 
   static PlannerSpec parse(const std::string& name);  // throws saga::Error for an empty or malformed name
   bool is_expert() const { return base == "expert"; }
-  bool is_classical() const { return base == "ego-planner"; }
+  bool is_classical() const { return base == "ego-planner" || base == "fast-planner"; }
   bool is_model_file() const;                          // BASE ends in .pt or names a folder
   std::string model_path(const std::string& models_dir) const;
 };

@@ -1,0 +1,116 @@
+#include "saga/plan/classical_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "saga/core/error.hpp"
+#include "saga/core/frames.hpp"
+#include "saga/plan/manoeuvres.hpp"
+
+namespace saga::plan {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The same curve in the body frame of a plan (R_wb, origin): B-splines are affine invariant.
+UniformBspline to_body(const UniformBspline& world, const Mat3& R_wb, const Vec3& origin) {
+  std::vector<Vec3> q = world.control_points();
+  for (Vec3& c : q) c = R_wb.transpose() * (c - origin);
+  return UniformBspline(std::move(q), world.knot_span());
+}
+
+}  // namespace
+
+ClassicalPlanner::ClassicalPlanner(const ReplanRules& rules, const mapping::OccupancyConfig& map,
+                                   const world::CameraConfig& camera)
+    : rules_(rules), map_config_(map), camera_(camera), map_(map) {
+  camera_.validate();
+  if (!(rules_.check_fraction > 0 && rules_.check_fraction <= 1) || !(rules_.emergency_s > 0) ||
+      !(rules_.brake_acc_mps2 > 0) || !(rules_.replan_distance_m >= 0) || !(rules_.replan_interval_s >= 0))
+    throw error("replanning rules: check_fraction in (0, 1], emergency_s and brake_acc_mps2 > 0, distances >= 0");
+}
+
+void ClassicalPlanner::reset() {
+  map_ = mapping::OccupancyMap(map_config_);
+  flying_.reset();
+}
+
+std::optional<double> ClassicalPlanner::first_collision(const UniformBspline& b, double from, double to) const {
+  const double step = map_.config().resolution_m / 2;
+  const double speed = std::max(b.max_axis_velocity() * std::sqrt(3.0), 1e-3);
+  const int samples = std::max(1, static_cast<int>(std::ceil((to - from) * speed / step)));
+  for (int k = 0; k <= samples; ++k) {
+    const double t = from + (to - from) * k / samples;
+    if (map_.blocked(b.position(t))) return t;
+  }
+  return std::nullopt;
+}
+
+PlanResult ClassicalPlanner::plan(const PlanRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  validate(r, camera_.intrinsics.width, camera_.intrinsics.height);
+  PlanResult result;
+  // The frame into the map.
+  const auto tm = std::chrono::steady_clock::now();
+  map_.move_to(r.position_world);
+  map_.fuse(*r.depth, camera_, pose_of(r.position_world, r.R_wb));
+  result.parts.map_ms = ms_since(tm);
+
+  const Vec3 p = r.position_world, v = r.R_wb * r.velocity_body, a = r.R_wb * r.accel_body;
+  const Vec3 goal = p + r.R_wb * r.goal_body;
+  const bool timed = std::isfinite(r.time_s);
+  const auto finish = [&](PlanSource source, const Trajectory& t) {
+    result.candidates.push_back(manoeuvre(source, t));
+    result.chosen = 0;
+    result.latency_ms = ms_since(t0);
+    return result;
+  };
+  const auto keep = [&]() -> std::optional<Trajectory> {
+    if (!flying_ || !timed) return std::nullopt;
+    const double tau = r.time_s - flying_->t_start;
+    if (!(tau >= 0 && tau < flying_->spline.duration())) return std::nullopt;
+    return Trajectory(to_body(flying_->spline, r.R_wb, p), tau);
+  };
+
+  bool must_replan = !flying_ || !timed;
+  if (!must_replan) {
+    const UniformBspline& b = flying_->spline;
+    const double tau = r.time_s - flying_->t_start;
+    if (!(tau < b.duration())) {
+      must_replan = true;
+    } else if (const auto hit = first_collision(b, tau, std::max(tau, rules_.check_fraction * b.duration()))) {
+      if (*hit - tau < rules_.emergency_s) {
+        // Emergency stop: the brake from the reference state, and a fresh plan on the next frame.
+        flying_.reset();
+        State s;
+        s.velocity = r.velocity_body;
+        s.acceleration = r.accel_body;
+        return finish(PlanSource::kBrake, brake_trajectory(s, rules_.brake_acc_mps2));
+      }
+      must_replan = true;
+    } else if ((goal - p).norm() > rules_.no_replan_goal_m &&
+               ((rules_.replan_distance_m > 0 && (p - flying_->start).norm() > rules_.replan_distance_m) ||
+                (rules_.replan_interval_s > 0 && tau > rules_.replan_interval_s))) {
+      must_replan = true;
+    }
+  }
+  if (!must_replan) return finish(PlanSource::kKeep, *keep());
+  if (const auto b = replan(p, v, a, goal, result)) {
+    flying_ = Flying{*b, timed ? r.time_s : 0.0, p};
+    return finish(PlanSource::kSpline, Trajectory(to_body(*b, r.R_wb, p)));
+  }
+  // No new plan: fly on along the current one while it is clear, else report the failure (the
+  // vehicle then keeps its last trajectory and holds its end).
+  if (const auto rest = keep(); rest && !first_collision(flying_->spline, r.time_s - flying_->t_start,
+                                                         flying_->spline.duration()))
+    return finish(PlanSource::kKeep, *rest);
+  result.status = PlanStatus::kNoFeasibleCandidate;
+  result.latency_ms = ms_since(t0);
+  return result;
+}
+
+}  // namespace saga::plan

@@ -1,0 +1,78 @@
+#include "saga/plan/fast_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "saga/mapping/local_esdf.hpp"
+#include "saga/plan/kino_astar.hpp"
+
+namespace saga::plan {
+
+namespace {
+
+ReplanRules fast_rules(const FastOptions& o) {
+  ReplanRules r;
+  r.replan_interval_s = o.replan_interval_s;
+  r.check_fraction = o.check_fraction;
+  r.emergency_s = o.emergency_s;
+  r.brake_acc_mps2 = o.max_acc_mps2;
+  return r;
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+FastPlanner::FastPlanner(const FastOptions& options, const mapping::OccupancyConfig& map, const world::CameraConfig& camera)
+    : ClassicalPlanner(fast_rules(options), map, camera), options_(options) {
+  options_.validate();
+}
+
+std::optional<UniformBspline> FastPlanner::replan(const Vec3& p, const Vec3& v, const Vec3& a, const Vec3& goal,
+                                                  PlanResult& result) {
+  const auto ts0 = std::chrono::steady_clock::now();
+  KinoSearchOptions k;
+  k.max_vel_mps = options_.max_vel_mps;
+  k.max_acc_mps2 = options_.max_acc_mps2;
+  k.tau_s = options_.tau_s;
+  k.w_time = options_.w_time;
+  k.lambda_heu = options_.lambda_heu;
+  k.horizon_m = options_.horizon_m;
+  k.max_expansions = options_.max_expansions;
+  State start;
+  start.position = p;
+  start.velocity = v;
+  start.acceleration = a;
+  const double ts = options_.control_spacing_m / options_.max_vel_mps;
+  const auto path = kino_astar(map(), start, goal, k, ts);
+  result.parts.search_ms += ms_since(ts0);
+  if (!path || path->samples.size() < 3) return std::nullopt;
+  const auto to0 = std::chrono::steady_clock::now();
+  std::vector<Vec3> points;
+  Vec3 lo = path->samples.front().position, hi = lo;
+  for (const State& s : path->samples) {
+    points.push_back(s.position);
+    lo = lo.cwiseMin(s.position);
+    hi = hi.cwiseMax(s.position);
+  }
+  const UniformBspline initial = UniformBspline::fit(points, path->sample_dt, v, path->samples.back().velocity, a,
+                                                     path->samples.back().acceleration);
+  // The ESDF around the path (a metre beyond it), the optimisation on it.
+  const world::Aabb region{lo - Vec3::Constant(1.0), hi + Vec3::Constant(1.0)};
+  mapping::LocalEsdf esdf;
+  esdf.compute(map(), &region, 2.0);
+  const FastOptimizer optimizer(options_, esdf);
+  const UniformBspline b = optimizer.optimise(initial);
+  result.parts.optimise_ms += ms_since(to0);
+  // Refused when it still passes a blocked cell (samples half a cell apart).
+  const double step = map().config().resolution_m / 2;
+  const int n = std::max(2, static_cast<int>(std::ceil(b.duration() * b.max_axis_velocity() * std::sqrt(3.0) / step)));
+  for (int i = 0; i <= n; ++i)
+    if (map().blocked(b.position(b.duration() * i / n))) return std::nullopt;
+  return b;
+}
+
+}  // namespace saga::plan
