@@ -86,8 +86,8 @@ std::optional<KinoPath> kino_astar(const mapping::OccupancyMap& map, const State
   if (!(sample_dt > 0)) throw error("kinodynamic A*: the sample spacing must be > 0 s");
   const double res = map.config().resolution_m;
   const auto clear = [&](const Vec3& p0, const Vec3& v0, const Vec3& u, double tau) {
-    const double length = (v0.norm() + 0.5 * u.norm() * tau) * tau;
-    const int n = std::max(2, static_cast<int>(std::ceil(length / res)));
+    const double length = (v0.norm() + 0.5 * u.norm() * tau) * tau;  // bounds the arc length
+    const int n = std::max(2, static_cast<int>(std::ceil(length / (res / 2))));
     for (int k = 1; k <= n; ++k) {
       const Vec3 p = integrate(p0, v0, u, tau * k / n).position;
       if (!map.in_box(map.cell_of(p)) || map.blocked(p)) return false;
@@ -102,7 +102,8 @@ std::optional<KinoPath> kino_astar(const mapping::OccupancyMap& map, const State
     double T = 0;
     double_integrator_min_cost(p, v, goal, Vec3::Zero(), o.w_time, &T);
     if (!(T > 1e-3)) return false;
-    const int n = std::max(4, static_cast<int>(std::ceil((goal - p).norm() / res)));
+    // Half a cell apart at the per-axis speed limit's largest speed.
+    const int n = std::max(4, static_cast<int>(std::ceil(T * o.max_vel_mps * std::sqrt(3.0) / (res / 2))));
     for (int k = 0; k <= n; ++k) {
       const State s = shot_at(p, v, goal, Vec3::Zero(), T, T * k / n);
       if (s.velocity.cwiseAbs().maxCoeff() > o.max_vel_mps * 1.001 || s.acceleration.cwiseAbs().maxCoeff() > o.max_acc_mps2 * 1.001)

@@ -22,7 +22,8 @@ struct KinoSearchOptions {
   double w_time = 10.0;
   double lambda_heu = 5.0;
   double horizon_m = 7.0;
-  double goal_tolerance_m = 1.0;  // "near the goal": the one-shot is tried from here
+  double goal_tolerance_m = 2.0;  // "near the goal": the one-shot is tried from here (Fast-planner: 1 m, which a
+                                  // greedy search with 0.6 s primitives rarely meets with a feasible shot)
   int max_expansions = 20000;
 };
 
