@@ -67,11 +67,14 @@ std::optional<UniformBspline> FastPlanner::replan(const Vec3& p, const Vec3& v, 
   const FastOptimizer optimizer(options_, esdf);
   const UniformBspline b = optimizer.optimise(initial);
   result.parts.optimise_ms += ms_since(to0);
-  // Refused when it still passes a blocked cell (samples half a cell apart).
+  // Refused when it still passes a blocked cell (samples half a cell apart; near a start inside
+  // the inflation, as the search, not checked).
   const double step = map().config().resolution_m / 2;
+  const double free_radius = map().blocked(p) ? map().config().inflation_m + 2 * step : 0.0;
   const int n = std::max(2, static_cast<int>(std::ceil(b.duration() * b.max_axis_velocity() * std::sqrt(3.0) / step)));
   for (int i = 0; i <= n; ++i)
-    if (map().blocked(b.position(b.duration() * i / n))) return std::nullopt;
+    if (const Vec3 x = b.position(b.duration() * i / n); map().blocked(x) && (x - p).norm() >= free_radius)
+      return std::nullopt;
   return b;
 }
 

@@ -85,12 +85,17 @@ std::optional<KinoPath> kino_astar(const mapping::OccupancyMap& map, const State
     throw error("kinodynamic A*: the start state and goal must be finite");
   if (!(sample_dt > 0)) throw error("kinodynamic A*: the sample spacing must be > 0 s");
   const double res = map.config().resolution_m;
+  // A start inside the inflation (after a brake beside an obstacle) may move out of it: samples
+  // that near the start are not checked then.
+  const double free_radius = map.blocked(start.position) ? map.config().inflation_m + res : 0.0;
+  const auto blocked = [&](const Vec3& p) {
+    return !map.in_box(map.cell_of(p)) || (map.blocked(p) && (p - start.position).norm() >= free_radius);
+  };
   const auto clear = [&](const Vec3& p0, const Vec3& v0, const Vec3& u, double tau) {
     const double length = (v0.norm() + 0.5 * u.norm() * tau) * tau;  // bounds the arc length
     const int n = std::max(2, static_cast<int>(std::ceil(length / (res / 2))));
     for (int k = 1; k <= n; ++k) {
-      const Vec3 p = integrate(p0, v0, u, tau * k / n).position;
-      if (!map.in_box(map.cell_of(p)) || map.blocked(p)) return false;
+      if (blocked(integrate(p0, v0, u, tau * k / n).position)) return false;
     }
     return true;
   };
@@ -108,7 +113,7 @@ std::optional<KinoPath> kino_astar(const mapping::OccupancyMap& map, const State
       const State s = shot_at(p, v, goal, Vec3::Zero(), T, T * k / n);
       if (s.velocity.cwiseAbs().maxCoeff() > o.max_vel_mps * 1.001 || s.acceleration.cwiseAbs().maxCoeff() > o.max_acc_mps2 * 1.001)
         return false;
-      if (!map.in_box(map.cell_of(s.position)) || map.blocked(s.position)) return false;
+      if (blocked(s.position)) return false;
     }
     *T_out = T;
     return true;

@@ -5,7 +5,8 @@
 // lambda_heu x min_T J(T) of the closed-form double-integrator cost (double_integrator_cost), a
 // 0.1 m grid of nodes with duplicates pruned by cell, every primitive checked against the map
 // (blocked cells, per-axis speed limit), and a search that ends 7 m from the start (the horizon)
-// or near the goal, where it tries the analytic one-shot to the goal at rest.
+// or near the goal, where it tries the analytic one-shot to the goal at rest. A start inside the
+// inflation of an obstacle may leave it: samples within the inflation of the start are not checked.
 #include <optional>
 #include <vector>
 
