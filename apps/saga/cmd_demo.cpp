@@ -58,11 +58,13 @@ double quantile(std::vector<double> v, double q) {
 }
 
 // For a planner that reports its parts: the replans' latency and the map fusion per frame.
-std::string parts_line(const std::vector<double>& replan_ms, const std::vector<double>& map_ms) {
+std::string parts_line(const std::vector<double>& replan_ms, const std::vector<double>& search_ms,
+                       const std::vector<double>& optimise_ms, const std::vector<double>& map_ms) {
   if (replan_ms.empty() && map_ms.empty()) return "";
   std::ostringstream os;
   os << std::setprecision(3) << "\n  replans        " << replan_ms.size() << ", median " << quantile(replan_ms, 0.5)
-     << " ms, p95 " << quantile(replan_ms, 0.95) << " ms (map fusion included)"
+     << " ms, p95 " << quantile(replan_ms, 0.95) << " ms (map fusion included); search median "
+     << quantile(search_ms, 0.5) << " ms, optimisation median " << quantile(optimise_ms, 0.5) << " ms"
      << "\n  map fusion     median " << quantile(map_ms, 0.5) << " ms, p95 " << quantile(map_ms, 0.95) << " ms a frame";
   return os.str();
 }
@@ -97,10 +99,14 @@ void run_fly(const FlyArgs& a) {
   if (a.ideal) ec.ideal_tracking = true;
   std::vector<std::vector<Vec3>> fans;
   int plan_count = 0;
-  std::vector<double> replan_ms, map_ms;  // the classical planners' parts
+  std::vector<double> replan_ms, search_ms, optimise_ms, map_ms;  // the classical planners' parts
   const auto observer = [&](double, const plan::PlanResult& r, const Vec3& origin, const Mat3& R) {
     if (r.parts.map_ms > 0) map_ms.push_back(r.parts.map_ms);
-    if (r.best().source == plan::PlanSource::kSpline) replan_ms.push_back(r.latency_ms);
+    if (r.best().source == plan::PlanSource::kSpline) {
+      replan_ms.push_back(r.latency_ms);
+      search_ms.push_back(r.parts.search_ms);
+      optimise_ms.push_back(r.parts.optimise_ms);
+    }
     if (plan_count++ % 20 != 0) return;  // a fan every ~0.7 s
     for (const auto& c : r.candidates) {
       if (c.source == plan::PlanSource::kKeep) continue;  // the path flown on is no new candidate
@@ -133,7 +139,7 @@ void run_fly(const FlyArgs& a) {
             << "\n  min safety     " << m.min_clearance_m << " m"
             << "\n  smoothness     " << m.smoothness << " m^2/s^5"
             << "\n  max speed      " << m.max_speed_mps << " m/s"
-            << "\n  planning       " << r.plans << " plans, mean " << m.mean_latency_ms << " ms" << parts_line(replan_ms, map_ms)
+            << "\n  planning       " << r.plans << " plans, mean " << m.mean_latency_ms << " ms" << parts_line(replan_ms, search_ms, optimise_ms, map_ms)
             << "\n  picture        " << png << (a.trace.empty() ? "" : "\n  trace          " + a.trace)
             << "\n  done in " << wall << " s\n";
 }
