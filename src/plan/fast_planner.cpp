@@ -68,14 +68,19 @@ std::optional<UniformBspline> FastPlanner::replan(const Vec3& p, const Vec3& v, 
   const UniformBspline b = optimizer.optimise(initial);
   result.parts.optimise_ms += ms_since(to0);
   // Refused when it still passes a blocked cell (samples half a cell apart; near a start inside
-  // the inflation, as the search, not checked).
+  // the inflation, as the search, not checked); then the spline fitted to the searched path,
+  // before the optimisation, is tried in its place.
   const double step = map().config().resolution_m / 2;
   const double free_radius = map().blocked(p) ? map().config().inflation_m + 2 * step : 0.0;
-  const int n = std::max(2, static_cast<int>(std::ceil(b.duration() * b.max_axis_velocity() * std::sqrt(3.0) / step)));
-  for (int i = 0; i <= n; ++i)
-    if (const Vec3 x = b.position(b.duration() * i / n); map().blocked(x) && (x - p).norm() >= free_radius)
-      return std::nullopt;
-  return b;
+  const auto clear = [&](const UniformBspline& s) {
+    const int n = std::max(2, static_cast<int>(std::ceil(s.duration() * s.max_axis_velocity() * std::sqrt(3.0) / step)));
+    for (int i = 0; i <= n; ++i)
+      if (const Vec3 x = s.position(s.duration() * i / n); map().blocked(x) && (x - p).norm() >= free_radius) return false;
+    return true;
+  };
+  if (clear(b)) return b;
+  if (const UniformBspline fitted = optimizer.reallocate(initial); clear(fitted)) return fitted;
+  return std::nullopt;
 }
 
 }  // namespace saga::plan

@@ -6,7 +6,7 @@
 // by the one-shot), fits a B-spline to it (control points control_spacing_m / max_vel apart in
 // time), computes the ESDF of the map around it (saga/mapping/local_esdf.hpp) and optimises the
 // spline on it (saga/plan/fast_optimizer.hpp); a result that still passes a blocked cell is
-// refused.
+// refused, and the fitted spline before the optimisation is tried in its place.
 #include "saga/plan/classical_planner.hpp"
 #include "saga/plan/fast_optimizer.hpp"
 
