@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "saga/core/error.hpp"
+#include "saga/core/stopwatch.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/plan/manoeuvres.hpp"
 
@@ -12,9 +13,6 @@ namespace saga::plan {
 
 namespace {
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // The same curve in the body frame of a plan (R_wb, origin): B-splines are affine invariant.
 UniformBspline to_body(const UniformBspline& world, const Mat3& R_wb, const Vec3& origin) {
@@ -39,13 +37,15 @@ void ClassicalPlanner::reset() {
   flying_.reset();
 }
 
-std::optional<double> ClassicalPlanner::first_collision(const UniformBspline& b, double from, double to) const {
-  const double step = map_.config().resolution_m / 2;
+std::optional<double> first_blocked(const mapping::OccupancyMap& map, const UniformBspline& b, double from, double to,
+                                    int min_samples, const Vec3& exempt_centre, double exempt_radius_m) {
+  const double step = map.config().resolution_m / 2;
   const double speed = std::max(b.max_axis_velocity() * std::sqrt(3.0), 1e-3);
-  const int samples = std::max(1, static_cast<int>(std::ceil((to - from) * speed / step)));
+  const int samples = std::max(min_samples, static_cast<int>(std::ceil((to - from) * speed / step)));
   for (int k = 0; k <= samples; ++k) {
     const double t = from + (to - from) * k / samples;
-    if (map_.blocked(b.position(t))) return t;
+    const Vec3 p = b.position(t);
+    if (map.blocked(p) && !(exempt_radius_m > 0 && (p - exempt_centre).norm() < exempt_radius_m)) return t;
   }
   return std::nullopt;
 }
@@ -82,7 +82,7 @@ PlanResult ClassicalPlanner::plan(const PlanRequest& r) {
     const double tau = r.time_s - flying_->t_start;
     if (!(tau < b.duration())) {
       must_replan = true;
-    } else if (const auto hit = first_collision(b, tau, std::max(tau, rules_.check_fraction * b.duration()))) {
+    } else if (const auto hit = first_blocked(map_, b, tau, std::max(tau, rules_.check_fraction * b.duration()))) {
       if (*hit - tau < rules_.emergency_s) {
         // Emergency stop: the brake from the reference state, and a fresh plan on the next frame.
         flying_.reset();
@@ -105,8 +105,8 @@ PlanResult ClassicalPlanner::plan(const PlanRequest& r) {
   }
   // No new plan: fly on along the current one while it is clear, else report the failure (the
   // vehicle then keeps its last trajectory and holds its end).
-  if (const auto rest = keep(); rest && !first_collision(flying_->spline, r.time_s - flying_->t_start,
-                                                         flying_->spline.duration()))
+  if (const auto rest = keep(); rest && !first_blocked(map_, flying_->spline, r.time_s - flying_->t_start,
+                                                       flying_->spline.duration()))
     return finish(PlanSource::kKeep, *rest);
   result.status = PlanStatus::kNoFeasibleCandidate;
   result.latency_ms = ms_since(t0);

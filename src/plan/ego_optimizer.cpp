@@ -8,14 +8,13 @@
 #include <optional>
 
 #include "saga/core/error.hpp"
+#include "saga/plan/classical_planner.hpp"
+#include "saga/core/stopwatch.hpp"
 
 namespace saga::plan {
 
 namespace {
 constexpr int kOrder = 3;  // the fixed control points at each end
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 }  // namespace
 
 void EgoOptions::validate() const {
@@ -135,12 +134,7 @@ double EgoOptimizer::cost(const std::vector<Vec3>& q, double ts, std::vector<Vec
 }
 
 bool EgoOptimizer::collides(const UniformBspline& b) const {
-  const double step = map_.config().resolution_m / 2;
-  const double speed = std::max(b.max_axis_velocity() * std::sqrt(3.0), 1e-3);
-  const int samples = std::max(2, static_cast<int>(std::ceil(b.duration() * speed / step)));
-  for (int k = 0; k <= samples; ++k)
-    if (map_.blocked(b.position(b.duration() * k / samples))) return true;
-  return false;
+  return first_blocked(map_, b, 0.0, b.duration(), 2).has_value();
 }
 
 int EgoOptimizer::add_pairs(const std::vector<Vec3>& q, double ts) {

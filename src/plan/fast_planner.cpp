@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "saga/core/stopwatch.hpp"
 #include "saga/mapping/local_esdf.hpp"
 #include "saga/plan/kino_astar.hpp"
 
@@ -20,9 +21,6 @@ ReplanRules fast_rules(const FastOptions& o) {
   return r;
 }
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 
@@ -70,13 +68,9 @@ std::optional<UniformBspline> FastPlanner::replan(const Vec3& p, const Vec3& v, 
   // Refused when it still passes a blocked cell (samples half a cell apart; near a start inside
   // the inflation, as the search, not checked); then the spline fitted to the searched path,
   // before the optimisation, is tried in its place.
-  const double step = map().config().resolution_m / 2;
-  const double free_radius = map().blocked(p) ? map().config().inflation_m + 2 * step : 0.0;
+  const double free_radius = map().blocked(p) ? map().config().inflation_m + map().config().resolution_m : 0.0;
   const auto clear = [&](const UniformBspline& s) {
-    const int n = std::max(2, static_cast<int>(std::ceil(s.duration() * s.max_axis_velocity() * std::sqrt(3.0) / step)));
-    for (int i = 0; i <= n; ++i)
-      if (const Vec3 x = s.position(s.duration() * i / n); map().blocked(x) && (x - p).norm() >= free_radius) return false;
-    return true;
+    return !first_blocked(map(), s, 0.0, s.duration(), 2, p, free_radius).has_value();
   };
   if (clear(b)) return b;
   if (const UniformBspline fitted = optimizer.reallocate(initial); clear(fitted)) return fitted;

@@ -20,6 +20,14 @@
 
 namespace saga::plan {
 
+// The first time in [from, to] at which `b` passes a blocked cell of `map`: samples at most half
+// a cell apart at the spline's largest per-axis speed bound, at least `min_samples` intervals;
+// samples within `exempt_radius_m` of `exempt_centre` are not checked (a start inside an
+// obstacle's inflation may leave it).
+std::optional<double> first_blocked(const mapping::OccupancyMap& map, const UniformBspline& b, double from, double to,
+                                    int min_samples = 1, const Vec3& exempt_centre = Vec3::Zero(),
+                                    double exempt_radius_m = 0.0);
+
 struct ReplanRules {
   double replan_distance_m = 0.0;   // > 0: replan after this far flown on the current trajectory
   double replan_interval_s = 0.0;   // > 0: replan after this long on it
@@ -50,9 +58,6 @@ class ClassicalPlanner : public Planner {
     double t_start;         // when it was planned (request clock)
     Vec3 start;             // where
   };
-  // The first time (trajectory clock) in [from, to] at which the spline is blocked.
-  std::optional<double> first_collision(const UniformBspline& b, double from, double to) const;
-
   ReplanRules rules_;
   mapping::OccupancyConfig map_config_;
   world::CameraConfig camera_;
