@@ -111,6 +111,14 @@ UniformBspline UniformBspline::fit(const std::vector<Vec3>& points, double dt, c
   return UniformBspline(std::move(q), dt);
 }
 
+UniformBspline UniformBspline::stretched(double ratio, const Vec3& v0, const Vec3& a0) const {
+  if (!(ratio > 0) || !std::isfinite(ratio)) throw error("B-spline stretch: the ratio must be > 0, got ", ratio);
+  std::vector<Vec3> pts;
+  const int spans = static_cast<int>(q_.size()) - 3;
+  for (int k = 0; k <= spans; ++k) pts.push_back(position(dt_ * k));
+  return fit(pts, dt_ * ratio, v0, velocity(duration()) / ratio, a0, acceleration(duration()) / (ratio * ratio));
+}
+
 UniformBspline UniformBspline::from_quintic(const Quintic& quintic, double dt) {
   if (!(dt > 0) || !std::isfinite(dt)) throw error("B-spline from a quintic: the span must be > 0 s, got ", dt);
   const double T = quintic.duration();

@@ -104,11 +104,6 @@ size_t OccupancyMap::index(const Cell& c) const {
   return (static_cast<size_t>(wrap(c.x(), n_.x())) * n_.y() + wrap(c.y(), n_.y())) * n_.z() + wrap(c.z(), n_.z());
 }
 
-void OccupancyMap::reset_cell(size_t i) {
-  log_odds_[i] = kUnknownLogOdds;
-  inflated_[i] = 0;
-}
-
 void OccupancyMap::inflate(const Cell& centre, int change) {
   const Cell a = (centre - Cell::Constant(inflation_cells_)).cwiseMax(lo_);
   const Cell b = (centre + Cell::Constant(inflation_cells_)).cwiseMin(lo_ + n_ - Cell::Ones());
@@ -171,12 +166,12 @@ void OccupancyMap::visit(const Cell& c, size_t i, bool hit) {
   }
 }
 
-void OccupancyMap::cast(const Vec3& camera, const Vec3& point, bool surface) {
+void OccupancyMap::cast(const Vec3& camera, const Cell& camera_cell, const world::Aabb& b, const Vec3& point,
+                        bool surface) {
   // From the point back towards the camera (Ego-planner's order), clipped to the box (slab
   // method), cell by cell (Amanatides and Woo). The first cell is the hit when the ray ends on a
   // surface inside the box; the walk stops at a cell this frame already walked through: from
   // there to the camera the rays share their cells, and a cell takes one miss a frame.
-  const world::Aabb b = box();
   const Vec3 d = camera - point;
   double t0 = 0.0, t1 = 1.0;
   for (int k = 0; k < 3; ++k) {
@@ -208,7 +203,6 @@ void OccupancyMap::cast(const Vec3& camera, const Vec3& point, bool surface) {
   // The ring coordinates of c, stepped with it (no division per cell).
   int w[3] = {wrap(c.x(), n_.x()), wrap(c.y(), n_.y()), wrap(c.z(), n_.z())};
   const Cell hi = lo_ + n_;
-  const Cell camera_cell = cell_of(camera);
   bool first = true;
   for (int s = 0, max_steps = n_.sum() + 3; s < max_steps; ++s) {
     if (c.x() < lo_.x() || c.y() < lo_.y() || c.z() < lo_.z() || c.x() >= hi.x() || c.y() >= hi.y() || c.z() >= hi.z())
@@ -243,6 +237,8 @@ int OccupancyMap::fuse(const world::DepthImage& depth, const world::PinholeView&
                 "x", view.height);
   if (!view.origin.allFinite() || !view.R_wo.allFinite()) throw error("occupancy map: the camera pose must be finite");
   const Vec3& o = view.origin;
+  const world::Aabb box_m = box();  // the same for every ray of the frame
+  const Cell camera_cell = cell_of(o);
   int rays = 0;
   for (int v = 0; v < view.height; v += config_.pixel_stride)
     for (int u = 0; u < view.width; u += config_.pixel_stride) {
@@ -256,7 +252,7 @@ int OccupancyMap::fuse(const world::DepthImage& depth, const world::PinholeView&
         p = o + (p - o) * (config_.max_ray_m / length);
         surface = false;
       }
-      cast(o, p, surface);
+      cast(o, camera_cell, box_m, p, surface);
       ++rays;
     }
   // One update per touched cell: a hit when it had at least as many hits as misses. A cell that

@@ -269,12 +269,7 @@ OptimiseResult EgoOptimizer::optimise(const UniformBspline& initial) {
   for (int pass = 0; pass < 3; ++pass) {
     const double v = b.max_axis_velocity() / options_.max_vel_mps, a = b.max_axis_acceleration() / options_.max_acc_mps2;
     if (v <= 1.05 && a <= 1.05) break;
-    const double ratio = std::max(v, std::sqrt(a));
-    std::vector<Vec3> pts;
-    const int spans = n - 3;
-    for (int k = 0; k <= spans; ++k) pts.push_back(b.position(b.knot_span() * k));
-    b = UniformBspline::fit(pts, b.knot_span() * ratio, v0, b.velocity(b.duration()) / ratio, a0,
-                            b.acceleration(b.duration()) / (ratio * ratio));
+    b = b.stretched(std::max(v, std::sqrt(a)), v0, a0);
   }
   r.spline = b;
   if (collides(b)) {

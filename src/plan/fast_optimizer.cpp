@@ -124,12 +124,7 @@ UniformBspline FastOptimizer::reallocate(const UniformBspline& input) const {
   for (int pass = 0; pass < options_.realloc_passes; ++pass) {
     const double v = b.max_axis_velocity() / options_.max_vel_mps, a = b.max_axis_acceleration() / options_.max_acc_mps2;
     if (v <= 1.0 + 1e-9 && a <= 1.0 + 1e-9) break;
-    const double ratio = std::min(options_.realloc_max_ratio, std::max(v, std::sqrt(a)));
-    std::vector<Vec3> pts;
-    const int spans = static_cast<int>(b.control_points().size()) - 3;
-    for (int k = 0; k <= spans; ++k) pts.push_back(b.position(b.knot_span() * k));
-    b = UniformBspline::fit(pts, b.knot_span() * ratio, v0, b.velocity(b.duration()) / ratio, a0,
-                            b.acceleration(b.duration()) / (ratio * ratio));
+    b = b.stretched(std::min(options_.realloc_max_ratio, std::max(v, std::sqrt(a))), v0, a0);
   }
   return b;
 }

@@ -89,6 +89,22 @@ TEST(UniformBspline, FitsACubicExactlyAndAQuinticClosely) {
   EXPECT_LT((b.acceleration(0) - s.acceleration).norm(), 1e-2);
 }
 
+TEST(UniformBspline, StretchedFliesThePathSlowerFromTheGivenStartState) {
+  // A cubic is fitted exactly: the stretched curve is the same cubic at ratio times the time.
+  const auto p = [](double t) { return Vec3(1 + 2 * t - t * t + 0.3 * t * t * t, -t + 0.5 * t * t, 0.2 * t * t * t); };
+  const auto v = [](double t) { return Vec3(2 - 2 * t + 0.9 * t * t, -1 + t, 0.6 * t * t); };
+  const auto a = [](double t) { return Vec3(-2 + 1.8 * t, 1.0, 1.2 * t); };
+  std::vector<Vec3> pts;
+  for (int i = 0; i <= 10; ++i) pts.push_back(p(0.2 * i));
+  const UniformBspline f = UniformBspline::fit(pts, 0.2, v(0), v(2), a(0), a(2));
+  const double r = 1.5;
+  const UniformBspline s = f.stretched(r, v(0) / r, a(0) / (r * r));
+  EXPECT_NEAR(s.duration(), r * f.duration(), 1e-12);
+  for (double t = 0; t <= s.duration(); t += 0.05) EXPECT_LT((s.position(t) - p(t / r)).norm(), 1e-9) << t;
+  EXPECT_LT((s.velocity(0) - v(0) / r).norm(), 1e-8);
+  EXPECT_THROW(f.stretched(0.0, v(0), a(0)), Error);
+}
+
 TEST(UniformBspline, BadInputIsAClearError) {
   EXPECT_THROW(UniformBspline(std::vector<Vec3>(3, Vec3::Zero()), 0.1), Error);
   EXPECT_THROW(UniformBspline(std::vector<Vec3>(4, Vec3::Zero()), 0.0), Error);

@@ -33,6 +33,10 @@ class UniformBspline {
   const std::vector<Vec3>& control_points() const { return q_; }
   std::vector<Vec3>& control_points() { return q_; }
   void set_knot_span(double dt);  // a new time allocation, the same control points
+  // The same path flown `ratio` times slower: fitted through its knot points with the knot span
+  // times ratio, starting with velocity v0 and acceleration a0, its end state slowed by ratio
+  // (the classical planners' time re-allocation, keeping the vehicle's start state).
+  UniformBspline stretched(double ratio, const Vec3& v0, const Vec3& a0) const;
 
   // Position and its derivatives at t, clamped to [0, duration()].
   Vec3 position(double t) const { return derivative(t, 0); }

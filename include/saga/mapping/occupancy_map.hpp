@@ -84,9 +84,9 @@ class OccupancyMap {
 
  private:
   size_t index(const Cell& c) const;  // ring-buffer index of a cell in the box
-  void reset_cell(size_t i);
   void visit(const Cell& c, size_t i, bool hit);  // a ray's count for this frame (i: c's ring index)
-  void cast(const Vec3& camera, const Vec3& point, bool surface);
+  // One ray of a frame: `camera_cell` and `box` are the camera's cell and box() of the frame.
+  void cast(const Vec3& camera, const Cell& camera_cell, const world::Aabb& box, const Vec3& point, bool surface);
   void inflate(const Cell& centre, int change);  // +-1 on the inflation count of the cube around centre
 
   OccupancyConfig config_;
