@@ -6,6 +6,8 @@ option(SAGA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SAGA_BUILD_BENCHMARKS "Build the Google Benchmark programs under bench/" ON)
 option(SAGA_BUILD_APPS "Build the saga command line" ON)
 option(SAGA_WITH_TORCH "Build the LibTorch modules (model, train, plan)" ON)
+option(SAGA_SANITIZE "Build everything with -fsanitize=address,undefined (scripts/sanitize.sh)" OFF)
+option(SAGA_BUILD_FUZZERS "Build the libFuzzer targets under fuzz/ (clang; implies SAGA_SANITIZE)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   message(STATUS "saga: no build type given; Release is recommended (-DCMAKE_BUILD_TYPE=Release)")
@@ -24,6 +26,24 @@ if(SAGA_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()
 
+if(SAGA_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SAGA_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(SAGA_SANITIZE ON)
+  # Coverage for the fuzzers' feedback in every library; the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(SAGA_SANITIZE)
+  # Any report is a failure: UBSan does not recover, so a test that triggers it fails.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # LibTorch is built without RTTI checks of ours; its classes would trip UBSan's vptr check.
+    add_compile_options(-fno-sanitize=vptr)
+  endif()
+endif()
+
 set(SAGA_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/configs")
 
 add_subdirectory(src)
@@ -39,6 +59,10 @@ endif()
 
 if(SAGA_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+if(SAGA_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # --- install + export so that find_package(saga) works ------------------------------------

@@ -47,6 +47,8 @@ endif()
 if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
   add_test(NAME cli_learn COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/learn_test.sh $<TARGET_FILE:saga_cli>
     ${CMAKE_CURRENT_BINARY_DIR}/learn_work)
+  add_test(NAME cli_hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_test.sh $<TARGET_FILE:saga_cli>
+    ${PROJECT_SOURCE_DIR}/models ${CMAKE_CURRENT_BINARY_DIR}/hostile_work)
 endif()
 
 add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_depth_frame.cpp plan/test_manoeuvres.cpp

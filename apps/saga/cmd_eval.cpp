@@ -57,6 +57,7 @@ void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::
   write_file_atomically(dir + "/results.csv", bench::results_csv(records));
   write_file_atomically(dir + "/table.md", bench::results_table_markdown(records));
   bench::write_success_rate_png(records, dir + "/success_rate.png");
+  if (records.empty()) return;  // an empty shard: no flight to draw
   std::vector<double> speeds;
   int first_episode = -1;
   for (const auto& r : records) {
@@ -91,6 +92,16 @@ void run_eval(const EvalArgs& a) {
   };
   // Fail early on a missing model, before any worker starts.
   for (const auto& n : c.planners) factory(n, c.speeds.front());
+  // Resumable: each episode is journalled as it ends; the same command run again after an
+  // interruption flies only the episodes the journal lacks. --threads and --out are left out of
+  // the identity (they do not change a flight).
+  std::filesystem::create_directories(a.out);
+  c.journal_path = a.out + "/episodes.partial.jsonl";
+  c.journal_identity = "planners=" + a.planners + " speeds=" + a.speeds + " episodes=" + std::to_string(a.episodes) +
+                       " seed=" + std::to_string(a.seed) + " shard=" + a.shard + " models-dir=" + a.models_dir +
+                       "\n" + config.dump();
+  if (std::filesystem::exists(c.journal_path))
+    std::fprintf(stderr, "eval: resuming from %s\n", c.journal_path.c_str());
   auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
   const auto records = bench::run_evaluation(c, config, factory, [&last](const bench::EvalProgress& p) {
     if (!progress_due(last, p.done >= p.total)) return;
@@ -100,6 +111,7 @@ void run_eval(const EvalArgs& a) {
   });
   std::fprintf(stderr, "\n");
   write_outputs(records, a.out, config, c.seed, a.command_line);
+  std::filesystem::remove(c.journal_path);  // the results are complete
   double sim_s = 0, wall_s = 0;
   for (const auto& r : records) sim_s += r.sim_time_s, wall_s += r.wall_s;
   std::cout << bench::results_table_markdown(records) << "\n"
@@ -136,12 +148,12 @@ void register_eval(CLI::App& app, int argc, char** argv) {
   auto* cmd = app.add_subcommand("eval", "closed-loop benchmark: planners x speeds x seeded pillar maps");
   cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt; expert (privileged: the training cost on the true map); NAME+oracle (the model's candidates ranked by that cost); NAME+check (NAME choosing by the depth check, section check)")->capture_default_str();
   cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();
-  cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str();
+  cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str()->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str();
   cmd->add_option("--out", a->out, "output folder");
   cmd->add_option("--models-dir", a->models_dir, "folder of the model files")->capture_default_str();
   cmd->add_option("--shard", a->shard, "I/N: run every N-th episode starting at I")->capture_default_str();
-  cmd->add_option("--threads", a->threads, "parallel episodes (0 = all cores)")->capture_default_str();
+  cmd->add_option("--threads", a->threads, "parallel episodes (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
   add_config_options(*cmd, a->config);
   auto* merge = cmd->add_subcommand("merge", "join the episodes of several shards and write the results");
   merge->add_option("--out", a->merge_out, "output folder")->required();

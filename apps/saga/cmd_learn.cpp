@@ -11,6 +11,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "saga/sim/episode.hpp"
 #include "saga/core/error.hpp"
 #include "saga/model/model_config.hpp"
 #include "saga/plan/flight_stack.hpp"
@@ -176,6 +177,7 @@ void run_plan(const PlanArgs& a) {
   nlohmann::ordered_json out;
   out["planner"] = planner->name();
   out["status"] = plan::to_string(r.status);
+  if (!r.error.empty()) out["error"] = r.error;
   out["speed_mps"] = net.limits().max_speed_mps;
   out["horizon_s"] = net.horizon();
   out["latency_ms"] = r.latency_ms;
@@ -216,8 +218,8 @@ void run_plan(const PlanArgs& a) {
 void register_dataset(CLI::App& app) {
   auto a = std::make_shared<DatasetArgs>();
   auto* cmd = app.add_subcommand("dataset", "generate a training set: maps, ESDFs, poses and depth images");
-  cmd->add_option("--maps", a->maps, "number of random maps")->capture_default_str();
-  cmd->add_option("--samples-per-map", a->samples_per_map, "poses per map")->capture_default_str();
+  cmd->add_option("--maps", a->maps, "number of random maps")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--samples-per-map", a->samples_per_map, "poses per map")->capture_default_str()->check(CLI::Range(1, 10000000));
   cmd->add_option("--seed", a->seed, "seed (same seed, same dataset)")->capture_default_str();
   cmd->add_option("--out", a->out, "output folder (an interrupted run is completed)")->required();
   add_config_options(*cmd, a->config);
@@ -233,9 +235,9 @@ void register_train(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--data", a->data, "dataset folder (saga dataset)")->required();
   cmd->add_option("--out", a->out, "run folder: log.csv, checkpoint.pt, model.pt, manifest.yaml")->required();
   cmd->add_flag("--resume", a->resume, "continue from the run folder's checkpoint");
-  cmd->add_option("--epochs", a->epochs, "epochs (default: train.epochs)");
-  cmd->add_option("--batch", a->batch, "batch size (default: train.batch_size)");
-  cmd->add_option("--max-samples", a->max_samples, "use only the first N samples");
+  cmd->add_option("--epochs", a->epochs, "epochs (default: train.epochs)")->check(CLI::Range(1, 100000));
+  cmd->add_option("--batch", a->batch, "batch size (default: train.batch_size)")->check(CLI::Range(1, 65536));
+  cmd->add_option("--max-samples", a->max_samples, "use only the first N samples")->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
   cmd->add_option("--seed", a->seed, "training seed")->each([a](const std::string&) { a->seed_given = true; });
   cmd->add_option("--init", a->init, "start from this model file's weights (fine-tuning; default train.init_from)");
   add_config_options(*cmd, a->config);
@@ -251,7 +253,7 @@ void register_score(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--data", a->data, "dataset folder (saga dataset)")->required();
   cmd->add_flag("--all", a->all, "every sample, not only the validation split that saga train holds out");
-  cmd->add_option("--max-samples", a->max_samples, "the first N samples, as saga train --max-samples");
+  cmd->add_option("--max-samples", a->max_samples, "the first N samples, as saga train --max-samples")->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_score(*a); });
 }
@@ -263,7 +265,7 @@ void register_plan(CLI::App& app) {
   cmd->add_option("--depth", a->depth, "16-bit depth PNG in millimetres (saga render)")->required();
   cmd->add_option("--state", a->state, "VX,VY,VZ,AX,AY,AZ in the body frame")->capture_default_str();
   cmd->add_option("--goal", a->goal, "GX,GY,GZ: goal relative to the vehicle, body frame (m)")->required();
-  cmd->add_option("--speed", a->speed, "flight speed (m/s); default the training speed");
+  cmd->add_option("--speed", a->speed, "flight speed (m/s); default the training speed")->check(CLI::Range(sim::kMinFlightSpeedMps, sim::kMaxFlightSpeedMps));
   cmd->add_flag("--as-flown", a->as_flown,
                 "choose as saga eval and saga demo fly: through the depth check (section check) and the arrival stop");
   add_config_options(*cmd, a->config);

@@ -166,11 +166,11 @@ void register_map(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "random seed (same seed, same map)")->capture_default_str();
   cmd->add_option("--out", args->out, "map file to write (.yaml)");
   cmd->add_option("--png", args->png, "top view to write (.png)");
-  cmd->add_option("--pixels-per-m", args->pixels_per_m, "top view scale")->capture_default_str();
+  cmd->add_option("--pixels-per-m", args->pixels_per_m, "top view scale")->capture_default_str()->check(CLI::Range(0.1, 200.0));
   cmd->add_option("--pcd", args->pcd, "obstacle surfaces as a binary PCD point cloud (as ROS mapping tools use)");
-  cmd->add_option("--pcd-spacing", args->pcd_spacing_m, "point spacing of --pcd (m)")->capture_default_str();
+  cmd->add_option("--pcd-spacing", args->pcd_spacing_m, "point spacing of --pcd (m)")->capture_default_str()->check(CLI::Range(0.01, 10.0));
   cmd->add_flag("--stats", args->stats, "print the clutter: distance from random free points at the flight height to the nearest obstacle");
-  cmd->add_option("--stats-samples", args->stats_samples, "random points for --stats")->capture_default_str();
+  cmd->add_option("--stats-samples", args->stats_samples, "random points for --stats")->capture_default_str()->check(CLI::Range(1, 100000000));
   add_config_options(*cmd, args->config);
   cmd->callback([args]() { run_map(*args); });
 }
@@ -184,7 +184,7 @@ void register_render(CLI::App& app) {
   cmd->add_option("--preview", args->preview, "colour-mapped preview PNG");
   cmd->add_flag("--noise", args->noise, "apply the camera noise model (camera.noise in the config)");
   cmd->add_option("--noise-seed", args->noise_seed, "seed of the noise model")->capture_default_str();
-  cmd->add_option("--voxel", args->voxel_m, "voxel size for point-cloud maps (m)")->capture_default_str();
+  cmd->add_option("--voxel", args->voxel_m, "voxel size for point-cloud maps (m)")->capture_default_str()->check(CLI::Range(0.01, 10.0));
   add_config_options(*cmd, args->config);
   cmd->callback([args]() { run_render(*args); });
 }

@@ -2,7 +2,9 @@
 #include <CLI/CLI.hpp>
 
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <new>
 
 #include "commands.hpp"
 #include "saga/core/allocator.hpp"
@@ -34,8 +36,18 @@ int main(int argc, char** argv) {
   } catch (const saga::Error& e) {
     std::cerr << "saga: error: " << e.what() << "\n";
     return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A folder that cannot be made or read: the paths are in the message.
+    std::cerr << "saga: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "saga: error: out of memory (a size in the input or the configuration is too large for this machine)\n";
+    return 2;
   } catch (const std::exception& e) {
-    std::cerr << "saga: unexpected error: " << e.what() << "\n";
+    // A failure the code did not anticipate: one line, without LibTorch's backtrace.
+    std::string what = e.what();
+    if (const auto eol = what.find('\n'); eol != std::string::npos) what.resize(eol);
+    std::cerr << "saga: unexpected error: " << what << "\n";
     return 3;
   }
   return 0;

@@ -6,22 +6,85 @@
 #include <cmath>
 #include <map>
 #include <mutex>
-#include <sstream>
+#include <cstdio>
 #include <regex>
+#include <sstream>
+#include <tuple>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "saga/core/error.hpp"
+#include "saga/core/file_io.hpp"
 #include "saga/core/parallel.hpp"
 #include "saga/world/generators.hpp"
 
 namespace saga::bench {
 
+namespace {
+
+// The journal of a resumable evaluation: a header line naming the run, then one record a line.
+// Records are round-trip exact (nlohmann-json prints the shortest exact double), so a resumed
+// run ends with the same results as an uninterrupted one.
+class Journal {
+ public:
+  Journal(const std::string& path, const std::string& identity) : path_(path) {
+    const nlohmann::json header = {{"saga_eval_journal", 1}, {"identity", identity}};
+    std::string kept = header.dump() + "\n";
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+      std::fclose(f);
+      std::istringstream in(read_file(path, "evaluation journal"));
+      std::string line;
+      std::getline(in, line);
+      const nlohmann::json found = nlohmann::json::parse(line, nullptr, false);
+      if (found.is_discarded() || !found.is_object() || found.value("identity", "") != identity)
+        throw error("'", path, "' is the journal of another evaluation (other planners, speeds, episodes, seed, ",
+                    "shard or configuration): remove it, or give the same command, or choose another --out");
+      std::vector<std::string> lines;
+      for (; std::getline(in, line);) lines.push_back(line);
+      for (size_t i = 0; i < lines.size(); ++i) {
+        try {
+          records_.push_back(from_json_line(lines[i]));
+          kept += lines[i] + "\n";
+        } catch (const Error& e) {
+          // Only the last line can be torn (the run was killed while writing it).
+          if (i + 1 != lines.size()) throw error("'", path, "' line ", i + 2, ": ", e.what());
+        }
+      }
+    }
+    write_file_atomically(path, kept);  // the torn line dropped before anything is appended
+    file_ = std::fopen(path.c_str(), "ab");
+    if (!file_) throw error("cannot append to the evaluation journal '", path, "'");
+  }
+  ~Journal() {
+    if (file_) std::fclose(file_);
+  }
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  const std::vector<EpisodeRecord>& records() const { return records_; }
+
+  void append(const EpisodeRecord& r) {
+    const std::string line = to_json_line(r) + "\n";
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+      throw error("cannot append to the evaluation journal '", path_, "' (disk full?)");
+  }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::mutex mutex_;
+  std::vector<EpisodeRecord> records_;
+};
+
+}  // namespace
+
 std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim_config, const PlannerFactory& factory,
                                           const std::function<void(const EvalProgress&)>& progress) {
   if (c.planners.empty() || c.speeds.empty() || c.episodes < 1)
     throw error("evaluation needs at least one planner, one speed and one episode");
+  if (c.episodes > 1000000) throw error("--episodes ", c.episodes, " is out of range [1, 1000000]");
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
     throw error("--shard I/N needs 0 <= I < N, got ", c.shard_index, "/", c.shard_count);
   struct Job {
@@ -36,12 +99,33 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
       for (const auto& p : c.planners) jobs.push_back({p, v, e});
   }
   const sim::EpisodeConfig base = sim::read_episode_config(sim_config);
+  for (double v : c.speeds) {  // every speed refused by name before any flight starts
+    sim::EpisodeConfig at = base;
+    at.max_speed_mps = v;
+    at.validate();
+  }
   const world::CameraConfig camera = world::read_camera(sim_config);
   const sim::QuadrotorParams vehicle = sim::read_quadrotor_params(sim_config);
   const sim::ControllerGains gains = sim::read_controller_gains(sim_config);
   const world::PillarsConfig pillars = world::read_pillars(sim_config.section("pillars"), sim_config.source() + ": pillars");
   std::vector<EpisodeRecord> records(jobs.size());
-  std::atomic<int> done{0};
+  // The episodes a journal already holds are taken from it; the rest are flown.
+  std::unique_ptr<Journal> journal;
+  std::vector<int> todo;
+  {
+    if (!c.journal_path.empty()) journal = std::make_unique<Journal>(c.journal_path, c.journal_identity);
+    std::map<std::tuple<std::string, double, int>, const EpisodeRecord*> held;
+    if (journal)
+      for (const auto& r : journal->records()) held[{r.planner, r.speed, r.episode}] = &r;
+    for (size_t k = 0; k < jobs.size(); ++k) {
+      const auto it = held.find({jobs[k].planner, jobs[k].speed, jobs[k].episode});
+      if (it != held.end() && it->second->map_seed == c.seed + static_cast<std::uint64_t>(jobs[k].episode))
+        records[k] = *it->second;
+      else
+        todo.push_back(static_cast<int>(k));
+    }
+  }
+  std::atomic<int> done{static_cast<int>(jobs.size() - todo.size())};
   const auto t0 = std::chrono::steady_clock::now();
   const auto report = [&] {
     if (progress)
@@ -49,10 +133,11 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
   };
   // One planner per (name, speed) and worker: networks are not shared between threads.
-  const int threads = std::min(resolve_threads(c.threads), std::max(1, static_cast<int>(jobs.size())));
+  const int threads = std::min(resolve_threads(c.threads), std::max(1, static_cast<int>(todo.size())));
   std::vector<std::map<std::pair<std::string, double>, std::unique_ptr<plan::Planner>>> planners(
       static_cast<size_t>(threads));
-  const auto fly = [&](int k, int worker) {
+  const auto fly = [&](int i, int worker) {
+    const int k = todo[static_cast<size_t>(i)];
     const Job& j = jobs[static_cast<size_t>(k)];
     try {
       auto& planner = planners[static_cast<size_t>(worker)][{j.planner, j.speed}];
@@ -75,6 +160,7 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
       for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);
       r.path.push_back(res.trace.back().position);
       r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      if (journal) journal->append(r);
       records[static_cast<size_t>(k)] = std::move(r);
       ++done;
     } catch (const std::exception& e) {
@@ -82,7 +168,7 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
     }
   };
   try {
-    parallel_for(static_cast<int>(jobs.size()), threads, fly, report);
+    parallel_for(static_cast<int>(todo.size()), threads, fly, report);
   } catch (const std::exception& e) {
     throw error("evaluation failed: ", e.what());
   }
@@ -151,7 +237,7 @@ EpisodeRecord from_json_line(const std::string& line) {
     const std::string o = j.at("outcome").get<std::string>();
     bool known = false;
     for (auto oc : {sim::EpisodeOutcome::kSuccess, sim::EpisodeOutcome::kCollision, sim::EpisodeOutcome::kTimeout,
-                    sim::EpisodeOutcome::kLeftMap})
+                    sim::EpisodeOutcome::kLeftMap, sim::EpisodeOutcome::kPlannerError})
       if (sim::to_string(oc) == o) r.outcome = oc, known = true;
     if (!known) throw error("episode record: unknown outcome '", o, "'");
     r.metrics.time_s = number_at(j, "time_s");
@@ -260,6 +346,7 @@ std::string results_table_markdown(const std::vector<EpisodeRecord>& records) {
       {"Success Rate ↑", true, [](const Aggregate& a) { return static_cast<double>(a.successes) / a.episodes; }, true},
   };
   std::ostringstream os;
+  if (records.empty()) return "No episodes (an empty shard).\n";
   os << "| Velocity | Metric |";
   for (const auto& n : names) os << " " << n << " |";
   os << "\n|---|---|";
@@ -296,6 +383,13 @@ std::string results_table_markdown(const std::vector<EpisodeRecord>& records) {
         "Min. Safety are the distances to the nearest obstacle other than the ground (collisions count the "
         "ground). A plain planner name flies the paper's selection (the lowest predicted score as it is); "
         "NAME+check chooses through this project's depth check.\n";
+  // A planner that failed (NaN or inf out of a network) is not a timeout: say where it happened.
+  std::map<std::pair<std::string, double>, int> errors;
+  for (const auto& r : records)
+    if (r.outcome == sim::EpisodeOutcome::kPlannerError) ++errors[{r.planner, r.speed}];
+  for (const auto& [key, n] : errors)
+    os << "\n**Planner errors**: " << key.first << " at " << num(key.second) << " m/s failed in " << n
+       << " episode(s) (outcome planner_error: the planner's output was not finite).\n";
   return os.str();
 }
 

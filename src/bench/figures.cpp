@@ -53,7 +53,9 @@ void write_success_rate_png(const std::vector<EpisodeRecord>& records, const std
   std::sort(speeds.begin(), speeds.end());
   const int W = 760, H = 480, L = 70, R = 210, T = 40, B = 60;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  const double vmin = speeds.front(), vmax = std::max(speeds.back(), vmin + 1.0);
+  // An empty shard is valid: its chart has the axes and says that it holds no episodes.
+  const double vmin = speeds.empty() ? 0.0 : speeds.front();
+  const double vmax = std::max(speeds.empty() ? 0.0 : speeds.back(), vmin + 1.0);
   auto px = [&](double v, double rate) {
     return cv::Point(static_cast<int>(L + (v - vmin) / (vmax - vmin) * (W - L - R)),
                      static_cast<int>(H - B - rate * (H - T - B)));
@@ -72,6 +74,9 @@ void write_success_rate_png(const std::vector<EpisodeRecord>& records, const std
   cv::putText(img, "max speed (m/s)", cv::Point(W / 2 - 80, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
   cv::putText(img, "success rate", cv::Point(10, 25), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (records.empty())
+    cv::putText(img, "no episodes", cv::Point(W / 2 - 110, H / 2), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
   for (size_t n = 0; n < names.size(); ++n) {
     // NAME thick with filled markers, NAME+check in the same colour, thin with open markers.
     const cv::Scalar col = colour_of(names, names[n]);

@@ -1,6 +1,7 @@
 #include "saga/core/config.hpp"
 #include "saga/core/file_io.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -23,7 +24,27 @@ void merge_into(YAML::Node target, const YAML::Node& source) {
   }
 }
 
+// The top-level sections of configs/default.yaml, each read by the module that owns it
+// (tests/core/test_config.cpp checks that the two lists agree). A name outside it is a typo.
+const std::vector<std::string>& known_sections() {
+  static const std::vector<std::string> names = {
+      "lattice", "limits", "camera", "pillars", "forest", "rings", "walls",     "esdf",
+      "model",   "cost",   "augment", "dataset", "train", "episode", "arrival", "check",
+      "quadrotor", "controller", "map", "ego", "fast"};
+  return names;
+}
+
+void check_section_name(const std::string& name, const std::string& where) {
+  const auto& names = known_sections();
+  if (std::find(names.begin(), names.end(), name) != names.end()) return;
+  std::string expected;
+  for (const auto& n : names) expected += (expected.empty() ? "" : ", ") + n;
+  throw error(where, ": unknown section '", name, "' (expected one of: ", expected, ")");
+}
+
 }  // namespace
+
+const std::vector<std::string>& Config::sections() { return known_sections(); }
 
 Config Config::load(const std::string& path) {
   return from_string(read_file(path, "config file"), path);
@@ -36,6 +57,10 @@ Config Config::from_string(const std::string& yaml_text, const std::string& sour
     YAML::Node n = YAML::Load(yaml_text);
     if (n.IsNull()) return c;
     if (!n.IsMap()) throw error("config '", source_name, "' must be a YAML map of sections at the top level");
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) throw error("config '", source_name, "': a section name must be a plain word");
+      check_section_name(kv.first.as<std::string>(), "config '" + source_name + "'");
+    }
     c.root_ = n;
   } catch (const YAML::Exception& e) {
     throw error("config '", source_name, "' is not valid YAML: ", e.what());
@@ -66,6 +91,8 @@ void Config::set(const std::string& assignment) {
     if (part.empty()) throw error("override '", assignment, "' has an empty key part");
     parts.push_back(part);
   }
+  check_section_name(parts.front(), "override '" + assignment + "'");
+  if (parts.size() < 2) throw error("override '", assignment, "' must name a key inside the section: section.key=value");
   // Descend with fresh node handles: assigning to a yaml-cpp node reference rebinds it.
   std::vector<YAML::Node> chain{root_};
   for (size_t i = 0; i + 1 < parts.size(); ++i) {

@@ -34,7 +34,37 @@ void save_model(PlannerNet& net, const std::string& path, const std::string& met
   }
 }
 
-LoadedModel load_model(const std::string& path, const std::string& make_hint) {
+namespace {
+std::string first_line(const std::string& s) { return s.substr(0, s.find('\n')); }
+}  // namespace
+
+void load_weights_checked(PlannerNet& net, torch::serialize::InputArchive& archive, const std::string& what) {
+  std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
+  for (const auto& p : net->named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
+  for (const auto& b : net->named_buffers()) shapes.emplace_back(b.key(), b.value().sizes().vec());
+  try {
+    net->load(archive);
+  } catch (const c10::Error& e) {
+    throw error(what, ": weights do not match the architecture: ", e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    throw error(what, ": weights do not match the architecture: ", first_line(e.what()));
+  }
+  size_t i = 0;
+  const auto check = [&](const std::string& name, const torch::Tensor& t) {
+    const auto& want = shapes.at(i++);
+    if (name != want.first || t.sizes().vec() != want.second)
+      throw error(what, ": tensor '", name, "' has shape ", t.sizes(), ", the architecture needs ",
+                  c10::IntArrayRef(want.second));
+    if (t.is_floating_point() && !torch::isfinite(t).all().item<bool>())
+      throw error(what, ": tensor '", name, "' holds NaN or inf (a diverged or corrupted training run)");
+  };
+  for (const auto& p : net->named_parameters()) check(p.key(), p.value());
+  for (const auto& b : net->named_buffers()) check(b.key(), b.value());
+}
+
+namespace {
+
+LoadedModel load_model_from(const std::string& path, const std::string& make_hint) {
   if (!std::filesystem::exists(path))
     throw error("model file '", path, "' does not exist", make_hint.empty() ? "" : "; make one with: ", make_hint);
   torch::serialize::InputArchive archive;
@@ -43,6 +73,9 @@ LoadedModel load_model(const std::string& path, const std::string& make_hint) {
   } catch (const c10::Error& e) {
     throw error("model file '", path, "' is not a readable LibTorch archive (truncated or foreign file?): ",
                 e.what_without_backtrace());
+  } catch (const std::exception& e) {  // TorchScript's own parse errors are not c10::Error
+    throw error("model file '", path, "' is not a readable LibTorch archive (corrupt code section?): ",
+                first_line(e.what()));
   }
   c10::IValue format, version, config, metadata;
   if (!archive.try_read("saga_format", format) || !format.isString() || format.toStringRef() != "saga-model")
@@ -61,15 +94,24 @@ LoadedModel load_model(const std::string& path, const std::string& make_hint) {
     throw error("model file '", path, "': ", e.what());
   }
   out.net = PlannerNet(mc);
-  try {
-    torch::serialize::InputArchive weights;
-    archive.read("weights", weights);
-    out.net->load(weights);
-  } catch (const c10::Error& e) {
-    throw error("model file '", path, "': weights do not match the architecture: ", e.what_without_backtrace());
-  }
+  torch::serialize::InputArchive weights;
+  if (!archive.try_read("weights", weights)) throw error("model file '", path, "' has no weights");
+  load_weights_checked(out.net, weights, "model file '" + path + "'");
   out.net->eval();
   return out;
+}
+
+}  // namespace
+
+LoadedModel load_model(const std::string& path, const std::string& make_hint) {
+  // Whatever LibTorch throws on a damaged archive ends as a saga::Error naming the file.
+  try {
+    return load_model_from(path, make_hint);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw error("model file '", path, "' is damaged: ", first_line(e.what()));
+  }
 }
 
 }  // namespace saga::model

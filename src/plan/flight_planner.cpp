@@ -36,6 +36,13 @@ std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const Flight
   o.speed_mps = speed_mps;
   o.threads = c.threads;
   auto learned = LearnedPlanner::from_file(spec.model_path(c.models_dir), o);
+  // The benchmark labels a flight with the planner's name: a file named after an architecture
+  // must hold that architecture, or a saga network would be reported as YOPO.
+  for (const char* arch : {"saga", "saga-noppe", "yopo"})
+    if (spec.base == arch && learned->name() != arch)
+      throw error("model file '", spec.model_path(c.models_dir), "' holds a ", learned->name(), " network, not ", arch,
+                  ": fly it under its own name (copy it to ", c.models_dir, "/", learned->name(),
+                  ".pt or to another name)");
   if (!spec.oracle) return learned;
   const MotionLimits trained = learned->training_limits();
   return std::make_unique<OracleScoredPlanner>(std::move(learned), trained, c.weights, speed_mps);

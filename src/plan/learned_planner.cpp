@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 
 #include "saga/core/error.hpp"
 #include "saga/model/convert.hpp"
@@ -23,7 +24,10 @@ LearnedPlanner::LearnedPlanner(model::PlannerNet net, const LearnedPlannerOption
 }
 
 std::unique_ptr<LearnedPlanner> LearnedPlanner::from_file(const std::string& path, const LearnedPlannerOptions& o) {
-  auto loaded = model::load_model(path, "saga train --arch saga --data DATASET --out RUN (then --model RUN/model.pt)");
+  // The hint names the architecture the file is named after (models/yopo.pt: --arch yopo).
+  std::string arch = std::filesystem::path(path).stem().string();
+  if (arch != "saga-noppe" && arch != "yopo") arch = "saga";
+  auto loaded = model::load_model(path, "saga train --arch " + arch + " --data DATASET --out RUN (then --model RUN/model.pt)");
   return std::make_unique<LearnedPlanner>(loaded.net, o);
 }
 
@@ -51,6 +55,19 @@ PlanResult LearnedPlanner::plan(const PlanRequest& r) {
   const double* up = u.data_ptr<double>();
   const double* sp = score.data_ptr<double>();
   PlanResult result;
+  // A network with NaN weights, or a state far outside its training, outputs NaN or inf: the
+  // planner failed, which is neither a scene without a way nor a path to fly.
+  const auto finite = [](const double* p, int64_t n) {
+    for (int64_t i = 0; i < n; ++i)
+      if (!std::isfinite(p[i])) return false;
+    return true;
+  };
+  if (!finite(up, u.numel()) || !finite(sp, score.numel())) {
+    result.status = PlanStatus::kPlannerError;
+    result.error = "the network's output is not finite (NaN or inf)";
+    result.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+  }
   State start;
   start.velocity = r.velocity_body;
   start.acceleration = r.accel_body;

@@ -11,6 +11,7 @@ std::string to_string(PlanStatus s) {
   switch (s) {
     case PlanStatus::kOk: return "ok";
     case PlanStatus::kNoFeasibleCandidate: return "no_feasible_candidate";
+    case PlanStatus::kPlannerError: return "planner_error";
   }
   return "?";
 }

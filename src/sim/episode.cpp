@@ -18,15 +18,29 @@ std::string to_string(EpisodeOutcome o) {
     case EpisodeOutcome::kCollision: return "collision";
     case EpisodeOutcome::kTimeout: return "timeout";
     case EpisodeOutcome::kLeftMap: return "left_map";
+    case EpisodeOutcome::kPlannerError: return "planner_error";
   }
   return "?";
 }
 
 void EpisodeConfig::validate() const {
-  if (!(max_speed_mps > 0) || !(camera_rate_hz > 0) || !(control_rate_hz > 0) || !(goal_radius_m > 0) ||
-      !(collision_distance_m >= 0) || !(timeout_factor > 0) || !(odometry_rate_hz > 0) ||
-      !(odometry_position_sigma_m >= 0) || !(odometry_velocity_sigma_mps >= 0))
-    throw error("episode config: speeds, rates, goal radius and timeout factor must be > 0, noise sigmas >= 0");
+  // Each value within what a flight of this simulator can mean; a speed of 0.01 m/s would
+  // simulate hours with no progress, a rate of 1e9 Hz would never end a second.
+  const auto in = [](const char* key, double v, double lo, double hi, const char* unit) {
+    if (!(v >= lo && v <= hi))
+      throw error("episode.", key, ": ", v, " is out of range [", lo, ", ", hi, "]", unit);
+  };
+  in("max_speed_mps (the tested speed)", max_speed_mps, kMinFlightSpeedMps, kMaxFlightSpeedMps, " m/s");
+  in("camera_rate_hz", camera_rate_hz, 1.0, 1000.0, " Hz");
+  in("control_rate_hz", control_rate_hz, 1.0, 10000.0, " Hz");
+  in("odometry_rate_hz", odometry_rate_hz, 1.0, 10000.0, " Hz");
+  in("goal_radius_m", goal_radius_m, 0.01, 100.0, " m");
+  in("collision_distance_m", collision_distance_m, 0.0, 10.0, " m");
+  in("timeout_factor", timeout_factor, 0.01, 100.0, "");
+  in("timeout_extra_s", timeout_extra_s, 0.0, 3600.0, " s");
+  in("map_margin_m", map_margin_m, 0.0, 1000.0, " m");
+  in("odometry_position_sigma_m", odometry_position_sigma_m, 0.0, 10.0, " m");
+  in("odometry_velocity_sigma_mps", odometry_velocity_sigma_mps, 0.0, 10.0, " m/s");
   yaw.validate();
 }
 
@@ -122,6 +136,12 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
           if (observer) observer(t, *r, from.position, R_true);
         } else {
           ++result.failed_plans;
+          if (r->status == plan::PlanStatus::kPlannerError) {
+            result.trace.push_back(tp);
+            result.outcome = EpisodeOutcome::kPlannerError;
+            result.error = r->error;
+            break;
+          }
         }
       }
     }

@@ -174,14 +174,75 @@ std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, c
   return static_cast<std::int64_t>(blob.size()) + static_cast<std::int64_t>(esdf.data().size() * 4);
 }
 
-// A complete sample file for map m (header intact and the size adds up).
-bool sample_file_complete(const std::string& path, int expected) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
+// One record of a sample file: the pose and where its PNG lies in the file.
+struct SampleRecord {
+  Pose pose;
+  std::size_t offset = 0, size = 0;
+};
+
+// Parses and checks a whole sample file: the header (magic, version, image size), every
+// record's pose (finite) and PNG extent, nothing after the last record; with `decode`, every
+// PNG is decoded and checked for its size as well. Throws saga::Error naming the file and sample.
+std::vector<SampleRecord> read_sample_records(const std::string& blob, const std::string& path, int width, int height,
+                                              bool decode, SampleHeader* header_out = nullptr) {
   SampleHeader h{};
-  in.read(reinterpret_cast<char*>(&h), sizeof(h));
-  return in.gcount() == sizeof(h) && std::memcmp(h.magic, kSampleMagic, 8) == 0 && h.version == kSampleVersion &&
-         static_cast<int>(h.count) == expected;
+  if (blob.size() < sizeof(h)) throw error("dataset sample file '", path, "' is truncated");
+  std::memcpy(&h, blob.data(), sizeof(h));
+  if (std::memcmp(h.magic, kSampleMagic, 8) != 0 || h.version != kSampleVersion)
+    throw error("'", path, "' is not a saga sample file of version ", kSampleVersion);
+  if (static_cast<std::int64_t>(h.width) != width || static_cast<std::int64_t>(h.height) != height)
+    throw error("'", path, "' holds ", h.width, "x", h.height, " images, the manifest says ", width, "x", height);
+  std::vector<SampleRecord> records;
+  size_t pos = sizeof(h);
+  for (std::uint32_t s = 0; s < h.count; ++s) {
+    if (blob.size() - pos < 52) throw error("dataset sample file '", path, "' is truncated at sample ", s);
+    double p6[6];
+    std::memcpy(p6, blob.data() + pos, 48);
+    std::uint32_t n;
+    std::memcpy(&n, blob.data() + pos + 48, 4);
+    pos += 52;
+    if (blob.size() - pos < n) throw error("dataset sample file '", path, "' is truncated at sample ", s);
+    for (double v : p6)
+      if (!std::isfinite(v)) throw error("dataset sample file '", path, "': sample ", s, " has a non-finite pose");
+    SampleRecord r;
+    r.pose.position = Vec3(p6[0], p6[1], p6[2]);
+    r.pose.yaw_rad = p6[3];
+    r.pose.pitch_rad = p6[4];
+    r.pose.roll_rad = p6[5];
+    r.offset = pos;
+    r.size = n;
+    if (decode) {
+      const world::DepthImage img =
+          world::decode_depth_png_mm(blob.data() + pos, n, "'" + path + "' sample " + std::to_string(s));
+      if (img.width != width || img.height != height)
+        throw error("dataset sample file '", path, "': sample ", s, " is ", img.width, "x", img.height, ", not ", width,
+                    "x", height);
+    }
+    records.push_back(r);
+    pos += n;
+  }
+  if (pos != blob.size())
+    throw error("dataset sample file '", path, "' has ", blob.size() - pos, " bytes after its ", h.count,
+                " samples (the header's count is wrong, or the file was appended to)");
+  if (header_out) *header_out = h;
+  return records;
+}
+
+// A map an earlier run finished: its sample file holds `expected` samples that all decode, and
+// its ESDF loads. Anything less is made again.
+bool map_complete(const std::string& dir, const std::string& name, int expected, int width, int height,
+                  std::uint64_t seed) {
+  const std::string path = dir + "/samples/" + name + ".bin";
+  if (!fs::is_regular_file(path) || !fs::is_regular_file(dir + "/maps/" + name + ".esdf")) return false;
+  try {
+    SampleHeader h{};
+    const auto records = read_sample_records(read_file(path, "dataset sample file"), path, width, height, true, &h);
+    if (static_cast<int>(records.size()) != expected || h.map_seed != seed) return false;
+    (void)world::EsdfGrid::load(dir + "/maps/" + name + ".esdf");
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
 }
 
 }  // namespace
@@ -240,8 +301,8 @@ DatasetSummary generate_dataset(const DatasetConfig& c, const world::CameraConfi
   DatasetSummary summary;
   std::vector<int> todo;
   for (int m = 0; m < c.maps; ++m) {
-    if (sample_file_complete(dir + "/samples/" + map_name(m) + ".bin", c.samples_per_map) &&
-        fs::exists(dir + "/maps/" + map_name(m) + ".esdf")) {
+    if (map_complete(dir, map_name(m), c.samples_per_map, cam.intrinsics.width, cam.intrinsics.height,
+                     plan_map(c, m).generator_seed)) {
       ++summary.maps_reused;
     } else {
       todo.push_back(m);
@@ -307,47 +368,41 @@ Dataset Dataset::open(const std::string& dir) {
   } catch (const YAML::Exception& e) {
     throw error("dataset manifest '", mpath, "' is not valid YAML: ", e.what());
   }
-  if (!root["format"] || root["format"].as<std::string>("") != "saga-dataset")
-    throw error("'", mpath, "' is not a saga dataset manifest");
-  d.width_ = root["camera"]["width"].as<int>(0);
-  d.height_ = root["camera"]["height"].as<int>(0);
-  d.max_range_m_ = root["camera"]["max_range_m"].as<double>(20.0);
-  const YAML::Node maps = root["maps"];
-  if (!maps || !maps.IsSequence() || maps.size() == 0) throw error("dataset manifest '", mpath, "' lists no maps");
-  for (size_t m = 0; m < maps.size(); ++m) {
-    const std::string name = maps[m]["name"].as<std::string>();
-    d.map_seeds_.push_back(maps[m]["seed"].as<std::uint64_t>());
-    d.esdfs_.push_back(world::EsdfGrid::load(dir + "/maps/" + name + ".esdf"));
-    const std::string spath = dir + "/samples/" + name + ".bin";
-    std::string blob = read_file(spath, "dataset sample file");
-    SampleHeader h{};
-    if (blob.size() < sizeof(h)) throw error("dataset sample file '", spath, "' is truncated");
-    std::memcpy(&h, blob.data(), sizeof(h));
-    if (std::memcmp(h.magic, kSampleMagic, 8) != 0 || h.version != kSampleVersion)
-      throw error("'", spath, "' is not a saga sample file of version ", kSampleVersion);
-    if (static_cast<int>(h.width) != d.width_ || static_cast<int>(h.height) != d.height_)
-      throw error("'", spath, "' holds ", h.width, "x", h.height, " images, the manifest says ", d.width_, "x", d.height_);
-    size_t pos = sizeof(h);
-    for (std::uint32_t s = 0; s < h.count; ++s) {
-      if (pos + 52 > blob.size()) throw error("dataset sample file '", spath, "' is truncated at sample ", s);
-      double p6[6];
-      std::memcpy(p6, blob.data() + pos, 48);
-      std::uint32_t n;
-      std::memcpy(&n, blob.data() + pos + 48, 4);
-      pos += 52;
-      if (pos + n > blob.size()) throw error("dataset sample file '", spath, "' is truncated at sample ", s);
-      Entry e;
-      e.map = static_cast<int>(m);
-      e.pose.position = Vec3(p6[0], p6[1], p6[2]);
-      e.pose.yaw_rad = p6[3];
-      e.pose.pitch_rad = p6[4];
-      e.pose.roll_rad = p6[5];
-      e.offset = pos;
-      e.size = n;
-      d.index_.push_back(e);
-      pos += n;
+  // Every value read in one place, so that a manifest of the wrong shape is named, not a
+  // YAML exception.
+  try {
+    if (!root.IsMap() || !root["format"] || root["format"].as<std::string>("") != "saga-dataset")
+      throw error("'", mpath, "' is not a saga dataset manifest");
+    d.width_ = root["camera"]["width"].as<int>(0);
+    d.height_ = root["camera"]["height"].as<int>(0);
+    d.max_range_m_ = root["camera"]["max_range_m"].as<double>(20.0);
+    if (d.width_ < 1 || d.width_ > 4096 || d.height_ < 1 || d.height_ > 4096)
+      throw error("dataset manifest '", mpath, "': camera size ", d.width_, "x", d.height_,
+                  " is out of range [1, 4096] pixels a side");
+    if (!(d.max_range_m_ > 0.0 && d.max_range_m_ <= 1000.0))
+      throw error("dataset manifest '", mpath, "': camera.max_range_m ", d.max_range_m_, " is out of range (0, 1000] m");
+    const YAML::Node maps = root["maps"];
+    if (!maps || !maps.IsSequence() || maps.size() == 0) throw error("dataset manifest '", mpath, "' lists no maps");
+    for (size_t m = 0; m < maps.size(); ++m) {
+      const std::string name = maps[m]["name"].as<std::string>();
+      if (name.empty() || name.find('/') != std::string::npos || name.find("..") != std::string::npos)
+        throw error("dataset manifest '", mpath, "': map name '", name, "' is not a file name in the dataset");
+      d.map_seeds_.push_back(maps[m]["seed"].as<std::uint64_t>());
+      d.esdfs_.push_back(world::EsdfGrid::load(dir + "/maps/" + name + ".esdf"));
+      const std::string spath = dir + "/samples/" + name + ".bin";
+      std::string blob = read_file(spath, "dataset sample file");
+      for (const SampleRecord& r : read_sample_records(blob, spath, d.width_, d.height_, /*decode=*/false)) {
+        Entry e;
+        e.map = static_cast<int>(m);
+        e.pose = r.pose;
+        e.offset = r.offset;
+        e.size = r.size;
+        d.index_.push_back(e);
+      }
+      d.blobs_.push_back(std::move(blob));
     }
-    d.blobs_.push_back(std::move(blob));
+  } catch (const YAML::Exception& e) {
+    throw error("dataset manifest '", mpath, "' has a value of the wrong type or shape: ", e.what());
   }
   return d;
 }

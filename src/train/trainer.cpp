@@ -29,22 +29,23 @@ namespace fs = std::filesystem;
 
 TrainConfig read_train_config(const Config& config) {
   TrainConfig c;
+  // Ranges checked here, where the keys are read: a zero logging interval divided by zero, a
+  // negative epoch count trained nothing.
   SectionReader(config.section("train"), config.source() + ": train")
-      .field("epochs", c.epochs)
-      .field("batch_size", c.batch_size)
-      .field("learning_rate", c.learning_rate)
+      .field("epochs", c.epochs, 1, 100000)
+      .field("batch_size", c.batch_size, 1, 65536)
+      .field("learning_rate", c.learning_rate, 1e-12, 10.0)
       .field("lr_schedule", c.lr_schedule)
-      .field("weight_decay", c.weight_decay)
-      .field("grad_clip_norm", c.grad_clip_norm)
+      .field("weight_decay", c.weight_decay, 0.0, 10.0)
+      .field("grad_clip_norm", c.grad_clip_norm, 0.0, 1e9)
       .field("val_fraction", c.val_fraction)
       .field("seed", c.seed)
-      .field("threads", c.threads)
-      .field("checkpoint_every_steps", c.checkpoint_every_steps)
-      .field("log_every_steps", c.log_every_steps)
-      .field("max_samples", c.max_samples)
+      .field("threads", c.threads, 0, 1024)
+      .field("checkpoint_every_steps", c.checkpoint_every_steps, 1, 1000000000)
+      .field("log_every_steps", c.log_every_steps, 1, 1000000000)
+      .field("max_samples", c.max_samples, std::int64_t{0}, std::int64_t{1} << 40)
       .field("init_from", c.init_from)
       .finish();
-  if (c.epochs < 1 || c.batch_size < 1) throw error(config.source(), ": train.epochs and train.batch_size must be >= 1");
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
     throw error(config.source(), ": train.val_fraction must be in (0, 1), got ", c.val_fraction);
   if (!(c.learning_rate > 0.0)) throw error(config.source(), ": train.learning_rate must be > 0");
@@ -130,13 +131,22 @@ Trainer::Trainer(const TrainJob& job)
   if (steps_per_epoch_ < 1)
     throw error("dataset '", job_.data_dir, "' has ", split_.train.size(), " training samples, fewer than one batch of ",
                 tc_.batch_size);
+  // A run that cannot start (a bad --init model, a foreign checkpoint) leaves no half-made
+  // folder behind: the folder is removed again when this constructor made it.
+  const bool existed = fs::exists(job_.run_dir);
   fs::create_directories(job_.run_dir);
-  opt_ = std::make_unique<torch::optim::AdamW>(
-      net_->parameters(), torch::optim::AdamWOptions(tc_.learning_rate).weight_decay(tc_.weight_decay));
-  if (job_.resume && fs::exists(ckpt_))
-    resume();
-  else
-    start();
+  try {
+    opt_ = std::make_unique<torch::optim::AdamW>(
+        net_->parameters(), torch::optim::AdamWOptions(tc_.learning_rate).weight_decay(tc_.weight_decay));
+    if (job_.resume && fs::exists(ckpt_))
+      resume();
+    else
+      start();
+  } catch (...) {
+    std::error_code ec;
+    if (!existed) fs::remove_all(job_.run_dir, ec);
+    throw;
+  }
   first_global_ = at_.global_step;
 }
 

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numeric>
@@ -11,6 +12,7 @@
 #include "saga/core/frames.hpp"
 #include "saga/core/parallel.hpp"
 #include "saga/model/convert.hpp"
+#include "saga/model/model_file.hpp"
 #include "saga/model/model_file.hpp"
 
 namespace saga::train::detail {
@@ -247,33 +249,80 @@ void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const Run
   std::filesystem::rename(tmp, path);
 }
 
-RunPosition load_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const std::string& objective,
-                            const std::string& path) {
+namespace {
+
+RunPosition load_checkpoint_from(model::PlannerNet& net, torch::optim::AdamW& opt, const std::string& objective,
+                                 const std::string& path) {
   torch::serialize::InputArchive a;
   try {
     a.load_from(path);
   } catch (const c10::Error& e) {
     throw error("checkpoint '", path, "' cannot be read: ", e.what_without_backtrace());
+  } catch (const std::exception& e) {  // TorchScript's own parse errors are not c10::Error
+    const std::string what = e.what();
+    throw error("checkpoint '", path, "' cannot be read (corrupt?): ", what.substr(0, what.find('\n')));
   }
-  c10::IValue cfg, ep, st, gs, el;
-  a.read("config", cfg);
-  if (cfg.toStringRef() != net->config().to_yaml())
+  // Each entry by name and type: a model file copied over the checkpoint, or one of another
+  // build, is named as such rather than failing inside LibTorch.
+  const auto value = [&](const char* key, bool (c10::IValue::*is)() const, const char* type) {
+    c10::IValue v;
+    if (!a.try_read(key, v) || !(v.*is)())
+      throw error("checkpoint '", path, "' is not a saga training checkpoint (no ", type, " '", key,
+                  "'; a model file copied over it?): use a new --out folder or remove it");
+    return v;
+  };
+  if (value("config", &c10::IValue::isString, "text").toStringRef() != net->config().to_yaml())
     throw error("checkpoint '", path, "' was made with another model configuration; use a new --out folder");
   c10::IValue obj;
-  if (a.try_read("objective", obj) && obj.toStringRef() != objective)
+  if (a.try_read("objective", obj) && (!obj.isString() || obj.toStringRef() != objective))
     throw error("checkpoint '", path, "' was trained with other cost, augment or train settings:\n",
-                obj.toStringRef(), "\nthis run asks for\n", objective,
+                obj.isString() ? obj.toStringRef() : "?", "\nthis run asks for\n", objective,
                 "\npass the settings it was started with (see its manifest), or use a new --out folder");
   torch::serialize::InputArchive w, o;
-  a.read("net", w);
-  a.read("optimizer", o);
-  net->load(w);
-  opt.load(o);
-  a.read("epoch", ep);
-  a.read("step_in_epoch", st);
-  a.read("global_step", gs);
-  a.read("elapsed_s", el);
-  return {static_cast<int>(ep.toInt()), st.toInt(), gs.toInt(), el.toDouble()};
+  if (!a.try_read("net", w) || !a.try_read("optimizer", o))
+    throw error("checkpoint '", path, "' is not a saga training checkpoint (no weights or optimiser state)");
+  model::load_weights_checked(net, w, "checkpoint '" + path + "'");
+  try {
+    opt.load(o);
+  } catch (const c10::Error& e) {
+    throw error("checkpoint '", path, "': the optimiser state does not match the network: ", e.what_without_backtrace());
+  }
+  // The state's keys differ between LibTorch versions: each moment is checked against the
+  // shapes of the parameters and for finite values, whatever its key.
+  std::vector<std::vector<int64_t>> shapes;
+  for (const auto& p : net->parameters()) shapes.push_back(p.sizes().vec());
+  for (const auto& kv : opt.state()) {
+    const auto* s = dynamic_cast<const torch::optim::AdamWParamState*>(kv.second.get());
+    const auto known = [&](const torch::Tensor& t) {
+      return std::find(shapes.begin(), shapes.end(), t.sizes().vec()) != shapes.end();
+    };
+    if (!s || !s->exp_avg().defined() || !s->exp_avg_sq().defined() || !known(s->exp_avg()) ||
+        !known(s->exp_avg_sq()) || !torch::isfinite(s->exp_avg()).all().item<bool>() ||
+        !torch::isfinite(s->exp_avg_sq()).all().item<bool>())
+      throw error("checkpoint '", path, "': the optimiser state is corrupt (wrong shape, NaN or inf)");
+  }
+  const RunPosition at{static_cast<int>(value("epoch", &c10::IValue::isInt, "integer").toInt()),
+                       value("step_in_epoch", &c10::IValue::isInt, "integer").toInt(),
+                       value("global_step", &c10::IValue::isInt, "integer").toInt(),
+                       value("elapsed_s", &c10::IValue::isDouble, "number").toDouble()};
+  if (at.epoch < 0 || at.step_in_epoch < 0 || at.global_step < 0 || !std::isfinite(at.elapsed_s))
+    throw error("checkpoint '", path, "' records an impossible position (epoch ", at.epoch, ", step ", at.global_step, ")");
+  return at;
+}
+
+}  // namespace
+
+RunPosition load_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const std::string& objective,
+                            const std::string& path) {
+  // Whatever LibTorch throws on a damaged checkpoint ends as a saga::Error naming the file.
+  try {
+    return load_checkpoint_from(net, opt, objective, path);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    throw error("checkpoint '", path, "' is damaged: ", what.substr(0, what.find('\n')));
+  }
 }
 
 }  // namespace saga::train::detail

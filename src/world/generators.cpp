@@ -33,15 +33,22 @@ class SpacingGrid {
 
  private:
   int cell(double v) const { return static_cast<int>(std::floor(v / cell_)); }
-  static long long key(int i, int j) { return (static_cast<long long>(i) << 32) ^ static_cast<unsigned>(j); }
+  // Both cells' bits, unsigned: a left shift of a negative cell index is undefined.
+  static std::uint64_t key(int i, int j) {
+    return (std::uint64_t{static_cast<std::uint32_t>(i)} << 32) | static_cast<std::uint32_t>(j);
+  }
   double cell_;
-  std::unordered_map<long long, std::vector<std::array<double, 2>>> cells_;
+  std::unordered_map<std::uint64_t, std::vector<std::array<double, 2>>> cells_;
 };
 
 void check_region(double x_min, double x_max, double y_min, double y_max, double z_max, const char* what) {
   if (!(x_max > x_min) || !(y_max > y_min) || !(z_max > 0.0))
     throw error(what, ": map region must have x_max > x_min, y_max > y_min and z_max > 0, got x [",
                 x_min, ", ", x_max, "], y [", y_min, ", ", y_max, "], z_max ", z_max);
+  constexpr double kMaxCoordinate = 10000.0;  // m: a local planner's map, and the spacing grid's int cells
+  for (double v : {x_min, x_max, y_min, y_max, z_max})
+    if (!(std::abs(v) <= kMaxCoordinate))
+      throw error(what, ": map region bound ", v, " m is beyond +-", kMaxCoordinate, " m");
 }
 
 void check_range(double lo, double hi, const char* what) {
@@ -62,6 +69,17 @@ bool clear_of_endpoints(const MapSpec& spec, const Obstacle& o, double keep_out)
   return signed_distance(o, spec.start) >= keep_out && signed_distance(o, spec.goal) >= keep_out;
 }
 
+// density x area as a count, refused by name beyond what a map of this project can hold (a
+// density of 1e30 overflowed int, a wide surround band asked for millions of pillars).
+int obstacle_count(double density, double area, const char* what, const char* which) {
+  constexpr double kMaxObstacles = 100000;
+  const double n = std::round(density * area);
+  if (!(n >= 0.0 && n <= kMaxObstacles))
+    throw error(what, ": density ", density, " /m^2 over ", area, " m^2 asks for ", n, " ", which, ", more than ",
+                kMaxObstacles, " (lower the density, the region or surround_m)");
+  return static_cast<int>(n);
+}
+
 // Random sequential placement of discs of diameter `spacing` cannot exceed the hexagonal packing.
 void check_packing(int count, double area, double spacing, const char* what) {
   if (spacing <= 0.0) return;
@@ -79,7 +97,7 @@ void add_pillars(MapSpec& spec, Rng& rng, const PillarsConfig& c, const char* wh
   if (!(c.surround_m >= 0.0) || !std::isfinite(c.surround_m))
     throw error(what, ": surround_m must be >= 0, got ", c.surround_m);
   const double area = (c.x_max - c.x_min) * (c.y_max - c.y_min);
-  const int count = static_cast<int>(std::lround(c.density_per_m2 * area));
+  const int count = obstacle_count(c.density_per_m2, area, what, "pillars");
   check_packing(count, area, c.min_center_spacing, what);
   SpacingGrid grid(c.min_center_spacing);
   // `n` pillars by rejection sampling over the region grown by `grow` m on every side; with
@@ -109,7 +127,9 @@ void add_pillars(MapSpec& spec, Rng& rng, const PillarsConfig& c, const char* wh
   const double s = c.surround_m;
   const double band = (c.x_max - c.x_min + 2 * s) * (c.y_max - c.y_min + 2 * s) - area;
   // Four times the attempts: draws that land in the region are rejected.
-  fill(static_cast<int>(std::lround(c.density_per_m2 * band)), s, 4 * per_pillar, " of the surrounding band");
+  const int band_count = obstacle_count(c.density_per_m2, band, what, "pillars of the surrounding band");
+  check_packing(band_count, band, c.min_center_spacing, what);
+  fill(band_count, s, 4 * per_pillar, " of the surrounding band");
 }
 
 }  // namespace
@@ -139,7 +159,7 @@ MapSpec generate_forest(const ForestConfig& c, std::uint64_t seed) {
   Rng rng(seed);
   place_start_goal(spec, rng, c.start_x, c.goal_x, c.start_goal_y_range, c.flight_z);
   const double area = (c.x_max - c.x_min) * (c.y_max - c.y_min);
-  const int count = static_cast<int>(std::lround(c.density_per_m2 * area));
+  const int count = obstacle_count(c.density_per_m2, area, "forest", "trunks");
   check_packing(count, area, c.min_center_spacing, "forest");
   SpacingGrid grid(c.min_center_spacing);
   const long long max_attempts = static_cast<long long>(std::max(1, c.max_attempts_per_tree)) * std::max(1, count);
@@ -174,7 +194,7 @@ MapSpec generate_pillars_rings(const RingsConfig& c, std::uint64_t seed) {
   Rng rng(derive_seed(seed, 1));
   const auto& p = c.pillars;
   const double area = (p.x_max - p.x_min) * (p.y_max - p.y_min);
-  const int count = static_cast<int>(std::lround(c.ring_density_per_m2 * area));
+  const int count = obstacle_count(c.ring_density_per_m2, area, "rings", "rings");
   int placed = 0;
   long long attempts = 0;
   while (placed < count) {

@@ -4,9 +4,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "saga/core/error.hpp"
+#include "saga/core/file_io.hpp"
 #include "saga/world/map_io.hpp"
 
 namespace saga::world {
@@ -61,21 +64,37 @@ std::string encode_depth_png_mm(const DepthImage& image, int compression) {
 }
 
 DepthImage decode_depth_png_mm(const char* png, std::size_t size, const std::string& what) {
-  const cv::Mat raw(1, static_cast<int>(size), CV_8UC1, const_cast<char*>(png));
-  const cv::Mat m = cv::imdecode(raw, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (m.empty()) throw error(what, ": cannot decode the depth PNG (corrupt data?)");
-  if (m.type() != CV_16UC1) throw error(what, ": depth PNG must be single-channel 16-bit");
+  // The header first: a PNG that claims 100000 x 100000 pixels is refused before any decoder
+  // allocates for it, and anything else than a PNG by name.
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (size < 33 || std::memcmp(png, kSignature, 8) != 0 || std::memcmp(png + 12, "IHDR", 4) != 0)
+    throw error(what, ": not a PNG file (expected a single-channel 16-bit PNG in millimetres, ROS 16UC1)");
+  const auto be32 = [&](size_t at) {
+    const auto* p = reinterpret_cast<const unsigned char*>(png + at);
+    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
+  };
+  const std::uint32_t w = be32(16), h = be32(20);
+  if (w < 1 || h < 1 || w > kMaxDepthImageSide || h > kMaxDepthImageSide)
+    throw error(what, ": a ", w, " x ", h, " image is out of range [1, ", kMaxDepthImageSide, "] pixels a side");
+  if (size > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw error(what, ": ", size, " bytes is too large for a depth PNG");
+  cv::Mat m;
+  try {
+    const cv::Mat raw(1, static_cast<int>(size), CV_8UC1, const_cast<char*>(png));
+    m = cv::imdecode(raw, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  } catch (const cv::Exception& e) {
+    throw error(what, ": cannot decode the depth PNG: ", e.what());
+  }
+  if (m.empty()) throw error(what, ": cannot decode the depth PNG (corrupt or truncated data)");
+  if (m.type() != CV_16UC1)
+    throw error(what, ": must be a single-channel 16-bit PNG in millimetres (ROS 16UC1), got ", m.channels(),
+                " channel(s) of ", m.elemSize1() * 8, " bit");
   return mm_to_depth(m);
 }
 
 DepthImage read_depth_png_mm(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw error("depth image '", path, "' does not exist");
-  const cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (m.empty()) throw error("depth image '", path, "' cannot be decoded as an image");
-  if (m.type() != CV_16UC1)
-    throw error("depth image '", path, "' must be a single-channel 16-bit PNG in millimetres (ROS 16UC1), got ",
-                m.channels(), " channel(s) of ", m.elemSize1() * 8, " bit");
-  return mm_to_depth(m);
+  const std::string data = read_file(path, "depth image");
+  return decode_depth_png_mm(data.data(), data.size(), "depth image '" + path + "'");
 }
 
 void write_depth_preview(const DepthImage& image, double max_range_m, const std::string& path) {

@@ -35,6 +35,10 @@ struct PointCloudWorld::Tree {
   }
 };
 
+namespace {
+constexpr double kMaxVoxels = 1u << 30;  // one byte each: 1 GiB of occupancy at most
+}  // namespace
+
 PointCloudWorld::PointCloudWorld(PointCloud points, double voxel_m, bool ground)
     : points_(std::move(points)), ground_(ground), voxel_(voxel_m) {
   if (points_.empty()) throw error("point cloud world needs at least one point");
@@ -51,11 +55,13 @@ PointCloudWorld::PointCloudWorld(PointCloud points, double voxel_m, bool ground)
   // Voxel map over the cloud's bounds, one voxel of padding.
   const Vec3 origin = lo.cast<double>() - Vec3::Constant(voxel_);
   const Vec3 extent = hi.cast<double>() + Vec3::Constant(voxel_) - origin;
-  for (int k = 0; k < 3; ++k) dims_(k) = std::max(1, static_cast<int>(std::ceil(extent(k) / voxel_)));
-  const double cells = static_cast<double>(dims_.x()) * dims_.y() * dims_.z();
-  if (cells > 2e9)
-    throw error("point cloud spans ", extent.transpose(), " m: ", cells, " voxels of ", voxel_,
-                " m is too many (use a coarser voxel size)");
+  // Sizes in double first: one stray far point or a tiny voxel must be refused, not overflow int.
+  const Vec3 per_axis = (extent / voxel_).array().ceil().max(1.0);
+  const double cells = per_axis.prod();
+  if (!(cells <= kMaxVoxels))
+    throw error("point cloud spans ", extent.transpose(), " m: ", cells, " voxels of ", voxel_, " m is more than ",
+                kMaxVoxels, " (use a coarser voxel size, or crop the cloud)");
+  dims_ = per_axis.cast<int>();
   voxels_.assign(static_cast<size_t>(cells), 0);
   voxel_origin_ = origin;
   for (const auto& p : points_) {
@@ -134,8 +140,13 @@ PointCloud sample_surface_points(const GeometricWorld& world, double spacing) {
       const double h = axis.norm();
       const Vec3 u = axis / h;
       const Vec3 e1 = u.unitOrthogonal(), e2 = u.cross(e1);
-      const int na = std::max(8, static_cast<int>(std::ceil(2 * kPi * c->radius / spacing)));
-      const int nh = std::max(1, static_cast<int>(std::ceil(h / spacing)));
+      if (!(h > 0.0)) continue;  // a cylinder of no height has no side to sample
+      const double na_d = std::ceil(2 * kPi * c->radius / spacing), nh_d = std::ceil(h / spacing);
+      if (!(na_d * nh_d <= 1e8))
+        throw error("surface sampling: a cylinder of radius ", c->radius, " m and height ", h, " m at ", spacing,
+                    " m spacing is more than 1e8 points (use a coarser spacing)");
+      const int na = std::max(8, static_cast<int>(na_d));
+      const int nh = std::max(1, static_cast<int>(nh_d));
       for (int k = 0; k <= nh; ++k)
         for (int a = 0; a < na; ++a) {
           const double th = 2 * kPi * a / na;

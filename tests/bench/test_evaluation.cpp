@@ -5,6 +5,9 @@
 
 #include "saga/bench/evaluation.hpp"
 #include "../sim/test_planners.hpp"
+#include "saga/core/file_io.hpp"
+#include "support/error_message.hpp"
+#include "support/temp_dir.hpp"
 
 namespace saga::bench {
 namespace {
@@ -61,6 +64,89 @@ TEST(Evaluation, DeterministicSameMapsForEveryPlannerAndShardable) {
   bad.shard_index = 2;
   bad.shard_count = 2;
   EXPECT_THROW(run_evaluation(bad, small_maps(), factory()), Error);
+}
+
+// Resumable runs: a journal keeps every flown episode; a run that finds one flies only the rest,
+// and ends with the records of an uninterrupted run.
+TEST(Evaluation, AJournalResumesWithoutFlyingFinishedEpisodesAgain) {
+  const std::string dir = saga::testing::temp_dir("journal");
+  const auto whole = run_evaluation(config(), small_maps(), factory());
+  int flown = 0;
+  const PlannerFactory counting = [&flown](const std::string& name, double speed) {
+    struct Counting final : plan::Planner {
+      Counting(std::unique_ptr<plan::Planner> p, int* n) : inner(std::move(p)), count(n) {}
+      plan::PlanResult plan(const plan::PlanRequest& r) override { return inner->plan(r); }
+      void reset() override {
+        ++*count;  // once per episode
+        inner->reset();
+      }
+      std::string name() const override { return inner->name(); }
+      std::unique_ptr<plan::Planner> inner;
+      int* count;
+    };
+    return std::make_unique<Counting>(factory()(name, speed), &flown);
+  };
+  EvalConfig c = config();
+  c.threads = 1;
+  c.journal_path = dir + "/episodes.partial.jsonl";
+  c.journal_identity = "test run";
+  // A first run that stopped after 5 of 16 episodes, its last line torn by the kill.
+  {
+    std::string partial = "{\"saga_eval_journal\":1,\"identity\":\"test run\"}\n";
+    for (int k = 0; k < 5; ++k) partial += to_json_line(whole[static_cast<size_t>(k)]) + "\n";
+    partial += to_json_line(whole[5]).substr(0, 40);
+    write_file_atomically(c.journal_path, partial);
+  }
+  const auto resumed = run_evaluation(c, small_maps(), counting);
+  EXPECT_EQ(flown, 11);
+  ASSERT_EQ(resumed.size(), whole.size());
+  for (size_t i = 0; i < whole.size(); ++i)
+    EXPECT_EQ(without_wall_time(to_json_line(resumed[i])), without_wall_time(to_json_line(whole[i])));
+  // The journal now holds all 16, so a third run flies nothing.
+  flown = 0;
+  EXPECT_EQ(results_csv(run_evaluation(c, small_maps(), counting)), results_csv(whole));
+  EXPECT_EQ(flown, 0);
+  // Another command's journal is refused rather than mixed in.
+  EvalConfig other = c;
+  other.journal_identity = "another run";
+  EXPECT_NE(saga::testing::error_message([&] { run_evaluation(other, small_maps(), factory()); })
+                .find("journal of another evaluation"),
+            std::string::npos);
+}
+
+// An empty shard (more shards than episodes) is valid: no records, and a table that says so.
+TEST(Evaluation, AnEmptyShardIsValid) {
+  EvalConfig c = config();
+  c.shard_count = 8;
+  c.shard_index = 7;
+  const auto none = run_evaluation(c, small_maps(), factory());
+  EXPECT_TRUE(none.empty());
+  EXPECT_NE(results_table_markdown(none).find("No episodes"), std::string::npos);
+  EXPECT_EQ(results_csv(none).find('\n'), results_csv(none).size() - 1);  // the header alone
+}
+
+// A planner that fails (NaN out of a network) is its own outcome, not a timeout, and the table
+// says where it happened.
+TEST(Evaluation, APlannerErrorIsItsOwnOutcome) {
+  EvalConfig c = config();
+  c.planners = {"failing"};
+  c.speeds = {2};
+  c.episodes = 2;
+  const auto records = run_evaluation(c, small_maps(), [](const std::string&, double) {
+    return std::make_unique<sim::testing::FailingPlanner>(3);
+  });
+  ASSERT_EQ(records.size(), 2u);
+  for (const auto& r : records) {
+    EXPECT_EQ(r.outcome, sim::EpisodeOutcome::kPlannerError);
+    EXPECT_EQ(from_json_line(to_json_line(r)).outcome, sim::EpisodeOutcome::kPlannerError);
+  }
+  EXPECT_NE(results_table_markdown(records).find("failing at 2 m/s failed in 2 episode(s)"), std::string::npos);
+  // Speeds that would never end are refused by name before any flight.
+  EvalConfig slow = config();
+  slow.speeds = {0.01};
+  EXPECT_NE(saga::testing::error_message([&] { run_evaluation(slow, small_maps(), factory()); })
+                .find("episode.max_speed_mps (the tested speed): 0.01 is out of range [0.5, 20]"),
+            std::string::npos);
 }
 
 TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {

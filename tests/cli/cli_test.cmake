@@ -114,7 +114,7 @@ run_fails("expected 4 to 6" render --map ${WORK}/a.yaml --pose 0,0 --out ${WORK}
 run_fails("not a finite number" render --map ${WORK}/a.yaml --pose 0,0,nan,0 --out ${WORK}/x.png)
 run_fails("unknown map generator" map --generator maze --out ${WORK}/x.yaml)
 run_fails("--stats" map --generator pillars)
-run_fails("samples must be >= 1" map --stats --stats-samples 0)
+run_fails("not in range 1 to" map --stats --stats-samples 0)
 run_fails("cannot fit" map --set pillars.density_per_m2=5 --out ${WORK}/x.yaml)
 run_fails("unknown key" map --set pillars.densty=0.1 --out ${WORK}/x.yaml)
 file(WRITE ${WORK}/broken.pcd "VERSION 0.7\nFIELDS x y z\n")

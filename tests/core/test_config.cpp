@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "saga/core/config.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/esdf.hpp"
 #include "saga/world/generators.hpp"
+#include "support/error_message.hpp"
 
 namespace saga {
 namespace {
@@ -73,6 +75,38 @@ TEST(Config, BadInputNamesTheProblem) {
             std::string::npos);
   EXPECT_NE(message([] { Config c; c.set("novalue"); }).find("section.key=value"), std::string::npos);
   EXPECT_NE(message([] { Config::from_string("- 1\n- 2\n", "list.yaml"); }).find("map"), std::string::npos);
+  // Non-finite numbers are refused by key, in files and overrides alike.
+  EXPECT_NE(message([] { read_lattice(Config::from_string("lattice: {radius_m: .nan}", "t.yaml")); }).find("lattice.radius_m"),
+            std::string::npos);
+  EXPECT_NE(message([] {
+              Config c;
+              c.set("limits.max_speed_mps=.inf");
+              read_motion_limits(c);
+            }).find("limits.max_speed_mps: inf is not a finite number"),
+            std::string::npos);
+}
+
+// A misspelled section was silently ignored before 2026-12-16: the readers only look up their own.
+TEST(Config, UnknownSectionsAreRefusedInFilesAndOverrides) {
+  const auto message = [](auto f) { return saga::testing::error_message(f); };
+  EXPECT_NE(message([] { Config::from_string("camrea: {width: 320}\n", "typo.yaml"); })
+                .find("typo.yaml': unknown section 'camrea' (expected one of: lattice,"),
+            std::string::npos);
+  EXPECT_NE(message([] { Config c; c.set("camrea.width=320"); }).find("unknown section 'camrea'"), std::string::npos);
+  EXPECT_NE(message([] { Config c; c.set("camera=3"); }).find("must name a key inside the section"), std::string::npos);
+  EXPECT_NO_THROW(Config().set("camera.width=320"));
+}
+
+// The list of sections is the top level of configs/default.yaml, so that neither drifts.
+TEST(Config, KnownSectionsAreTheDefaultFilesSections) {
+  const Config defaults = Config::load(std::string(SAGA_TEST_CONFIG_DIR) + "/default.yaml");
+  const YAML::Node root = YAML::Load(defaults.dump());
+  std::vector<std::string> in_file;
+  for (const auto& kv : root) in_file.push_back(kv.first.as<std::string>());
+  std::vector<std::string> known = Config::sections();
+  std::sort(in_file.begin(), in_file.end());
+  std::sort(known.begin(), known.end());
+  EXPECT_EQ(in_file, known);
 }
 
 }  // namespace

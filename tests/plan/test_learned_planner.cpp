@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "saga/core/error.hpp"
 #include "saga/model/model_file.hpp"
@@ -49,6 +50,63 @@ TEST(LearnedPlanner, ReturnsEveryCandidateAndTheLowestScore) {
     EXPECT_GT(res.latency_ms, 0.0);
     EXPECT_EQ(planner.name(), model::to_string(arch));
   }
+}
+
+// Before 2026-12-16 NaN out of the network was a plain failed plan (an episode of them a timeout)
+// and `saga plan` printed -nan; now it is a planner error, and model files with NaN weights or
+// tensors of another shape are refused when loaded.
+TEST(LearnedPlanner, NonFiniteOutputIsAPlannerErrorAndBadWeightsAreRefused) {
+  model::PlannerNet bad = net(model::Arch::kSaga);
+  {
+    torch::NoGradGuard no_grad;
+    bad->parameters().back().fill_(std::numeric_limits<float>::quiet_NaN());
+  }
+  LearnedPlanner planner(bad);
+  const world::DepthImage d = depth_from_start();
+  PlanRequest r;
+  r.depth = &d;
+  r.goal_body = Vec3(10, 0, 0);
+  const PlanResult res = planner.plan(r);
+  EXPECT_EQ(res.status, PlanStatus::kPlannerError);
+  EXPECT_EQ(res.chosen, -1);
+  EXPECT_NE(res.error.find("not finite"), std::string::npos);
+  EXPECT_EQ(to_string(res.status), "planner_error");
+
+  const std::string dir = saga::testing::temp_dir("bad_weights");
+  model::save_model(bad, dir + "/nan.pt");
+  const auto message = [](const std::string& path) {
+    try {
+      model::load_model(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  EXPECT_NE(message(dir + "/nan.pt").find("holds NaN or inf"), std::string::npos);
+  model::PlannerNet reshaped = net(model::Arch::kSaga);
+  {
+    torch::NoGradGuard no_grad;
+    reshaped->parameters().back().set_(torch::zeros({3}));
+  }
+  model::save_model(reshaped, dir + "/shape.pt");
+  EXPECT_NE(message(dir + "/shape.pt").find("the architecture needs"), std::string::npos);
+}
+
+// A file named after an architecture must hold it: the benchmark labels flights by the name.
+TEST(FlightPlanner, AModelFileNamedAfterAnotherArchitectureIsRefused) {
+  const std::string dir = saga::testing::temp_dir("arch_names");
+  model::PlannerNet saga_net = net(model::Arch::kSaga);
+  model::save_model(saga_net, dir + "/yopo.pt");
+  FlightStackConfig c;
+  c.models_dir = dir;
+  try {
+    make_flight_planner("yopo", c, 2.0);
+    ADD_FAILURE() << "a saga network flown as yopo";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds a saga network, not yopo"), std::string::npos) << e.what();
+  }
+  model::save_model(saga_net, dir + "/my-saga.pt");  // another name is its own label
+  EXPECT_NO_THROW(make_flight_planner("my-saga", c, 2.0));
 }
 
 TEST(LearnedPlanner, SpeedChangeScalesLimitsAndHorizon) {

@@ -46,4 +46,23 @@ class GoalPlanner final : public plan::Planner {
   Vec3 dir_ = Vec3::UnitX();
 };
 
+// A planner that fails as a network with NaN weights does, from its `fail_from`-th call on.
+class FailingPlanner final : public plan::Planner {
+ public:
+  explicit FailingPlanner(int fail_from = 0) : fail_from_(fail_from), ok_(2.0) {}
+  plan::PlanResult plan(const plan::PlanRequest& r) override {
+    if (calls_++ < fail_from_) return ok_.plan(r);
+    plan::PlanResult res;
+    res.status = plan::PlanStatus::kPlannerError;
+    res.error = "the network's output is not finite (NaN or inf)";
+    return res;
+  }
+  void reset() override { calls_ = 0; }
+  std::string name() const override { return "failing"; }
+
+ private:
+  int fail_from_, calls_ = 0;
+  GoalPlanner ok_;
+};
+
 }  // namespace saga::sim::testing

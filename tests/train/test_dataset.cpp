@@ -3,9 +3,12 @@
 #include "support/temp_dir.hpp"
 
 #include <filesystem>
+#include <cstring>
 #include <fstream>
+#include <limits>
 
 #include "saga/core/error.hpp"
+#include "support/error_message.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/train/augment.hpp"
 #include "saga/train/dataset.hpp"
@@ -116,6 +119,46 @@ TEST(Dataset, ResumesAndRefusesAnotherConfig) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("map_0002.bin"), std::string::npos) << e.what();
   }
+}
+
+// Before 2026-12-16 a manifest of the wrong shape escaped as a raw YAML exception, a NaN pose was
+// taken, and a resume kept a map whose sample file only had an intact header.
+TEST(Dataset, CorruptSamplesAndManifestsAreNamedAndResumeVerifiesEverySample) {
+  const std::string a = temp_dir("corrupt");
+  const DatasetConfig c = small();
+  generate_dataset(c, {}, a);
+  const std::string bin = read(a + "/samples/map_0000.bin");
+  const auto write = [](const std::string& path, const std::string& bytes) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  };
+  const auto open_error = [&] { return saga::testing::error_message([&] { Dataset::open(a); }); };
+  // The first sample's x is NaN (the pose starts after the 32-byte header).
+  std::string nan_pose = bin;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::memcpy(&nan_pose[32], &nan, sizeof(nan));
+  write(a + "/samples/map_0000.bin", nan_pose);
+  EXPECT_NE(open_error().find("sample 0 has a non-finite pose"), std::string::npos) << open_error();
+  write(a + "/samples/map_0000.bin", bin + "extra");
+  EXPECT_NE(open_error().find("5 bytes after its 30 samples"), std::string::npos) << open_error();
+  // A resume makes the map again rather than keeping it: every kept sample is verified.
+  std::string bad_png = bin;
+  bad_png[32 + 52 + 20] ^= 0x55;  // inside the first sample's PNG
+  write(a + "/samples/map_0000.bin", bad_png);
+  fs::remove(a + "/manifest.yaml");
+  EXPECT_EQ(generate_dataset(c, {}, a).maps_reused, 2);
+  EXPECT_EQ(read(a + "/samples/map_0000.bin"), bin);
+  // Manifests of the wrong shape.
+  const std::string manifest = read(a + "/manifest.yaml");
+  write(a + "/manifest.yaml", "format: saga-dataset\ncamera: {width: 160, height: 96}\nmaps: [{name: [1, 2]}]\n");
+  EXPECT_NE(open_error().find("wrong type or shape"), std::string::npos) << open_error();
+  write(a + "/manifest.yaml", "format: saga-dataset\ncamera: {width: 1000000, height: 96}\nmaps: [{name: m}]\n");
+  EXPECT_NE(open_error().find("out of range [1, 4096]"), std::string::npos) << open_error();
+  write(a + "/manifest.yaml", "format: saga-dataset\ncamera: {width: 160, height: 96}\nmaps: [{name: ../../etc, seed: 1}]\n");
+  EXPECT_NE(open_error().find("is not a file name in the dataset"), std::string::npos) << open_error();
+  write(a + "/manifest.yaml", "- just\n- a list\n");
+  EXPECT_NE(open_error().find("is not a saga dataset manifest"), std::string::npos) << open_error();
+  write(a + "/manifest.yaml", manifest);
+  EXPECT_EQ(open_error(), "");
 }
 
 TEST(Augment, DistributionsFollowTheReference) {

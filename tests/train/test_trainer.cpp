@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <yaml-cpp/yaml.h>
 
@@ -253,6 +254,43 @@ TEST(Trainer, BadInputNamesTheProblem) {
     EXPECT_NE(std::string(e.what()).find("160x96"), std::string::npos) << e.what();
   }
   EXPECT_THROW(train({}, tiny(), {}, {}, temp_dir("none"), temp_dir("f"), false, "test"), Error);
+  EXPECT_FALSE(fs::exists(temp_dir("f")));
+}
+
+// A model file copied over a checkpoint, a checkpoint of the right layout with NaN weights, and a
+// bad --init model: each a saga::Error naming the file, and no half-made run folder.
+TEST(Trainer, ForeignAndCorruptCheckpointsAreNamed) {
+  const std::string run = temp_dir("ckpt");
+  TrainConfig one = tiny();
+  one.epochs = 1;
+  train({}, one, {}, {}, dataset(), run, false, "test");
+  const auto message = [&] {
+    try {
+      train({}, tiny(), {}, {}, dataset(), run, true, "test");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  fs::copy_file(run + "/model.pt", run + "/checkpoint.pt", fs::copy_options::overwrite_existing);
+  EXPECT_NE(message().find("is not a saga training checkpoint"), std::string::npos) << message();
+  // A model file whose weights are NaN, as an --init source.
+  auto loaded = model::load_model(run + "/model.pt");
+  {
+    torch::NoGradGuard no_grad;
+    loaded.net->parameters().front().fill_(std::numeric_limits<float>::quiet_NaN());
+  }
+  model::save_model(loaded.net, run + "/nan.pt");
+  TrainConfig init = tiny();
+  init.init_from = run + "/nan.pt";
+  const std::string fresh = temp_dir("ckpt_fresh");
+  try {
+    train({}, init, {}, {}, dataset(), fresh, false, "test");
+    FAIL() << "NaN weights accepted as --init";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nan.pt"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(fresh));
 }
 
 }  // namespace

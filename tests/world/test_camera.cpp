@@ -11,6 +11,7 @@
 #include "saga/world/camera.hpp"
 #include "saga/world/geometric_world.hpp"
 #include "saga/world/image_io.hpp"
+#include "support/error_message.hpp"
 
 namespace saga::world {
 namespace {
@@ -188,6 +189,35 @@ TEST(TopView, LegendRowsLieBelowTheMapAndCoverNothing) {
   EXPECT_EQ(cv::norm(a(map_area), b(map_area), cv::NORM_INF), 0.0);
   const cv::Rect legend(0, map_bottom + 1, b.cols, 2 * 16 + 10);
   EXPECT_GT(cv::norm(b(legend), cv::Mat(legend.size(), CV_8UC3, cv::Scalar(255, 255, 255)), cv::NORM_INF), 0.0);
+}
+
+}  // namespace
+}  // namespace saga::world
+
+namespace saga::world {
+namespace {
+
+// A PNG header that claims a huge image is refused before decoding; other files by name.
+TEST(DepthPng, HugeHeadersAndForeignFilesAreRefusedByName) {
+  DepthImage small;
+  small.width = 4;
+  small.height = 3;
+  small.depth.assign(12, 2.5f);
+  std::string png = encode_depth_png_mm(small);
+  EXPECT_EQ(decode_depth_png_mm(png.data(), png.size(), "ok").width, 4);
+  std::string huge = png;
+  huge[16] = 0x00, huge[17] = 0x01, huge[18] = 0x86, huge[19] = static_cast<char>(0xa0);  // width 100000
+  EXPECT_NE(saga::testing::error_message([&] { decode_depth_png_mm(huge.data(), huge.size(), "huge.png"); })
+                .find("huge.png: a 100000 x 3 image is out of range"),
+            std::string::npos);
+  const std::string text = "P2\n4 3\n255\n";
+  EXPECT_NE(saga::testing::error_message([&] { decode_depth_png_mm(text.data(), text.size(), "x.pgm"); })
+                .find("x.pgm: not a PNG file"),
+            std::string::npos);
+  const std::string cut = png.substr(0, png.size() / 2);
+  EXPECT_NE(saga::testing::error_message([&] { decode_depth_png_mm(cut.data(), cut.size(), "cut.png"); })
+                .find("cut.png"),
+            std::string::npos);
 }
 
 }  // namespace

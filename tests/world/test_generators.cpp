@@ -4,6 +4,7 @@
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
 #include "saga/world/map_io.hpp"
+#include "support/error_message.hpp"
 
 namespace saga::world {
 namespace {
@@ -117,6 +118,32 @@ TEST(Generators, ImpossibleRequestsFailWithAReason) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("pillars+rings"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace saga::world
+
+namespace saga::world {
+namespace {
+
+// Before 2026-12-16: a density of 1e30 overflowed int, a wide surround band had no packing
+// limit (millions of pillars, a hang), a region of 1e300 m overflowed the spacing grid's cells.
+TEST(Generators, AbsurdSizesAreRefusedBeforeTheyOverflowOrHang) {
+  const auto message = [](const PillarsConfig& c) { return saga::testing::error_message([&] { generate_pillars(c, 1); }); };
+  PillarsConfig c;
+  c.density_per_m2 = 1e30;
+  EXPECT_NE(message(c).find("asks for"), std::string::npos) << message(c);
+  c = {};
+  c.min_center_spacing = 0.0;
+  c.density_per_m2 = 0.5;
+  c.surround_m = 1e5;  // the band alone would need 2e10 pillars
+  EXPECT_NE(message(c).find("pillars of the surrounding band"), std::string::npos) << message(c);
+  c = {};
+  c.x_max = 1e300;
+  EXPECT_NE(message(c).find("beyond"), std::string::npos) << message(c);
+  ForestConfig f;
+  f.density_per_m2 = 1e12;
+  EXPECT_NE(saga::testing::error_message([&] { generate_forest(f, 1); }).find("asks for"), std::string::npos);
 }
 
 }  // namespace

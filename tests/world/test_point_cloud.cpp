@@ -13,6 +13,7 @@
 #include "saga/world/geometric_world.hpp"
 #include "saga/world/point_cloud_io.hpp"
 #include "saga/world/point_cloud_world.hpp"
+#include "support/error_message.hpp"
 
 namespace saga::world {
 namespace {
@@ -188,6 +189,24 @@ TEST(PointCloudWorld, DepthFromSurfacePointsMatchesTheExactMap) {
   EXPECT_LT(err[err.size() * 9 / 10], 0.2);  // larger errors only where voxels widen silhouettes
   EXPECT_THROW(PointCloudWorld(PointCloud{}, 0.1, true), Error);
   EXPECT_THROW(PointCloudWorld(random_cloud(1, 10), 0.0, true), Error);
+}
+
+}  // namespace
+}  // namespace saga::world
+
+namespace saga::world {
+namespace {
+
+// Before 2026-12-16 the voxel grid's size was computed in int: one stray far point or a tiny
+// voxel wrote out of bounds (AddressSanitizer). Now the size is computed in double and bounded.
+TEST(PointCloudWorld, AFarPointOrATinyVoxelIsRefusedNotOverflowed) {
+  PointCloud far{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1e30f, 1e30f, 1e30f)};
+  EXPECT_NE(saga::testing::error_message([&] { PointCloudWorld(far, 0.1); }).find("use a coarser voxel size"),
+            std::string::npos);
+  PointCloud near{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(10, 10, 2)};
+  EXPECT_NE(saga::testing::error_message([&] { PointCloudWorld(near, 1e-6); }).find("use a coarser voxel size"),
+            std::string::npos);
+  EXPECT_NO_THROW(PointCloudWorld(near, 0.1));
 }
 
 }  // namespace

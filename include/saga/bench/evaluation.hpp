@@ -21,6 +21,12 @@ struct EvalConfig {
   std::uint64_t seed = 1000;   // episode e flies the pillar map of seed + e
   int threads = 0;             // 0 = all cores
   int shard_index = 0, shard_count = 1;  // this run does the episodes with index % count == shard
+  // Resumable runs: when set, every flown episode is appended to this JSONL file as it ends, and
+  // the episodes a journal of the same `journal_identity` already holds are taken from it, not
+  // flown again (a run killed at any point, even by kill -9, continues where it stopped). A
+  // journal of another identity is refused.
+  std::string journal_path;
+  std::string journal_identity;
 };
 
 struct EpisodeRecord {

@@ -4,7 +4,9 @@
 // the file and key of any bad or unknown value.
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "saga/core/anchor_lattice.hpp"
@@ -19,6 +21,9 @@ class Config {
   // Throws saga::Error naming the file when it is missing or not valid YAML.
   static Config load(const std::string& path);
   static Config from_string(const std::string& yaml_text, const std::string& source_name);
+
+  // The top-level section names a file or --set may use; any other is refused by name.
+  static const std::vector<std::string>& sections();
 
   // Overlays another file's keys (maps merge recursively, scalars and lists replace).
   void merge(const Config& other);
@@ -51,6 +56,17 @@ class SectionReader {
     } catch (const YAML::Exception&) {
       throw error(context_, ".", key, ": cannot read value '", YAML::Dump(v), "' as the expected type");
     }
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(value)) throw error(context_, ".", key, ": ", value, " is not a finite number");
+    }
+    return *this;
+  }
+  // As above, and the value must lie in [lo, hi]: the error names the key and the range.
+  template <typename T>
+  SectionReader& field(const char* key, T& value, T lo, T hi) {
+    field(key, value);
+    if (!(value >= lo && value <= hi))
+      throw error(context_, ".", key, ": ", value, " is out of range [", lo, ", ", hi, "]");
     return *this;
   }
   void finish() const;

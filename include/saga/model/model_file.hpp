@@ -19,4 +19,9 @@ void save_model(PlannerNet& net, const std::string& path, const std::string& met
 // format version; `make_hint` is appended to the missing-file message (the command that makes one).
 LoadedModel load_model(const std::string& path, const std::string& make_hint = "");
 
+// Loads `archive` into `net` and checks what LibTorch does not: every parameter and buffer keeps
+// the shape the architecture gives it (InputArchive would silently take another) and holds
+// finite values. Throws saga::Error naming `what` and the first bad tensor.
+void load_weights_checked(PlannerNet& net, torch::serialize::InputArchive& archive, const std::string& what);
+
 }  // namespace saga::model

@@ -15,7 +15,9 @@
 
 namespace saga::plan {
 
-enum class PlanStatus { kOk, kNoFeasibleCandidate };
+// kPlannerError: the planner itself failed (a network that output NaN or inf): not a scene
+// without a way, and an episode that meets it ends with the outcome planner_error.
+enum class PlanStatus { kOk, kNoFeasibleCandidate, kPlannerError };
 std::string to_string(PlanStatus s);
 
 struct PlanRequest {
@@ -57,6 +59,7 @@ Candidate manoeuvre(PlanSource source, const Trajectory& trajectory);
 
 struct PlanResult {
   PlanStatus status = PlanStatus::kOk;
+  std::string error;                 // what failed, for kPlannerError
   int chosen = -1;                   // index into candidates
   std::vector<Candidate> candidates; // every anchor's candidate
   double latency_ms = 0.0;           // the whole planning step

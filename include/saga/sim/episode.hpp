@@ -20,8 +20,12 @@
 
 namespace saga::sim {
 
-enum class EpisodeOutcome { kSuccess, kCollision, kTimeout, kLeftMap };
+// kPlannerError: the planner failed (plan::PlanStatus::kPlannerError); the episode ends there.
+enum class EpisodeOutcome { kSuccess, kCollision, kTimeout, kLeftMap, kPlannerError };
 std::string to_string(EpisodeOutcome o);
+
+// The flight speeds the simulator and the benchmark accept (m/s).
+constexpr double kMinFlightSpeedMps = 0.5, kMaxFlightSpeedMps = 20.0;
 
 struct EpisodeConfig {
   double max_speed_mps = 4.0;        // the tested speed (nominal flight time = route / speed)
@@ -45,7 +49,7 @@ struct EpisodeConfig {
   bool depth_noise = false;
   std::uint64_t noise_seed = 0;
 
-  void validate() const;
+  void validate() const;  // throws saga::Error naming the key (as episode.KEY) and its range
 };
 
 EpisodeConfig read_episode_config(const Config& config);
@@ -55,6 +59,7 @@ struct EpisodeResult {
   double end_time_s = 0.0;
   int plans = 0;
   int failed_plans = 0;
+  std::string error;              // the planner's message, for kPlannerError
   std::vector<TracePoint> trace;  // at the control rate
   FlightMetrics metrics;
 };

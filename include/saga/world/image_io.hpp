@@ -1,6 +1,7 @@
 #pragma once
 // Pictures: 16-bit depth PNGs in millimetres (ROS 16UC1: 0 = no measurement), colour previews,
 // and the top view of a map.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,8 @@ namespace saga::world {
 void write_depth_png_mm(const DepthImage& image, const std::string& path);
 // The same PNG in memory (datasets store many of them); compression 0-9.
 std::string encode_depth_png_mm(const DepthImage& image, int compression = 3);
+// Images larger than this a side are refused from the PNG header, before decoding.
+constexpr std::uint32_t kMaxDepthImageSide = 8192;
 DepthImage decode_depth_png_mm(const char* png, std::size_t size, const std::string& what);
 // Reads a 16UC1 PNG (millimetres) back; 0 becomes kNoHit. Throws on a missing or 8-bit file.
 DepthImage read_depth_png_mm(const std::string& path);

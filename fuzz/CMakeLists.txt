@@ -1,0 +1,20 @@
+# libFuzzer targets, one per loader, built with ASan and UBSan (SAGA_BUILD_FUZZERS; clang).
+# scripts/fuzz.sh runs them on their corpora under fuzz/corpus/NAME.
+function(saga_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
+
+saga_fuzzer(fuzz_pcd saga::world)
+saga_fuzzer(fuzz_ply saga::world)
+saga_fuzzer(fuzz_map_yaml saga::world)
+saga_fuzzer(fuzz_depth_png saga::world)
+saga_fuzzer(fuzz_config saga::world saga::mapping saga::plan saga::sim)
+saga_fuzzer(fuzz_episodes saga::bench)
+if(SAGA_WITH_TORCH)
+  saga_fuzzer(fuzz_model_file saga::model)
+  saga_fuzzer(fuzz_checkpoint saga::train)
+  saga_fuzzer(fuzz_dataset_manifest saga::train)
+endif()

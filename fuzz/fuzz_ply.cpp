@@ -1,0 +1,12 @@
+// PLY (ascii, binary little and big endian) into a point-cloud world.
+#include "fuzz_support.hpp"
+#include "saga/world/point_cloud_io.hpp"
+#include "saga/world/point_cloud_world.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string path = saga::fuzz::write_scratch(data, size, ".ply");
+  return saga::fuzz::expect_only_saga_errors([&] {
+    saga::world::PointCloud cloud = saga::world::read_ply(path);
+    if (!cloud.empty()) saga::world::PointCloudWorld world(std::move(cloud), 0.5);
+  });
+}

@@ -1,0 +1,138 @@
+#!/usr/bin/env bash
+# Bad input as a hostile but realistic user gives it (issue 20's classes): each must end in a
+# clear error naming what was wrong (never a signal, a hang, a backtrace or "unexpected error"),
+# or, where the input is valid (an empty shard), in complete outputs. Then a saga eval killed by
+# kill -9 and run again must end with the results of an uninterrupted run.
+# Usage: hostile_test.sh SAGA_EXECUTABLE MODELS_DIR WORK_DIR
+set -uo pipefail
+saga=$1
+models=$2
+work=$3
+rm -rf "$work"
+mkdir -p "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# refused EXPECTED ARGS...: a non-zero exit below 128 (no signal), EXPECTED in stderr, no backtrace.
+refused() {
+  local expected=$1
+  shift
+  timeout 60 "$saga" "$@" > "$work/out" 2> "$work/err"
+  local rc=$?
+  [ $rc -ne 0 ] || fail "saga $* should have failed; it printed: $(head -c 400 "$work/out")"
+  [ $rc -lt 124 ] || fail "saga $* ended by a signal or timeout (exit $rc): $(tail -c 400 "$work/err")"
+  grep -qF -- "$expected" "$work/err" || fail "saga $*: expected '$expected' in: $(tail -c 600 "$work/err")"
+  if grep -qE "unexpected error|Exception raised from|frame #" "$work/err"; then
+    fail "saga $*: a raw error: $(tail -c 600 "$work/err")"
+  fi
+}
+ok() {
+  timeout 300 "$saga" "$@" > "$work/out" 2> "$work/err" || fail "saga $* failed ($?): $(tail -c 600 "$work/err")"
+}
+json_ok() {  # the file parses as strict JSON (no NaN, no inf)
+  python3 -c 'import json,sys; json.load(open(sys.argv[1]), parse_constant=lambda c: sys.exit("non-finite "+c))' "$1" \
+    || fail "$1 is not strict JSON: $(head -c 400 "$1")"
+}
+
+# --- 2. Empty work: more shards than episodes, then a merge with an empty shard ---------------
+eval_small=(eval --models-dir "$models" --planners saga --speeds 2 --episodes 1 --threads 1)
+ok "${eval_small[@]}" --shard 3/4 --out "$work/empty"
+for f in episodes.jsonl results.csv table.md success_rate.png command.txt config.yaml; do
+  [ -f "$work/empty/$f" ] || fail "an empty shard did not write $f"
+done
+[ ! -s "$work/empty/episodes.jsonl" ] || fail "an empty shard wrote episodes"
+grep -q "No episodes" "$work/empty/table.md" || fail "empty table: $(cat "$work/empty/table.md")"
+ok "${eval_small[@]}" --shard 0/4 --out "$work/full"
+ok eval merge --out "$work/merged" "$work/empty" "$work/full"
+[ "$(wc -l < "$work/merged/episodes.jsonl")" = 1 ] || fail "merge of an empty and a full shard"
+ok eval merge --out "$work/merged_empty" "$work/empty"
+[ -f "$work/merged_empty/success_rate.png" ] || fail "merge of an empty shard wrote no figure"
+
+# --- 3. Values that divide or never end --------------------------------------------------------
+refused "not in range" demo --speed 0.01 --out "$work/demo"
+refused "episode.max_speed_mps (the tested speed): 0.01 is out of range [0.5, 20]" \
+  eval --models-dir "$models" --planners saga --speeds 0.01 --episodes 1 --out "$work/slow"
+refused "not in range" eval --models-dir "$models" --planners saga --episodes -3 --out "$work/neg"
+refused "train.log_every_steps: 0 is out of range" train --data "$work/none" --out "$work/run" --set train.log_every_steps=0
+refused "not in range" train --data "$work/none" --out "$work/run" --epochs -1
+refused "not in range" train --data "$work/none" --out "$work/run" --batch 0
+refused "asks for" map --generator pillars --seed 1 --out "$work/m.yaml" --set pillars.density_per_m2=1e30
+refused "asks for" map --generator pillars --seed 1 --out "$work/m.yaml" --set pillars.surround_m=100000
+refused "is not a finite number" map --generator pillars --seed 1 --out "$work/m.yaml" --set pillars.density_per_m2=.nan
+refused "not in range" render --map "$work/none.pcd" --pose 0,0,1,0 --out "$work/d.png" --voxel 0
+
+# --- 4. Config typos ---------------------------------------------------------------------------
+refused "unknown section 'camrea'" map --generator pillars --seed 1 --out "$work/m.yaml" --set camrea.width=3
+printf 'pilars:\n  density_per_m2: 0.1\n' > "$work/typo.yaml"
+refused "unknown section 'pilars'" map --generator pillars --seed 1 --out "$work/m.yaml" --config "$work/typo.yaml"
+refused "is a folder" map --generator pillars --seed 1 --out "$work/m.yaml" --config "$work"
+refused "unknown key 'widht'" render --map "$work/none.yaml" --pose 0,0,1,0 --out "$work/d.png" --set camera.widht=3
+
+# --- 5. Output paths ---------------------------------------------------------------------------
+refused "give --out" map --generator pillars --seed 1 --out ""
+refused "--out DIR is required" eval --models-dir "$models" --planners saga --episodes 1 --out ""
+mkfifo "$work/fifo.yaml"
+refused "fifo.yaml" map --generator pillars --seed 1 --out "$work/fifo.yaml"
+[ -p "$work/fifo.yaml" ] || fail "the FIFO was replaced"
+mkdir -p "$work/adir.yaml"
+refused "adir.yaml" map --generator pillars --seed 1 --out "$work/adir.yaml"
+touch "$work/afile"
+refused "afile" "${eval_small[@]}" --out "$work/afile/sub"
+
+# --- 6. Invalid output: strict JSON, architectures named truthfully ----------------------------
+ok map --generator pillars --seed 7 --out "$work/a.yaml"
+ok render --map "$work/a.yaml" --pose -35,0,1.5,0 --out "$work/d.png"
+ok plan --model "$models/saga.pt" --depth "$work/d.png" --goal 10,0,0 --state 1e300,0,0,0,0,1e300
+cp "$work/out" "$work/plan.json"
+json_ok "$work/plan.json"
+ok plan --model "$models/saga.pt" --depth "$work/d.png" --goal 10,0,0 --as-flown
+cp "$work/out" "$work/plan_flown.json"
+json_ok "$work/plan_flown.json"
+mkdir -p "$work/models"
+cp "$models/saga.pt" "$work/models/yopo.pt"
+refused "holds a saga network, not yopo" eval --models-dir "$work/models" --planners yopo --speeds 2 --episodes 1 --out "$work/x"
+
+# --- 7. Raw errors: broken files of every kind -------------------------------------------------
+head -c 100000 "$models/saga.pt" > "$work/truncated.pt"
+refused "truncated.pt" plan --model "$work/truncated.pt" --depth "$work/d.png" --goal 10,0,0
+printf 'not a png' > "$work/bad.png"
+refused "bad.png" plan --model "$models/saga.pt" --depth "$work/bad.png" --goal 10,0,0
+# A PNG header that claims 100000 x 100000 pixels (the rest is missing).
+python3 -c '
+import struct, sys, zlib
+ihdr = struct.pack(">IIBBBBB", 100000, 100000, 16, 0, 0, 0, 0)
+chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+open(sys.argv[1], "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IEND", b""))' "$work/huge.png"
+refused "huge.png" plan --model "$models/saga.pt" --depth "$work/huge.png" --goal 10,0,0
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 0 0\n1e30 1e30 1e30\n' > "$work/far.pcd"
+refused "use a coarser voxel size" render --map "$work/far.pcd" --pose 0,0,1,0 --out "$work/d2.png"
+
+# --- A run killed by kill -9 and run again ends with the results of an uninterrupted run -------
+resume=(eval --models-dir "$models" --planners saga,saga+check --speeds 2,3 --episodes 4 --seed 500 --threads 1)
+ok "${resume[@]}" --out "$work/straight"
+timeout 600 "$saga" "${resume[@]}" --out "$work/killed" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do  # until three episodes are journalled
+  [ -f "$work/killed/episodes.partial.jsonl" ] && [ "$(wc -l < "$work/killed/episodes.partial.jsonl")" -ge 4 ] && break
+  sleep 0.1
+done
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+held=$(($(wc -l < "$work/killed/episodes.partial.jsonl") - 1))
+[ "$held" -ge 1 ] && [ "$held" -lt 16 ] || fail "the journal held $held episodes when killed"
+ok "${resume[@]}" --out "$work/killed"
+grep -q "resuming" "$work/err" || fail "the second run did not resume: $(cat "$work/err")"
+[ ! -f "$work/killed/episodes.partial.jsonl" ] || fail "the journal was left behind"
+cmp -s "$work/straight/table.md" "$work/killed/table.md" || {
+  # Latency and wall time differ between runs; every flight must not.
+  python3 - "$work/straight/episodes.jsonl" "$work/killed/episodes.jsonl" <<'PY' || fail "resumed results differ"
+import json, sys
+a, b = ([json.loads(l) for l in open(p)] for p in sys.argv[1:3])
+drop = lambda r: {k: v for k, v in r.items() if k not in ("wall_s", "latency_ms")}
+sys.exit(0 if [drop(r) for r in a] == [drop(r) for r in b] else "episodes differ")
+PY
+}
+# A journal of another command is refused, not mixed in.
+mkdir -p "$work/other"
+printf '{"saga_eval_journal":1,"identity":"something else"}\n' > "$work/other/episodes.partial.jsonl"
+refused "journal of another evaluation" "${resume[@]}" --out "$work/other"
+echo "hostile input: all refused by name; resume after kill -9 gave the same results"
