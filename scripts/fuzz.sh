@@ -43,7 +43,7 @@ run_one() {
 export -f run_one
 export out
 
-printf '%-18s %7s %18s %14s %12s\n' target time executions corpus findings
+printf '%-18s %7s %18s %14s %12s\n' target time executions corpus findings >&2
 printf '%s\n' "${targets[@]}" | xargs -P "${FUZZ_JOBS:-1}" -I{} bash -c 'run_one {} '"$seconds" | tee "$out/summary.txt"
 
 if [ "${FUZZ_MERGE:-0}" = 1 ]; then

@@ -14,9 +14,11 @@ void ArrivalOptions::validate() const {
     throw error("arrival.clearance_m must be >= 0, got ", clearance_m);
   if (!(blind_radius_m >= 0) || !std::isfinite(blind_radius_m))
     throw error("arrival.blind_radius_m must be >= 0, got ", blind_radius_m);
-  if (!(duration_step_s > 0) || !(max_duration_s >= duration_step_s) || !std::isfinite(max_duration_s))
-    throw error("arrival: duration_step_s must be > 0 and max_duration_s >= it, got ", duration_step_s, " and ",
-                max_duration_s);
+  // The search tries max / step durations: a step of 1e-9 s was 2e10 of them (a hang).
+  if (!(duration_step_s >= 1e-3 && duration_step_s <= 1.0))
+    throw error("arrival.duration_step_s: ", duration_step_s, " is out of range [0.001, 1] s");
+  if (!(max_duration_s >= duration_step_s && max_duration_s <= 600.0))
+    throw error("arrival.max_duration_s: ", max_duration_s, " is out of range [duration_step_s, 600] s");
 }
 
 ArrivalOptions read_arrival_options(const Config& config) {

@@ -26,9 +26,14 @@ GeometricWorld::GeometricWorld(MapSpec spec, const GridIndexConfig& index) : spe
   }
   x0_ = extent.min.x();
   y0_ = extent.min.y();
-  nx_ = std::max(1, static_cast<int>(std::ceil((extent.max.x() - x0_) / cell_)));
-  ny_ = std::max(1, static_cast<int>(std::ceil((extent.max.y() - y0_) / cell_)));
-  if (static_cast<double>(nx_) * ny_ > 5e7) throw error("map extent too large for a ", cell_, " m grid index");
+  // The cell counts in double first: an obstacle 1e17 m away must be refused, not overflow int.
+  const double nx = std::max(1.0, std::ceil((extent.max.x() - x0_) / cell_));
+  const double ny = std::max(1.0, std::ceil((extent.max.y() - y0_) / cell_));
+  if (!(nx * ny <= 5e7))
+    throw error("map extent ", extent.max.x() - x0_, " x ", extent.max.y() - y0_, " m (obstacles included) is too large for a ",
+                cell_, " m grid index (at most 5e7 cells)");
+  nx_ = static_cast<int>(nx);
+  ny_ = static_cast<int>(ny);
 
   // Counting sort into compressed rows.
   std::vector<int> counts(static_cast<size_t>(nx_) * ny_ + 1, 0);
@@ -47,9 +52,17 @@ GeometricWorld::GeometricWorld(MapSpec spec, const GridIndexConfig& index) : spe
   }
 }
 
+namespace {
+// The grid cell of a coordinate, clamped to [0, n) before it becomes an int (a point 1e12 m away
+// has no int cell).
+int clamped_cell(double v, double origin, double cell, int n) {
+  return static_cast<int>(std::clamp(std::floor((v - origin) / cell), 0.0, static_cast<double>(n - 1)));
+}
+}  // namespace
+
 GeometricWorld::CellRange GeometricWorld::cells_of(const Aabb& b) const {
-  auto ci = [&](double x) { return std::clamp(static_cast<int>(std::floor((x - x0_) / cell_)), 0, nx_ - 1); };
-  auto cj = [&](double y) { return std::clamp(static_cast<int>(std::floor((y - y0_) / cell_)), 0, ny_ - 1); };
+  auto ci = [&](double x) { return clamped_cell(x, x0_, cell_, nx_); };
+  auto cj = [&](double y) { return clamped_cell(y, y0_, cell_, ny_); };
   return {ci(b.min.x()), ci(b.max.x()), cj(b.min.y()), cj(b.max.y())};
 }
 
@@ -58,8 +71,14 @@ double GeometricWorld::distance(const Vec3& p) const { return nearest_obstacle(p
 double GeometricWorld::obstacle_distance(const Vec3& p) const { return nearest_obstacle(p, kInf); }
 
 double GeometricWorld::nearest_obstacle(const Vec3& p, double best) const {
-  const int ci = static_cast<int>(std::floor((p.x() - x0_) / cell_));
-  const int cj = static_cast<int>(std::floor((p.y() - y0_) / cell_));
+  const double fi = std::floor((p.x() - x0_) / cell_), fj = std::floor((p.y() - y0_) / cell_);
+  if (!(fi >= 0 && fi < nx_ && fj >= 0 && fj < ny_)) {
+    // Outside the grid the rings would grow with the distance (a point 1e6 cells away, a hang):
+    // every obstacle instead. The minimum is the same.
+    for (const auto& o : spec_.obstacles) best = std::min(best, world::signed_distance(o, p));
+    return best;
+  }
+  const int ci = static_cast<int>(fi), cj = static_cast<int>(fj);
   const int kmax = std::max({std::abs(ci), std::abs(ci - (nx_ - 1)), std::abs(cj), std::abs(cj - (ny_ - 1))});
   auto visit = [&](int i, int j) {
     if (i < 0 || j < 0 || i >= nx_ || j >= ny_) return;
@@ -104,8 +123,8 @@ std::optional<double> GeometricWorld::raycast(const Vec3& o, const Vec3& d, doub
   if (!span) return hit ? std::optional<double>(best) : std::nullopt;
   const double t_end = span->second;
   const Vec3 start = o + span->first * d;
-  int i = std::clamp(static_cast<int>(std::floor((start.x() - x0_) / cell_)), 0, nx_ - 1);
-  int j = std::clamp(static_cast<int>(std::floor((start.y() - y0_) / cell_)), 0, ny_ - 1);
+  int i = clamped_cell(start.x(), x0_, cell_, nx_);
+  int j = clamped_cell(start.y(), y0_, cell_, ny_);
   const int step_i = d.x() > 0 ? 1 : -1, step_j = d.y() > 0 ? 1 : -1;
   const double dtx = std::abs(d.x()) > 0 ? cell_ / std::abs(d.x()) : kInf;
   const double dty = std::abs(d.y()) > 0 ? cell_ / std::abs(d.y()) : kInf;

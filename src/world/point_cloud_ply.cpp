@@ -70,6 +70,7 @@ PointCloud read_ply(const std::string& path) {
       } catch (const std::logic_error&) {
         throw error("PLY file '", path, "': bad element count in '", line, "'");
       }
+      if (e.count < 0) throw error("PLY file '", path, "': negative element count in '", line, "'");
       elements.push_back(e);
     } else if (tok[0] == "property" && !elements.empty()) {
       if (tok.size() == 3) elements.back().props.push_back({tok[2], tok[1], ""});
@@ -92,6 +93,11 @@ PointCloud read_ply(const std::string& path) {
     if (is_vertex)
       for (int k = 0; k < 3; ++k)
         if (xyz[k] < 0) throw error("PLY file '", path, "': vertex element has no scalar property '", "xyz"[k], "'");
+    // Every item takes at least one byte (a line, or a property): a count beyond the bytes left
+    // is a lie, refused before a loop of 1e18 items; items of no property hold nothing to read.
+    if (e.count > static_cast<long long>(data.size() - pos))
+      throw error("PLY file '", path, "': element '", e.name, "' claims ", e.count, " items, more than the file holds");
+    if (e.props.empty() && format != "ascii") continue;
     for (long long i = 0; i < e.count; ++i) {
       double v[3] = {0, 0, 0};
       if (format == "ascii") {
@@ -118,10 +124,14 @@ PointCloud read_ply(const std::string& path) {
           if (!prop.count_type.empty()) {
             const int cs = ply_size(prop.count_type, path);
             if (pos + cs > data.size()) throw error("PLY file '", path, "': truncated in element '", e.name, "'");
-            const auto n = static_cast<long long>(read_scalar(reinterpret_cast<const unsigned char*>(data.data() + pos), ply_kind(prop.count_type), cs, swap));
+            // The list's length bounded by the data before it becomes an integer (a wrong byte
+            // order reads 2^60 here, and a double beyond long long has no integer).
+            const double n = read_scalar(reinterpret_cast<const unsigned char*>(data.data() + pos), ply_kind(prop.count_type), cs, swap);
             pos += static_cast<size_t>(cs);
-            const size_t skip = static_cast<size_t>(n) * ply_size(prop.type, path);
-            if (n < 0 || pos + skip > data.size()) throw error("PLY file '", path, "': truncated in element '", e.name, "'");
+            if (!(n >= 0.0 && n <= static_cast<double>(data.size() - pos)))
+              throw error("PLY file '", path, "': a list of ", n, " items in element '", e.name, "' overruns the file");
+            const size_t skip = static_cast<size_t>(n) * static_cast<size_t>(ply_size(prop.type, path));
+            if (pos + skip > data.size()) throw error("PLY file '", path, "': truncated in element '", e.name, "'");
             pos += skip;
             continue;
           }

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
@@ -91,6 +92,20 @@ TEST(GeometricWorld, DefaultPillarMapRendersLikePerRay) {
     }
   }
   EXPECT_GT(hits, static_cast<int>(fast.size() / 2));
+}
+
+// Found by fuzz_map_yaml (2026-12-16): an obstacle 1e17 m away overflowed the grid's int size,
+// and a query far outside the grid searched rings that grow with the distance.
+TEST(GeometricWorld, FarObstaclesAreRefusedAndFarQueriesStayExact) {
+  MapSpec spec = testing::mixed_map(1);
+  spec.obstacles.push_back(Cylinder{Vec3(5e17, 0, 0), Vec3(5e17, 0, 3), 0.5});
+  EXPECT_THROW(GeometricWorld{spec}, Error);
+  const GeometricWorld w(testing::mixed_map(1));
+  for (const Vec3& p : {Vec3(1e12, -3e11, 2), Vec3(-4e6, 0, 1), Vec3(0, 1e300, 1)}) {
+    EXPECT_DOUBLE_EQ(w.distance(p), w.distance_brute_force(p)) << p.transpose();
+    EXPECT_DOUBLE_EQ(w.obstacle_distance(p), w.obstacle_distance_brute_force(p)) << p.transpose();
+  }
+  EXPECT_FALSE(w.raycast(Vec3(1e12, 0, 1), Vec3(1, 0, 0), 50.0).has_value());
 }
 
 }  // namespace

@@ -209,5 +209,24 @@ TEST(PointCloudWorld, AFarPointOrATinyVoxelIsRefusedNotOverflowed) {
   EXPECT_NO_THROW(PointCloudWorld(near, 0.1));
 }
 
+// Found by fuzz_ply (2026-12-16): a binary element of no properties and a count of 4e17 looped
+// over nothing for hours; list lengths read with the wrong byte order reached 2^60.
+TEST(PointCloudIo, PlyCountsBeyondTheFileAreRefused) {
+  const std::string dir = saga::testing::temp_dir("ply_counts");
+  const auto message = [&](const std::string& bytes) {
+    std::ofstream(dir + "/x.ply", std::ios::binary) << bytes;
+    return saga::testing::error_message([&] { read_ply(dir + "/x.ply"); });
+  };
+  const std::string vertex = "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n";
+  EXPECT_NE(message("ply\nformat binary_little_endian 1.0\nelement empty 400000000000000000\n" + vertex +
+                    "end_header\n" + std::string(12, '\0'))
+                .find("claims 400000000000000000 items, more than the file holds"),
+            std::string::npos);
+  std::string list_first = "ply\nformat binary_big_endian 1.0\nelement face 1\nproperty list uint int idx\n" + vertex +
+                           "end_header\n";
+  list_first += std::string("\x7f\xff\xff\xff", 4) + std::string(12, '\0');
+  EXPECT_NE(message(list_first).find("overruns the file"), std::string::npos) << message(list_first);
+}
+
 }  // namespace
 }  // namespace saga::world

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# The soak of issue 20: closed-loop episodes of every planner at 2-6 m/s, both clutter densities,
+# with and without depth and odometry noise, in four shards (one saga eval process each). While a
+# shard runs, its resident memory is sampled against the episodes it has journalled (rss.csv);
+# afterwards every output is searched for NaN and inf. The maps are the benchmark's pillar fields
+# at half length (40 m, a 34 m route), so that 5,000 episodes fit a session. Usage:
+#   scripts/soak.sh OUT [MAPS_PER_SHARD=25] [THREADS=1]     (25 maps x 10 planners x 5 speeds x 4 = 5,000)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:?usage: scripts/soak.sh OUT [MAPS_PER_SHARD] [THREADS]}
+maps=${2:-25}
+threads=${3:-1}
+saga=${SAGA:-build/apps/saga/saga}
+planners=saga,saga-noppe,yopo,ego-planner,fast-planner,expert,saga+oracle,saga+check,saga-noppe+check,yopo+check
+noise=(--set episode.depth_noise=true --set episode.plan_from_odometry=true
+       --set episode.odometry_position_sigma_m=0.05 --set episode.odometry_velocity_sigma_mps=0.1)
+mkdir -p "$out"
+summary="$out/summary.md"
+printf '| shard | density /m^2 | noise | episodes | wall s | outcomes | peak RSS MB at each 250 episodes | NaN/inf in outputs |\n|---|---|---|---:|---:|---|---|---:|\n' > "$summary"
+
+shard() {  # NAME SEED DENSITY NOISE(0/1)
+  local name=$1 seed=$2 density=$3 noisy=$4 dir="$out/$1"
+  local args=(eval --planners "$planners" --speeds 2,3,4,5,6 --episodes "$maps" --seed "$seed" --threads "$threads"
+              --out "$dir" --set "pillars.density_per_m2=$density" --set "episode.noise_seed=$seed"
+              --set pillars.x_min=-20 --set pillars.x_max=20 --set pillars.start_x=-17 --set pillars.goal_x=17)
+  [ "$noisy" = 1 ] && args+=("${noise[@]}")
+  mkdir -p "$dir"
+  local t0=$SECONDS
+  "$saga" "${args[@]}" > "$dir/stdout.txt" 2> "$dir/stderr.txt" &
+  local pid=$!
+  echo "episodes,rss_kb,hwm_kb" > "$dir/rss.csv"
+  while kill -0 $pid 2>/dev/null; do
+    local rss hwm n=0
+    rss=$(awk '/^VmRSS/ {print $2}' /proc/$pid/status 2>/dev/null || true)
+    hwm=$(awk '/^VmHWM/ {print $2}' /proc/$pid/status 2>/dev/null || true)
+    [ -f "$dir/episodes.partial.jsonl" ] && n=$(($(wc -l < "$dir/episodes.partial.jsonl") - 1))
+    [ -n "$rss" ] && echo "$n,$rss,$hwm" >> "$dir/rss.csv"
+    sleep 5
+  done
+  wait $pid || { echo "soak: shard $name failed: $(tail -3 "$dir/stderr.txt")"; return 1; }
+  local wall=$((SECONDS - t0))
+  python3 - "$dir" "$name" "$density" "$noisy" "$wall" >> "$summary" <<'PY'
+import csv, json, re, sys, collections, pathlib
+d, name, density, noisy, wall = sys.argv[1:]
+d = pathlib.Path(d)
+recs = [json.loads(l) for l in open(d / "episodes.jsonl")]
+outcomes = collections.Counter(r["outcome"] for r in recs)
+rows = list(csv.DictReader(open(d / "rss.csv")))
+marks = []
+for k in range(250, len(recs) + 1, 250):
+    seen = [int(r["hwm_kb"]) for r in rows if int(r["episodes"]) <= k]
+    if seen: marks.append(f"{k}: {max(seen) / 1024:.0f}")
+bad = 0
+for f in ["episodes.jsonl", "results.csv", "table.md", "stdout.txt"]:
+    bad += len(re.findall(r"\b-?(nan|inf)\b", (d / f).read_text(), re.I))
+print(f"| {name} | {density} | {'depth + odometry' if noisy == '1' else 'none'} | {len(recs)} | {wall} | "
+      + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())) + f" | {'; '.join(marks)} | {bad} |")
+PY
+}
+
+shard sparse 20000 0.0625 0
+shard dense 30000 0.125 0
+shard sparse-noisy 40000 0.0625 1
+shard dense-noisy 50000 0.125 1
+cat "$summary"
