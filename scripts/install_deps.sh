@@ -9,7 +9,7 @@ packages=(
   libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   # scripts/sanitize.sh and scripts/fuzz.sh: ASan, UBSan and libFuzzer
   clang libclang-rt-14-dev libfuzzer-14-dev
-  libtorch-dev libgloo-dev
+  libtorch-dev libgloo-dev zlib1g-dev
   # LibTorch calls the system BLAS: without OpenBLAS it gets the reference BLAS, ~27x slower.
   libopenblas0-openmp
 )

@@ -59,7 +59,8 @@ if(SAGA_WITH_TORCH)
     model/model_file.cpp
     model/networks.cpp
   )
-  target_link_libraries(saga_model PUBLIC saga_core ${TORCH_LIBRARIES})
+  find_package(ZLIB REQUIRED)  # the CRC-32 of model files and checkpoints (model_file.cpp)
+  target_link_libraries(saga_model PUBLIC saga_core ${TORCH_LIBRARIES} PRIVATE ZLIB::ZLIB)
   target_include_directories(saga_model SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 endif()
 

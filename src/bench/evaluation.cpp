@@ -197,6 +197,17 @@ double number_at(const nlohmann::json& j, const char* key) {
   return it->get<double>();
 }
 
+// A non-negative integer field up to `hi`. nlohmann converts a float or a negative number to an
+// unsigned type unchecked (undefined behaviour, found by fuzz_episodes): only JSON's unsigned
+// integers are taken.
+std::uint64_t count_at(const nlohmann::json& j, const char* key, std::uint64_t hi) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw error("episode record lacks '", key, "'");
+  if (!it->is_number_unsigned() || it->get<std::uint64_t>() > hi)
+    throw error("episode record: '", key, "' is ", it->dump(), ", not an integer in [0, ", hi, "]");
+  return it->get<std::uint64_t>();
+}
+
 }  // namespace
 
 std::string to_json_line(const EpisodeRecord& r) {
@@ -232,8 +243,8 @@ EpisodeRecord from_json_line(const std::string& line) {
     EpisodeRecord r;
     r.planner = j.at("planner").get<std::string>();
     r.speed = number_at(j, "speed");
-    r.episode = j.at("episode").get<int>();
-    r.map_seed = j.at("map_seed").get<std::uint64_t>();
+    r.episode = static_cast<int>(count_at(j, "episode", 1000000));
+    r.map_seed = count_at(j, "map_seed", UINT64_MAX);
     const std::string o = j.at("outcome").get<std::string>();
     bool known = false;
     for (auto oc : {sim::EpisodeOutcome::kSuccess, sim::EpisodeOutcome::kCollision, sim::EpisodeOutcome::kTimeout,
@@ -249,7 +260,7 @@ EpisodeRecord from_json_line(const std::string& line) {
     r.metrics.max_speed_mps = number_at(j, "max_speed_mps");
     // Added later: records written before it read as NaN.
     r.metrics.anchor_switch_rate = j.contains("anchor_switch_rate") ? number_at(j, "anchor_switch_rate") : std::nan("");
-    r.plans = j.at("plans").get<int>();
+    r.plans = static_cast<int>(count_at(j, "plans", INT32_MAX));
     r.sim_time_s = number_at(j, "sim_time_s");
     r.wall_s = number_at(j, "wall_s");
     for (const auto& p : j.at("path")) {

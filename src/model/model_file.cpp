@@ -2,10 +2,15 @@
 
 #include <unistd.h>
 
+#include <zlib.h>
+
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 
 #include "saga/core/error.hpp"
+#include "saga/core/file_io.hpp"
 
 namespace saga::model {
 
@@ -36,7 +41,47 @@ void save_model(PlannerNet& net, const std::string& path, const std::string& met
 
 namespace {
 std::string first_line(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+std::uint32_t le(const std::string& b, size_t at, int bytes) {
+  std::uint32_t v = 0;
+  for (int k = bytes - 1; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(b[at + static_cast<size_t>(k)]);
+  return v;
+}
 }  // namespace
+
+void check_archive_integrity(const std::string& path, const std::string& what) {
+  const std::string b = read_file(path, what);
+  const auto bad = [&](const std::string& why) { return error(what, " '", path, "' is damaged: ", why); };
+  // The end-of-central-directory record: the last 22 bytes, or before a comment of up to 64 KiB.
+  size_t eocd = std::string::npos;
+  for (size_t back = 22; back <= std::min(b.size(), size_t{22 + 65535}); ++back)
+    if (le(b, b.size() - back, 4) == 0x06054b50u) {
+      eocd = b.size() - back;
+      break;
+    }
+  if (eocd == std::string::npos) throw bad("no ZIP end record (truncated, or not a LibTorch archive)");
+  const std::uint32_t entries = le(b, eocd + 10, 2), cd_size = le(b, eocd + 12, 4), cd_offset = le(b, eocd + 16, 4);
+  if (entries == 0xffffu || cd_size == 0xffffffffu || cd_offset == 0xffffffffu) return;  // ZIP64: left to LibTorch
+  if (static_cast<std::uint64_t>(cd_offset) + cd_size > eocd) throw bad("the ZIP directory lies outside the file");
+  size_t at = cd_offset;
+  for (std::uint32_t e = 0; e < entries; ++e) {
+    if (at + 46 > eocd || le(b, at, 4) != 0x02014b50u) throw bad("ZIP directory entry " + std::to_string(e) + " is corrupt");
+    const std::uint32_t method = le(b, at + 10, 2), crc = le(b, at + 16, 4), size = le(b, at + 20, 4);
+    const std::uint32_t name_len = le(b, at + 28, 2), extra_len = le(b, at + 30, 2), comment_len = le(b, at + 32, 2);
+    const std::uint32_t local = le(b, at + 42, 4);
+    if (at + 46 + name_len > eocd) throw bad("ZIP directory entry " + std::to_string(e) + " is corrupt");
+    const std::string name = b.substr(at + 46, name_len);
+    if (size == 0xffffffffu || local == 0xffffffffu) return;  // ZIP64 entry
+    if (static_cast<std::uint64_t>(local) + 30 > b.size() || le(b, local, 4) != 0x04034b50u)
+      throw bad("the local header of '" + name + "' is corrupt");
+    const std::uint64_t data = static_cast<std::uint64_t>(local) + 30 + le(b, local + 26, 2) + le(b, local + 28, 2);
+    if (data + size > b.size()) throw bad("entry '" + name + "' runs past the end of the file");
+    if (method == 0 &&
+        crc32(0L, reinterpret_cast<const Bytef*>(b.data() + data), static_cast<uInt>(size)) != crc)
+      throw bad("entry '" + name + "' fails its CRC-32 check");
+    at += 46 + name_len + extra_len + comment_len;
+  }
+}
 
 void load_weights_checked(PlannerNet& net, torch::serialize::InputArchive& archive, const std::string& what) {
   std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
@@ -67,6 +112,7 @@ namespace {
 LoadedModel load_model_from(const std::string& path, const std::string& make_hint) {
   if (!std::filesystem::exists(path))
     throw error("model file '", path, "' does not exist", make_hint.empty() ? "" : "; make one with: ", make_hint);
+  check_archive_integrity(path, "model file");
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path);

@@ -253,6 +253,7 @@ namespace {
 
 RunPosition load_checkpoint_from(model::PlannerNet& net, torch::optim::AdamW& opt, const std::string& objective,
                                  const std::string& path) {
+  model::check_archive_integrity(path, "checkpoint");
   torch::serialize::InputArchive a;
   try {
     a.load_from(path);

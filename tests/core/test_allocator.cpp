@@ -12,7 +12,19 @@
 namespace saga {
 namespace {
 
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SAGA_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define SAGA_UNDER_ASAN 1
+#endif
+
 TEST(Allocator, FreedLargeBuffersStayInTheHeap) {
+#if defined(SAGA_UNDER_ASAN)
+  GTEST_SKIP() << "AddressSanitizer replaces glibc's allocator, whose settings this tests";
+#endif
 #if defined(__GLIBC__)
   if (std::getenv("MALLOC_MMAP_THRESHOLD_") || std::getenv("MALLOC_TRIM_THRESHOLD_"))
     GTEST_SKIP() << "the user's allocator settings win";

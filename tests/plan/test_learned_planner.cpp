@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "saga/core/error.hpp"
@@ -90,6 +92,20 @@ TEST(LearnedPlanner, NonFiniteOutputIsAPlannerErrorAndBadWeightsAreRefused) {
   }
   model::save_model(reshaped, dir + "/shape.pt");
   EXPECT_NE(message(dir + "/shape.pt").find("the architecture needs"), std::string::npos);
+  // Found by fuzz_model_file: LibTorch 1.13's TorchScript parser segfaults on some corrupted
+  // archives. Every stored entry's CRC-32 is now checked first, so a flipped byte is named.
+  model::save_model(reshaped = net(model::Arch::kSaga), dir + "/flipped.pt");
+  std::string bytes;
+  {
+    std::ifstream in(dir + "/flipped.pt", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  for (size_t at : {bytes.size() / 3, size_t{200}}) {  // weights, then the first entries (code)
+    std::string flipped = bytes;
+    flipped[at] = static_cast<char>(flipped[at] ^ 0x20);
+    std::ofstream(dir + "/flipped.pt", std::ios::binary | std::ios::trunc) << flipped;
+    EXPECT_NE(message(dir + "/flipped.pt").find("is damaged"), std::string::npos) << message(dir + "/flipped.pt");
+  }
 }
 
 // A file named after an architecture must hold it: the benchmark labels flights by the name.
