@@ -16,4 +16,8 @@ cmake --build build-asan -j "$jobs"
 [ "${1:-}" = build ] && exit 0
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir build-asan --output-on-failure -j "$jobs" -E '^(cli_|consumer_)'
+# Left to the unsanitized suite: the command-line tests (no executable here), and the whole
+# closed-loop flights and training runs, which take minutes each under ASan with the fuzzers'
+# coverage instrumentation (FastFlight's 2 m/s flight: 427 s). Their units are all run here.
+slow='^(cli_|consumer_)|Flight\.ReachesTheGoal|^Trainer\.(Writes|SameSeed|InitFrom|Cosine|Manifest)|^Dataset\.(Deterministic|Resumes)'
+ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$slow"

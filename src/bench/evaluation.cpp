@@ -186,6 +186,10 @@ std::string num(double v) {
   return os.str();
 }
 
+// A metric with no value (averaged over no successful flight) is an empty CSV field, never "nan"
+// (found by the soak).
+std::string csv_num(double v) { return std::isfinite(v) ? num(v) : std::string(); }
+
 // JSON has no NaN or inf: non-finite numbers are written as null and read back as NaN.
 nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); }
 
@@ -329,8 +333,9 @@ std::string results_csv(const std::vector<EpisodeRecord>& records) {
         "latency_ms\n";
   for (const auto& [key, a] : aggregate(records)) {
     os << num(key.first) << "," << key.second << "," << a.episodes << "," << a.successes << ","
-       << num(static_cast<double>(a.successes) / a.episodes) << "," << num(a.time) << "," << num(a.length) << ","
-       << num(a.avg_safety) << "," << num(a.min_safety) << "," << num(a.smoothness) << "," << num(a.latency) << "\n";
+       << csv_num(static_cast<double>(a.successes) / a.episodes) << "," << csv_num(a.time) << "," << csv_num(a.length)
+       << "," << csv_num(a.avg_safety) << "," << csv_num(a.min_safety) << "," << csv_num(a.smoothness) << ","
+       << csv_num(a.latency) << "\n";
   }
   return os.str();
 }

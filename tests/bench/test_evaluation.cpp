@@ -141,6 +141,10 @@ TEST(Evaluation, APlannerErrorIsItsOwnOutcome) {
     EXPECT_EQ(from_json_line(to_json_line(r)).outcome, sim::EpisodeOutcome::kPlannerError);
   }
   EXPECT_NE(results_table_markdown(records).find("failing at 2 m/s failed in 2 episode(s)"), std::string::npos);
+  // No success, so no mean metric: empty CSV fields, not "nan" (the soak found them).
+  const std::string csv = results_csv(records);
+  EXPECT_EQ(csv.find("nan"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",failing,2,0,0,,,,,,"), std::string::npos) << csv;
   // Speeds that would never end are refused by name before any flight.
   EvalConfig slow = config();
   slow.speeds = {0.01};
