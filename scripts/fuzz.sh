@@ -5,7 +5,7 @@
 # oom-*) are written to build-asan/fuzz-findings/NAME/ and make the script exit 1.
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     e.g. scripts/fuzz.sh 600   or   scripts/fuzz.sh 30 pcd ply
 #   FUZZ_JOBS=2 scripts/fuzz.sh 600           two targets at a time
-#   FUZZ_MERGE=1 scripts/fuzz.sh 600          afterwards, merge new coverage into fuzz/corpus/NAME
+#   FUZZ_MERGE=1 scripts/fuzz.sh 600          afterwards, repack what was found into fuzz/corpus-merged.tar.xz
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -17,6 +17,15 @@ export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1:allocator_ma
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 out=build-asan/fuzz-logs
 mkdir -p "$out"
+
+# The corpora found so far (libFuzzer -merge=1 of earlier runs) are kept packed in one archive,
+# so that thousands of small files stay out of the tree; each work corpus starts from them.
+for t in "${targets[@]}"; do
+  if [ ! -d build-asan/fuzz-work/$t ] && tar -tJf fuzz/corpus-merged.tar.xz "./$t/" > /dev/null 2>&1; then
+    mkdir -p build-asan/fuzz-work
+    tar -C build-asan/fuzz-work -xJf fuzz/corpus-merged.tar.xz "./$t"
+  fi
+done
 
 # Seeds that are made, not committed: the shipped model file (2 MB) for model_file, and a
 # checkpoint that fuzz_checkpoint writes at start-up (7 MB).
@@ -47,10 +56,15 @@ printf '%-18s %7s %18s %14s %12s\n' target time executions corpus findings >&2
 printf '%s\n' "${targets[@]}" | xargs -P "${FUZZ_JOBS:-1}" -I{} bash -c 'run_one {} '"$seconds" | tee "$out/summary.txt"
 
 if [ "${FUZZ_MERGE:-0}" = 1 ]; then
-  for t in "${targets[@]}"; do
-    [ "$t" = model_file ] || [ "$t" = checkpoint ] && continue  # their seeds are made, not kept
-    build-asan/fuzz/fuzz_$t -merge=1 -max_len=65536 fuzz/corpus/$t build-asan/fuzz-work/$t > "$out/$t.merge.log" 2>&1 || true
+  merged=build-asan/fuzz-merged
+  rm -rf "$merged"
+  for t in "${all[@]}"; do
+    mkdir -p "$merged/$t"
+    [ -d build-asan/fuzz-work/$t ] || continue
+    [ "$t" = model_file ] || [ "$t" = checkpoint ] && continue  # megabyte archives: not kept
+    build-asan/fuzz/fuzz_$t -merge=1 -max_len=65536 "$merged/$t" build-asan/fuzz-work/$t > "$out/$t.merge.log" 2>&1 || true
   done
+  tar -C "$merged" -cJf fuzz/corpus-merged.tar.xz .
 fi
 if grep -q ' [1-9][0-9]* findings' "$out/summary.txt"; then
   echo "fuzz: findings under build-asan/fuzz-findings/ (logs in $out/)"
