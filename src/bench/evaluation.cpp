@@ -7,6 +7,7 @@
 #include <map>
 #include <mutex>
 #include <cstdio>
+#include <filesystem>
 #include <regex>
 #include <sstream>
 #include <tuple>
@@ -31,8 +32,7 @@ class Journal {
   Journal(const std::string& path, const std::string& identity) : path_(path) {
     const nlohmann::json header = {{"saga_eval_journal", 1}, {"identity", identity}};
     std::string kept = header.dump() + "\n";
-    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-      std::fclose(f);
+    if (std::filesystem::exists(path)) {
       std::istringstream in(read_file(path, "evaluation journal"));
       std::string line;
       std::getline(in, line);
