@@ -12,6 +12,8 @@ packages=(
   libtorch-dev libgloo-dev zlib1g-dev
   # LibTorch calls the system BLAS: without OpenBLAS it gets the reference BLAS, ~27x slower.
   libopenblas0-openmp
+  # bench/pytorch/: the PyTorch twin of the networks (the twin_agreement test, bench/compare.sh)
+  python3-torch python3-yaml python3-numpy
 )
 
 missing=()

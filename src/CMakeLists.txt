@@ -55,6 +55,8 @@ if(SAGA_WITH_TORCH)
     model/backbone.cpp
     model/conv.cpp
     model/convert.cpp
+    model/inference.cpp
+    model/kernels.cpp
     model/model_config.cpp
     model/model_file.cpp
     model/networks.cpp

@@ -29,8 +29,17 @@ add_test(NAME consumer_find_package COMMAND ${CMAKE_COMMAND}
   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 
 if(SAGA_WITH_TORCH)
-  add_executable(test_model model/test_networks.cpp)
-  target_link_libraries(test_model PRIVATE saga::model GTest::gtest GTest::gtest_main)
+  add_executable(test_model model/test_networks.cpp model/test_inference.cpp)
+  target_link_libraries(test_model PRIVATE saga::model saga::world GTest::gtest GTest::gtest_main)
+  # test_inference.cpp: the private kernel header, and the shipped models
+  target_include_directories(test_model PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(test_model PRIVATE SAGA_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  # The C++ networks against the PyTorch twin (bench/pytorch/), for every shipped model.
+  add_executable(twin_dump model/twin_dump.cpp)
+  target_link_libraries(twin_dump PRIVATE saga::model saga::world)
+  add_test(NAME twin_agreement COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model/twin_agreement.sh $<TARGET_FILE:twin_dump>
+    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/twin_work)
+  set_tests_properties(twin_agreement PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
   gtest_discover_tests(test_model DISCOVERY_TIMEOUT 120)
 endif()
 

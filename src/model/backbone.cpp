@@ -19,6 +19,24 @@ struct Shape {
   }
 };
 
+FoldedConv fold(const ConvImpl& conv, const torch::nn::BatchNorm2dImpl& bn, bool relu) {
+  torch::NoGradGuard no_grad;
+  // In double, so that the folded form differs from conv-then-BN by float rounding only.
+  const auto var = bn.running_var.to(torch::kFloat64), mean = bn.running_mean.to(torch::kFloat64);
+  const auto gamma = bn.weight.defined() ? bn.weight.to(torch::kFloat64) : torch::ones_like(var);
+  const auto beta = bn.bias.defined() ? bn.bias.to(torch::kFloat64) : torch::zeros_like(var);
+  const auto scale = gamma / torch::sqrt(var + bn.options.eps());
+  FoldedConv f;
+  f.weight = (conv.weight.to(torch::kFloat64) * scale.view({-1, 1, 1, 1})).to(torch::kFloat32).contiguous();
+  auto shift = beta - mean * scale;
+  if (conv.bias.defined()) shift = shift + conv.bias.to(torch::kFloat64) * scale;
+  f.bias = shift.to(torch::kFloat32).contiguous();
+  f.stride = conv.options().stride;
+  f.padding = conv.options().padding;
+  f.relu = relu;
+  return f;
+}
+
 void conv_bn_relu(torch::nn::Sequential& net, Shape& s, int out, int k, int stride) {
   const int pad = k / 2;
   const int in = s.c;
@@ -45,6 +63,14 @@ class BasicBlockImpl : public torch::nn::Module {
       shortcut.conv(out, 1, stride, 0);
       s.macs += static_cast<std::int64_t>(out) * shortcut.h * shortcut.w * in;  // the 1x1 projection
     }
+  }
+  BackboneStep folded() const {
+    BackboneStep step;
+    step.kind = BackboneStep::Kind::kBlock;
+    step.conv = fold(*conv1_, *bn1_, /*relu=*/true);
+    step.conv2 = fold(*conv2_, *bn2_, /*relu=*/false);
+    if (down_) step.down = fold(*(*down_)[0]->as<ConvImpl>(), *(*down_)[1]->as<torch::nn::BatchNorm2dImpl>(), false);
+    return step;
   }
   torch::Tensor forward(const torch::Tensor& x) {
     auto y = torch::relu(bn1_(conv1_(x)));
@@ -100,6 +126,32 @@ BackboneImpl::BackboneImpl(const ModelConfig& config) {
   register_module("net", net_);
   out_channels_ = s.c;
   macs_ = s.macs;
+}
+
+std::vector<BackboneStep> BackboneImpl::folded() const {
+  std::vector<BackboneStep> steps;
+  const auto& layers = net_->children();
+  for (size_t i = 0; i < layers.size(); ++i) {
+    if (const auto* conv = layers[i]->as<ConvImpl>()) {
+      // conv_bn_relu: Conv, BatchNorm2d, ReLU
+      BackboneStep step;
+      step.conv = fold(*conv, *layers.at(i + 1)->as<torch::nn::BatchNorm2dImpl>(), /*relu=*/true);
+      steps.push_back(step);
+      i += 2;
+    } else if (const auto* pool = layers[i]->as<torch::nn::MaxPool2dImpl>()) {
+      BackboneStep step;
+      step.kind = BackboneStep::Kind::kMaxPool;
+      step.pool_kernel = static_cast<int>(pool->options.kernel_size()->at(0));
+      step.pool_stride = static_cast<int>(pool->options.stride()->at(0));
+      step.pool_padding = static_cast<int>(pool->options.padding()->at(0));
+      steps.push_back(step);
+    } else if (const auto* block = layers[i]->as<BasicBlockImpl>()) {
+      steps.push_back(block->folded());
+    } else {
+      throw error("backbone layer ", i, " (", layers[i]->name(), ") has no inference form");
+    }
+  }
+  return steps;
 }
 
 torch::Tensor BackboneImpl::forward(const torch::Tensor& depth) { return net_->forward(depth); }

@@ -4,9 +4,28 @@
 // default sized for a CPU. Construction checks that the output grid equals the lattice.
 #include <torch/torch.h>
 
+#include <vector>
+
 #include "saga/model/model_config.hpp"
 
 namespace saga::model {
+
+// A convolution with the batch-norm after it folded in, for inference (saga/model/inference.hpp):
+// w' = w g / sqrt(var + eps) per output channel, b' = beta - mean g / sqrt(var + eps).
+struct FoldedConv {
+  torch::Tensor weight, bias;  // [out, in, k, k], [out]; float32, contiguous, no autograd
+  int stride = 1, padding = 0;
+  bool relu = false;  // a ReLU follows (not for the second conv of a residual block)
+};
+
+// One step of a backbone in inference form, in order.
+struct BackboneStep {
+  enum class Kind { kConv, kMaxPool, kBlock } kind = Kind::kConv;
+  FoldedConv conv;           // kConv; kBlock: conv1 (with ReLU)
+  FoldedConv conv2;          // kBlock: conv2, then + shortcut, then ReLU
+  FoldedConv down;           // kBlock with a projection shortcut (down.weight defined)
+  int pool_kernel = 3, pool_stride = 2, pool_padding = 1;  // kMaxPool
+};
 
 class BackboneImpl : public torch::nn::Module {
  public:
@@ -15,6 +34,8 @@ class BackboneImpl : public torch::nn::Module {
   int out_channels() const { return out_channels_; }
   // Multiply-accumulates of one forward pass at batch 1.
   std::int64_t macs() const { return macs_; }
+  // The layers with batch-norm folded into the convolutions (eval statistics), for inference.
+  std::vector<BackboneStep> folded() const;
 
  private:
   torch::nn::Sequential net_{nullptr};

@@ -20,6 +20,7 @@ class ConvImpl : public torch::nn::Module {
   explicit ConvImpl(const ConvOptions& options);
   torch::Tensor forward(const torch::Tensor& x);
   void reset_parameters();  // Kaiming-uniform as torch::nn::Conv2d
+  const ConvOptions& options() const { return options_; }
 
   torch::Tensor weight, bias;
 

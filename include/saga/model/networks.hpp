@@ -79,6 +79,7 @@ class PlannerNetImpl : public torch::nn::Module {
 
   const ModelConfig& config() const { return config_; }
   Backbone& backbone() { return backbone_; }
+  const Backbone& backbone() const { return backbone_; }
   std::int64_t macs() const;  // multiply-accumulates of one forward at batch 1
   std::int64_t parameter_count() const;
 

@@ -1,10 +1,13 @@
 #pragma once
 // SAGA, SAGA w/o PPE and YOPO as planners: depth + body-frame state + goal -> 15 candidates,
 // the lowest predicted score wins and becomes a quintic. Speeds other than the training speed
-// use REFERENCE.md's time scaling (v_max *= r, a_max *= r^2, T /= r).
+// use REFERENCE.md's time scaling (v_max *= r, a_max *= r^2, T /= r). The network runs in its
+// inference form (saga/model/inference.hpp), made from the trainable one at construction.
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "saga/model/inference.hpp"
 #include "saga/model/networks.hpp"
 #include "saga/plan/planner.hpp"
 
@@ -17,6 +20,7 @@ struct LearnedPlannerOptions {
 
 class LearnedPlanner final : public Planner {
  public:
+  // Snapshots net's weights: training net further does not change this planner.
   LearnedPlanner(model::PlannerNet net, const LearnedPlannerOptions& options = {});
   // Loads a model file; a missing file's message names the command that makes one.
   static std::unique_ptr<LearnedPlanner> from_file(const std::string& path, const LearnedPlannerOptions& options = {});
@@ -24,19 +28,21 @@ class LearnedPlanner final : public Planner {
   PlanResult plan(const PlanRequest& request) override;
   std::string name() const override;
 
-  const model::ModelConfig& model_config() const { return net_->config(); }
+  const model::ModelConfig& model_config() const { return net_.config(); }
   const MotionLimits& limits() const { return limits_; }  // at the flight speed
-  const MotionLimits& training_limits() const { return net_->config().limits; }
+  const MotionLimits& training_limits() const { return net_.config().limits; }
+  std::string inference_form() const { return net_.describe(); }
   double horizon() const { return horizon_s_; }
 
  private:
-  model::PlannerNet net_;
+  model::InferenceNet net_;
   LearnedPlannerOptions options_;
   AnchorLattice lattice_;
   MotionLimits limits_;
   double horizon_s_;
   double state_ratio_;  // flight speed / training speed, as limits_ carries it
   torch::Tensor depth_buffer_;
+  std::vector<double> decoded_;  // the 15 x 9 outputs in double, kept between calls
 };
 
 }  // namespace saga::plan
