@@ -1,19 +1,28 @@
 // Planning and training speed of the learned planners. Run:
 //   build/bench/bench_plan --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// Targets (issue 3): one full planning step (depth normalisation, forward, decode, selection,
-// quintics) at batch 1 on one thread, default backbone: median <= 1.5 ms. Reported with the
-// network's MAC count and the fraction of this core's measured FP32 peak it reaches.
+// Targets (issues 3 and 21): one full planning step (depth normalisation, forward, decode,
+// selection, quintics) of a shipped model at batch 1 on one thread: median <= 1.5 ms, and no
+// slower than frozen TorchScript's forward alone with p99 within 1.3x the median (the side-by-side
+// figures come from bench/compare.sh). Reported with the network's effective G MAC/s against this
+// core's measured FP32 peak (BM_Fp32PeakOneCore).
 #include <benchmark/benchmark.h>
-#include <immintrin.h>
 
+#include <algorithm>
 #include <chrono>
+#include <memory>
+#include <vector>
 #include <thread>
 
+#include "peak_fma.hpp"
 #include "saga/core/allocator.hpp"
+#include "saga/core/config.hpp"
 #include "saga/model/conv.hpp"
+#include "saga/model/inference.hpp"
 #include "saga/model/networks.hpp"
 #include "saga/plan/arrival_planner.hpp"
 #include "saga/plan/depth_check.hpp"
+#include "saga/plan/flight_planner.hpp"
+#include "saga/model/model_file.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/world/camera.hpp"
@@ -38,53 +47,61 @@ const world::DepthImage& start_depth() {
   return d;
 }
 
-// Measured single-core FP32 peak: 12 independent 8-wide FMA chains (2 FLOPs per lane).
-__attribute__((target("avx2,fma"))) double fma_loop(int64_t iters) {
-  __m256 acc[12];
-  for (int k = 0; k < 12; ++k) acc[k] = _mm256_set1_ps(1.0f + k * 1e-3f);
-  const __m256 a = _mm256_set1_ps(0.999999f), b = _mm256_set1_ps(1e-7f);
-  for (int64_t i = 0; i < iters; ++i) {
-    for (int k = 0; k < 12; ++k) acc[k] = _mm256_fmadd_ps(acc[k], a, b);
-    // Keep the chains in registers and stop the compiler from folding the loop.
-    asm volatile("" : "+x"(acc[0]), "+x"(acc[1]), "+x"(acc[2]), "+x"(acc[3]), "+x"(acc[4]), "+x"(acc[5]));
-    asm volatile("" : "+x"(acc[6]), "+x"(acc[7]), "+x"(acc[8]), "+x"(acc[9]), "+x"(acc[10]), "+x"(acc[11]));
-  }
-  __m256 s = acc[0];
-  for (int k = 1; k < 12; ++k) s = _mm256_add_ps(s, acc[k]);
-  float out[8];
-  _mm256_storeu_ps(out, s);
-  return out[0];
-}
-
+// Measured single-core FP32 peak (bench/peak_fma.hpp): arg = lanes, 8 (AVX2) or 16 (AVX-512).
 void BM_Fp32PeakOneCore(benchmark::State& state) {
+  const int lanes = static_cast<int>(state.range(0));
+  if (lanes == 16 && !saga::bench::has_avx512()) {
+    state.SkipWithError("this CPU has no AVX-512");
+    return;
+  }
   const int64_t iters = 1 << 20;
   double sink = 0;
-  for (auto _ : state) sink += fma_loop(iters);
+  for (auto _ : state) sink += lanes == 16 ? saga::bench::fma_avx512(iters) : saga::bench::fma_avx2(iters);
   benchmark::DoNotOptimize(sink);
-  state.counters["GFLOPs"] = benchmark::Counter(static_cast<double>(state.iterations()) * iters * 12 * 8 * 2 / 1e9,
-                                                benchmark::Counter::kIsRate);
+  state.counters["GMACs"] = benchmark::Counter(static_cast<double>(state.iterations()) * iters * (lanes == 16 ? saga::bench::kAvx512Chains : saga::bench::kAvx2Chains) * lanes / 1e9,
+                                               benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Fp32PeakOneCore)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fp32PeakOneCore)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
 
+// One planning step of a shipped model (models/NAME.pt) at batch 1 on one thread, as saga eval
+// builds it (plan::make_flight_planner, configs/default.yaml). range(0): saga, saga-noppe, yopo;
+// range(1): 0 = the network alone (normalise, forward, decode, select, 15 quintics), 1 = NAME+check,
+// the depth check as saga eval NAME+check flies it. The pillar map's start frame, goal 30 m ahead.
+// Counters: the median and p99 of the single steps, and the network's effective G MAC/s.
 void BM_PlanningStep(benchmark::State& state) {
   torch::set_num_threads(1);
-  model::ModelConfig c;
-  c.arch = arch_of(state.range(0));
-  plan::LearnedPlanner planner(model::make_network(c));
+  const std::string arch = model::to_string(arch_of(state.range(0)));
+  const bool check = state.range(1) == 1;
+  static const Config config = Config::load(SAGA_BENCH_CONFIG);
+  const plan::FlightStackConfig fc = plan::read_flight_stack_config(config, SAGA_BENCH_MODELS_DIR);
+  std::unique_ptr<plan::Planner> planner;
+  try {
+    planner = plan::make_flight_planner(check ? arch + "+check" : arch, fc, 0.0);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
   plan::PlanRequest r;
   r.depth = &start_depth();
   r.velocity_body = Vec3(3, 0, 0);
   r.goal_body = Vec3(30, 5, 0);
-  for (int i = 0; i < 5; ++i) planner.plan(r);
-  for (auto _ : state) benchmark::DoNotOptimize(planner.plan(r).chosen);
-  const double macs = static_cast<double>(model::make_network(c)->macs());
-  state.SetLabel(model::to_string(c.arch));
-  state.counters["MMACs"] = macs / 1e6;
-  // Achieved network FLOP rate over the whole step: 2 FLOPs per MAC.
-  state.counters["GFLOPs"] = benchmark::Counter(static_cast<double>(state.iterations()) * 2 * macs / 1e9,
-                                                benchmark::Counter::kIsRate);
+  for (int i = 0; i < 20; ++i) planner->plan(r);
+  std::vector<double> us;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(planner->plan(r).chosen);
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(us.begin(), us.end());
+  const double macs = static_cast<double>(model::load_model(std::string(SAGA_BENCH_MODELS_DIR) + "/" + arch + ".pt").net->macs());
+  state.SetLabel(planner->name());
+  state.counters["median_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
+  state.counters["GMACs"] = macs / us[us.size() / 2] / 1e3;
 }
-BENCHMARK(BM_PlanningStep)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlanningStep)
+    ->ArgsProduct({{0, 1, 2}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 // The batch-1 question: per-sample forward time at batch 1 and 4 (one thread).
 // The arrival check of a frame (saga/plan/arrival_planner.hpp): the stop's duration search and
@@ -173,6 +190,8 @@ void BM_DepthCheck(benchmark::State& state) {
 }
 BENCHMARK(BM_DepthCheck)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
+// Per-sample forward time at batch 1 and 4 (one thread), random weights, each backbone;
+// range(2): 0 = the trainable form under NoGradGuard, 1 = the inference form.
 void BM_ForwardPerSample(benchmark::State& state) {
   torch::set_num_threads(1);
   torch::NoGradGuard no_grad;
@@ -180,17 +199,20 @@ void BM_ForwardPerSample(benchmark::State& state) {
   c.backbone = static_cast<model::BackboneKind>(state.range(1));
   auto net = model::make_network(c);
   net->eval();
+  const bool inference = state.range(2) == 1;
+  model::InferenceNet fast(*net);
   const int B = static_cast<int>(state.range(0));
   const auto x = torch::rand({B, 1, 96, 160}), o = torch::rand({B, 9});
-  for (int i = 0; i < 3; ++i) net->forward(x, o);
-  for (auto _ : state) benchmark::DoNotOptimize(net->forward(x, o).score.data_ptr());
-  state.SetLabel(model::to_string(c.backbone) + " batch " + std::to_string(B));
+  const auto once = [&] { return inference ? fast.run(x, o.data_ptr<float>()).score[0] : net->forward(x, o).score[0][0].item<float>(); };
+  for (int i = 0; i < 3; ++i) once();
+  for (auto _ : state) benchmark::DoNotOptimize(once());
+  state.SetLabel(model::to_string(c.backbone) + " batch " + std::to_string(B) + (inference ? " inference" : " trainable"));
   // Rate of (samples / 1e6) inverted: microseconds per sample.
   state.counters["us_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()) * B / 1e6,
                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ForwardPerSample)
-    ->Args({1, 0})->Args({4, 0})->Args({1, 1})->Args({4, 1})->Args({1, 2})->Args({4, 2})
+    ->ArgsProduct({{1, 4}, {0, 1, 2}, {0, 1}})
     ->Unit(benchmark::kMicrosecond);
 
 // The cause, layer by layer: LibTorch's native batch-1 path against oneDNN for a late 3x3 layer.
