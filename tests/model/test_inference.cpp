@@ -167,6 +167,48 @@ TEST(InferenceForm, EqualsTheTrainableFormForTheShippedModels) {
   EXPECT_EQ(checked, 3) << "models/ should hold the three shipped models";
 }
 
+// What a flight sees of the change: the candidate the planner picks. Over seeded benchmark-like
+// frames and states, both forms choose the same anchor wherever the two best scores are more
+// than 1e-5 apart (closer than that, float rounding may order them either way).
+TEST(InferenceForm, ChoosesTheSameAnchorAsTheTrainableFormOnSeededFrames) {
+  const std::filesystem::path file = std::filesystem::path(SAGA_TEST_MODELS_DIR) / "saga.pt";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not found";
+  LoadedModel m = load_model(file.string());
+  m.net->eval();
+  InferenceNet fast(*m.net);
+  const ModelConfig& mc = m.net->config();
+  const world::DepthCamera camera;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  int same = 0, ties = 0, frames = 0;
+  for (std::uint64_t map = 0; map < 10; ++map) {
+    const world::GeometricWorld w(world::generate_pillars({}, 300 + map));
+    for (int k = 0; k < 12; ++k, ++frames) {
+      Pose p;
+      p.position = w.spec().start + Vec3(4.0 * k, 3.0 * uni(rng), 0.3 * uni(rng));
+      p.yaw_rad = 0.4 * uni(rng);
+      const world::DepthImage d = camera.render(w, p);
+      auto depth = torch::empty({1, 1, mc.input_height, mc.input_width});
+      depth_into_tensor(d.depth.data(), d.width, d.height, mc.max_depth_m, depth.data_ptr<float>());
+      const auto obs = torch::rand({1, 9}) * 2 - 1;
+      NetOutput a;
+      {
+        torch::NoGradGuard no_grad;
+        a = m.net->forward(depth, obs);
+      }
+      const NetOutput b = fast.forward(depth, obs);
+      const auto sorted = std::get<0>(a.score[0].sort());
+      if (sorted[1].item<double>() - sorted[0].item<double>() <= 1e-5) {
+        ++ties;
+        continue;
+      }
+      same += a.score[0].argmin().item<int64_t>() == b.score[0].argmin().item<int64_t>();
+    }
+  }
+  EXPECT_EQ(same, frames - ties) << ties << " near-ties of " << frames << " frames";
+  EXPECT_LT(ties, frames / 4);
+}
+
 TEST(InferenceForm, IsASnapshotRepeatsItselfAndChecksShapes) {
   ModelConfig mc;
   mc.seed = 8;

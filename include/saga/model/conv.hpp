@@ -2,10 +2,12 @@
 // 2-D convolution that always takes oneDNN's kernels for CPU float inference.
 //
 // Why: LibTorch's heuristic (ConvParams::use_mkldnn, 1.13) sends a batch of one with a 3x3 kernel
-// and a small input (N*C*H*W <= 20480) to its native im2col path, which runs at ~5.6 GFLOP/s here
-// against ~75 GFLOP/s for oneDNN: the late layers of a backbone then cost 10x more at batch 1
-// than per sample at batch 4 (the slowdown in issue 3). Training batches (> 1) and other devices
-// keep at::conv2d, whose choice is right for them.
+// and a small input (N*C*H*W <= 20480) to its native im2col path. With the reference BLAS that
+// ran at ~5.6 GFLOP/s (the slowdown in issue 3); with OpenBLAS, which install_deps.sh installs,
+// the late 64 -> 96 layer takes 119 us natively against 74 us in oneDNN (BM_LateConvBatch1,
+// 2026-12-16). Planning no longer comes here: it runs the inference form (inference.hpp), whose
+// oneDNN weights are reordered once instead of on every call as below. Training batches (> 1)
+// and other devices keep at::conv2d, whose choice is right for them.
 #include <torch/torch.h>
 
 namespace saga::model {
