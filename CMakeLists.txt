@@ -8,6 +8,7 @@ option(SAGA_BUILD_APPS "Build the saga command line" ON)
 option(SAGA_WITH_TORCH "Build the LibTorch modules (model, train, plan)" ON)
 option(SAGA_SANITIZE "Build everything with -fsanitize=address,undefined (scripts/sanitize.sh)" OFF)
 option(SAGA_BUILD_FUZZERS "Build the libFuzzer targets under fuzz/ (clang; implies SAGA_SANITIZE)" OFF)
+set(SAGA_WITH_ROS AUTO CACHE STRING "Build the ROS 1 nodes under ros/: ON, OFF or AUTO (when roscpp is found)")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   message(STATUS "saga: no build type given; Release is recommended (-DCMAKE_BUILD_TYPE=Release)")
@@ -50,6 +51,20 @@ add_subdirectory(src)
 
 if(SAGA_BUILD_APPS)
   add_subdirectory(apps/saga)
+endif()
+
+# The ROS 1 nodes (ros/): with LibTorch, when Debian's roscpp is there (or SAGA_WITH_ROS=ON).
+if(SAGA_WITH_TORCH AND NOT SAGA_WITH_ROS STREQUAL "OFF" AND NOT SAGA_SANITIZE)
+  find_package(PkgConfig)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(SAGA_ROSCPP_PROBE QUIET roscpp)
+  endif()
+  if(SAGA_ROSCPP_PROBE_FOUND OR SAGA_WITH_ROS STREQUAL "ON")
+    add_subdirectory(ros)
+    set(SAGA_HAVE_ROS ON)
+  else()
+    message(STATUS "saga: roscpp not found; the ROS nodes (ros/) are not built")
+  endif()
 endif()
 
 if(SAGA_BUILD_TESTS)
