@@ -30,8 +30,7 @@ add_library(saga_ros_bridge STATIC src/frames.cpp)
 target_include_directories(saga_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saga_ros_bridge PUBLIC saga_world)
 
-set(defaults SAGA_ROS_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/configs/default.yaml"
-             SAGA_ROS_DEFAULT_MODELS="${PROJECT_SOURCE_DIR}/models")
+set(defaults SAGA_ROS_DEFAULT_MODELS="${PROJECT_SOURCE_DIR}/models")
 foreach(node saga_node saga_sim_node)
   add_executable(${node} src/${node}.cpp)
   add_dependencies(${node} saga_ros_messages)
@@ -52,8 +51,20 @@ if(SAGA_BUILD_TESTS AND SAGA_BUILD_APPS)
   target_compile_definitions(test_ros PRIVATE
     SAGA_ROS_NODE="$<TARGET_FILE:saga_node>" SAGA_ROS_SIM_NODE="$<TARGET_FILE:saga_sim_node>"
     SAGA_ROS_TEST_CLI="$<TARGET_FILE:saga_cli>" SAGA_ROS_TEST_MODELS="${PROJECT_SOURCE_DIR}/models"
-    SAGA_ROS_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/test_work")
+    SAGA_ROS_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/test_work"
+    SAGA_ROS_LAUNCH="${PROJECT_SOURCE_DIR}/scripts/roslaunch.sh" SAGA_ROS_TEST_BUILD="${CMAKE_BINARY_DIR}")
   # One process: one master for every case, each case in its own namespace.
   add_test(NAME ros_nodes COMMAND test_ros)
   set_tests_properties(ros_nodes PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# A ROS package folder in the build tree, so that roslaunch finds the nodes (pkg="saga_ros"):
+# package.xml, launch/ and rviz/ from the source, the executables in bin/. scripts/roslaunch.sh
+# puts it on ROS_PACKAGE_PATH.
+set(pkg_dir ${CMAKE_CURRENT_BINARY_DIR}/pkg/saga_ros)
+file(MAKE_DIRECTORY ${pkg_dir})
+configure_file(package.xml ${pkg_dir}/package.xml COPYONLY)
+foreach(d launch rviz)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${d} ${pkg_dir}/${d} SYMBOLIC)
+endforeach()
+set_target_properties(saga_node saga_sim_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${pkg_dir}/bin)

@@ -53,7 +53,7 @@ class SagaNode {
  public:
   SagaNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
     std::string config_path, planner_name, models_dir, world_frame, twist_frame, plan_from;
-    pnh.param<std::string>("config", config_path, SAGA_ROS_DEFAULT_CONFIG);
+    pnh.param<std::string>("config", config_path, "");
     pnh.param<std::string>("planner", planner_name, "saga");
     pnh.param<std::string>("models_dir", models_dir, SAGA_ROS_DEFAULT_MODELS);
     pnh.param<std::string>("world_frame", world_frame, "enu");
@@ -61,7 +61,12 @@ class SagaNode {
     pnh.param<std::string>("plan_from", plan_from, "reference");
     pnh.param<std::string>("frame_id", frame_id_, "world");
     pnh.param("stale_timeout", stale_s_, 0.2);
-    const Config config = Config::load(config_path);
+    // As saga's --config and --set: the built-in defaults (configs/default.yaml), then ~config, then ~set.
+    Config config;
+    if (!config_path.empty()) config.merge(Config::load(config_path));
+    std::vector<std::string> overrides;
+    pnh.param("set", overrides, overrides);
+    for (const auto& o : overrides) config.set(o);
     episode_ = sim::read_episode_config(config);
     stack_ = plan::read_flight_stack_config(config, models_dir);
     double speed = episode_.max_speed_mps, pitch = stack_.camera.pitch_deg;

@@ -8,7 +8,7 @@
 //            twist in the world frame),
 //            goal (geometry_msgs/PoseStamped, latched: the map's goal) unless ~publish_goal is false,
 //            sim_status (std_msgs/String, latched: "flying", then success / collision / left_map /
-//            timeout as saga eval names them).
+//            timeout as saga eval names them; the simulation runs on after it).
 // ~max_speed sets the timeout as saga eval does (episode.max_speed_mps); ~drop_depth_after_s
 // stops the camera at that time, a sensor failure for the planner's failsafe.
 // Subscribes position_cmd (quadrotor_msgs/PositionCommand): the reference the controller tracks;
@@ -47,7 +47,7 @@ class SimNode {
     std::string config_path, generator, map_path, world_frame;
     int seed = 7;
     bool ideal = false, publish_goal = true;
-    pnh.param<std::string>("config", config_path, SAGA_ROS_DEFAULT_CONFIG);
+    pnh.param<std::string>("config", config_path, "");
     pnh.param<std::string>("generator", generator, "pillars");
     pnh.param<std::string>("map", map_path, "");
     pnh.param("seed", seed, seed);
@@ -61,7 +61,12 @@ class SimNode {
     if (encoding_ != "32FC1" && encoding_ != "16UC1") throw error("~depth_encoding must be 32FC1 or 16UC1, got '", encoding_, "'");
     if (!(sim_rate_hz_ >= 50.0 && sim_rate_hz_ <= 2000.0)) throw error("~sim_rate_hz must be in [50, 2000], got ", sim_rate_hz_);
     if (seed < 0) throw error("~seed must be >= 0, got ", seed);
-    const Config config = Config::load(config_path);
+    // As saga's --config and --set: the built-in defaults (configs/default.yaml), then ~config, then ~set.
+    Config config;
+    if (!config_path.empty()) config.merge(Config::load(config_path));
+    std::vector<std::string> overrides;
+    pnh.param("set", overrides, overrides);
+    for (const auto& o : overrides) config.set(o);
     episode_ = sim::read_episode_config(config);
     pnh.param("max_speed", episode_.max_speed_mps, episode_.max_speed_mps);  // the flight's speed: sets the timeout
     episode_.validate();
@@ -130,7 +135,7 @@ class SimNode {
   void on_step(const ros::WallTimerEvent&) {
     const double dt = 1.0 / sim_rate_hz_;
     const double target = (ros::WallTime::now() - t0_).toSec();
-    for (int k = 0; k < 50 && !done_ && sim_t_ + dt <= target; ++k) step(dt);
+    for (int k = 0; k < 50 && sim_t_ + dt <= target; ++k) step(dt);
   }
 
   void step(double dt) {
@@ -146,11 +151,19 @@ class SimNode {
       next_odom_s_ += 1.0 / episode_.odometry_rate_hz;
       publish_odom(R);
     }
-    if ((p - world_->spec().goal).norm() <= episode_.goal_radius_m) return finish("success");
-    if (!region_.contains(p)) return finish("left_map");
-    if (t >= timeout_s_) return finish("timeout");
-    if (vehicle_->advance([&ref](double) { return ref; }, t, dt, ref.yaw_rad, *world_, episode_.collision_distance_m))
-      return finish("collision");
+    // The outcome is decided once, as saga eval decides it; the simulation goes on after it (the
+    // vehicle hovers where the planner holds it, or rests where it collided), so that the
+    // planner's odometry and depth never stop with the flight.
+    if (!done_) {
+      if ((p - world_->spec().goal).norm() <= episode_.goal_radius_m) finish("success");
+      else if (!region_.contains(p)) finish("left_map");
+      else if (t >= timeout_s_) finish("timeout");
+    }
+    if (!collided_ &&
+        vehicle_->advance([&ref](double) { return ref; }, t, dt, ref.yaw_rad, *world_, episode_.collision_distance_m)) {
+      collided_ = true;
+      if (!done_) finish("collision");
+    }
     sim_t_ += dt;
   }
 
@@ -216,7 +229,8 @@ class SimNode {
   double drop_depth_after_s_ = -1.0;  // a camera failure at this time (< 0: none)
   double sim_rate_hz_ = 200.0, sim_t_ = 0.0, next_frame_s_ = 0.0, next_odom_s_ = 0.0, timeout_s_ = 60.0;
   ros::WallTime t0_;
-  bool done_ = false;
+  bool done_ = false;      // the outcome is known
+  bool collided_ = false;  // the vehicle stays where it hit
 };
 
 }  // namespace

@@ -46,6 +46,8 @@ using namespace std::chrono_literals;
 class Child {
  public:
   explicit Child(std::vector<std::string> argv, const std::string& log) {
+    std::fflush(stdout);  // or the child's freopen writes the parent's buffered output a second time
+    std::fflush(stderr);
     pid_ = fork();
     if (pid_ == 0) {
       setpgid(0, 0);
@@ -368,6 +370,35 @@ TEST(SagaNode, FailsafesBrakeOnStaleDepthAndRefuseBadInput) {
   std::this_thread::sleep_for(500ms);
   EXPECT_TRUE(planner->alive());
   EXPECT_GT(commands.size(), before + 10) << "the node stopped commanding after bad input";
+}
+
+// sim.launch (through scripts/roslaunch.sh) flies to the goal and records a bag that rosbag info
+// reads, with the PositionCommand's MD5 in it.
+TEST(SagaLaunch, SimLaunchFliesAndRecordsABag) {
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> sim_status(nh, "/launched/sim_status");
+  const std::string bag = kWork + "/flight.bag";
+  std::filesystem::remove(bag);
+  setenv("BUILD", SAGA_ROS_TEST_BUILD, 1);
+  auto launch = std::make_unique<Child>(
+      std::vector<std::string>{SAGA_ROS_LAUNCH, "sim.launch", "ns:=launched", "speed:=4", "bag:=" + bag},
+      kWork + "/launch.log");
+  const bool ended = wait_for([&] {
+    for (const auto& m : sim_status.all())
+      if (m.data != "flying") return true;
+    return false;
+  }, 120);
+  ASSERT_TRUE(ended) << kWork << "/launch.log";
+  EXPECT_EQ(sim_status.all().back().data, "success");
+  launch->stop();  // roslaunch stops the nodes with SIGINT: rosbag closes the bag
+  ASSERT_TRUE(std::filesystem::exists(bag)) << kWork << "/launch.log";
+  const std::string info = kWork + "/bag_info.txt";
+  ASSERT_EQ(std::system(("rosbag info " + bag + " > " + info + " 2>&1").c_str()), 0);
+  std::ifstream f(info);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("quadrotor_msgs/PositionCommand [4712f0609ca29a79af79a35ca3e3967a]"), std::string::npos) << text;
+  for (const char* topic : {"depth", "odom", "position_cmd", "path", "candidates"})
+    EXPECT_NE(text.find(topic), std::string::npos) << topic << " not in the bag:\n" << text;
 }
 
 }  // namespace
