@@ -44,6 +44,7 @@ target_link_libraries(saga_sim_node PRIVATE saga_sim)
 # Tests against a real ROS master (roscore started by the test on a free 127.0.0.1 port).
 if(SAGA_BUILD_TESTS AND SAGA_BUILD_APPS)
   find_package(GTest REQUIRED)
+  include(GoogleTest)
   add_executable(test_ros test/test_ros.cpp)
   add_dependencies(test_ros saga_ros_messages saga_node saga_sim_node saga_cli)
   target_include_directories(test_ros PRIVATE ${gen_dir})
@@ -53,6 +54,9 @@ if(SAGA_BUILD_TESTS AND SAGA_BUILD_APPS)
     SAGA_ROS_TEST_CLI="$<TARGET_FILE:saga_cli>" SAGA_ROS_TEST_MODELS="${PROJECT_SOURCE_DIR}/models"
     SAGA_ROS_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/test_work"
     SAGA_ROS_LAUNCH="${PROJECT_SOURCE_DIR}/scripts/roslaunch.sh" SAGA_ROS_TEST_BUILD="${CMAKE_BINARY_DIR}")
+  add_executable(test_ros_frames test/test_frames.cpp)
+  target_link_libraries(test_ros_frames PRIVATE saga_ros_bridge GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(test_ros_frames)
   # One process: one master for every case, each case in its own namespace.
   add_test(NAME ros_nodes COMMAND test_ros)
   set_tests_properties(ros_nodes PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

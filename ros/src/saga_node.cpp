@@ -7,7 +7,8 @@
 // Publishes   position_cmd (quadrotor_msgs/PositionCommand) at the control rate from the current
 //             trajectory, path (nav_msgs/Path) of the trajectory flown, candidates
 //             (visualization_msgs/MarkerArray: the 15 candidates coloured by score),
-//             status (std_msgs/String: the state, failsafes and the latency figures).
+//             status (std_msgs/String: the state and failsafes as they change; once a second
+//             "figures: ..." with the latency and the messages received).
 // The flight is the one saga eval flies: plan::make_flight_planner, plan::Pilot (a plan per depth
 // frame, commands at episode.control_rate_hz, the yaw policy of section episode).
 // Failsafes: no goal yet -> hover where the first odometry was; depth or odometry older than
@@ -25,7 +26,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -101,6 +102,7 @@ class SagaNode {
     odom_sub_ = nh.subscribe("odom", 10, &SagaNode::on_odom, this, ros::TransportHints().tcpNoDelay());
     goal_sub_ = nh.subscribe("goal", 1, &SagaNode::on_goal, this);
     tick_ = nh.createTimer(ros::Duration(1.0 / episode_.control_rate_hz), &SagaNode::on_tick, this);
+    figures_ = nh.createWallTimer(ros::WallDuration(1.0), &SagaNode::on_figures, this);
     say("ready: " + planner_->name() + " at " + std::to_string(speed) + " m/s, world frame " +
         ros_bridge::to_string(convention_) + "; waiting for odometry and a goal");
   }
@@ -143,6 +145,7 @@ class SagaNode {
     const Vec3 v = C_ * Vec3(tw.x, tw.y, tw.z);
     o.velocity = twist_in_body_ ? Vec3(o.R_wb * v) : v;
     o.stamp = ros::Time::now();
+    count_arrival(odom_arrivals_, 1.0 / episode_.odometry_rate_hz);
     if (!odom_) {
       // The flight starts here: hover at the first odometry, looking where the vehicle looks.
       t0_ = o.stamp;
@@ -174,6 +177,7 @@ class SagaNode {
         return;
       }
       last_depth_ = ros::Time::now();
+      count_arrival(depth_arrivals_, 1.0 / episode_.camera_rate_hz);
       if (!pilot_ || !odom_) return say("waiting for odometry");
       if (!goal_) return say("hovering: no goal yet");
       if (stale(odom_->stamp)) return;  // the tick brakes
@@ -191,7 +195,7 @@ class SagaNode {
         brake_.reset();
         say("flying");
         publish_command(t);  // the new trajectory's first command now, not at the next tick
-        record_latency((ros::WallTime::now() - arrived).toSec());
+        record_latency((ros::WallTime::now() - arrived).toSec(), (ros::Time::now() - msg->header.stamp).toSec());
         publish_plan(*r, from.position, odom_->R_wb, t);
       }
     } catch (const std::exception& e) {
@@ -303,26 +307,62 @@ class SagaNode {
     (void)t;
   }
 
-  // Depth arrival to command publication: the median and p95 over the last 300 frames, in status.
-  void record_latency(double s) {
-    latencies_.push_back(s);
-    if (latencies_.size() > 300) latencies_.pop_front();
-    if (++frames_ % 30 != 0) return;
-    std::vector<double> v(latencies_.begin(), latencies_.end());
+  // Messages of a topic: how many, and how many came more than 1.5 periods after the one before.
+  struct Arrivals {
+    long count = 0, late = 0;
+    ros::WallTime last;
+  };
+  static void count_arrival(Arrivals& a, double period_s) {
+    const ros::WallTime now = ros::WallTime::now();
+    if (a.count > 0 && (now - a.last).toSec() > 1.5 * period_s) ++a.late;
+    a.last = now;
+    ++a.count;
+  }
+
+  // Depth arrival (and the message's stamp) to the command's publication, every planned frame.
+  void record_latency(double from_arrival_s, double from_stamp_s) {
+    latencies_.push_back(from_arrival_s);
+    stamp_latencies_.push_back(from_stamp_s);
+  }
+
+  static std::string median_p95(std::vector<double> v) {
+    if (v.empty()) return "-";
     std::sort(v.begin(), v.end());
     std::ostringstream os;
     os.precision(3);
-    os << "latency depth->command over " << v.size() << " frames: median " << 1e3 * v[v.size() / 2] << " ms, p95 "
+    os << "median " << 1e3 * v[v.size() / 2] << " ms, p95 "
        << 1e3 * v[std::min(v.size() - 1, static_cast<size_t>(0.95 * static_cast<double>(v.size())))] << " ms";
+    return os.str();
+  }
+
+  // Once a second on status: the latency over every planned frame so far and the messages received.
+  void on_figures(const ros::WallTimerEvent&) {
+    if (depth_arrivals_.count == 0 && odom_arrivals_.count == 0) return;
     std_msgs::String m;
-    m.data = os.str();
+    m.data = figures();
     status_pub_.publish(m);
+  }
+
+ public:
+  ~SagaNode() {
+    if (depth_arrivals_.count > 0 || odom_arrivals_.count > 0) std::printf("saga_node: %s\n", figures().c_str());
+  }
+
+ private:
+  std::string figures() const {
+    std::ostringstream os;
+    os << "figures: " << latencies_.size() << " frames planned; depth arrival -> command " << median_p95(latencies_)
+       << "; depth stamp -> command " << median_p95(stamp_latencies_) << "; received " << depth_arrivals_.count
+       << " depth (" << depth_arrivals_.late << " late), " << odom_arrivals_.count << " odometry ("
+       << odom_arrivals_.late << " late)";
+    return os.str();
   }
 
   ros::NodeHandle nh_;
   ros::Publisher cmd_pub_, path_pub_, candidates_pub_, status_pub_;
   ros::Subscriber depth_sub_, odom_sub_, goal_sub_;
   ros::Timer tick_;
+  ros::WallTimer figures_;
   sim::EpisodeConfig episode_;
   plan::FlightStackConfig stack_;
   std::unique_ptr<plan::Planner> planner_;
@@ -338,8 +378,8 @@ class SagaNode {
   bool twist_in_body_ = false, plan_from_odometry_ = false;
   std::string frame_id_, last_status_;
   std::uint32_t trajectory_id_ = 0;
-  std::deque<double> latencies_;
-  long frames_ = 0;
+  std::vector<double> latencies_, stamp_latencies_;
+  Arrivals depth_arrivals_, odom_arrivals_;
 };
 
 }  // namespace

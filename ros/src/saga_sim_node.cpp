@@ -21,6 +21,7 @@
 #include <std_msgs/String.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -107,6 +108,11 @@ class SimNode {
     step_ = nh.createWallTimer(ros::WallDuration(1.0 / sim_rate_hz_), &SimNode::on_step, this);
     ROS_INFO_STREAM("saga_sim_node: map " << (map_path.empty() ? generator + " seed " + std::to_string(seed) : map_path)
                                           << ", start (" << map.start.transpose() << "), goal (" << map.goal.transpose() << ")");
+  }
+
+  ~SimNode() {
+    std::printf("saga_sim_node: published %ld depth frames (%ld with a subscriber) and %ld odometry messages (%ld) in "
+                "%.1f s\n", depth_sent_, depth_sent_subscribed_, odom_sent_, odom_sent_subscribed_, sim_t_);
   }
 
  private:
@@ -196,6 +202,8 @@ class SimNode {
       }
     }
     depth_pub_.publish(m);
+    ++depth_sent_;
+    if (depth_pub_.getNumSubscribers() > 0) ++depth_sent_subscribed_;
   }
 
   void publish_odom(const Mat3& R) {
@@ -211,6 +219,8 @@ class SimNode {
     m.pose.pose.orientation.z = q.z();
     m.twist.twist.linear.x = v.x(), m.twist.twist.linear.y = v.y(), m.twist.twist.linear.z = v.z();
     odom_pub_.publish(m);
+    ++odom_sent_;
+    if (odom_pub_.getNumSubscribers() > 0) ++odom_sent_subscribed_;
   }
 
   ros::Publisher depth_pub_, odom_pub_, goal_pub_, status_pub_;
@@ -229,6 +239,7 @@ class SimNode {
   double drop_depth_after_s_ = -1.0;  // a camera failure at this time (< 0: none)
   double sim_rate_hz_ = 200.0, sim_t_ = 0.0, next_frame_s_ = 0.0, next_odom_s_ = 0.0, timeout_s_ = 60.0;
   ros::WallTime t0_;
+  long depth_sent_ = 0, odom_sent_ = 0, depth_sent_subscribed_ = 0, odom_sent_subscribed_ = 0;
   bool done_ = false;      // the outcome is known
   bool collided_ = false;  // the vehicle stays where it hit
 };
