@@ -7,6 +7,7 @@
 //            odom (nav_msgs/Odometry) at episode.odometry_rate_hz, in ~world_frame (enu, nwu, ned;
 //            twist in the world frame),
 //            goal (geometry_msgs/PoseStamped, latched: the map's goal) unless ~publish_goal is false,
+//            obstacles (visualization_msgs/MarkerArray, latched: the map, for RViz),
 //            sim_status (std_msgs/String, latched: "flying", then success / collision / left_map /
 //            timeout as saga eval names them; the simulation runs on after it).
 // ~max_speed sets the timeout as saga eval does (episode.max_speed_mps); ~drop_depth_after_s
@@ -19,6 +20,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <std_msgs/String.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
 #include <cstdio>
@@ -103,6 +105,8 @@ class SimNode {
       g.pose.orientation.w = 1.0;
       goal_pub_.publish(g);
     }
+    obstacles_pub_ = nh.advertise<visualization_msgs::MarkerArray>("obstacles", 1, /*latch=*/true);
+    publish_obstacles();
     status("flying");
     t0_ = ros::WallTime::now();
     step_ = nh.createWallTimer(ros::WallDuration(1.0 / sim_rate_hz_), &SimNode::on_step, this);
@@ -180,6 +184,47 @@ class SimNode {
                                       << vehicle_->position().transpose() << ")");
   }
 
+  // The map's pillars and boxes for RViz (rings as their centre), latched.
+  void publish_obstacles() {
+    visualization_msgs::MarkerArray a;
+    int id = 0;
+    for (const world::Obstacle& o : world_->spec().obstacles) {
+      visualization_msgs::Marker m;
+      m.header.frame_id = frame_id_;
+      m.header.stamp = ros::Time::now();
+      m.ns = "obstacles";
+      m.id = id++;
+      m.action = visualization_msgs::Marker::ADD;
+      m.color.r = 0.55f, m.color.g = 0.55f, m.color.b = 0.6f, m.color.a = 0.9f;
+      Vec3 c;
+      Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+      if (const auto* cyl = std::get_if<world::Cylinder>(&o)) {
+        m.type = visualization_msgs::Marker::CYLINDER;
+        const Vec3 axis = cyl->top - cyl->base;
+        c = 0.5 * (cyl->base + cyl->top);
+        q = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), axis);
+        m.scale.x = m.scale.y = 2 * cyl->radius;
+        m.scale.z = axis.norm();
+      } else if (const auto* box = std::get_if<world::Box>(&o)) {
+        m.type = visualization_msgs::Marker::CUBE;
+        c = box->center;
+        q = Eigen::AngleAxisd(box->yaw_rad, Vec3::UnitZ());
+        m.scale.x = 2 * box->half_extent.x(), m.scale.y = 2 * box->half_extent.y(), m.scale.z = 2 * box->half_extent.z();
+      } else {
+        const auto& ring = std::get<world::Ring>(o);
+        m.type = visualization_msgs::Marker::SPHERE;
+        c = ring.center;
+        m.scale.x = m.scale.y = m.scale.z = 2 * ring.tube_radius;
+      }
+      const Vec3 p = C_ * c;
+      const Eigen::Quaterniond qc(Mat3(C_ * q.toRotationMatrix() * C_));
+      m.pose.position.x = p.x(), m.pose.position.y = p.y(), m.pose.position.z = p.z();
+      m.pose.orientation.w = qc.w(), m.pose.orientation.x = qc.x(), m.pose.orientation.y = qc.y(), m.pose.orientation.z = qc.z();
+      a.markers.push_back(m);
+    }
+    obstacles_pub_.publish(a);
+  }
+
   void publish_depth(const world::DepthImage& d) {
     sensor_msgs::Image m;
     m.header.stamp = ros::Time::now();
@@ -223,7 +268,7 @@ class SimNode {
     if (odom_pub_.getNumSubscribers() > 0) ++odom_sent_subscribed_;
   }
 
-  ros::Publisher depth_pub_, odom_pub_, goal_pub_, status_pub_;
+  ros::Publisher depth_pub_, odom_pub_, goal_pub_, status_pub_, obstacles_pub_;
   ros::Subscriber cmd_sub_;
   ros::WallTimer step_;
   sim::EpisodeConfig episode_;
