@@ -53,6 +53,15 @@ if(SAGA_BUILD_APPS)
   add_subdirectory(apps/saga)
 endif()
 
+if(SAGA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(SAGA_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
 # The ROS 1 nodes (ros/): with LibTorch, when Debian's roscpp is there (or SAGA_WITH_ROS=ON).
 if(SAGA_WITH_TORCH AND NOT SAGA_WITH_ROS STREQUAL "OFF" AND NOT SAGA_SANITIZE)
   find_package(PkgConfig)
@@ -65,15 +74,6 @@ if(SAGA_WITH_TORCH AND NOT SAGA_WITH_ROS STREQUAL "OFF" AND NOT SAGA_SANITIZE)
   else()
     message(STATUS "saga: roscpp not found; the ROS nodes (ros/) are not built")
   endif()
-endif()
-
-if(SAGA_BUILD_TESTS)
-  enable_testing()
-  add_subdirectory(tests)
-endif()
-
-if(SAGA_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
 endif()
 
 if(SAGA_BUILD_FUZZERS)
