@@ -92,6 +92,10 @@ class SagaNode {
     plan_from_odometry_ = plan_from == "odometry";
     convention_ = ros_bridge::parse_world_convention(world_frame);
     C_ = ros_bridge::axes_to_saga(convention_);
+    const plan::PlannerSpec spec = plan::PlannerSpec::parse(planner_name);
+    if (spec.oracle || spec.is_expert())
+      throw error("~planner '", planner_name, "' ranks by the true map, which only the simulator has: a node flies from ",
+                  "depth and odometry (saga, saga+check, saga-noppe, yopo, ego-planner, fast-planner or a model file)");
     planner_ = plan::make_flight_planner(planner_name, stack_, speed);
 
     cmd_pub_ = nh.advertise<quadrotor_msgs::PositionCommand>("position_cmd", 10);

@@ -64,6 +64,19 @@ class Child {
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
 
+  // The exit status once it has ended within `seconds`; -1 if it is still running.
+  int exit_status(double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
+      int status = 0;
+      if (pid_ > 0 && waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+      }
+      std::this_thread::sleep_for(100ms);
+    }
+    return -1;
+  }
+
   bool alive() const {
     if (pid_ <= 0) return false;
     return waitpid(pid_, nullptr, WNOHANG) == 0;
@@ -370,6 +383,15 @@ TEST(SagaNode, FailsafesBrakeOnStaleDepthAndRefuseBadInput) {
   std::this_thread::sleep_for(500ms);
   EXPECT_TRUE(planner->alive());
   EXPECT_GT(commands.size(), before + 10) << "the node stopped commanding after bad input";
+}
+
+// A planner that ranks by the true map cannot fly a vehicle: the node says so and exits 2.
+TEST(SagaNode, RefusesPlannersThatNeedTheTrueMap) {
+  auto planner = node(SAGA_ROS_NODE, "/oracle", "saga", {"_planner:=saga+oracle"});
+  EXPECT_EQ(planner->exit_status(20), 2);
+  std::ifstream f(kWork + "/oracle_saga.log");
+  const std::string log((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("true map"), std::string::npos) << log;
 }
 
 // sim.launch (through scripts/roslaunch.sh) flies to the goal and records a bag that rosbag info
