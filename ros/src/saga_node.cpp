@@ -198,7 +198,7 @@ class SagaNode {
       if (r->status == plan::PlanStatus::kOk) {
         brake_.reset();
         say("flying");
-        publish_command(t);  // the new trajectory's first command now, not at the next tick
+        publish_command(t, /*tick=*/false);  // the new trajectory's first command now, not at the next tick
         record_latency((ros::WallTime::now() - arrived).toSec(), (ros::Time::now() - msg->header.stamp).toSec());
         publish_plan(*r, from.position, odom_->R_wb, t);
       }
@@ -232,12 +232,14 @@ class SagaNode {
       if (stale(odom_->stamp)) brake(t, "odometry older than " + std::to_string(stale_s_) + " s");
       else if (last_depth_.isZero() || stale(last_depth_)) brake(t, "depth older than " + std::to_string(stale_s_) + " s");
     }
-    publish_command(t);
+    publish_command(t, /*tick=*/true);
   }
 
-  void publish_command(double t) {
+  // The command at t. Only a control tick steps the yaw (by one control period, as saga eval
+  // does); the extra command after a plan keeps it, or the yaw would turn faster than its limit.
+  void publish_command(double t, bool tick) {
     const double dt = 1.0 / episode_.control_rate_hz;
-    TrackingCommand c = pilot_->command(t, odom_->position, goal_ ? *goal_ : odom_->position, dt);
+    TrackingCommand c = pilot_->command(t, odom_->position, goal_ ? *goal_ : odom_->position, tick ? dt : 0.0);
     if (brake_) {
       const TrackingCommand b = brake_->sample(t);
       c.position = b.position;
@@ -253,8 +255,11 @@ class SagaNode {
     m.acceleration.x = a.x(), m.acceleration.y = a.y(), m.acceleration.z = a.z();
     const double sign = convention_ == WorldConvention::kNed ? -1.0 : 1.0;  // heading about z down
     m.yaw = sign * c.yaw_rad;
-    m.yaw_dot = last_yaw_ && dt > 0 ? sign * std::remainder(c.yaw_rad - *last_yaw_, 2 * kPi) / dt : 0.0;
-    last_yaw_ = c.yaw_rad;
+    if (tick) {
+      yaw_dot_ = last_yaw_ ? std::remainder(c.yaw_rad - *last_yaw_, 2 * kPi) / dt : 0.0;
+      last_yaw_ = c.yaw_rad;
+    }
+    m.yaw_dot = sign * yaw_dot_;
     m.trajectory_id = trajectory_id_;
     m.trajectory_flag = pilot_->flying() ? quadrotor_msgs::PositionCommand::TRAJECTORY_STATUS_READY
                                          : quadrotor_msgs::PositionCommand::TRAJECTORY_STATUS_EMPTY;
@@ -374,7 +379,8 @@ class SagaNode {
   std::optional<plan::FlownTrajectory> brake_;
   std::optional<Odom> odom_;
   std::optional<Vec3> goal_;
-  std::optional<double> last_yaw_;
+  std::optional<double> last_yaw_;  // at the last control tick
+  double yaw_dot_ = 0.0;
   ros::Time t0_, last_depth_;
   WorldConvention convention_ = WorldConvention::kEnu;
   Mat3 C_ = Mat3::Identity();
