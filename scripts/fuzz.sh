@@ -37,7 +37,10 @@ run_one() {
   local bin=build-asan/fuzz/fuzz_$t work=build-asan/fuzz-work/$t found=build-asan/fuzz-findings/$t
   local scratch=build-asan/fuzz-scratch/$t
   mkdir -p "$work" "$found" "$scratch"
-  local seeds=(fuzz/corpus/$t)
+  # Seed folders that exist: git keeps no empty folder, and libFuzzer exits on a missing one
+  # (model_file and checkpoint have no committed seeds; theirs are made above).
+  local seeds=()
+  [ -d fuzz/corpus/$t ] && seeds+=(fuzz/corpus/$t)
   [ -d build-asan/fuzz-seeds/$t ] && seeds+=(build-asan/fuzz-seeds/$t)
   local max_len=65536
   case $t in model_file|checkpoint) max_len=4000000 ;; esac
@@ -48,10 +51,13 @@ run_one() {
   corpus=$(find "$work" -type f | wc -l)
   findings=$(find "$found" -maxdepth 1 -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
   printf '%-18s %6ss %12s execs %7s inputs %3s findings\n' "$t" "$seconds" "${execs:-?}" "$corpus" "$findings"
+  # A target that did not run is a failure, not a clean result.
+  [ -n "$execs" ] || echo "$t: did not run (see $out/$t.log)" >> "$out/not_run.txt"
 }
 export -f run_one
 export out
 
+rm -f "$out/not_run.txt"
 printf '%-18s %7s %18s %14s %12s\n' target time executions corpus findings >&2
 printf '%s\n' "${targets[@]}" | xargs -P "${FUZZ_JOBS:-1}" -I{} bash -c 'run_one {} '"$seconds" | tee "$out/summary.txt"
 
@@ -65,6 +71,11 @@ if [ "${FUZZ_MERGE:-0}" = 1 ]; then
     build-asan/fuzz/fuzz_$t -merge=1 -max_len=65536 "$merged/$t" build-asan/fuzz-work/$t > "$out/$t.merge.log" 2>&1 || true
   done
   tar -C "$merged" -cJf fuzz/corpus-merged.tar.xz .
+fi
+if [ -f "$out/not_run.txt" ]; then
+  cat "$out/not_run.txt" >&2
+  echo "fuzz: a target did not run" >&2
+  exit 1
 fi
 if grep -q ' [1-9][0-9]* findings' "$out/summary.txt"; then
   echo "fuzz: findings under build-asan/fuzz-findings/ (logs in $out/)"

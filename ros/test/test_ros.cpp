@@ -317,7 +317,13 @@ TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mps) {
   }, 120);
   ASSERT_TRUE(ended) << "the flight did not end within 120 s (" << kWork << "/loop_*.log)";
   EXPECT_EQ(sim_status.all().back().data, "success") << kWork << "/loop_sim.log";
-  EXPECT_GT(commands.size(), 100u);
+  const auto c = commands.all();
+  EXPECT_GT(c.size(), 100u);
+  // The yaw turns at most episode.yaw_rate_limit_rps (pi/2) per control period (20 ms) between
+  // consecutive commands, the extra command after each plan included.
+  double worst = 0.0;
+  for (size_t i = 1; i < c.size(); ++i) worst = std::max(worst, std::abs(std::remainder(c[i].yaw - c[i - 1].yaw, 2 * M_PI)));
+  EXPECT_LE(worst, 0.5 * M_PI * 0.02 + 1e-9) << "the yaw stepped " << worst << " rad between two commands";
 }
 
 // Failsafes: a camera that stops makes the node brake within 0.3 s of its last frame; images of
