@@ -303,6 +303,56 @@ TEST(SagaNode, FirstPlanEqualsSagaPlanAsFlownInEnuAndNed) {
   }
 }
 
+// The largest turn of the commands' yaw in excess of the rate limit (pi/2 rad/s) over any window
+// of up to 1 s, with one control period of slack: 0 when the yaw keeps its limit.
+double yaw_excess(const std::vector<quadrotor_msgs::PositionCommand>& c) {
+  double worst = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    double turned = 0.0;
+    for (size_t j = i + 1; j < c.size() && (c[j].header.stamp - c[i].header.stamp).toSec() < 1.0; ++j) {
+      turned += std::remainder(c[j].yaw - c[j - 1].yaw, 2 * M_PI);
+      worst = std::max(worst, std::abs(turned) - 0.5 * M_PI * ((c[j].header.stamp - c[i].header.stamp).toSec() + 0.02));
+    }
+  }
+  return worst;
+}
+
+// A goal behind the vehicle: the yaw turns towards it at its rate limit, and no faster, with
+// depth frames at 30 Hz between the 50 Hz control ticks (the command sent right after each plan
+// once stepped the yaw too, turning it up to 1.6x the limit).
+TEST(SagaNode, YawTurnsTowardsAGoalBehindNoFasterThanItsLimit) {
+  using saga::Vec3;
+  const saga::world::GeometricWorld w(saga::world::generate_pillars({}, 7));
+  const Vec3 start = w.spec().start;
+  saga::Pose pose;
+  pose.position = start;
+  const sensor_msgs::Image frame = image_mm(saga::world::DepthCamera().render(w, pose));
+  ros::NodeHandle nh;
+  Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/turn/position_cmd");
+  auto planner = node(SAGA_ROS_NODE, "/turn", "saga", {});
+  ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("/turn/odom", 10);
+  ros::Publisher goal_pub = nh.advertise<geometry_msgs::PoseStamped>("/turn/goal", 1, true);
+  ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>("/turn/depth", 1);
+  ASSERT_TRUE(wait_for([&] { return depth_pub.getNumSubscribers() > 0 && odom_pub.getNumSubscribers() > 0 &&
+                                    goal_pub.getNumSubscribers() > 0 && commands.sub.getNumPublishers() > 0; }, 30));
+  geometry_msgs::PoseStamped g;
+  g.pose.position.x = start.x() - 20.0, g.pose.position.y = start.y() + 2.0, g.pose.position.z = start.z();
+  goal_pub.publish(g);
+  const nav_msgs::Odometry o = odometry(start);
+  for (int k = 0; k < 150; ++k) {  // 1.5 s: odometry at 100 Hz, depth at ~33 Hz
+    odom_pub.publish(o);
+    if (k % 3 == 0) depth_pub.publish(frame);
+    std::this_thread::sleep_for(10ms);
+  }
+  const auto c = commands.all();
+  ASSERT_GT(c.size(), 40u);
+  const double turned = std::abs(std::remainder(c.back().yaw - c.front().yaw, 2 * M_PI));
+  EXPECT_GT(turned, 0.5) << "the yaw did not turn towards the goal behind";
+  const double excess = yaw_excess(c);
+  std::printf("yaw turned %.2f rad; at most %.3f rad beyond the rate limit\n", turned, excess);
+  EXPECT_LE(excess, 0.02) << "the yaw turned faster than its rate limit";
+}
+
 // The sim node and the planner node fly pillar map 7 at 2 m/s through topics to the goal.
 TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mps) {
   ros::NodeHandle nh;
@@ -319,11 +369,7 @@ TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mps) {
   EXPECT_EQ(sim_status.all().back().data, "success") << kWork << "/loop_sim.log";
   const auto c = commands.all();
   EXPECT_GT(c.size(), 100u);
-  // The yaw turns at most episode.yaw_rate_limit_rps (pi/2) per control period (20 ms) between
-  // consecutive commands, the extra command after each plan included.
-  double worst = 0.0;
-  for (size_t i = 1; i < c.size(); ++i) worst = std::max(worst, std::abs(std::remainder(c[i].yaw - c[i - 1].yaw, 2 * M_PI)));
-  EXPECT_LE(worst, 0.5 * M_PI * 0.02 + 1e-9) << "the yaw stepped " << worst << " rad between two commands";
+  EXPECT_LE(yaw_excess(c), 0.02) << "the yaw turned faster than its rate limit";
 }
 
 // Failsafes: a camera that stops makes the node brake within 0.3 s of its last frame; images of
