@@ -38,7 +38,8 @@ for round in $(seq "$rounds"); do
     for batch in 1 16; do
       n=$iters
       if [ "$batch" -gt 1 ]; then n=$(( iters / 6 > 20 ? iters / 6 : 20 )); fi
-      if [ "$batch" -eq 1 ]; then run "$tool" --model "models/$m.pt" --mode step --iters "$n"; fi
+      # The step's p99 from at least 1,000 calls: over 300 it is the third-worst call, mostly noise.
+      if [ "$batch" -eq 1 ]; then run "$tool" --model "models/$m.pt" --mode step --iters $(( n > 1000 ? n : 1000 )); fi
       run "$tool" --model "models/$m.pt" --mode forward --batch "$batch" --iters "$n"
       run "$tool" --model "models/$m.pt" --mode trainable --batch "$batch" --iters "$n"
       run "$py" bench/pytorch/time_twin.py --model "models/$m.pt" --mode eager --batch "$batch" --iters "$n"
