@@ -37,6 +37,7 @@
 #include "saga/plan/manoeuvres.hpp"
 #include "saga/plan/pilot.hpp"
 #include "saga/sim/episode.hpp"
+#include "node_common.hpp"
 #include "saga_ros/frames.hpp"
 
 namespace {
@@ -53,8 +54,7 @@ bool finite(const geometry_msgs::Quaternion& q) {
 class SagaNode {
  public:
   SagaNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
-    std::string config_path, planner_name, models_dir, world_frame, twist_frame, plan_from;
-    pnh.param<std::string>("config", config_path, "");
+    std::string planner_name, models_dir, world_frame, twist_frame, plan_from;
     pnh.param<std::string>("planner", planner_name, "saga");
     pnh.param<std::string>("models_dir", models_dir, SAGA_ROS_DEFAULT_MODELS);
     pnh.param<std::string>("world_frame", world_frame, "enu");
@@ -62,12 +62,7 @@ class SagaNode {
     pnh.param<std::string>("plan_from", plan_from, "reference");
     pnh.param<std::string>("frame_id", frame_id_, "world");
     pnh.param("stale_timeout", stale_s_, 0.2);
-    // As saga's --config and --set: the built-in defaults (configs/default.yaml), then ~config, then ~set.
-    Config config;
-    if (!config_path.empty()) config.merge(Config::load(config_path));
-    std::vector<std::string> overrides;
-    pnh.param("set", overrides, overrides);
-    for (const auto& o : overrides) config.set(o);
+    const Config config = ros_bridge::config_from_parameters(pnh);
     episode_ = sim::read_episode_config(config);
     stack_ = plan::read_flight_stack_config(config, models_dir);
     double speed = episode_.max_speed_mps, pitch = stack_.camera.pitch_deg;
@@ -394,15 +389,4 @@ class SagaNode {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "saga_node");
-  ros::NodeHandle nh, pnh("~");
-  try {
-    SagaNode node(nh, pnh);
-    ros::spin();
-  } catch (const std::exception& e) {
-    ROS_FATAL_STREAM("saga_node: " << e.what());
-    return 2;
-  }
-  return 0;
-}
+int main(int argc, char** argv) { return saga::ros_bridge::run_node<SagaNode>(argc, argv, "saga_node"); }

@@ -38,6 +38,7 @@
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
 #include "saga/world/map_io.hpp"
+#include "node_common.hpp"
 #include "saga_ros/frames.hpp"
 
 namespace {
@@ -47,10 +48,9 @@ using namespace saga;
 class SimNode {
  public:
   SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
-    std::string config_path, generator, map_path, world_frame;
+    std::string generator, map_path, world_frame;
     int seed = 7;
     bool ideal = false, publish_goal = true;
-    pnh.param<std::string>("config", config_path, "");
     pnh.param<std::string>("generator", generator, "pillars");
     pnh.param<std::string>("map", map_path, "");
     pnh.param("seed", seed, seed);
@@ -64,12 +64,7 @@ class SimNode {
     if (encoding_ != "32FC1" && encoding_ != "16UC1") throw error("~depth_encoding must be 32FC1 or 16UC1, got '", encoding_, "'");
     if (!(sim_rate_hz_ >= 50.0 && sim_rate_hz_ <= 2000.0)) throw error("~sim_rate_hz must be in [50, 2000], got ", sim_rate_hz_);
     if (seed < 0) throw error("~seed must be >= 0, got ", seed);
-    // As saga's --config and --set: the built-in defaults (configs/default.yaml), then ~config, then ~set.
-    Config config;
-    if (!config_path.empty()) config.merge(Config::load(config_path));
-    std::vector<std::string> overrides;
-    pnh.param("set", overrides, overrides);
-    for (const auto& o : overrides) config.set(o);
+    const Config config = ros_bridge::config_from_parameters(pnh);
     episode_ = sim::read_episode_config(config);
     pnh.param("max_speed", episode_.max_speed_mps, episode_.max_speed_mps);  // the flight's speed: sets the timeout
     episode_.validate();
@@ -291,15 +286,4 @@ class SimNode {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "saga_sim_node");
-  ros::NodeHandle nh, pnh("~");
-  try {
-    SimNode node(nh, pnh);
-    ros::spin();
-  } catch (const std::exception& e) {
-    ROS_FATAL_STREAM("saga_sim_node: " << e.what());
-    return 2;
-  }
-  return 0;
-}
+int main(int argc, char** argv) { return saga::ros_bridge::run_node<SimNode>(argc, argv, "saga_sim_node"); }

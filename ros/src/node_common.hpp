@@ -1,0 +1,41 @@
+#pragma once
+// What saga_node and saga_sim_node share: the configuration from private parameters, and main.
+#include <ros/ros.h>
+
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "saga/core/config.hpp"
+
+namespace saga::ros_bridge {
+
+// As saga's --config and --set: the built-in defaults (configs/default.yaml), then the YAML file
+// ~config, then each "section.key=value" of ~set.
+inline Config config_from_parameters(ros::NodeHandle& pnh) {
+  std::string path;
+  pnh.param<std::string>("config", path, "");
+  Config config;
+  if (!path.empty()) config.merge(Config::load(path));
+  std::vector<std::string> overrides;
+  pnh.param("set", overrides, overrides);
+  for (const auto& o : overrides) config.set(o);
+  return config;
+}
+
+// ros::init, the node, ros::spin; a node that cannot start says why and exits 2.
+template <class Node>
+int run_node(int argc, char** argv, const char* name) {
+  ros::init(argc, argv, name);
+  ros::NodeHandle nh, pnh("~");
+  try {
+    Node node(nh, pnh);
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL_STREAM(name << ": " << e.what());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace saga::ros_bridge
