@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "saga/core/config.hpp"
+#include "saga/core/types.hpp"
 
 namespace saga::ros_bridge {
 
@@ -21,6 +22,23 @@ inline Config config_from_parameters(ros::NodeHandle& pnh) {
   pnh.param("set", overrides, overrides);
   for (const auto& o : overrides) config.set(o);
   return config;
+}
+
+// Writes v into a message's x, y, z (geometry_msgs Point, Vector3, ...).
+template <class Xyz>
+void set_xyz(Xyz& m, const Vec3& v) {
+  m.x = v.x();
+  m.y = v.y();
+  m.z = v.z();
+}
+
+// Writes q into a geometry_msgs/Quaternion.
+template <class Q>
+void set_quaternion(Q& m, const Eigen::Quaterniond& q) {
+  m.w = q.w();
+  m.x = q.x();
+  m.y = q.y();
+  m.z = q.z();
 }
 
 // ros::init, the node, ros::spin; a node that cannot start says why and exits 2.

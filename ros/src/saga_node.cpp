@@ -24,7 +24,6 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -53,7 +52,7 @@ bool finite(const geometry_msgs::Quaternion& q) {
 
 class SagaNode {
  public:
-  SagaNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
+  SagaNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     std::string planner_name, models_dir, world_frame, twist_frame, plan_from;
     pnh.param<std::string>("planner", planner_name, "saga");
     pnh.param<std::string>("models_dir", models_dir, SAGA_ROS_DEFAULT_MODELS);
@@ -195,7 +194,7 @@ class SagaNode {
         say("flying");
         publish_command(t, /*tick=*/false);  // the new trajectory's first command now, not at the next tick
         record_latency((ros::WallTime::now() - arrived).toSec(), (ros::Time::now() - msg->header.stamp).toSec());
-        publish_plan(*r, from.position, odom_->R_wb, t);
+        publish_plan(*r, from.position, odom_->R_wb);
       }
     } catch (const std::exception& e) {
       ROS_ERROR_STREAM_THROTTLE(1.0, "saga_node: depth frame not planned: " << e.what());
@@ -210,7 +209,7 @@ class SagaNode {
   void brake(double t, const std::string& why) {
     if (!brake_) {
       const TrackingCommand ref = pilot_->reference(t);
-      const Mat3 R = odom_ ? odom_->R_wb : Mat3::Identity();
+      const Mat3& R = odom_->R_wb;  // brake() is called only once odometry came
       State s;
       s.velocity = R.transpose() * ref.velocity;
       s.acceleration = R.transpose() * ref.acceleration;
@@ -244,10 +243,9 @@ class SagaNode {
     quadrotor_msgs::PositionCommand m;
     m.header.stamp = ros::Time::now();
     m.header.frame_id = frame_id_;
-    const Vec3 p = C_ * c.position, v = C_ * c.velocity, a = C_ * c.acceleration;
-    m.position.x = p.x(), m.position.y = p.y(), m.position.z = p.z();
-    m.velocity.x = v.x(), m.velocity.y = v.y(), m.velocity.z = v.z();
-    m.acceleration.x = a.x(), m.acceleration.y = a.y(), m.acceleration.z = a.z();
+    ros_bridge::set_xyz(m.position, C_ * c.position);
+    ros_bridge::set_xyz(m.velocity, C_ * c.velocity);
+    ros_bridge::set_xyz(m.acceleration, C_ * c.acceleration);
     const double sign = convention_ == WorldConvention::kNed ? -1.0 : 1.0;  // heading about z down
     m.yaw = sign * c.yaw_rad;
     if (tick) {
@@ -261,7 +259,7 @@ class SagaNode {
     cmd_pub_.publish(m);
   }
 
-  void publish_plan(const plan::PlanResult& r, const Vec3& origin, const Mat3& R_wb, double t) {
+  void publish_plan(const plan::PlanResult& r, const Vec3& origin, const Mat3& R_wb) {
     ++trajectory_id_;
     const auto stamp = ros::Time::now();
     nav_msgs::Path path;
@@ -273,8 +271,7 @@ class SagaNode {
       geometry_msgs::PoseStamped ps;
       ps.header = path.header;
       ps.header.stamp = stamp + ros::Duration(tau);
-      const Vec3 p = C_ * (origin + R_wb * q.position(tau));
-      ps.pose.position.x = p.x(), ps.pose.position.y = p.y(), ps.pose.position.z = p.z();
+      ros_bridge::set_xyz(ps.pose.position, C_ * (origin + R_wb * q.position(tau)));
       ps.pose.orientation.w = 1.0;
       path.poses.push_back(ps);
     }
@@ -300,15 +297,13 @@ class SagaNode {
       const Trajectory& tr = c.trajectory;
       if (tr.duration() > 0)
         for (int k = 0; k <= 15; ++k) {
-          const Vec3 p = C_ * (origin + R_wb * tr.position(tr.duration() * k / 15.0));
           geometry_msgs::Point pt;
-          pt.x = p.x(), pt.y = p.y(), pt.z = p.z();
+          ros_bridge::set_xyz(pt, C_ * (origin + R_wb * tr.position(tr.duration() * k / 15.0)));
           mk.points.push_back(pt);
         }
       markers.markers.push_back(mk);
     }
     candidates_pub_.publish(markers);
-    (void)t;
   }
 
   // Messages of a topic: how many, and how many came more than 1.5 periods after the one before.
@@ -362,7 +357,6 @@ class SagaNode {
     return os.str();
   }
 
-  ros::NodeHandle nh_;
   ros::Publisher cmd_pub_, path_pub_, candidates_pub_, status_pub_;
   ros::Subscriber depth_sub_, odom_sub_, goal_sub_;
   ros::Timer tick_;

@@ -95,8 +95,7 @@ class SimNode {
       geometry_msgs::PoseStamped g;
       g.header.stamp = ros::Time::now();
       g.header.frame_id = frame_id_;
-      const Vec3 p = C_ * map.goal;
-      g.pose.position.x = p.x(), g.pose.position.y = p.y(), g.pose.position.z = p.z();
+      ros_bridge::set_xyz(g.pose.position, C_ * map.goal);
       g.pose.orientation.w = 1.0;
       goal_pub_.publish(g);
     }
@@ -204,17 +203,15 @@ class SimNode {
         m.type = visualization_msgs::Marker::CUBE;
         c = box->center;
         q = Eigen::AngleAxisd(box->yaw_rad, Vec3::UnitZ());
-        m.scale.x = 2 * box->half_extent.x(), m.scale.y = 2 * box->half_extent.y(), m.scale.z = 2 * box->half_extent.z();
+        ros_bridge::set_xyz(m.scale, 2 * box->half_extent);
       } else {
         const auto& ring = std::get<world::Ring>(o);
         m.type = visualization_msgs::Marker::SPHERE;
         c = ring.center;
         m.scale.x = m.scale.y = m.scale.z = 2 * ring.tube_radius;
       }
-      const Vec3 p = C_ * c;
-      const Eigen::Quaterniond qc(Mat3(C_ * q.toRotationMatrix() * C_));
-      m.pose.position.x = p.x(), m.pose.position.y = p.y(), m.pose.position.z = p.z();
-      m.pose.orientation.w = qc.w(), m.pose.orientation.x = qc.x(), m.pose.orientation.y = qc.y(), m.pose.orientation.z = qc.z();
+      ros_bridge::set_xyz(m.pose.position, C_ * c);
+      ros_bridge::set_quaternion(m.pose.orientation, Eigen::Quaterniond(Mat3(C_ * q.toRotationMatrix() * C_)));
       a.markers.push_back(m);
     }
     obstacles_pub_.publish(a);
@@ -252,12 +249,9 @@ class SimNode {
     m.header.stamp = ros::Time::now();
     m.header.frame_id = frame_id_;
     m.child_frame_id = "body";
-    const Vec3 p = C_ * o.position, v = C_ * o.velocity;
-    const Eigen::Quaterniond q(Mat3(C_ * R * C_));
-    m.pose.pose.position.x = p.x(), m.pose.pose.position.y = p.y(), m.pose.pose.position.z = p.z();
-    m.pose.pose.orientation.w = q.w(), m.pose.pose.orientation.x = q.x(), m.pose.pose.orientation.y = q.y(),
-    m.pose.pose.orientation.z = q.z();
-    m.twist.twist.linear.x = v.x(), m.twist.twist.linear.y = v.y(), m.twist.twist.linear.z = v.z();
+    ros_bridge::set_xyz(m.pose.pose.position, C_ * o.position);
+    ros_bridge::set_quaternion(m.pose.pose.orientation, Eigen::Quaterniond(Mat3(C_ * R * C_)));
+    ros_bridge::set_xyz(m.twist.twist.linear, C_ * o.velocity);
     odom_pub_.publish(m);
     ++odom_sent_;
     if (odom_pub_.getNumSubscribers() > 0) ++odom_sent_subscribed_;

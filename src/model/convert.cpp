@@ -27,17 +27,4 @@ torch::Tensor depth_to_tensor(const float* depth, int width, int height, double 
   return t;
 }
 
-torch::Tensor observation_to_tensor(const Observation& o) {
-  auto t = torch::empty({1, 9}, torch::kFloat32);
-  for (int k = 0; k < 9; ++k) t[0][k] = static_cast<float>(o(k));
-  return t;
-}
-
-AnchorOutput anchor_output_from(const torch::Tensor& u_row) {
-  const auto c = u_row.to(torch::kFloat64).contiguous();
-  AnchorOutput u;
-  for (int k = 0; k < 9; ++k) u(k) = c.data_ptr<double>()[k];
-  return u;
-}
-
 }  // namespace saga::model

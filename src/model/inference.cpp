@@ -128,15 +128,14 @@ struct InferenceNet::Impl {
   kernels::Isa isa = kernels::Isa::kScalar;
   int anchors = 0, feature_channels = 0;
 
-  // Backbone: each step's convs; pool parameters for max-pool steps.
+  // Backbone: each step's convs (a weight left undefined where the step has none) and, for a
+  // max-pool, its parameters.
   struct Step {
     BackboneStep::Kind kind;
     ConvStep conv, conv2, down;
-    bool has_down = false;
     int pool_kernel = 3, pool_stride = 2, pool_padding = 1;
   };
   std::vector<Step> steps;
-  int convs = 0;
 
   // SAGA head
   kernels::PackedLinear proj, qkv, attn_out, mod0, mod2, head;
@@ -151,6 +150,7 @@ struct InferenceNet::Impl {
 
   ConvStep prepare(const FoldedConv& f) const {
     ConvStep c;
+    if (!f.weight.defined()) return c;  // the step has no such conv
     c.stride = {f.stride, f.stride};
     c.padding = {f.padding, f.padding};
     c.relu = f.relu;
@@ -187,7 +187,7 @@ struct InferenceNet::Impl {
                                                               {s.pool_padding, s.pool_padding}); break;
         case BackboneStep::Kind::kBlock: {
           auto y = conv(conv(x, s.conv), s.conv2);
-          x = at::add(y, s.has_down ? conv(x, s.down) : x).relu_();
+          x = at::add(y, s.down.weight.defined() ? conv(x, s.down) : x).relu_();
           break;
         }
       }
@@ -284,25 +284,8 @@ InferenceNet::InferenceNet(PlannerNetImpl& net) : impl_(std::make_unique<Impl>()
 #endif
   torch::NoGradGuard no_grad;
   for (const BackboneStep& s : net.backbone()->folded()) {
-    Impl::Step step;
-    step.kind = s.kind;
-    step.pool_kernel = s.pool_kernel;
-    step.pool_stride = s.pool_stride;
-    step.pool_padding = s.pool_padding;
-    if (s.kind != BackboneStep::Kind::kMaxPool) {
-      step.conv = m.prepare(s.conv);
-      ++m.convs;
-    }
-    if (s.kind == BackboneStep::Kind::kBlock) {
-      step.conv2 = m.prepare(s.conv2);
-      ++m.convs;
-      step.has_down = s.down.weight.defined();
-      if (step.has_down) {
-        step.down = m.prepare(s.down);
-        ++m.convs;
-      }
-    }
-    m.steps.push_back(std::move(step));
+    m.steps.push_back(Impl::Step{s.kind, m.prepare(s.conv), m.prepare(s.conv2), m.prepare(s.down), s.pool_kernel,
+                                 s.pool_stride, s.pool_padding});
   }
   const auto params = net.named_parameters();
   const auto buffers = net.named_buffers();
@@ -346,8 +329,11 @@ const ModelConfig& InferenceNet::config() const { return impl_->config; }
 
 std::string InferenceNet::describe() const {
   const Impl& m = *impl_;
+  int convs = 0;
+  for (const Impl::Step& s : m.steps)
+    for (const ConvStep* c : {&s.conv, &s.conv2, &s.down}) convs += c->weight.defined();
   return std::string("backbone: ") + (m.onednn ? "oneDNN (weights reordered once, blocked layout throughout)" : "at::conv2d") +
-         ", " + std::to_string(m.convs) + " convs with batch-norm folded; head: " + kernels::to_string(m.isa) +
+         ", " + std::to_string(convs) + " convs with batch-norm folded; head: " + kernels::to_string(m.isa) +
          " packed kernels";
 }
 

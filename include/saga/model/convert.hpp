@@ -12,7 +12,4 @@ namespace saga::model {
 torch::Tensor depth_to_tensor(const float* depth, int width, int height, double max_depth_m);
 void depth_into_tensor(const float* depth, int width, int height, double max_depth_m, float* out);
 
-torch::Tensor observation_to_tensor(const Observation& o);  // [1, 9]
-AnchorOutput anchor_output_from(const torch::Tensor& u_row);  // [9] float -> doubles
-
 }  // namespace saga::model

@@ -31,7 +31,6 @@ class LearnedPlanner final : public Planner {
   const model::ModelConfig& model_config() const { return net_.config(); }
   const MotionLimits& limits() const { return limits_; }  // at the flight speed
   const MotionLimits& training_limits() const { return net_.config().limits; }
-  std::string inference_form() const { return net_.describe(); }
   double horizon() const { return horizon_s_; }
 
  private:
