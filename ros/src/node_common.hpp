@@ -7,20 +7,32 @@
 #include <vector>
 
 #include "saga/core/config.hpp"
+#include "saga/core/error.hpp"
 #include "saga/core/types.hpp"
 
 namespace saga::ros_bridge {
 
 // As saga's --config and --set: the built-in defaults (configs/default.yaml), then the YAML file
-// ~config, then each "section.key=value" of ~set.
+// ~config, then each "section.key=value" of ~set (a list of them, or one). Anything else under
+// ~set is an error, not a silently ignored override.
 inline Config config_from_parameters(ros::NodeHandle& pnh) {
   std::string path;
   pnh.param<std::string>("config", path, "");
   Config config;
   if (!path.empty()) config.merge(Config::load(path));
-  std::vector<std::string> overrides;
-  pnh.param("set", overrides, overrides);
-  for (const auto& o : overrides) config.set(o);
+  XmlRpc::XmlRpcValue set;
+  if (!pnh.getParam("set", set)) return config;
+  const auto bad = [] { return error("~set must be a list of \"section.key=value\" strings"); };
+  if (set.getType() == XmlRpc::XmlRpcValue::TypeString) {
+    config.set(static_cast<std::string>(set));
+  } else if (set.getType() == XmlRpc::XmlRpcValue::TypeArray) {
+    for (int i = 0; i < set.size(); ++i) {
+      if (set[i].getType() != XmlRpc::XmlRpcValue::TypeString) throw bad();
+      config.set(static_cast<std::string>(set[i]));
+    }
+  } else {
+    throw bad();
+  }
   return config;
 }
 

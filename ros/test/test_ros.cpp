@@ -437,13 +437,20 @@ TEST(SagaNode, FailsafesBrakeOnStaleDepthAndRefuseBadInput) {
   EXPECT_GT(commands.size(), before + 10) << "the node stopped commanding after bad input";
 }
 
-// A planner that ranks by the true map cannot fly a vehicle: the node says so and exits 2.
+// A planner that ranks by the true map cannot fly a vehicle, and a ~set of an unknown section is
+// a typo: the node says so and exits 2.
 TEST(SagaNode, RefusesPlannersThatNeedTheTrueMap) {
   auto planner = node(SAGA_ROS_NODE, "/oracle", "saga", {"_planner:=saga+oracle"});
   EXPECT_EQ(planner->exit_status(20), 2);
   std::ifstream f(kWork + "/oracle_saga.log");
   const std::string log((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   EXPECT_NE(log.find("true map"), std::string::npos) << log;
+  // ~set is checked as saga's --set: an unknown section is an error naming it.
+  auto typo = node(SAGA_ROS_NODE, "/typo", "saga", {"_set:=[nosuchsection.key=1]"});
+  EXPECT_EQ(typo->exit_status(20), 2);
+  std::ifstream t(kWork + "/typo_saga.log");
+  const std::string typo_log((std::istreambuf_iterator<char>(t)), std::istreambuf_iterator<char>());
+  EXPECT_NE(typo_log.find("nosuchsection"), std::string::npos) << typo_log;
 }
 
 // sim.launch (through scripts/roslaunch.sh) flies to the goal and records a bag that rosbag info
