@@ -25,9 +25,11 @@
 #include "saga/model/model_file.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/train/cost.hpp"
+#include "saga/train/map_bank.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
+#include "saga/world/image_io.hpp"
 
 namespace {
 
@@ -236,6 +238,46 @@ BENCHMARK(BM_LateConvBatch1)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 // Training throughput, side by side: forward + cost + backward + AdamW at batch 16, all cores.
 // range(0): the architecture; range(1): 0 = glibc's allocator defaults, 1 = saga::keep_freed_memory()
 // as `saga train` runs (process-wide and not undone: every untuned case is registered first).
+// What a training sample costs on the map bank's 60 x 60 m maps (saga/train/map_bank.hpp), to
+// choose between rendering it as the step asks (arg 0: a pose by rejection and its depth) and
+// reading it from a dataset on disk (arg 1: decoding its 16-bit PNG); and what a map's ESDF costs.
+void BM_TrainingSample(benchmark::State& state) {
+  const train::MapBank bank(train::BankConfig{}, train::DatasetConfig{}, world::CameraConfig{}, 0);
+  const train::DatasetConfig& maps = bank.train_maps();
+  const world::GeometricWorld w(train::make_map(maps, bank.train_plan(0)));
+  const world::DepthCamera camera;
+  world::DepthImage image;
+  Rng rng(1);
+  std::vector<std::string> pngs;
+  for (int k = 0; k < 64; ++k) {
+    camera.render_into(w, train::draw_training_pose(maps, w.spec(), w, rng, "bench"), image);
+    pngs.push_back(world::encode_depth_png_mm(image, maps.png_compression));
+  }
+  std::size_t k = 0;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      camera.render_into(w, train::draw_training_pose(maps, w.spec(), w, rng, "bench"), image);
+      benchmark::DoNotOptimize(image.depth.data());
+    } else {
+      const std::string& png = pngs[k++ % pngs.size()];
+      benchmark::DoNotOptimize(world::decode_depth_png_mm(png.data(), png.size(), "bench"));
+    }
+  }
+  state.SetLabel(state.range(0) == 0 ? "render" : "decode");
+  state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrainingSample)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_BankMapEsdf(benchmark::State& state) {
+  const train::MapBank bank(train::BankConfig{}, train::DatasetConfig{}, world::CameraConfig{}, 0);
+  int k = 0;
+  for (auto _ : state) {
+    const world::GeometricWorld w(train::make_map(bank.train_maps(), bank.train_plan(k++)));
+    benchmark::DoNotOptimize(train::build_training_esdf(bank.train_maps(), w));
+  }
+}
+BENCHMARK(BM_BankMapEsdf)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(4);
+
 void BM_TrainStep(benchmark::State& state) {
   if (state.range(1) == 1) keep_freed_memory();
   torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));

@@ -172,6 +172,20 @@ dataset:                 # saga dataset (--maps, --samples-per-map, --seed overr
   png_compression: 3
   threads: 0
 
+bank:                    # saga train without --data: maps drawn and rendered while training runs
+  train_maps: 200         # training maps, seeded from train.seed
+  val_maps: 20            # held-out maps (bank.val_seed; no training map shares a seed)
+  maps_per_epoch: 40      # an epoch visits these many of the training maps, walking the bank
+  maps_resident: 8        # batches mix the samples of this many maps (their ESDFs in memory, the next group built beside)
+  samples_per_epoch: 90000
+  val_samples_per_map: 200
+  val_seed: 1000003
+  pillar_density_min: 0.04   # the benchmark's range
+  pillar_density_max: 0.125
+  forest_density_min: 0.04
+  forest_density_max: 0.12
+  forest_fraction: 0.5
+
 train:
   epochs: 10
   batch_size: 16

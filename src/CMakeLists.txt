@@ -71,6 +71,7 @@ if(SAGA_WITH_TORCH)
     train/augment.cpp
     train/cost.cpp
     train/dataset.cpp
+    train/map_bank.cpp
     train/trainer.cpp
     train/training_parts.cpp
   )

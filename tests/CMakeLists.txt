@@ -44,7 +44,8 @@ if(SAGA_WITH_TORCH)
 endif()
 
 if(SAGA_WITH_TORCH)
-  add_executable(test_train train/test_cost.cpp train/test_dataset.cpp train/test_trainer.cpp train/test_config_train.cpp)
+  add_executable(test_train train/test_cost.cpp train/test_dataset.cpp train/test_trainer.cpp train/test_config_train.cpp
+    train/test_map_bank.cpp)
   target_link_libraries(test_train PRIVATE saga::train GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_train PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
   gtest_discover_tests(test_train DISCOVERY_TIMEOUT 120)

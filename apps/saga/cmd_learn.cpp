@@ -17,6 +17,7 @@
 #include "saga/plan/flight_stack.hpp"
 #include "saga/plan/learned_planner.hpp"
 #include "saga/train/dataset.hpp"
+#include "saga/train/map_bank.hpp"
 #include "saga/train/trainer.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/image_io.hpp"
@@ -35,6 +36,7 @@ std::string eta(double s) {
 }
 
 struct DatasetArgs {
+  bool bank = false;
   int maps = 10;
   int samples_per_map = 10000;
   std::uint64_t seed = 1;
@@ -42,19 +44,44 @@ struct DatasetArgs {
   ConfigOptions config;
 };
 
+// The progress line of a dataset being made; `what` names it.
+void show_dataset_progress(std::chrono::steady_clock::time_point& last, const std::string& what,
+                           const train::DatasetProgress& p) {
+  if (!progress_due(last, p.samples_done >= p.samples_total)) return;
+  const double rate = p.samples_done / std::max(p.elapsed_s, 1e-9);
+  std::fprintf(stderr, "\r%s: %d/%d maps  %lld/%lld samples  %.0f samples/s  ETA %s   ", what.c_str(), p.maps_done,
+               p.maps_total, static_cast<long long>(p.samples_done), static_cast<long long>(p.samples_total), rate,
+               eta(rate > 0 ? (p.samples_total - p.samples_done) / rate : -1.0).c_str());
+}
+
+// The map bank of training seed `seed` (section bank), made where it is not complete yet.
+void prepare_bank(const Config& config, std::uint64_t seed) {
+  const train::BankConfig bc = train::read_bank_config(config);
+  const train::MapBank bank(bc, train::bank_geometry(config), world::read_camera(config), seed);
+  auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  bank.prepare(/*training=*/true, [&last](const std::string& what, const train::DatasetProgress& p) {
+    show_dataset_progress(last, "map bank, " + what, p);
+  });
+  std::fprintf(stderr, "\n");
+  std::cout << "map bank: " << bc.train_maps << " training maps in " << bank.train_dir() << ", " << bc.val_maps
+            << " validation maps in " << bank.val_dir() << "\n";
+}
+
 void run_dataset(const DatasetArgs& a) {
   const Config config = load_config(a.config);
+  if (a.bank) {
+    if (!a.out.empty()) throw error("saga dataset --bank writes into bank.dir (--set bank.dir=...), not --out");
+    prepare_bank(config, a.seed);
+    return;
+  }
+  if (a.out.empty()) throw error("saga dataset needs --out (or --bank for the map bank)");
   train::DatasetConfig dc = train::read_dataset_config(config);
   dc.maps = a.maps;
   dc.samples_per_map = a.samples_per_map;
   dc.seed = a.seed;
   auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
   const auto summary = train::generate_dataset(dc, world::read_camera(config), a.out, [&last](const train::DatasetProgress& p) {
-    if (!progress_due(last, p.samples_done >= p.samples_total)) return;
-    const double rate = p.samples_done / std::max(p.elapsed_s, 1e-9);
-    std::fprintf(stderr, "\rdataset: %d/%d maps  %lld/%lld samples  %.0f samples/s  ETA %s   ", p.maps_done,
-                 p.maps_total, static_cast<long long>(p.samples_done), static_cast<long long>(p.samples_total), rate,
-                 eta(rate > 0 ? (p.samples_total - p.samples_done) / rate : -1.0).c_str());
+    show_dataset_progress(last, "dataset", p);
   });
   std::fprintf(stderr, "\n");
   std::cout << "dataset: " << summary.samples << " samples in " << a.out << " (" << summary.bytes / 1e6 << " MB, "
@@ -89,8 +116,19 @@ void run_train(const TrainArgs& a) {
   if (a.max_samples >= 0) tc.max_samples = a.max_samples;
   if (a.seed_given) tc.seed = a.seed;
   if (!a.init.empty()) tc.init_from = a.init;
-  const train::TrainJob job{mc,    tc,    train::read_cost_weights(config), train::read_augment_config(config),
-                            a.data, a.out, a.resume,                         a.command_line};
+  train::TrainJob job;
+  job.model = mc;
+  job.train = tc;
+  job.weights = train::read_cost_weights(config);
+  job.augment = train::read_augment_config(config);
+  job.data_dir = a.data;
+  job.run_dir = a.out;
+  job.resume = a.resume;
+  job.command_line = a.command_line;
+  job.bank = train::read_bank_config(config);
+  job.bank_geometry = train::bank_geometry(config);
+  job.camera = world::read_camera(config);
+  if (a.data.empty()) prepare_bank(config, tc.seed);  // the map bank: made first (once; resumable)
   const auto summary = train::train(job, [](const train::TrainProgress& p) {
     static auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
     if (!progress_due(last, p.step >= p.steps_total)) return;
@@ -106,6 +144,10 @@ void run_train(const TrainArgs& a) {
             << summary.samples_per_s << " samples/s, " << summary.seconds << " s\n"
             << "  final train loss " << summary.final_train_loss << ", validation loss " << summary.final_val_loss
             << " (safety " << summary.final_val_safety << ", goal " << summary.final_val_goal << ")\n"
+            << "  held out: top-1 " << 100.0 * summary.final_val_ranking.top1_rate() << "%, safe choice "
+            << 100.0 * summary.final_val_ranking.safe_choice_rate() << "%, collision choice "
+            << 100.0 * summary.final_val_ranking.collision_choice_rate() << "% of "
+            << summary.final_val_ranking.samples << " samples\n"
             << "  model -> " << summary.model_path << "\n";
 }
 
@@ -121,19 +163,32 @@ struct ScoreArgs {
 // predicted score) judged by the true J of the 15 candidates.
 void run_score(const ScoreArgs& a) {
   const Config config = load_config(a.config);
-  train::TrainConfig tc = train::read_train_config(config);
-  if (a.max_samples >= 0) tc.max_samples = a.max_samples;
-  const auto weights = train::read_cost_weights(config);
-  const auto aug = train::read_augment_config(config);
-  std::cout << "| model | samples | top-1 | top-3 | mean regret | score loss | mean J |\n|---|---:|---:|---:|---:|---:|---:|\n";
-  for (const auto& m : a.models) {
-    const train::ScoreReport r = train::score_model(m, a.data, tc, weights, aug, a.all);
-    char line[256];
-    std::snprintf(line, sizeof(line), "| %s | %lld | %.1f%% | %.1f%% | %.4f | %.4f | %.4f |\n", m.c_str(),
+  train::ScoreJob job;
+  job.data_dir = a.data;
+  job.all_samples = a.all;
+  job.train = train::read_train_config(config);
+  if (a.max_samples >= 0) job.train.max_samples = a.max_samples;
+  job.weights = train::read_cost_weights(config);
+  job.augment = train::read_augment_config(config);
+  job.bank = train::read_bank_config(config);
+  job.bank_geometry = train::bank_geometry(config);
+  job.camera = world::read_camera(config);
+  if (a.all && a.data.empty()) throw error("saga score --all needs --data (the map bank's validation maps are all held out)");
+  std::cout << "held out: "
+            << (a.data.empty() ? "the map bank's " + std::to_string(job.bank.val_maps) + " validation maps (bank.val_seed " +
+                                     std::to_string(job.bank.val_seed) + ")"
+                               : (a.all ? "every sample of " : "the validation split of ") + a.data)
+            << "\n| model | samples | top-1 | top-3 | mean regret | safe choice | collision choice | score loss | mean J |\n"
+               "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+            << std::flush;
+  train::score_models(a.models, job, [](const std::string& m, const train::ScoreReport& r) {
+    char line[512];
+    std::snprintf(line, sizeof(line), "| %s | %lld | %.1f%% | %.1f%% | %.4f | %.2f%% | %.2f%% | %.4f | %.4f |\n", m.c_str(),
                   static_cast<long long>(r.samples), 100.0 * r.ranking.top1_rate(), 100.0 * r.ranking.top3_rate(),
-                  r.ranking.mean_regret(), r.score_loss, r.mean_cost);
+                  r.ranking.mean_regret(), 100.0 * r.ranking.safe_choice_rate(),
+                  100.0 * r.ranking.collision_choice_rate(), r.score_loss, r.mean_cost);
     std::cout << line << std::flush;
-  }
+  });
 }
 
 struct PlanArgs {
@@ -220,8 +275,9 @@ void register_dataset(CLI::App& app) {
   auto* cmd = app.add_subcommand("dataset", "generate a training set: maps, ESDFs, poses and depth images");
   cmd->add_option("--maps", a->maps, "number of random maps")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--samples-per-map", a->samples_per_map, "poses per map")->capture_default_str()->check(CLI::Range(1, 10000000));
-  cmd->add_option("--seed", a->seed, "seed (same seed, same dataset)")->capture_default_str();
-  cmd->add_option("--out", a->out, "output folder (an interrupted run is completed)")->required();
+  cmd->add_option("--seed", a->seed, "seed (same seed, same dataset; with --bank: the training seed)")->capture_default_str();
+  cmd->add_option("--out", a->out, "output folder (an interrupted run is completed)");
+  cmd->add_flag("--bank", a->bank, "make the map bank saga train uses without --data (section bank, into bank.dir)");
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_dataset(*a); });
 }
@@ -232,7 +288,7 @@ void register_train(CLI::App& app, int argc, char** argv) {
   auto* cmd = app.add_subcommand("train", "train a planner network through the differentiable trajectory cost");
   cmd->add_option("--arch", a->arch, "saga, saga-noppe or yopo")->capture_default_str();
   cmd->add_option("--backbone", a->backbone, "compact, resnet14 or resnet18")->capture_default_str();
-  cmd->add_option("--data", a->data, "dataset folder (saga dataset)")->required();
+  cmd->add_option("--data", a->data, "dataset folder (saga dataset); default: the map bank (section bank)");
   cmd->add_option("--out", a->out, "run folder: log.csv, checkpoint.pt, model.pt, manifest.yaml")->required();
   cmd->add_flag("--resume", a->resume, "continue from the run folder's checkpoint");
   cmd->add_option("--epochs", a->epochs, "epochs (default: train.epochs)")->check(CLI::Range(1, 100000));
@@ -247,11 +303,11 @@ void register_train(CLI::App& app, int argc, char** argv) {
 void register_score(CLI::App& app) {
   auto a = std::make_shared<ScoreArgs>();
   auto* cmd = app.add_subcommand(
-      "score", "the offline measure of the score head: top-1, top-3 and regret of the lowest predicted score by true J");
+      "score", "the offline measure of the score head: top-1, top-3, regret, safe- and collision-choice rates of the lowest predicted score");
   cmd->add_option("--model", a->models, "model file(s) (saga train); repeat or separate by commas")
       ->required()
       ->delimiter(',');
-  cmd->add_option("--data", a->data, "dataset folder (saga dataset)")->required();
+  cmd->add_option("--data", a->data, "dataset folder (saga dataset); default: the map bank's validation maps");
   cmd->add_flag("--all", a->all, "every sample, not only the validation split that saga train holds out");
   cmd->add_option("--max-samples", a->max_samples, "the first N samples, as saga train --max-samples")->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
   add_config_options(*cmd, a->config);

@@ -184,12 +184,20 @@ RankingCounts& RankingCounts::operator+=(const RankingCounts& o) {
   top1 += o.top1;
   top3 += o.top3;
   regret_sum += o.regret_sum;
+  checked += o.checked;
+  safe_available += o.safe_available;
+  safe_choice += o.safe_choice;
+  collision_choice += o.collision_choice;
+  best_j_unsafe += o.best_j_unsafe;
   return *this;
 }
 
-RankingCounts ranking_counts(const torch::Tensor& score, const torch::Tensor& cost) {
+RankingCounts ranking_counts(const torch::Tensor& score, const torch::Tensor& cost, const torch::Tensor& clearance,
+                             double collision_m) {
   if (score.dim() != 2 || cost.sizes() != score.sizes())
     throw error("ranking_counts expects scores and costs of one shape [B, N], got ", score.sizes(), " and ", cost.sizes());
+  if (clearance.defined() && clearance.sizes() != score.sizes())
+    throw error("ranking_counts expects clearances of the scores' shape ", score.sizes(), ", got ", clearance.sizes());
   const auto J = cost.detach().to(torch::kFloat64);
   const auto choice = std::get<1>(score.detach().min(1, /*keepdim=*/true));  // [B, 1]
   const auto chosen = J.gather(1, choice);                                     // [B, 1]
@@ -199,7 +207,36 @@ RankingCounts ranking_counts(const torch::Tensor& score, const torch::Tensor& co
   r.top1 = (rank == 0).sum().item<std::int64_t>();
   r.top3 = (rank < 3).sum().item<std::int64_t>();
   r.regret_sum = (chosen.squeeze(1) - std::get<0>(J.min(1))).sum().item<double>();
+  if (clearance.defined()) {
+    const auto safe = clearance.detach() > collision_m;            // [B, N]
+    const auto any = safe.any(1);                                   // [B]
+    const auto chosen_safe = safe.gather(1, choice).squeeze(1);     // [B]
+    const auto best_safe = safe.gather(1, std::get<1>(J.min(1, /*keepdim=*/true))).squeeze(1);
+    r.checked = score.size(0);
+    r.safe_available = any.sum().item<std::int64_t>();
+    r.safe_choice = (any & chosen_safe).sum().item<std::int64_t>();
+    r.collision_choice = r.safe_available - r.safe_choice;
+    r.best_j_unsafe = (any & best_safe.logical_not()).sum().item<std::int64_t>();
+  }
   return r;
+}
+
+torch::Tensor candidate_clearance(const torch::Tensor& u, const CostInputs& in, const EsdfBank& esdf,
+                                  const LatticeConfig& lattice, const MotionLimits& limits, int samples) {
+  if (samples < 1) throw error("candidate_clearance needs at least one sample, got ", samples);
+  torch::NoGradGuard no_grad;
+  const double T = horizon_s(lattice, limits);
+  const auto coeffs = quintic_coefficients(in.velocity, in.acceleration, decode_batch(u.detach(), lattice, limits), T);
+  auto basis = torch::empty({samples + 1, 6}, torch::kFloat64);
+  for (int k = 0; k <= samples; ++k) {
+    const double t = T * k / samples;
+    for (int m = 0; m < 6; ++m) basis[k][m] = std::pow(t, m);
+  }
+  const auto pos_b = torch::einsum("bnam,km->bnka", {coeffs, basis.to(coeffs.options())});  // [B, N, K, 3]
+  const auto pos_w = torch::einsum("bij,bnkj->bnki", {in.R_wb, pos_b}) + in.position.view({-1, 1, 1, 3});
+  const auto B = pos_w.size(0), N = pos_w.size(1);
+  const auto d = esdf.sample(pos_w.reshape({B, N * (samples + 1), 3}), in.map_index).view({B, N, samples + 1});
+  return std::get<0>(d.min(2));
 }
 
 }  // namespace saga::train

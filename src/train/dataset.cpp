@@ -26,6 +26,61 @@ namespace saga::train {
 
 namespace fs = std::filesystem;
 
+MapPlan plan_map(const DatasetConfig& c, int m) {
+  Rng rng(derive_seed(c.seed, static_cast<std::uint64_t>(m)));
+  MapPlan p;
+  const bool forest = rng.uniform() < c.forest_fraction;
+  p.generator = forest ? "forest" : "pillars";
+  p.density = forest ? rng.uniform(c.forest_density_min, c.forest_density_max)
+                     : rng.uniform(c.pillar_density_min, c.pillar_density_max);
+  p.generator_seed = rng.next_u64();
+  p.pose_seed = rng.next_u64();
+  return p;
+}
+
+world::MapSpec make_map(const DatasetConfig& c, const MapPlan& p) {
+  const double hx = 0.5 * c.map_size_x_m, hy = 0.5 * c.map_size_y_m;
+  if (p.generator == "forest") {
+    world::ForestConfig f;
+    f.x_min = -hx, f.x_max = hx, f.y_min = -hy, f.y_max = hy, f.z_max = c.z_max_m;
+    f.start_x = -hx + 3, f.goal_x = hx - 3, f.start_goal_y_range = 0.0;
+    f.density_per_m2 = p.density;
+    return world::generate_forest(f, p.generator_seed);
+  }
+  world::PillarsConfig f;
+  f.x_min = -hx, f.x_max = hx, f.y_min = -hy, f.y_max = hy, f.z_max = c.z_max_m;
+  f.start_x = -hx + 3, f.goal_x = hx - 3, f.start_goal_y_range = 0.0;
+  f.density_per_m2 = p.density;
+  f.surround_m = 0.0;  // training maps: the poses stay inside
+  return world::generate_pillars(f, p.generator_seed);
+}
+
+world::EsdfGrid build_training_esdf(const DatasetConfig& c, const world::GeometricWorld& world) {
+  world::EsdfConfig ec;
+  ec.resolution_m = c.esdf_resolution_m;
+  ec.threads = 1;  // maps are built in parallel, or beside training
+  world::Aabb region = world.bounds();
+  region.min -= Vec3(ec.margin_m, ec.margin_m, ec.z_margin_m);
+  region.max += Vec3(ec.margin_m, ec.margin_m, c.esdf_above_m);
+  return world::EsdfGrid::build(world, region, ec);
+}
+
+Pose draw_training_pose(const DatasetConfig& c, const world::MapSpec& spec, const world::World& world, Rng& rng,
+                        const std::string& what) {
+  const auto& b = spec.bounds;
+  for (int tries = 0; tries < 100000; ++tries) {
+    Pose pose;
+    pose.position = Vec3(rng.uniform(b.min.x() + c.pose_margin_m, b.max.x() - c.pose_margin_m),
+                         rng.uniform(b.min.y() + c.pose_margin_m, b.max.y() - c.pose_margin_m),
+                         rng.uniform(c.pose_z_min_m, c.pose_z_max_m));
+    pose.yaw_rad = rng.uniform(-kPi, kPi);
+    pose.pitch_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));
+    pose.roll_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));
+    if (world.distance(pose.position) >= c.min_clearance_m) return pose;
+  }
+  throw error(what, ": no pose with ", c.min_clearance_m, " m clearance in 100000 tries (map too dense?)");
+}
+
 namespace {
 
 constexpr char kSampleMagic[8] = {'S', 'A', 'G', 'A', 'S', 'M', 'P', 'L'};
@@ -79,42 +134,6 @@ std::string config_yaml(const DatasetConfig& c, const world::CameraConfig& cam) 
   return std::string(out.c_str()) + "\n";
 }
 
-struct MapPlan {
-  std::string generator;
-  double density;
-  std::uint64_t generator_seed;
-  std::uint64_t pose_seed;
-};
-
-MapPlan plan_map(const DatasetConfig& c, int m) {
-  Rng rng(derive_seed(c.seed, static_cast<std::uint64_t>(m)));
-  MapPlan p;
-  const bool forest = rng.uniform() < c.forest_fraction;
-  p.generator = forest ? "forest" : "pillars";
-  p.density = forest ? rng.uniform(c.forest_density_min, c.forest_density_max)
-                     : rng.uniform(c.pillar_density_min, c.pillar_density_max);
-  p.generator_seed = rng.next_u64();
-  p.pose_seed = rng.next_u64();
-  return p;
-}
-
-world::MapSpec make_map(const DatasetConfig& c, const MapPlan& p) {
-  const double hx = 0.5 * c.map_size_x_m, hy = 0.5 * c.map_size_y_m;
-  if (p.generator == "forest") {
-    world::ForestConfig f;
-    f.x_min = -hx, f.x_max = hx, f.y_min = -hy, f.y_max = hy, f.z_max = c.z_max_m;
-    f.start_x = -hx + 3, f.goal_x = hx - 3, f.start_goal_y_range = 0.0;
-    f.density_per_m2 = p.density;
-    return world::generate_forest(f, p.generator_seed);
-  }
-  world::PillarsConfig f;
-  f.x_min = -hx, f.x_max = hx, f.y_min = -hy, f.y_max = hy, f.z_max = c.z_max_m;
-  f.start_x = -hx + 3, f.goal_x = hx - 3, f.start_goal_y_range = 0.0;
-  f.density_per_m2 = p.density;
-  f.surround_m = 0.0;  // training maps: the poses stay inside
-  return world::generate_pillars(f, p.generator_seed);
-}
-
 void append(std::string& s, const void* p, size_t n) { s.append(static_cast<const char*>(p), n); }
 
 // Builds one map's files; returns the bytes written.
@@ -123,13 +142,7 @@ std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, c
   const MapPlan plan = plan_map(c, m);
   const world::MapSpec spec = make_map(c, plan);
   const world::GeometricWorld world(spec);
-  world::EsdfConfig ec;
-  ec.resolution_m = c.esdf_resolution_m;
-  ec.threads = 1;  // maps already run in parallel
-  world::Aabb region = world.bounds();
-  region.min -= Vec3(ec.margin_m, ec.margin_m, ec.z_margin_m);
-  region.max += Vec3(ec.margin_m, ec.margin_m, c.esdf_above_m);
-  const world::EsdfGrid esdf = world::EsdfGrid::build(world, region, ec);
+  const world::EsdfGrid esdf = build_training_esdf(c, world);
   const std::string base = map_name(m);
   world::save_map(spec, dir + "/maps/" + base + ".yaml");
   esdf.save(dir + "/maps/" + base + ".esdf");
@@ -146,19 +159,8 @@ std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, c
   h.map_seed = plan.generator_seed;
   append(blob, &h, sizeof(h));
   world::DepthImage img;
-  const auto& b = spec.bounds;
-  long long tries = 0;
-  for (int s = 0; s < c.samples_per_map;) {
-    if (++tries > 1000LL * c.samples_per_map + 10000)
-      throw error("dataset map ", m, ": cannot find poses with ", c.min_clearance_m, " m clearance (map too dense?)");
-    Pose pose;
-    pose.position = Vec3(rng.uniform(b.min.x() + c.pose_margin_m, b.max.x() - c.pose_margin_m),
-                         rng.uniform(b.min.y() + c.pose_margin_m, b.max.y() - c.pose_margin_m),
-                         rng.uniform(c.pose_z_min_m, c.pose_z_max_m));
-    pose.yaw_rad = rng.uniform(-kPi, kPi);
-    pose.pitch_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));
-    pose.roll_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));
-    if (world.distance(pose.position) < c.min_clearance_m) continue;
+  for (int s = 0; s < c.samples_per_map; ++s) {
+    const Pose pose = draw_training_pose(c, spec, world, rng, "dataset map " + std::to_string(m));
     camera.render_into(world, pose, img);
     const std::string png = world::encode_depth_png_mm(img, c.png_compression);
     const double p6[6] = {pose.position.x(), pose.position.y(), pose.position.z(),
@@ -167,7 +169,6 @@ std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, c
     const std::uint32_t n = static_cast<std::uint32_t>(png.size());
     append(blob, &n, 4);
     blob += png;
-    ++s;
     ++samples_done;
   }
   write_file_atomically(dir + "/samples/" + base + ".bin", blob);
@@ -355,7 +356,16 @@ DatasetSummary generate_dataset(const DatasetConfig& c, const world::CameraConfi
   return summary;
 }
 
-Dataset Dataset::open(const std::string& dir) {
+bool dataset_complete(const DatasetConfig& c, const world::CameraConfig& cam, const std::string& dir) {
+  const std::string cfg_path = dir + "/config.yaml";
+  if (!fs::exists(cfg_path)) return false;
+  if (read_file(cfg_path, "dataset configuration") != config_yaml(c, cam))
+    throw error("folder '", dir, "' holds a dataset made with another configuration (", cfg_path,
+                "); use a new folder or delete it");
+  return fs::exists(dir + "/manifest.yaml");
+}
+
+Dataset Dataset::open(const std::string& dir, const std::vector<int>& only) {
   const std::string mpath = dir + "/manifest.yaml";
   if (!fs::exists(mpath))
     throw error("dataset '", dir, "' has no manifest.yaml (not a dataset, or its generation did not finish: rerun "
@@ -383,7 +393,13 @@ Dataset Dataset::open(const std::string& dir) {
       throw error("dataset manifest '", mpath, "': camera.max_range_m ", d.max_range_m_, " is out of range (0, 1000] m");
     const YAML::Node maps = root["maps"];
     if (!maps || !maps.IsSequence() || maps.size() == 0) throw error("dataset manifest '", mpath, "' lists no maps");
-    for (size_t m = 0; m < maps.size(); ++m) {
+    std::vector<int> chosen = only;
+    if (chosen.empty())
+      for (size_t m = 0; m < maps.size(); ++m) chosen.push_back(static_cast<int>(m));
+    for (size_t j = 0; j < chosen.size(); ++j) {
+      if (chosen[j] < 0 || static_cast<size_t>(chosen[j]) >= maps.size())
+        throw error("dataset '", dir, "' has ", maps.size(), " maps, no map ", chosen[j]);
+      const size_t m = static_cast<size_t>(chosen[j]);
       const std::string name = maps[m]["name"].as<std::string>();
       if (name.empty() || name.find('/') != std::string::npos || name.find("..") != std::string::npos)
         throw error("dataset manifest '", mpath, "': map name '", name, "' is not a file name in the dataset");
@@ -393,7 +409,7 @@ Dataset Dataset::open(const std::string& dir) {
       std::string blob = read_file(spath, "dataset sample file");
       for (const SampleRecord& r : read_sample_records(blob, spath, d.width_, d.height_, /*decode=*/false)) {
         Entry e;
-        e.map = static_cast<int>(m);
+        e.map = static_cast<int>(j);
         e.pose = r.pose;
         e.offset = r.offset;
         e.size = r.size;

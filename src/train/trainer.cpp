@@ -79,22 +79,19 @@ class Trainer {
   void start();   // a fresh run: no checkpoint there, optional init_from, a new log
   void run_epoch(int epoch, std::int64_t first_step, std::ofstream& log,
                  const std::function<void(const TrainProgress&)>& progress);
-  Averages evaluate() { return evaluate_on(net_, ds_, split_.val, bank_, mc_, tc_, job_.weights, job_.augment); }
+  Averages evaluate() { return data_->validate(net_, mc_, tc_, job_.weights, job_.augment); }
   double elapsed() const;  // this run's wall time so far
   TrainSummary summary(const Averages& val) const;
   void write_model(TrainSummary& summary, const Averages& val);  // model.pt and manifest.yaml
 
   TrainJob job_;                   // as asked
   const TrainConfig& tc_;          // job_.train
-  Dataset ds_;                     // the samples
-  model::ModelConfig mc_;          // job_.model with the dataset's depth range and the run's seed
-  std::int64_t samples_;           // usable samples
-  Split split_;                    // validation and training samples
-  std::int64_t steps_per_epoch_;   // whole batches of the training samples
+  std::unique_ptr<TrainingData> data_;  // the samples: a dataset or the map bank
+  model::ModelConfig mc_;          // job_.model with the data's depth range and the run's seed
+  std::int64_t steps_per_epoch_;   // whole batches of an epoch's training samples
   int threads_;                    // LibTorch's intra-op threads
   std::string objective_;          // objective_yaml: what a checkpoint must match
   std::string ckpt_, log_path_;    // in the run folder
-  EsdfBank bank_;                  // the dataset's ESDFs, for the cost
   model::PlannerNet net_;          // being trained
   std::unique_ptr<torch::optim::AdamW> opt_;
   RunPosition at_;                 // where the run continues from
@@ -104,11 +101,17 @@ class Trainer {
   Averages window_;                // the train rows' running sums
 };
 
-model::ModelConfig run_model(const TrainJob& job, const Dataset& ds) {
+std::unique_ptr<TrainingData> open_data(const TrainJob& job) {
+  if (!job.data_dir.empty()) return open_dataset_data(job.data_dir, job.train);
+  return open_bank_data(job.bank, job.bank_geometry, job.camera, job.train, /*training=*/true);
+}
+
+model::ModelConfig run_model(const TrainJob& job, const TrainingData& ds) {
   model::ModelConfig mc = job.model;
   if (ds.width() != mc.input_width || ds.height() != mc.input_height)
-    throw error("dataset '", job.data_dir, "' holds ", ds.width(), "x", ds.height(), " depth images, the model expects ",
-                mc.input_width, "x", mc.input_height);
+    throw error(job.data_dir.empty() ? std::string("the map bank's camera") : "dataset '" + job.data_dir + "'",
+                " gives ", ds.width(), "x", ds.height(), " depth images, the model expects ", mc.input_width, "x",
+                mc.input_height);
   mc.max_depth_m = ds.max_range_m();
   mc.seed = job.train.seed;
   return mc;
@@ -117,20 +120,17 @@ model::ModelConfig run_model(const TrainJob& job, const Dataset& ds) {
 Trainer::Trainer(const TrainJob& job)
     : job_(job),
       tc_(job_.train),
-      ds_(Dataset::open(job_.data_dir)),
-      mc_(run_model(job_, ds_)),
-      samples_(usable_samples(ds_, tc_)),
-      split_(split_samples(samples_, tc_)),
-      steps_per_epoch_(static_cast<std::int64_t>(split_.train.size()) / tc_.batch_size),
+      data_(open_data(job_)),
+      mc_(run_model(job_, *data_)),
+      steps_per_epoch_(data_->train_samples() / tc_.batch_size),
       threads_(use_threads(tc_)),
-      objective_(objective_yaml(job_.weights, job_.augment, tc_)),
+      objective_(objective_yaml(job_.weights, job_.augment, tc_, data_->objective_yaml())),
       ckpt_(job_.run_dir + "/checkpoint.pt"),
       log_path_(job_.run_dir + "/log.csv"),
-      bank_(ds_.esdfs()),
       net_(model::make_network(mc_)) {
   if (steps_per_epoch_ < 1)
-    throw error("dataset '", job_.data_dir, "' has ", split_.train.size(), " training samples, fewer than one batch of ",
-                tc_.batch_size);
+    throw error(job_.data_dir.empty() ? std::string("the map bank") : "dataset '" + job_.data_dir + "'", " has ",
+                data_->train_samples(), " training samples an epoch, fewer than one batch of ", tc_.batch_size);
   // A run that cannot start (a bad --init model, a foreign checkpoint) leaves no half-made
   // folder behind: the folder is removed again when this constructor made it.
   const bool existed = fs::exists(job_.run_dir);
@@ -183,20 +183,14 @@ double Trainer::elapsed() const {
 
 void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
                         const std::function<void(const TrainProgress&)>& progress) {
-  std::vector<std::int64_t> order = split_.train;
-  Rng rng(derive_seed(tc_.seed, 100 + static_cast<std::uint64_t>(epoch)));
-  for (std::int64_t i = static_cast<std::int64_t>(order.size()) - 1; i > 0; --i)
-    std::swap(order[i], order[rng.below(static_cast<std::uint64_t>(i + 1))]);
-  const std::uint64_t aug_seed = derive_seed(tc_.seed, 10000 + static_cast<std::uint64_t>(epoch));
-  Loader loader(
-      [&](std::int64_t s) { return make_batch(ds_, order, s * tc_.batch_size, tc_.batch_size, aug_seed, mc_, job_.augment); },
-      first, steps_per_epoch_);
+  Loader loader([&](std::int64_t s) { return data_->batch(epoch, s, mc_, tc_, job_.augment); }, first,
+                steps_per_epoch_);
   const std::int64_t steps_total = steps_per_epoch_ * tc_.epochs;
   net_->train();
   for (std::int64_t s = first; s < steps_per_epoch_; ++s) {
     const Batch b = loader.next();
     const model::NetOutput out = net_->forward(b.depth, b.obs);
-    const LossTerms l = planner_loss(out.u, out.score, b.in, bank_, mc_.lattice, mc_.limits, job_.weights);
+    const LossTerms l = planner_loss(out.u, out.score, b.in, *b.esdf, mc_.lattice, mc_.limits, job_.weights);
     if (!std::isfinite(l.loss.item<double>()))
       throw error("training diverged at step ", at_.global_step, " (loss is not finite); lower train.learning_rate");
     const double lr = learning_rate_at(tc_, at_.global_step, steps_total);
@@ -260,9 +254,7 @@ void Trainer::write_model(TrainSummary& summary, const Averages& val) {
   YAML::Emitter meta;
   meta << YAML::BeginMap;
   meta << YAML::Key << "command" << YAML::Value << job_.command_line;
-  meta << YAML::Key << "dataset" << YAML::Value << job_.data_dir;
-  meta << YAML::Key << "dataset_samples" << YAML::Value << samples_;
-  meta << YAML::Key << "dataset_map_seeds" << YAML::Value << YAML::Flow << ds_.map_seeds();
+  data_->describe(meta);
   meta << YAML::Key << "seed" << YAML::Value << tc_.seed;
   meta << YAML::Key << "epochs" << YAML::Value << tc_.epochs;
   meta << YAML::Key << "batch_size" << YAML::Value << tc_.batch_size;
@@ -282,6 +274,9 @@ void Trainer::write_model(TrainSummary& summary, const Averages& val) {
   meta << YAML::Key << "top1" << YAML::Value << val.ranking.top1_rate();
   meta << YAML::Key << "top3" << YAML::Value << val.ranking.top3_rate();
   meta << YAML::Key << "regret" << YAML::Value << val.ranking.mean_regret();
+  meta << YAML::Key << "safe_choice" << YAML::Value << val.ranking.safe_choice_rate();
+  meta << YAML::Key << "collision_choice" << YAML::Value << val.ranking.collision_choice_rate();
+  meta << YAML::Key << "samples" << YAML::Value << val.n;
   meta << YAML::EndMap;
   meta << YAML::Key << "objective" << YAML::Value << YAML::Load(objective_);
   meta << YAML::EndMap;
@@ -300,34 +295,60 @@ TrainSummary train(const TrainJob& job, const std::function<void(const TrainProg
   return trainer.run(progress);
 }
 
+void score_models(const std::vector<std::string>& model_paths, const ScoreJob& job,
+                  const std::function<void(const std::string& path, const ScoreReport&)>& each) {
+  std::unique_ptr<detail::TrainingData> data;
+  std::unique_ptr<Dataset> ds;  // for --all
+  std::shared_ptr<const EsdfBank> esdf;
+  if (job.data_dir.empty()) {
+    data = detail::open_bank_data(job.bank, job.bank_geometry, job.camera, job.train, /*training=*/false);
+  } else if (job.all_samples) {
+    ds = std::make_unique<Dataset>(Dataset::open(job.data_dir));
+    esdf = std::make_shared<const EsdfBank>(ds->esdfs());
+  } else {
+    data = detail::open_dataset_data(job.data_dir, job.train);
+  }
+  detail::use_threads(job.train);
+  for (const std::string& path : model_paths) {
+    model::LoadedModel loaded = model::load_model(path);
+    model::PlannerNet& net = loaded.net;
+    const model::ModelConfig& mc = net->config();
+    const int width = data ? data->width() : ds->width(), height = data ? data->height() : ds->height();
+    if (width != mc.input_width || height != mc.input_height)
+      throw error(job.data_dir.empty() ? std::string("the map bank's camera") : "dataset '" + job.data_dir + "'",
+                  " gives ", width, "x", height, " depth images, model '", path, "' expects ", mc.input_width, "x",
+                  mc.input_height);
+    detail::Averages a;
+    if (data) {
+      a = data->validate(net, mc, job.train, job.weights, job.augment);
+    } else {
+      std::vector<std::int64_t> samples(static_cast<size_t>(detail::usable_samples(*ds, job.train)));
+      std::iota(samples.begin(), samples.end(), 0);
+      a = detail::evaluate_on(net, *ds, samples, esdf, mc, job.train, job.weights, job.augment);
+    }
+    ScoreReport r;
+    const double k = 1.0 / std::max<std::int64_t>(1, a.n);
+    r.samples = a.n;
+    r.loss = a.loss * k;
+    r.score_loss = a.score * k;
+    r.mean_cost = a.traj * k;
+    r.ranking = a.ranking;
+    each(path, r);
+  }
+}
+
 ScoreReport score_model(const std::string& model_path, const std::string& data_dir, const TrainConfig& tc,
                         const CostWeights& weights, const AugmentConfig& aug, bool all_samples) {
-  const Dataset ds = Dataset::open(data_dir);
-  model::LoadedModel loaded = model::load_model(model_path);
-  model::PlannerNet& net = loaded.net;
-  const model::ModelConfig& mc = net->config();
-  if (ds.width() != mc.input_width || ds.height() != mc.input_height)
-    throw error("dataset '", data_dir, "' holds ", ds.width(), "x", ds.height(), " depth images, model '", model_path,
-                "' expects ", mc.input_width, "x", mc.input_height);
-  const std::int64_t N = detail::usable_samples(ds, tc);
-  std::vector<std::int64_t> samples;
-  if (all_samples) {
-    samples.resize(static_cast<size_t>(N));
-    std::iota(samples.begin(), samples.end(), 0);
-  } else {
-    samples = detail::split_samples(N, tc).val;
-  }
-  detail::use_threads(tc);
-  const EsdfBank bank(ds.esdfs());
-  const detail::Averages a = detail::evaluate_on(net, ds, samples, bank, mc, tc, weights, aug);
-  ScoreReport r;
-  const double k = 1.0 / std::max<std::int64_t>(1, a.n);
-  r.samples = a.n;
-  r.loss = a.loss * k;
-  r.score_loss = a.score * k;
-  r.mean_cost = a.traj * k;
-  r.ranking = a.ranking;
-  return r;
+  if (data_dir.empty()) throw error("score_model needs a dataset folder (score_models measures on the map bank)");
+  ScoreJob job;
+  job.data_dir = data_dir;
+  job.all_samples = all_samples;
+  job.train = tc;
+  job.weights = weights;
+  job.augment = aug;
+  ScoreReport out;
+  score_models({model_path}, job, [&](const std::string&, const ScoreReport& r) { out = r; });
+  return out;
 }
 
 }  // namespace saga::train

@@ -13,15 +13,14 @@
 #include "saga/core/parallel.hpp"
 #include "saga/model/convert.hpp"
 #include "saga/model/model_file.hpp"
-#include "saga/model/model_file.hpp"
 
 namespace saga::train::detail {
 
-Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std::int64_t first, int count,
-                 std::uint64_t aug_seed, const model::ModelConfig& mc, const AugmentConfig& aug) {
+namespace fs = std::filesystem;
+
+Batch allocate_batch(int count, int height, int width) {
   Batch b;
-  const int H = ds.height(), W = ds.width();
-  b.depth = torch::empty({count, 1, H, W}, torch::kFloat32);
+  b.depth = torch::empty({count, 1, height, width}, torch::kFloat32);
   b.obs = torch::empty({count, 9}, torch::kFloat32);
   b.in.velocity = torch::empty({count, 3}, torch::kFloat32);
   b.in.acceleration = torch::empty({count, 3}, torch::kFloat32);
@@ -29,24 +28,41 @@ Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std:
   b.in.R_wb = torch::empty({count, 3, 3}, torch::kFloat32);
   b.in.position = torch::empty({count, 3}, torch::kFloat32);
   b.in.map_index = torch::empty({count}, torch::kInt64);
-  float* depth = b.depth.data_ptr<float>();
+  return b;
+}
+
+void fill_slot(Batch& b, int k, const float* depth_m, const Pose& pose, const MotionSample& m, std::int64_t map_index,
+               const model::ModelConfig& mc) {
+  const int H = static_cast<int>(b.depth.size(2)), W = static_cast<int>(b.depth.size(3));
+  model::depth_into_tensor(depth_m, W, H, mc.max_depth_m, b.depth.data_ptr<float>() + static_cast<size_t>(k) * H * W);
+  const Observation o = normalize_observation(m.velocity_body, m.accel_body, m.goal_body, mc.limits, mc.goal_scale_m);
+  const Mat3 R = world_from_body(pose);
+  float* v = b.in.velocity.data_ptr<float>() + 3 * k;
+  float* a = b.in.acceleration.data_ptr<float>() + 3 * k;
+  float* g = b.in.goal.data_ptr<float>() + 3 * k;
+  float* p = b.in.position.data_ptr<float>() + 3 * k;
+  float* r = b.in.R_wb.data_ptr<float>() + 9 * k;
+  for (int j = 0; j < 3; ++j) {
+    v[j] = static_cast<float>(m.velocity_body(j));
+    a[j] = static_cast<float>(m.accel_body(j));
+    g[j] = static_cast<float>(m.goal_body(j));
+    p[j] = static_cast<float>(pose.position(j));
+    for (int i = 0; i < 3; ++i) r[3 * j + i] = static_cast<float>(R(j, i));
+  }
+  float* ob = b.obs.data_ptr<float>() + 9 * k;
+  for (int j = 0; j < 9; ++j) ob[j] = static_cast<float>(o(j));
+  b.in.map_index.data_ptr<std::int64_t>()[k] = map_index;
+}
+
+Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std::int64_t first, int count,
+                 std::uint64_t aug_seed, const model::ModelConfig& mc, const AugmentConfig& aug) {
+  Batch b = allocate_batch(count, ds.height(), ds.width());
   for (int k = 0; k < count; ++k) {
     const std::int64_t idx = order[static_cast<size_t>(first + k)];
     const Sample s = ds.sample(idx);
-    model::depth_into_tensor(s.depth.data(), W, H, mc.max_depth_m, depth + static_cast<size_t>(k) * H * W);
     Rng rng(derive_seed(aug_seed, static_cast<std::uint64_t>(idx)));
     const MotionSample m = draw_motion(rng, s.pose, mc.limits, aug);
-    const Observation o = normalize_observation(m.velocity_body, m.accel_body, m.goal_body, mc.limits, mc.goal_scale_m);
-    const Mat3 R = world_from_body(s.pose);
-    for (int j = 0; j < 3; ++j) {
-      b.in.velocity[k][j] = m.velocity_body(j);
-      b.in.acceleration[k][j] = m.accel_body(j);
-      b.in.goal[k][j] = m.goal_body(j);
-      b.in.position[k][j] = s.pose.position(j);
-      for (int i = 0; i < 3; ++i) b.in.R_wb[k][j][i] = R(j, i);
-    }
-    for (int j = 0; j < 9; ++j) b.obs[k][j] = o(j);
-    b.in.map_index[k] = s.map;
+    fill_slot(b, k, s.depth.data(), s.pose, m, s.map, mc);
   }
   return b;
 }
@@ -92,8 +108,8 @@ void Loader::run(std::int64_t first, std::int64_t last) {
   }
 }
 
-void Averages::add(const LossTerms& l, const torch::Tensor& predicted, int count) {
-  ranking += ranking_counts(predicted, l.cost);
+void Averages::add(const LossTerms& l, const torch::Tensor& predicted, int count, const torch::Tensor& clearance) {
+  ranking += ranking_counts(predicted, l.cost, clearance);
   loss += l.loss.item<double>() * count;
   traj += l.traj.item<double>() * count;
   score += l.score.item<double>() * count;
@@ -110,13 +126,15 @@ std::string Averages::csv() const {
   const double k = n > 0 ? 1.0 / n : 0.0;
   os << n << "," << loss * k << "," << traj * k << "," << score * k << "," << smooth * k << "," << safe * k << ","
      << goal * k << "," << acc * k << "," << ranking.top1_rate() << "," << ranking.top3_rate() << ","
-     << ranking.mean_regret();
+     << ranking.mean_regret() << ",";
+  if (ranking.checked > 0) os << ranking.safe_choice_rate() << "," << ranking.collision_choice_rate();
+  else os << ",";
   return os.str();
 }
 
 const char* const kCsvHeader =
-    "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,top1,top3,regret,samples_per_s,"
-    "elapsed_s";
+    "epoch,step,split,samples,loss,traj,score,smoothness,safety,goal,acceleration,top1,top3,regret,safe_choice,"
+    "collision_choice,samples_per_s,elapsed_s";
 
 std::int64_t usable_samples(const Dataset& ds, const TrainConfig& tc) {
   return tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
@@ -138,22 +156,192 @@ Split split_samples(std::int64_t N, const TrainConfig& tc) {
           std::vector<std::int64_t>(perm.begin() + n_val, perm.end())};
 }
 
-Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vector<std::int64_t>& samples,
-                     const EsdfBank& bank, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
-                     const AugmentConfig& aug) {
+Averages evaluate_batches(model::PlannerNet& net, std::int64_t batches, const std::function<Batch(std::int64_t)>& make,
+                          const model::ModelConfig& mc, const CostWeights& w) {
   torch::NoGradGuard no_grad;
   const bool training = net->is_training();
   net->eval();
   Averages a;
-  const std::int64_t n = static_cast<std::int64_t>(samples.size());
-  for (std::int64_t s = 0; s < n; s += tc.batch_size) {
-    const int count = static_cast<int>(std::min<std::int64_t>(tc.batch_size, n - s));
-    const Batch b = make_batch(ds, samples, s, count, derive_seed(tc.seed, 999), mc, aug);
+  for (std::int64_t i = 0; i < batches; ++i) {
+    const Batch b = make(i);
     const model::NetOutput out = net->forward(b.depth, b.obs);
-    a.add(planner_loss(out.u, out.score, b.in, bank, mc.lattice, mc.limits, w), out.score, count);
+    const auto clearance = candidate_clearance(out.u, b.in, *b.esdf, mc.lattice, mc.limits);
+    a.add(planner_loss(out.u, out.score, b.in, *b.esdf, mc.lattice, mc.limits, w), out.score,
+          static_cast<int>(b.depth.size(0)), clearance);
   }
   net->train(training);
   return a;
+}
+
+Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vector<std::int64_t>& samples,
+                     const std::shared_ptr<const EsdfBank>& bank, const model::ModelConfig& mc, const TrainConfig& tc,
+                     const CostWeights& w, const AugmentConfig& aug) {
+  const std::int64_t n = static_cast<std::int64_t>(samples.size());
+  const std::int64_t B = tc.batch_size;
+  return evaluate_batches(net, (n + B - 1) / B, [&](std::int64_t i) {
+    const int count = static_cast<int>(std::min<std::int64_t>(B, n - i * B));
+    Batch b = make_batch(ds, samples, i * B, count, derive_seed(tc.seed, 999), mc, aug);
+    b.esdf = bank;
+    return b;
+  }, mc, w);
+}
+
+namespace {
+
+// saga dataset's folder: the run's validation split of it, shuffled anew every epoch.
+class DatasetData final : public TrainingData {
+ public:
+  DatasetData(const std::string& dir, const TrainConfig& tc)
+      : ds_(Dataset::open(dir)),
+        split_(split_samples(usable_samples(ds_, tc), tc)),
+        bank_(std::make_shared<const EsdfBank>(ds_.esdfs())),
+        dir_(dir) {}
+  int width() const override { return ds_.width(); }
+  int height() const override { return ds_.height(); }
+  double max_range_m() const override { return ds_.max_range_m(); }
+  std::int64_t train_samples() const override { return static_cast<std::int64_t>(split_.train.size()); }
+
+  Batch batch(int epoch, std::int64_t step, const model::ModelConfig& mc, const TrainConfig& tc,
+              const AugmentConfig& aug) override {
+    if (epoch != order_epoch_) {  // the epoch's order: the training split shuffled by its seed
+      order_ = split_.train;
+      Rng rng(derive_seed(tc.seed, 100 + static_cast<std::uint64_t>(epoch)));
+      for (std::int64_t i = static_cast<std::int64_t>(order_.size()) - 1; i > 0; --i)
+        std::swap(order_[i], order_[rng.below(static_cast<std::uint64_t>(i + 1))]);
+      order_epoch_ = epoch;
+    }
+    const std::uint64_t aug_seed = derive_seed(tc.seed, 10000 + static_cast<std::uint64_t>(epoch));
+    Batch b = make_batch(ds_, order_, step * tc.batch_size, tc.batch_size, aug_seed, mc, aug);
+    b.esdf = bank_;
+    return b;
+  }
+
+  Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
+                    const AugmentConfig& aug) override {
+    return evaluate_on(net, ds_, split_.val, bank_, mc, tc, w, aug);
+  }
+
+  void describe(YAML::Emitter& meta) const override {
+    meta << YAML::Key << "dataset" << YAML::Value << dir_;
+    meta << YAML::Key << "dataset_samples" << YAML::Value << static_cast<std::int64_t>(split_.train.size() + split_.val.size());
+    meta << YAML::Key << "dataset_map_seeds" << YAML::Value << YAML::Flow << ds_.map_seeds();
+  }
+  std::string objective_yaml() const override { return ""; }
+
+ private:
+  Dataset ds_;
+  Split split_;
+  std::shared_ptr<const EsdfBank> bank_;
+  std::string dir_;
+  int order_epoch_ = -1;
+  std::vector<std::int64_t> order_;
+};
+
+// The map bank: its groups of maps loaded as the steps come to them.
+class BankData final : public TrainingData {
+ public:
+  BankData(const BankConfig& bank, const DatasetConfig& geometry, const world::CameraConfig& camera,
+           const TrainConfig& tc, bool training)
+      : bank_(bank, geometry, camera, tc.seed), camera_(camera), tc_(tc) {
+    if (tc.max_samples > 0)
+      throw error("train.max_samples (", tc.max_samples, ") limits a dataset (--data); the map bank's epoch is "
+                  "bank.samples_per_epoch");
+    if (bank.samples_per_epoch < tc.batch_size)
+      throw error("bank.samples_per_epoch (", bank.samples_per_epoch, ") is less than one batch of ", tc.batch_size);
+    bank_.prepare(training);  // saga train makes it first, with its progress shown
+  }
+  int width() const override { return camera_.intrinsics.width; }
+  int height() const override { return camera_.intrinsics.height; }
+  double max_range_m() const override { return camera_.max_range_m; }
+  std::int64_t train_samples() const override { return bank_.config().samples_per_epoch; }
+  std::int64_t steps() const { return train_samples() / tc_.batch_size; }
+
+  Batch batch(int epoch, std::int64_t step, const model::ModelConfig& mc, const TrainConfig& tc,
+              const AugmentConfig& aug) override {
+    const int g = bank_.group_of_step(step, steps());
+    const auto group = bank_.group(epoch, g);
+    const std::int64_t local = step - bank_.first_step_of_group(g, steps());
+    const std::int64_t n = static_cast<std::int64_t>(group->order.size());
+    Batch b = allocate_batch(tc.batch_size, height(), width());
+    b.esdf = group->esdf;
+    b.keep = group;
+    for (int k = 0; k < tc.batch_size; ++k) {
+      const Sample s = group->data->sample(group->order[static_cast<size_t>((local * tc.batch_size + k) % n)]);
+      Rng rng(bank_.sample_seed(epoch, step, k));
+      fill_slot(b, k, s.depth.data(), s.pose, draw_motion(rng, s.pose, mc.limits, aug), s.map, mc);
+    }
+    return b;
+  }
+
+  Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
+                    const AugmentConfig& aug) override {
+    const auto val = bank_.validation();
+    std::vector<std::int64_t> samples(static_cast<size_t>(val->size()));
+    for (std::int64_t i = 0; i < val->size(); ++i) samples[static_cast<size_t>(i)] = i;
+    TrainConfig fixed = tc;  // the validation's motion states: the same for every training seed
+    fixed.seed = bank_.config().val_seed;
+    return evaluate_on(net, *val, samples, bank_.validation_esdf(), mc, fixed, w, aug);
+  }
+
+  void describe(YAML::Emitter& meta) const override {
+    const BankConfig& c = bank_.config();
+    meta << YAML::Key << "dataset" << YAML::Value << "map bank";
+    meta << YAML::Key << "bank_dirs" << YAML::Value << YAML::Flow << std::vector<std::string>{bank_.train_dir(), bank_.val_dir()};
+    meta << YAML::Key << "bank" << YAML::Value << YAML::Load(objective_yaml());
+    std::vector<std::uint64_t> train, val;
+    for (int k = 0; k < c.train_maps; ++k) train.push_back(bank_.train_plan(k).generator_seed);
+    for (int k = 0; k < c.val_maps; ++k) val.push_back(bank_.val_plan(k).generator_seed);
+    meta << YAML::Key << "bank_train_map_seeds" << YAML::Value << YAML::Flow << train;
+    meta << YAML::Key << "bank_val_map_seeds" << YAML::Value << YAML::Flow << val;
+  }
+
+  std::string objective_yaml() const override {
+    const BankConfig& c = bank_.config();
+    const DatasetConfig& g = bank_.train_maps();
+    YAML::Emitter e;
+    e.SetDoublePrecision(17);
+    e << YAML::BeginMap;
+    e << YAML::Key << "train_maps" << YAML::Value << c.train_maps;
+    e << YAML::Key << "samples_per_map" << YAML::Value << c.samples_per_map;
+    e << YAML::Key << "val_maps" << YAML::Value << c.val_maps;
+    e << YAML::Key << "maps_per_epoch" << YAML::Value << c.maps_per_epoch;
+    e << YAML::Key << "maps_resident" << YAML::Value << c.maps_resident;
+    e << YAML::Key << "samples_per_epoch" << YAML::Value << c.samples_per_epoch;
+    e << YAML::Key << "val_samples_per_map" << YAML::Value << c.val_samples_per_map;
+    e << YAML::Key << "val_seed" << YAML::Value << c.val_seed;
+    e << YAML::Key << "pillar_density" << YAML::Value << YAML::Flow << std::vector<double>{c.pillar_density_min, c.pillar_density_max};
+    e << YAML::Key << "forest_density" << YAML::Value << YAML::Flow << std::vector<double>{c.forest_density_min, c.forest_density_max};
+    e << YAML::Key << "forest_fraction" << YAML::Value << c.forest_fraction;
+    e << YAML::Key << "map_size_m" << YAML::Value << YAML::Flow << std::vector<double>{g.map_size_x_m, g.map_size_y_m, g.z_max_m};
+    e << YAML::Key << "pose_margin_m" << YAML::Value << g.pose_margin_m;
+    e << YAML::Key << "pose_z_m" << YAML::Value << YAML::Flow << std::vector<double>{g.pose_z_min_m, g.pose_z_max_m};
+    e << YAML::Key << "min_clearance_m" << YAML::Value << g.min_clearance_m;
+    e << YAML::Key << "attitude_sigma_deg" << YAML::Value << g.attitude_sigma_deg;
+    e << YAML::Key << "esdf_resolution_m" << YAML::Value << g.esdf_resolution_m;
+    e << YAML::Key << "esdf_above_m" << YAML::Value << g.esdf_above_m;
+    const auto& cam = camera_;
+    e << YAML::Key << "camera" << YAML::Value << YAML::Flow
+      << std::vector<double>{static_cast<double>(cam.intrinsics.width), static_cast<double>(cam.intrinsics.height),
+                             cam.intrinsics.hfov_deg, cam.max_range_m, cam.pitch_deg};
+    e << YAML::EndMap;
+    return e.c_str();
+  }
+
+ private:
+  MapBank bank_;
+  world::CameraConfig camera_;
+  TrainConfig tc_;
+};
+
+}  // namespace
+
+std::unique_ptr<TrainingData> open_dataset_data(const std::string& dir, const TrainConfig& tc) {
+  return std::make_unique<DatasetData>(dir, tc);
+}
+
+std::unique_ptr<TrainingData> open_bank_data(const BankConfig& bank, const DatasetConfig& geometry,
+                                             const world::CameraConfig& camera, const TrainConfig& tc, bool training) {
+  return std::make_unique<BankData>(bank, geometry, camera, tc, training);
 }
 
 namespace {
@@ -163,7 +351,7 @@ void put(YAML::Emitter& e, const char* key, const T& value) {
 }
 }  // namespace
 
-std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t) {
+std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t, const std::string& data) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::BeginMap << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
@@ -213,7 +401,9 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   put(e, "seed", t.seed);
   put(e, "max_samples", t.max_samples);
   if (!t.init_from.empty()) put(e, "init_from", t.init_from);  // only when set, as the barrier
-  e << YAML::EndMap << YAML::EndMap;
+  e << YAML::EndMap;
+  if (!data.empty()) e << YAML::Key << "data" << YAML::Value << YAML::Load(data);  // the map bank's
+  e << YAML::EndMap;
   return e.c_str();
 }
 

@@ -3,10 +3,12 @@
 // background loader, the loss averages and log rows, the validation split and its evaluation, the
 // objective text and the checkpoint. Internal to saga::train.
 #include <torch/torch.h>
+#include <yaml-cpp/yaml.h>
 
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <functional>
 #include <mutex>
 #include <string>
@@ -17,15 +19,24 @@
 #include "saga/train/augment.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/train/dataset.hpp"
+#include "saga/train/map_bank.hpp"
 #include "saga/train/trainer.hpp"
 
 namespace saga::train::detail {
 
-// One batch: the network's inputs and the cost's.
+// One batch: the network's inputs and the cost's, and the ESDFs its map indices refer to.
 struct Batch {
   torch::Tensor depth, obs;
   CostInputs in;
+  std::shared_ptr<const EsdfBank> esdf;
+  std::shared_ptr<const void> keep;  // what else the batch's maps need alive
 };
+
+// An empty batch of `count` samples of H x W depth.
+Batch allocate_batch(int count, int height, int width);
+// Slot k of `b`: the depth (metres) as the network sees it, the observation and the cost's inputs.
+void fill_slot(Batch& b, int k, const float* depth_m, const Pose& pose, const MotionSample& m, std::int64_t map_index,
+               const model::ModelConfig& mc);
 
 // Samples order[first, first + count) with their motion states drawn from `aug_seed`.
 Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std::int64_t first, int count,
@@ -55,12 +66,15 @@ struct Averages {
   double loss = 0, traj = 0, score = 0, smooth = 0, safe = 0, goal = 0, acc = 0;
   std::int64_t n = 0;
   RankingCounts ranking;
-  void add(const LossTerms& l, const torch::Tensor& predicted, int count);
+  // With `clearance` (candidate_clearance), the safe- and collision-choice counts too.
+  void add(const LossTerms& l, const torch::Tensor& predicted, int count, const torch::Tensor& clearance = {});
   std::string csv() const;  // samples and the means, as kCsvHeader's columns
   double mean(double sum) const { return n > 0 ? sum / n : 0.0; }
 };
 
-// top1, top3, regret: the offline measure of the score head (RankingCounts) over the rows' samples.
+// top1, top3, regret, safe_choice, collision_choice: the offline measure of the score head
+// (RankingCounts) over the rows' samples; the last two are empty where clearance was not checked
+// (the train rows).
 extern const char* const kCsvHeader;
 
 // The samples a run uses: the first max_samples of the dataset (all when 0).
@@ -75,17 +89,50 @@ struct Split {
 };
 Split split_samples(std::int64_t N, const TrainConfig& tc);
 
+// The losses and the measure of `net` (eval mode, no gradient) over `batches` batches made by
+// `make`, the clearance of every candidate checked on the batch's ESDFs.
+Averages evaluate_batches(model::PlannerNet& net, std::int64_t batches, const std::function<Batch(std::int64_t)>& make,
+                          const model::ModelConfig& mc, const CostWeights& w);
+
 // The validation losses and the ranking measure of `net` over `samples` (eval mode, no gradient;
 // the augmentation seeded apart from training's, the same for every epoch and model).
 Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vector<std::int64_t>& samples,
-                     const EsdfBank& bank, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
-                     const AugmentConfig& aug);
+                     const std::shared_ptr<const EsdfBank>& bank, const model::ModelConfig& mc, const TrainConfig& tc,
+                     const CostWeights& w, const AugmentConfig& aug);
+
+// Where a run's batches come from: a dataset on disk (saga dataset, --data) or the map bank.
+class TrainingData {
+ public:
+  virtual ~TrainingData() = default;
+  virtual int width() const = 0;
+  virtual int height() const = 0;
+  virtual double max_range_m() const = 0;
+  virtual std::int64_t train_samples() const = 0;  // per epoch
+  // The batch of step `step` of epoch `epoch`: the same for the same arguments, whatever was
+  // asked before (a resumed run gets what an uninterrupted one did). Called from the loader thread.
+  virtual Batch batch(int epoch, std::int64_t step, const model::ModelConfig& mc, const TrainConfig& tc,
+                      const AugmentConfig& aug) = 0;
+  // The held-out losses and measure.
+  virtual Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc,
+                            const CostWeights& w, const AugmentConfig& aug) = 0;
+  // The manifest's lines on the data (a YAML map's entries).
+  virtual void describe(YAML::Emitter& out) const = 0;
+  // What a checkpoint must have been trained on too ("" for a dataset, as before the bank).
+  virtual std::string objective_yaml() const = 0;
+};
+
+std::unique_ptr<TrainingData> open_dataset_data(const std::string& dir, const TrainConfig& tc);
+// `training`: the training maps are made too, where they are not yet (only the validation maps otherwise).
+std::unique_ptr<TrainingData> open_bank_data(const BankConfig& bank, const DatasetConfig& geometry,
+                                             const world::CameraConfig& camera, const TrainConfig& tc, bool training);
 
 // What the weights are trained for besides the network: the cost, the state augmentation and the
 // optimisation settings that change the result (not threads or log cadence, nor the epoch count
 // unless the learning-rate schedule depends on it). The manifest records it; a checkpoint
 // carries it, so a resume cannot switch objective half way.
-std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t);
+// `data`: TrainingData::objective_yaml(), appended under data: when not empty.
+std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t,
+                           const std::string& data = "");
 
 // The weights of model file `path` into `net`, whose architecture it must have (all but the
 // initialisation seed, which the copied weights make moot).

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "saga/core/anchor_lattice.hpp"
 #include "saga/core/error.hpp"
@@ -271,6 +272,75 @@ TEST(Cost, RankingCountsAgreeWithBruteForce) {
     }
   }
   EXPECT_THROW(ranking_counts(torch::rand({2, 15}), torch::rand({2, 14})), Error);
+}
+
+// The clearance of every candidate against the double-precision quintic sampled on the grid, and
+// the safe- and collision-choice counts against counting by hand, on seeded cases where some
+// candidates pass through pillars.
+TEST(Cost, ClearanceAndSafeChoiceAgreeWithBruteForce) {
+  const Fixture f(8);
+  const LatticeConfig lc;
+  const MotionLimits lim;
+  const AnchorLattice lattice(lc);
+  const EsdfBank bank(f.grids);
+  const int K = 60;
+  const torch::Tensor clearance = candidate_clearance(f.u, f.inputs(), bank, lc, lim, K);
+  ASSERT_EQ(clearance.sizes(), (std::vector<int64_t>{8, 15}));
+  const double T = horizon_s(lc, lim);
+  std::vector<std::vector<double>> truth(8, std::vector<double>(15));
+  int unsafe = 0;
+  for (int b = 0; b < 8; ++b) {
+    const Mat3 R = world_from_body(f.poses[b]);
+    for (int n = 0; n < 15; ++n) {
+      AnchorOutput un;
+      for (int k = 0; k < 9; ++k) un(k) = f.u[b][n][k].item<double>();
+      State start;
+      start.velocity = f.v0[b];
+      start.acceleration = f.a0[b];
+      const Quintic q(start, decode_anchor(lattice.anchor(n), un, lc, lim), T);
+      double d = std::numeric_limits<double>::infinity();
+      for (int k = 0; k <= K; ++k)
+        d = std::min(d, f.grids[f.map[b]].sample(R * q.position(T * k / K) + f.poses[b].position).distance);
+      truth[b][n] = d;
+      EXPECT_NEAR(clearance[b][n].item<double>(), d, 1e-6) << b << " " << n;
+      unsafe += d <= 0.25;
+    }
+  }
+  ASSERT_GT(unsafe, 3) << "the case exercises unsafe candidates";
+  Rng rng(5);
+  for (int trial = 0; trial < 30; ++trial) {
+    const auto score = torch::rand({8, 15}, torch::kFloat64), cost = torch::rand({8, 15}, torch::kFloat64);
+    const double collision_m = rng.uniform(0.1, 1.5);  // from few unsafe candidates to most
+    const RankingCounts r = ranking_counts(score, cost, clearance, collision_m);
+    std::int64_t available = 0, safe_choice = 0, best_unsafe = 0;
+    for (int b = 0; b < 8; ++b) {
+      int choice = 0, best = 0;
+      bool any = false;
+      for (int n = 0; n < 15; ++n) {
+        if (score[b][n].item<double>() < score[b][choice].item<double>()) choice = n;
+        if (cost[b][n].item<double>() < cost[b][best].item<double>()) best = n;
+        any = any || clearance[b][n].item<double>() > collision_m;
+      }
+      if (!any) continue;
+      ++available;
+      safe_choice += clearance[b][choice].item<double>() > collision_m;
+      best_unsafe += !(clearance[b][best].item<double>() > collision_m);
+    }
+    EXPECT_EQ(r.checked, 8);
+    EXPECT_EQ(r.safe_available, available);
+    EXPECT_EQ(r.safe_choice, safe_choice);
+    EXPECT_EQ(r.collision_choice, available - safe_choice);
+    EXPECT_EQ(r.best_j_unsafe, best_unsafe);
+    if (available > 0) EXPECT_DOUBLE_EQ(r.safe_choice_rate(), static_cast<double>(safe_choice) / available);
+    EXPECT_DOUBLE_EQ(r.collision_choice_rate(), static_cast<double>(available - safe_choice) / 8);
+  }
+  // Choosing by the clearance itself never picks an unsafe candidate where a safe one exists.
+  const RankingCounts by_clearance = ranking_counts(-clearance, clearance, clearance);
+  EXPECT_EQ(by_clearance.collision_choice, 0);
+  EXPECT_EQ(by_clearance.safe_choice, by_clearance.safe_available);
+  // Without clearances no sample is checked; a clearance of another shape is refused.
+  EXPECT_EQ(ranking_counts(clearance, clearance).checked, 0);
+  EXPECT_THROW(ranking_counts(clearance, clearance, clearance.narrow(1, 0, 14)), Error);
 }
 
 }  // namespace

@@ -78,20 +78,41 @@ struct LossTerms {
 };
 
 // The offline measure of the score head: how well the lowest predicted score (the paper's
-// selection) chooses among each sample's candidates, judged by their true J.
+// selection) chooses among each sample's candidates, judged by their true J and, where their
+// clearance was checked (candidate_clearance), by whether they keep the vehicle off the obstacles.
 struct RankingCounts {
   std::int64_t samples = 0;
   std::int64_t top1 = 0;     // the choice has the lowest J
   std::int64_t top3 = 0;     // the choice is among the 3 lowest J
   double regret_sum = 0.0;   // sum of J(choice) - min J
+  std::int64_t checked = 0;           // samples whose candidates' clearance was checked
+  std::int64_t safe_available = 0;    // of those, samples with at least one safe candidate
+  std::int64_t safe_choice = 0;       // of those, the choice is safe
+  std::int64_t collision_choice = 0;  // of those, the choice is not (a safe one existed)
+  std::int64_t best_j_unsafe = 0;     // checked samples with a safe candidate whose lowest-J candidate is not safe
   RankingCounts& operator+=(const RankingCounts& o);
   double top1_rate() const { return samples > 0 ? static_cast<double>(top1) / samples : 0.0; }
   double top3_rate() const { return samples > 0 ? static_cast<double>(top3) / samples : 0.0; }
   double mean_regret() const { return samples > 0 ? regret_sum / samples : 0.0; }
+  // Safe-choice rate: of the samples where a safe candidate exists, how often the choice is one.
+  double safe_choice_rate() const { return safe_available > 0 ? static_cast<double>(safe_choice) / safe_available : 0.0; }
+  // Collision-choice rate: of all checked samples, how often the choice is unsafe while a safe one exists.
+  double collision_choice_rate() const { return checked > 0 ? static_cast<double>(collision_choice) / checked : 0.0; }
 };
 // score, cost: [B, N]. Ties in J count in the choice's favour (its rank is the number of
-// candidates with strictly lower J).
-RankingCounts ranking_counts(const torch::Tensor& score, const torch::Tensor& cost);
+// candidates with strictly lower J). With `clearance` ([B, N], candidate_clearance), a candidate
+// is safe when its clearance exceeds `collision_m` (episode.collision_distance_m: a flight ends
+// in a collision within it).
+RankingCounts ranking_counts(const torch::Tensor& score, const torch::Tensor& cost,
+                             const torch::Tensor& clearance = {}, double collision_m = 0.25);
+
+// The smallest true ESDF distance along each candidate, at `samples` instants t = T k / samples,
+// k = 1..samples (and the start), in the world: [B, N], no gradient. The safety term samples 30
+// instants; the measure samples more, so that a pass between two of them is not missed.
+constexpr int kClearanceSamples = 120;
+torch::Tensor candidate_clearance(const torch::Tensor& u, const CostInputs& in, const EsdfBank& esdf,
+                                  const LatticeConfig& lattice, const MotionLimits& limits,
+                                  int samples = kClearanceSamples);
 
 LossTerms planner_loss(const torch::Tensor& u, const torch::Tensor& score, const CostInputs& in,
                        const EsdfBank& esdf, const LatticeConfig& lattice, const MotionLimits& limits,

@@ -14,9 +14,11 @@
 #include <vector>
 
 #include "saga/core/config.hpp"
+#include "saga/core/random.hpp"
 #include "saga/core/types.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/esdf.hpp"
+#include "saga/world/geometric_world.hpp"
 #include "saga/world/map.hpp"
 
 namespace saga::train {
@@ -46,6 +48,23 @@ struct DatasetConfig {
 
 DatasetConfig read_dataset_config(const Config& config);
 
+// Map m of a dataset (or of the training map bank, saga/train/map_bank.hpp): its generator and
+// density drawn from derive_seed(config.seed, m), the seeds of its obstacles and of its poses.
+struct MapPlan {
+  std::string generator;  // "pillars" or "forest"
+  double density = 0.0;   // per m^2
+  std::uint64_t generator_seed = 0;
+  std::uint64_t pose_seed = 0;
+};
+MapPlan plan_map(const DatasetConfig& config, int m);
+world::MapSpec make_map(const DatasetConfig& config, const MapPlan& plan);
+// The map's ESDF over its bounds, esdf_above_m above them, at esdf_resolution_m, on one thread.
+world::EsdfGrid build_training_esdf(const DatasetConfig& config, const world::GeometricWorld& world);
+// A pose in the central region of the map with min_clearance_m to every obstacle, by rejection;
+// throws saga::Error naming `what` when 100,000 tries find none.
+Pose draw_training_pose(const DatasetConfig& config, const world::MapSpec& spec, const world::World& world, Rng& rng,
+                        const std::string& what);
+
 struct DatasetProgress {
   int maps_done = 0, maps_total = 0;
   std::int64_t samples_done = 0, samples_total = 0;
@@ -64,6 +83,10 @@ struct DatasetSummary {
 DatasetSummary generate_dataset(const DatasetConfig& config, const world::CameraConfig& camera, const std::string& dir,
                                 const std::function<void(const DatasetProgress&)>& progress = {});
 
+// Whether `dir` holds the whole dataset of `config` (its manifest, written last, is there);
+// throws saga::Error when the folder holds a dataset of another configuration.
+bool dataset_complete(const DatasetConfig& config, const world::CameraConfig& camera, const std::string& dir);
+
 struct Sample {
   int map = 0;
   Pose pose;
@@ -72,8 +95,9 @@ struct Sample {
 
 class Dataset {
  public:
-  // Reads the manifest, every map's ESDF and the compressed samples into memory.
-  static Dataset open(const std::string& dir);
+  // Reads the manifest, every map's ESDF and the compressed samples into memory; with `maps`,
+  // only those maps (by their index in the manifest), which then count from 0 in that order.
+  static Dataset open(const std::string& dir, const std::vector<int>& maps = {});
 
   std::int64_t size() const { return static_cast<std::int64_t>(index_.size()); }
   int map_count() const { return static_cast<int>(esdfs_.size()); }

@@ -5,11 +5,15 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "saga/core/config.hpp"
 #include "saga/model/model_config.hpp"
 #include "saga/train/augment.hpp"
 #include "saga/train/cost.hpp"
+#include "saga/train/dataset.hpp"
+#include "saga/train/map_bank.hpp"
+#include "saga/world/camera.hpp"
 
 namespace saga::train {
 
@@ -61,25 +65,44 @@ struct TrainJob {
   TrainConfig train;         // the optimisation
   CostWeights weights;       // the objective
   AugmentConfig augment;     // the motion states drawn per sample
-  std::string data_dir;      // saga dataset's folder
+  std::string data_dir;      // saga dataset's folder; "" = the map bank (below)
   std::string run_dir;       // log.csv, checkpoint.pt, model.pt and manifest.yaml
   bool resume = false;       // continue from run_dir's checkpoint
   std::string command_line;  // what the manifest records as the command that made the model
+  BankConfig bank;              // the map bank (saga/train/map_bank.hpp), when data_dir is ""
+  DatasetConfig bank_geometry;  // its maps' geometry (bank_geometry())
+  world::CameraConfig camera;   // its depth camera
 };
 
-// Trains job.model on job.data_dir, writing into job.run_dir: log.csv, checkpoint.pt, model.pt
+// Trains job.model on job.data_dir or the map bank, writing into job.run_dir: log.csv, checkpoint.pt, model.pt
 // and manifest.yaml (saga/train/trainer.cpp's Trainer: resume, epochs, evaluation, manifest).
 TrainSummary train(const TrainJob& job, const std::function<void(const TrainProgress&)>& progress = {});
 
-// The offline measure of a model file on a dataset: the ranking of its candidates by predicted
-// score against their true J (RankingCounts), the losses beside it. Over the validation split
-// that train() holds out for config's seed and val_fraction (the samples a run trained on that
-// dataset never saw), or over every sample; the augmentation is the validation's.
+// The offline measure of a model file: the ranking of its candidates by predicted score against
+// their true J and their clearance (RankingCounts), the losses beside it. On a dataset: over the
+// validation split that train() holds out for config's seed and val_fraction (the samples a run
+// trained on that dataset never saw), or over every sample. Without a dataset: over the map bank's
+// validation maps, which no training map of the bank shares a seed with. The augmentation is the
+// validation's.
 struct ScoreReport {
   std::int64_t samples = 0;
   double loss = 0.0, score_loss = 0.0, mean_cost = 0.0;
   RankingCounts ranking;
 };
+struct ScoreJob {
+  std::string data_dir;      // "" = the map bank's validation maps
+  bool all_samples = false;  // a dataset's every sample, not its validation split
+  TrainConfig train;
+  CostWeights weights;
+  AugmentConfig augment;
+  BankConfig bank;
+  DatasetConfig bank_geometry;
+  world::CameraConfig camera;
+};
+// Scores each model on the same held-out samples (the bank's maps built once); `each` is called
+// as each model is done.
+void score_models(const std::vector<std::string>& model_paths, const ScoreJob& job,
+                  const std::function<void(const std::string& path, const ScoreReport&)>& each);
 ScoreReport score_model(const std::string& model_path, const std::string& data_dir, const TrainConfig& config,
                         const CostWeights& weights, const AugmentConfig& augment, bool all_samples = false);
 
