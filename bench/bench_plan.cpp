@@ -26,6 +26,7 @@
 #include "saga/plan/learned_planner.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/train/map_bank.hpp"
+#include "saga/train/optimizer.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
@@ -278,8 +279,12 @@ void BM_BankMapEsdf(benchmark::State& state) {
 }
 BENCHMARK(BM_BankMapEsdf)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(4);
 
+// The training step of saga train: forward, the cost, backward, gradient clipping and AdamW.
+// Args: architecture, allocator (1: tuned), optimiser (1: fused, saga/train/optimizer.hpp;
+// 0: LibTorch's clip_grad_norm_ and AdamW::step, the step before 2026-12-16).
 void BM_TrainStep(benchmark::State& state) {
   if (state.range(1) == 1) keep_freed_memory();
+  const bool fused = state.range(2) == 1;
   torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   model::ModelConfig c;
   c.arch = arch_of(state.range(0));
@@ -317,7 +322,12 @@ void BM_TrainStep(benchmark::State& state) {
     opt.zero_grad();
     l.loss.backward();
     const auto t3 = Clock::now();
-    opt.step();
+    if (fused) {
+      train::fused_adamw_step(opt, 5.0);
+    } else {  // the trainer's step before the fused one
+      torch::nn::utils::clip_grad_norm_(net->parameters(), 5.0);
+      opt.step();
+    }
     const auto t4 = Clock::now();
     t_forward += ms(t0, t1);
     t_cost += ms(t1, t2);
@@ -329,13 +339,15 @@ void BM_TrainStep(benchmark::State& state) {
   state.counters["cost_ms"] = t_cost / n;
   state.counters["backward_ms"] = t_backward / n;
   state.counters["adamw_ms"] = t_step / n;
-  state.SetLabel(model::to_string(c.arch) + (state.range(1) ? " tuned allocator" : " glibc defaults"));
+  state.SetLabel(model::to_string(c.arch) + (state.range(1) ? " tuned allocator" : " glibc defaults") +
+                 (fused ? ", fused AdamW" : ", LibTorch AdamW"));
   state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * B,
                                                        benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrainStep)
-    ->Args({0, 0})->Args({1, 0})->Args({2, 0})
-    ->Args({0, 1})->Args({1, 1})->Args({2, 1})
+    ->Args({0, 0, 0})->Args({1, 0, 0})->Args({2, 0, 0})
+    ->Args({0, 1, 0})->Args({1, 1, 0})->Args({2, 1, 0})
+    ->Args({0, 1, 1})->Args({1, 1, 1})->Args({2, 1, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -81,39 +81,45 @@ class Backbone(torch.nn.Module):
             x = m(x)
         return x
 
-    def load_cpp(self, w, prefix):
+    def load_cpp(self, w, prefix, rec):
         """Copies the C++ names: a conv-BN-ReLU occupies three Sequential slots (conv, bn, relu)."""
         i = 0
         for kind, m in self.items:
             if kind == "conv":
-                m.conv.weight.copy_(w[f"{prefix}.{i}.weight"])
-                copy_bn(m.bn, w, f"{prefix}.{i + 1}")
+                copy_param(m.conv.weight, w, f"{prefix}.{i}.weight", rec)
+                copy_bn(m.bn, w, f"{prefix}.{i + 1}", rec)
                 i += 3
             elif kind == "pool":
                 i += 1
             else:
                 p = f"{prefix}.{i}"
-                m.conv1.weight.copy_(w[f"{p}.conv1.weight"])
-                copy_bn(m.bn1, w, f"{p}.bn1")
-                m.conv2.weight.copy_(w[f"{p}.conv2.weight"])
-                copy_bn(m.bn2, w, f"{p}.bn2")
+                copy_param(m.conv1.weight, w, f"{p}.conv1.weight", rec)
+                copy_bn(m.bn1, w, f"{p}.bn1", rec)
+                copy_param(m.conv2.weight, w, f"{p}.conv2.weight", rec)
+                copy_bn(m.bn2, w, f"{p}.bn2", rec)
                 if m.down is not None:
-                    m.down[0].weight.copy_(w[f"{p}.down.0.weight"])
-                    copy_bn(m.down[1], w, f"{p}.down.1")
+                    copy_param(m.down[0].weight, w, f"{p}.down.0.weight", rec)
+                    copy_bn(m.down[1], w, f"{p}.down.1", rec)
                 i += 1
 
 
-def copy_bn(bn, w, p):
-    bn.weight.copy_(w[f"{p}.weight"])
-    bn.bias.copy_(w[f"{p}.bias"])
+def copy_param(t, w, name, rec):
+    """t = the C++ tensor `name` (reshaped: a C++ Linear may be a twin 1x1 conv); rec[name] = t."""
+    t.copy_(w[name].reshape(t.shape))
+    rec[name] = t
+
+
+def copy_bn(bn, w, p, rec):
+    copy_param(bn.weight, w, f"{p}.weight", rec)
+    copy_param(bn.bias, w, f"{p}.bias", rec)
     bn.running_mean.copy_(w[f"{p}.running_mean"])
     bn.running_var.copy_(w[f"{p}.running_var"])
 
 
-def copy_linear(lin, w, p):
-    lin.weight.copy_(w[f"{p}.weight"].reshape(lin.weight.shape))
+def copy_linear(lin, w, p, rec):
+    copy_param(lin.weight, w, f"{p}.weight", rec)
     if lin.bias is not None:
-        lin.bias.copy_(w[f"{p}.bias"])
+        copy_param(lin.bias, w, f"{p}.bias", rec)
 
 
 class SelfAttention(torch.nn.Module):
@@ -160,7 +166,7 @@ class SagaHead(torch.nn.Module):
         z = self.norm2(z) * (1 + torch.tanh(gamma)) + beta
         return self.head(z)
 
-    def load_cpp(self, w, p):
+    def load_cpp(self, w, p, rec):
         names = ["proj", "norm1", "attention.qkv", "attention.out", "modulation.0", "modulation.2", "norm2", "head"]
         mods = [self.proj, self.norm1, self.attention.qkv, self.attention.out, self.modulation[0],
                 self.modulation[2], self.norm2, self.head]
@@ -168,7 +174,7 @@ class SagaHead(torch.nn.Module):
             names.append("ppe")
             mods.append(self.ppe)
         for n, m in zip(names, mods):
-            copy_linear(m, w, f"{p}.{n}")
+            copy_linear(m, w, f"{p}.{n}", rec)
         self.anchor_angles.copy_(w[f"{p}.anchor_angles"])
 
 
@@ -194,9 +200,9 @@ class YopoHead(torch.nn.Module):
         x = torch.cat([self.proj(features), tiled], 1)
         return self.mlp(x).flatten(2).transpose(1, 2)
 
-    def load_cpp(self, w, p):
+    def load_cpp(self, w, p, rec):
         for n, m in (("proj", self.proj), ("mlp.0", self.mlp[0]), ("mlp.2", self.mlp[2]), ("mlp.4", self.mlp[4])):
-            copy_linear(m, w, f"{p}.{n}")
+            copy_linear(m, w, f"{p}.{n}", rec)
         self.R_bp.copy_(w[f"{p}.R_bp"])
 
 
@@ -225,9 +231,10 @@ def load(path):
     weights = {n[len("weights."):]: t.detach() for n, t in archive.named_parameters()}
     weights.update({n[len("weights."):]: t.detach() for n, t in archive.named_buffers()})
     net = PlannerNet(cfg)
+    net.cpp_names = {}  # C++ parameter name -> the twin's parameter (for gradients)
     with torch.no_grad():
-        net.backbone.load_cpp(weights, "backbone.net")
-        net.head.load_cpp(weights, "yopo_head" if net.arch == "yopo" else "saga_head")
+        net.backbone.load_cpp(weights, "backbone.net", net.cpp_names)
+        net.head.load_cpp(weights, "yopo_head" if net.arch == "yopo" else "saga_head", net.cpp_names)
     # Every stored tensor must have been used: a renamed layer would otherwise pass silently.
     used = {k for k in weights if not k.endswith("num_batches_tracked")}
     expected = sum(1 for k, _ in net.named_parameters()) + sum(

@@ -20,6 +20,7 @@
 #include "saga/model/convert.hpp"
 #include "saga/model/model_file.hpp"
 #include "saga/train/dataset.hpp"
+#include "saga/train/optimizer.hpp"
 #include "saga/core/file_io.hpp"
 #include "training_parts.hpp"
 
@@ -45,6 +46,7 @@ TrainConfig read_train_config(const Config& config) {
       .field("log_every_steps", c.log_every_steps, 1, 1000000000)
       .field("max_samples", c.max_samples, std::int64_t{0}, std::int64_t{1} << 40)
       .field("init_from", c.init_from)
+      .field("fused_optimizer", c.fused_optimizer)
       .finish();
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
     throw error(config.source(), ": train.val_fraction must be in (0, 1), got ", c.val_fraction);
@@ -197,8 +199,12 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
     for (auto& group : opt_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
     opt_->zero_grad();
     l.loss.backward();
-    if (tc_.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net_->parameters(), tc_.grad_clip_norm);
-    opt_->step();
+    if (tc_.fused_optimizer) {
+      fused_adamw_step(*opt_, tc_.grad_clip_norm);  // saga/train/optimizer.hpp: the same step in one pass
+    } else {
+      if (tc_.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net_->parameters(), tc_.grad_clip_norm);
+      opt_->step();
+    }
     ++at_.global_step;
     window_.add(l, out.score, tc_.batch_size);
     const double el = elapsed();

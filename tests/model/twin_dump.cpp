@@ -10,36 +10,14 @@
 #include <string>
 
 #include "saga/model/convert.hpp"
+#include "support/npy.hpp"
 #include "saga/model/inference.hpp"
 #include "saga/model/model_file.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
 
-namespace {
-
-// NumPy's format 1.0: magic, header length, a Python dict literal padded to 64 bytes, raw data.
-void write_npy(const std::string& path, const torch::Tensor& t) {
-  const auto c = t.to(torch::kFloat32).contiguous();
-  std::ostringstream shape;
-  shape << "(";
-  for (int64_t d = 0; d < c.dim(); ++d) shape << c.size(d) << (c.dim() == 1 || d + 1 < c.dim() ? ", " : "");
-  shape << ")";
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': " + shape.str() + ", }";
-  const size_t total = 10 + header.size() + 1;
-  header.append((64 - total % 64) % 64, ' ');
-  header.push_back('\n');
-  std::ofstream f(path, std::ios::binary);
-  f.write("\x93NUMPY\x01\x00", 8);
-  const auto len = static_cast<std::uint16_t>(header.size());
-  const char le[2] = {static_cast<char>(len & 0xff), static_cast<char>(len >> 8)};
-  f.write(le, 2);
-  f << header;
-  f.write(reinterpret_cast<const char*>(c.data_ptr<float>()), static_cast<std::streamsize>(c.numel() * sizeof(float)));
-  if (!f) throw saga::Error("cannot write " + path);
-}
-
-}  // namespace
+using saga::testing::write_npy;
 
 int main(int argc, char** argv) {
   using namespace saga;
