@@ -32,7 +32,94 @@ EsdfBank::EsdfBank(const std::vector<world::EsdfGrid>& grids) {
   offsets_ = torch::tensor(offsets, torch::kInt64);
 }
 
+// The trilinear lookup of EsdfBank::sample_reference in one loop per point, its gradient in the
+// points computed beside the value (what autograd took 8 gathers, their weights and a scatter
+// for): forward saves d value / d point, backward scales it.
+struct EsdfSampleFunction : public torch::autograd::Function<EsdfSampleFunction> {
+  template <class T>
+  static void run(const EsdfBank& bank, const torch::Tensor& points, const torch::Tensor& map_index, torch::Tensor& out,
+                  torch::Tensor& grad) {
+    const std::int64_t B = points.size(0), M = points.size(1);
+    const T* p = points.data_ptr<T>();
+    const std::int64_t* mi = map_index.data_ptr<std::int64_t>();
+    const float* values = bank.values_.data_ptr<float>();
+    const float* origins = bank.origins_.data_ptr<float>();
+    const float* resolution = bank.resolution_.data_ptr<float>();
+    const std::int64_t* dims = bank.dims_.data_ptr<std::int64_t>();
+    const std::int64_t* offsets = bank.offsets_.data_ptr<std::int64_t>();
+    T* o = out.data_ptr<T>();
+    T* gr = grad.data_ptr<T>();
+    for (std::int64_t b = 0; b < B; ++b) {
+      const std::int64_t m = mi[b];
+      if (m < 0 || m >= bank.size()) throw error("ESDF bank: map index ", m, " outside [0, ", bank.size(), ")");
+      const T res = static_cast<T>(resolution[m]);
+      const std::int64_t n[3] = {dims[3 * m], dims[3 * m + 1], dims[3 * m + 2]};
+      const float* v = values + offsets[m];
+      for (std::int64_t k = 0; k < M; ++k) {
+        const T* x = p + 3 * (b * M + k);
+        std::int64_t i[3];
+        T f[3];
+        bool inside[3];
+        for (int a = 0; a < 3; ++a) {
+          const T hi = static_cast<T>(n[a] - 1);
+          T g = (x[a] - static_cast<T>(origins[3 * m + a])) / res;
+          inside[a] = g > T(0) && g < hi;  // clamped onto the grid: no gradient along this axis
+          g = std::max(std::min(g, hi), T(0));
+          i[a] = std::min(static_cast<std::int64_t>(std::floor(g)), n[a] - 2);
+          f[a] = g - static_cast<T>(i[a]);
+        }
+        T value = 0, dfx = 0, dfy = 0, dfz = 0;
+        for (int c = 0; c < 8; ++c) {
+          const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+          const T c_v = static_cast<T>(v[((i[2] + dz) * n[1] + (i[1] + dy)) * n[0] + (i[0] + dx)]);
+          const T wx = dx ? f[0] : 1 - f[0], wy = dy ? f[1] : 1 - f[1], wz = dz ? f[2] : 1 - f[2];
+          value = value + c_v * wx * wy * wz;
+          dfx += (dx ? c_v : -c_v) * wy * wz;
+          dfy += (dy ? c_v : -c_v) * wx * wz;
+          dfz += (dz ? c_v : -c_v) * wx * wy;
+        }
+        o[b * M + k] = value;
+        T* gk = gr + 3 * (b * M + k);
+        gk[0] = inside[0] ? dfx / res : T(0);
+        gk[1] = inside[1] ? dfy / res : T(0);
+        gk[2] = inside[2] ? dfz / res : T(0);
+      }
+    }
+  }
+
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& points,
+                               const torch::Tensor& map_index, const EsdfBank* bank) {
+    const auto pts = points.contiguous();
+    const auto idx = map_index.to(torch::kInt64).contiguous();
+    auto out = torch::empty({pts.size(0), pts.size(1)}, pts.options());
+    auto grad = torch::empty_like(pts);
+    if (pts.scalar_type() == torch::kFloat32) {
+      run<float>(*bank, pts, idx, out, grad);
+    } else if (pts.scalar_type() == torch::kFloat64) {
+      run<double>(*bank, pts, idx, out, grad);
+    } else {
+      throw error("ESDF bank: points must be float32 or float64, got ", pts.scalar_type());
+    }
+    ctx->save_for_backward({grad});
+    return out;
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad_out) {
+    const auto grad = ctx->get_saved_variables()[0];
+    return {grad_out[0].unsqueeze(2) * grad, torch::Tensor(), torch::Tensor()};
+  }
+};
+
 torch::Tensor EsdfBank::sample(const torch::Tensor& points, const torch::Tensor& map_index) const {
+  if (points.dim() != 3 || points.size(2) != 3 || map_index.dim() != 1 || map_index.size(0) != points.size(0))
+    throw error("ESDF bank: sample expects points [B, M, 3] and map indices [B], got ", points.sizes(), " and ",
+                map_index.sizes());
+  if (!points.device().is_cpu()) return sample_reference(points, map_index);
+  return EsdfSampleFunction::apply(points, map_index, this);
+}
+
+torch::Tensor EsdfBank::sample_reference(const torch::Tensor& points, const torch::Tensor& map_index) const {
   const auto org = origins_.index_select(0, map_index).unsqueeze(1);        // [B, 1, 3]
   const auto res = resolution_.index_select(0, map_index).view({-1, 1, 1});  // [B, 1, 1]
   const auto dims = dims_.index_select(0, map_index).unsqueeze(1);           // [B, 1, 3]

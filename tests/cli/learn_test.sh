@@ -45,6 +45,30 @@ if "$saga" "${train[@]}" --epochs 1 --out "$work/tuned2" --init "$work/run_yopo/
 fi
 grep -q "another architecture" "$work/err" || fail "unexpected message: $(cat "$work/err")"
 
+# The map bank: saga dataset --bank makes it into bank.dir, saga train without --data trains from
+# it and reports the held-out measures, saga score without --data measures on its validation maps.
+bank=("${small[@]}" --set dataset.z_max_m=4 --set dataset.esdf_above_m=1 --set "bank.dir=$work/bank"
+      --set bank.train_maps=4 --set bank.val_maps=2 --set bank.samples_per_map=12 --set bank.maps_per_epoch=4
+      --set bank.maps_resident=2 --set bank.samples_per_epoch=48 --set bank.val_samples_per_map=5)
+"$saga" dataset --bank --seed 2 "${bank[@]}" > "$work/bank.out" 2> "$work/err" || fail "dataset --bank: $(cat "$work/err")"
+grep -q "map bank: 4 training maps in $work/bank/train-seed2, 2 validation maps in $work/bank/val-seed" "$work/bank.out" \
+  || fail "dataset --bank summary: $(cat "$work/bank.out")"
+"$saga" train --arch saga --batch 8 --epochs 1 --seed 2 --out "$work/run_bank" "${bank[@]}" --set train.threads=1 \
+  > "$work/bank_train.out" 2> "$work/err" || fail "train from the bank: $(cat "$work/err")"
+grep -q "held out: top-1 .*%, safe choice .*%, collision choice .*% of 10 samples" "$work/bank_train.out" \
+  || fail "train from the bank output: $(cat "$work/bank_train.out")"
+grep -q "dataset: map bank" "$work/run_bank/manifest.yaml" || fail "the manifest does not name the bank"
+"$saga" score --model "$work/run_bank/model.pt" "${bank[@]}" > "$work/score_bank.out" 2> "$work/err" \
+  || fail "score on the bank: $(cat "$work/err")"
+grep -q "held out: the map bank's 2 validation maps" "$work/score_bank.out" || fail "score header: $(cat "$work/score_bank.out")"
+grep -q "| safe choice | collision choice |" "$work/score_bank.out" || fail "score columns: $(cat "$work/score_bank.out")"
+[ "$(grep -c "/model.pt | 10 | [0-9.]*% | [0-9.]*% | [0-9.]* | [0-9.]*% | [0-9.]*% |" "$work/score_bank.out")" = 1 ] \
+  || fail "score row: $(cat "$work/score_bank.out")"
+if "$saga" train --out "$work/run_bank2" "${bank[@]}" --max-samples 10 > /dev/null 2> "$work/err"; then
+  fail "--max-samples accepted on the bank"
+fi
+grep -q "bank.samples_per_epoch" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+
 # kill -9 after the first checkpoint, resume, and compare with a run that was never interrupted.
 "$saga" "${train[@]}" --epochs 12 --out "$work/full" > /dev/null 2>&1
 "$saga" "${train[@]}" --epochs 12 --out "$work/killed" > /dev/null 2>&1 &

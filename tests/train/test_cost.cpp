@@ -193,6 +193,32 @@ TEST(Cost, EsdfBankMatchesGridSampling) {
     }
 }
 
+// The fused lookup (one loop, its gradient beside the value) against the reference made of
+// LibTorch operations, in both precisions, on points inside and outside the grids.
+TEST(Cost, FusedEsdfSampleEqualsTheReferenceInValueAndGradient) {
+  const Fixture f(1);
+  const EsdfBank bank(f.grids);
+  for (const auto type : {torch::kFloat64, torch::kFloat32}) {
+    torch::manual_seed(7);
+    auto base = torch::rand({3, 300, 3}, torch::kFloat64) * torch::tensor({26.0, 26.0, 8.0}, torch::kFloat64) -
+                torch::tensor({13.0, 13.0, 1.0}, torch::kFloat64);
+    base = base.to(type);
+    const auto index = torch::tensor({0, 1, 1}, torch::kInt64);
+    const auto weights = torch::rand({3, 300}, torch::kFloat64).to(type);
+    auto a = base.clone().requires_grad_(true), b = base.clone().requires_grad_(true);
+    const auto da = bank.sample(a, index), db = bank.sample_reference(b, index);
+    (da * weights).sum().backward();
+    (db * weights).sum().backward();
+    const double tol = type == torch::kFloat64 ? 1e-12 : 2e-5;
+    EXPECT_LT((da - db).abs().max().item<double>(), tol);
+    EXPECT_LT((a.grad() - b.grad()).abs().max().item<double>(), 100 * tol);
+    EXPECT_GT(a.grad().abs().sum().item<double>(), 1.0);
+    EXPECT_EQ(da.scalar_type(), type);
+  }
+  EXPECT_THROW(bank.sample(torch::zeros({2, 5, 3}), torch::tensor({0, 2}, torch::kInt64)), Error);
+  EXPECT_THROW(bank.sample(torch::zeros({2, 5}), torch::tensor({0, 1}, torch::kInt64)), Error);
+}
+
 TEST(Cost, LossCombinesTrajectoryAndScoreTerms) {
   const Fixture f(4);
   const EsdfBank bank(f.grids);

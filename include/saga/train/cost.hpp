@@ -29,9 +29,13 @@ class EsdfBank {
   // points [B, M, 3] world frame, map index [B] (int64) -> distances [B, M], differentiable in
   // the points. Outside a grid the point is clamped onto it (as EsdfGrid::sample).
   torch::Tensor sample(const torch::Tensor& points, const torch::Tensor& map_index) const;
+  // The same value by LibTorch operations (8 gathers and their weights, autograd through them):
+  // the reference the fused sample() is tested against.
+  torch::Tensor sample_reference(const torch::Tensor& points, const torch::Tensor& map_index) const;
   int size() const { return static_cast<int>(origins_.size(0)); }
 
  private:
+  friend struct EsdfSampleFunction;
   torch::Tensor values_;   // all grids, flattened, concatenated
   torch::Tensor offsets_;  // [maps] start of each grid in values_
   torch::Tensor origins_;  // [maps, 3]
