@@ -200,7 +200,7 @@ train:
   log_every_steps: 50
   max_samples: 0
   init_from: ""           # a model file to start from (fine-tuning; saga train --init); "" = seeded initialisation
-  fused_optimizer: true   # clipping and AdamW in one pass; false: LibTorch's (the shipped models' bit for bit)
+  fused: true            # the ESDF lookup and clipping + AdamW in one loop each; false: LibTorch ops (the shipped models bit for bit)
 
 episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   max_speed_mps: 4.0

@@ -8,7 +8,7 @@ namespace saga::train {
 
 namespace F = torch::nn::functional;
 
-EsdfBank::EsdfBank(const std::vector<world::EsdfGrid>& grids) {
+EsdfBank::EsdfBank(const std::vector<world::EsdfGrid>& grids, bool fused) : fused_(fused) {
   if (grids.empty()) throw error("ESDF bank needs at least one grid");
   std::vector<torch::Tensor> values;
   std::vector<int64_t> offsets;
@@ -115,7 +115,7 @@ torch::Tensor EsdfBank::sample(const torch::Tensor& points, const torch::Tensor&
   if (points.dim() != 3 || points.size(2) != 3 || map_index.dim() != 1 || map_index.size(0) != points.size(0))
     throw error("ESDF bank: sample expects points [B, M, 3] and map indices [B], got ", points.sizes(), " and ",
                 map_index.sizes());
-  if (!points.device().is_cpu()) return sample_reference(points, map_index);
+  if (!fused_ || !points.device().is_cpu()) return sample_reference(points, map_index);
   return EsdfSampleFunction::apply(points, map_index, this);
 }
 

@@ -46,7 +46,7 @@ TrainConfig read_train_config(const Config& config) {
       .field("log_every_steps", c.log_every_steps, 1, 1000000000)
       .field("max_samples", c.max_samples, std::int64_t{0}, std::int64_t{1} << 40)
       .field("init_from", c.init_from)
-      .field("fused_optimizer", c.fused_optimizer)
+      .field("fused", c.fused)
       .finish();
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
     throw error(config.source(), ": train.val_fraction must be in (0, 1), got ", c.val_fraction);
@@ -199,7 +199,7 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
     for (auto& group : opt_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
     opt_->zero_grad();
     l.loss.backward();
-    if (tc_.fused_optimizer) {
+    if (tc_.fused) {
       fused_adamw_step(*opt_, tc_.grad_clip_norm);  // saga/train/optimizer.hpp: the same step in one pass
     } else {
       if (tc_.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net_->parameters(), tc_.grad_clip_norm);
@@ -310,7 +310,7 @@ void score_models(const std::vector<std::string>& model_paths, const ScoreJob& j
     data = detail::open_bank_data(job.bank, job.bank_geometry, job.camera, job.train, /*training=*/false);
   } else if (job.all_samples) {
     ds = std::make_unique<Dataset>(Dataset::open(job.data_dir));
-    esdf = std::make_shared<const EsdfBank>(ds->esdfs());
+    esdf = std::make_shared<const EsdfBank>(ds->esdfs(), job.train.fused);
   } else {
     data = detail::open_dataset_data(job.data_dir, job.train);
   }

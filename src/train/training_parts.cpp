@@ -194,7 +194,7 @@ class DatasetData final : public TrainingData {
   DatasetData(const std::string& dir, const TrainConfig& tc)
       : ds_(Dataset::open(dir)),
         split_(split_samples(usable_samples(ds_, tc), tc)),
-        bank_(std::make_shared<const EsdfBank>(ds_.esdfs())),
+        bank_(std::make_shared<const EsdfBank>(ds_.esdfs(), tc.fused)),
         dir_(dir) {}
   int width() const override { return ds_.width(); }
   int height() const override { return ds_.height(); }
@@ -242,7 +242,7 @@ class BankData final : public TrainingData {
  public:
   BankData(const BankConfig& bank, const DatasetConfig& geometry, const world::CameraConfig& camera,
            const TrainConfig& tc, bool training)
-      : bank_(bank, geometry, camera, tc.seed), camera_(camera), tc_(tc) {
+      : bank_(bank, geometry, camera, tc.seed, tc.fused), camera_(camera), tc_(tc) {
     if (tc.max_samples > 0)
       throw error("train.max_samples (", tc.max_samples, ") limits a dataset (--data); the map bank's epoch is "
                   "bank.samples_per_epoch");

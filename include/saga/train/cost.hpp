@@ -25,7 +25,9 @@ using saga::read_cost_weights;
 // ESDFs of several maps in one flat tensor for batched, differentiable trilinear sampling.
 class EsdfBank {
  public:
-  explicit EsdfBank(const std::vector<world::EsdfGrid>& grids);
+  // `fused`: sample() by one loop with its gradient (the default); false: by LibTorch's operations
+  // (sample_reference), as before 2026-12-17, bit for bit.
+  explicit EsdfBank(const std::vector<world::EsdfGrid>& grids, bool fused = true);
   // points [B, M, 3] world frame, map index [B] (int64) -> distances [B, M], differentiable in
   // the points. Outside a grid the point is clamped onto it (as EsdfGrid::sample).
   torch::Tensor sample(const torch::Tensor& points, const torch::Tensor& map_index) const;
@@ -41,6 +43,7 @@ class EsdfBank {
   torch::Tensor origins_;  // [maps, 3]
   torch::Tensor dims_;     // [maps, 3] (int64)
   torch::Tensor resolution_;  // [maps]
+  bool fused_ = true;
 };
 
 struct TerminalStates {

@@ -69,8 +69,9 @@ struct MapGroup {
 
 class MapBank {
  public:
+  // `fused`: the groups' EsdfBanks sample by the fused loop (TrainConfig::fused).
   MapBank(const BankConfig& bank, const DatasetConfig& geometry, const world::CameraConfig& camera,
-          std::uint64_t train_seed);
+          std::uint64_t train_seed, bool fused = true);
   ~MapBank();
 
   const BankConfig& config() const { return bank_; }
@@ -111,6 +112,7 @@ class MapBank {
   DatasetConfig train_, val_;
   world::CameraConfig camera_;
   std::uint64_t seed_;
+  bool fused_;
   std::vector<int> order_;  // seeded permutation of the training maps
   std::mutex mutex_;
   struct Held {

@@ -35,10 +35,11 @@ struct TrainConfig {
   // A model file whose weights the run starts from instead of the seeded initialisation
   // (fine-tuning; its architecture must be the run's); "" = none.
   std::string init_from;
-  // The optimiser step in one pass (saga/train/optimizer.hpp) rather than LibTorch's
-  // clip_grad_norm_ and AdamW::step: the same update within float rounding, not bit for bit
-  // (the models shipped before 2026-12-16 were trained with false).
-  bool fused_optimizer = true;
+  // The training step's fused loops: the cost's ESDF lookup with its gradient (EsdfBank's fused
+  // sample) and the clipping with AdamW (saga/train/optimizer.hpp), rather than LibTorch's
+  // operations: the same step within float rounding, not bit for bit (the models shipped before
+  // 2026-12-17 were trained with false, which reproduces them).
+  bool fused = true;
 };
 
 TrainConfig read_train_config(const Config& config);

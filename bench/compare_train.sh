@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The training step side by side in one run, in alternating rounds: the C++ step (BM_TrainStep,
+# SAGA compact, batch 16, the tuned allocator, fused AdamW), optionally the same benchmark of
+# another build (OLD=path/to/bench_plan: e.g. the binary of an earlier commit, whose benchmark
+# name has no optimiser argument), and the PyTorch twin's eager step (bench/pytorch/time_train_twin.py:
+# the same network in training mode, saga's cost ported, clipping, AdamW), all with THREADS threads.
+#
+#   bench/compare_train.sh [BUILD_DIR]      (env: ROUNDS=3 THREADS=2 OLD=)
+#
+# Prints each round's figures, then the medians and ratios. Run it on an otherwise idle machine:
+# LibTorch's OpenMP threads spin, and a second busy process slows both sides several times.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+rounds=${ROUNDS:-3}
+threads=${THREADS:-2}
+old=${OLD:-}
+bench="$build/bench/bench_plan"
+dump="$build/tests/train_step_dump"
+[ -x "$bench" ] || { echo "compare_train.sh: $bench not found (scripts/build.sh builds it)" >&2; exit 1; }
+[ -x "$dump" ] || { echo "compare_train.sh: $dump not found (scripts/build.sh builds it)" >&2; exit 1; }
+py=$(bench/pytorch/find_python.sh) || { echo "compare_train.sh: no python3 with torch and yaml" >&2; exit 1; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$dump" models/saga.pt "$work/dump" > /dev/null   # the ESDF, anchors and weights the twin's cost uses
+
+ms() { sed -n 's/.*real_time *\([0-9.]*\) ms.*/\1/p' | head -1; }
+cpp=() olds=() pys=()
+for round in $(seq "$rounds"); do
+  c=$(OMP_NUM_THREADS=$threads "$bench" --benchmark_filter='BM_TrainStep/0/1/1/' --benchmark_min_time=4 2>/dev/null | ms)
+  cpp+=("$c")
+  line="round $round: C++ ${c} ms"
+  if [ -n "$old" ]; then
+    o=$(OMP_NUM_THREADS=$threads "$old" --benchmark_filter='BM_TrainStep/0/1/real_time' --benchmark_min_time=4 2>/dev/null | ms)
+    olds+=("$o")
+    line="$line, earlier C++ ${o} ms"
+  fi
+  p=$("$py" bench/pytorch/time_train_twin.py --model models/saga.pt --esdf "$work/dump/default" --batch 16 \
+        --threads "$threads" --iters 60 | sed -n 's/.*median_ms=\([0-9.]*\).*/\1/p')
+  pys+=("$p")
+  echo "$line, PyTorch eager ${p} ms" >&2
+done
+median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
+mc=$(median "${cpp[@]}") mp=$(median "${pys[@]}")
+echo "training step, SAGA compact, batch 16, $threads threads, medians of $rounds rounds:"
+echo "  C++ (fused)       $mc ms   $(awk -v m="$mc" 'BEGIN {printf "%.0f samples/s", 16000 / m}')"
+if [ -n "$old" ]; then
+  mo=$(median "${olds[@]}")
+  echo "  earlier C++       $mo ms   $(awk -v m="$mo" 'BEGIN {printf "%.0f samples/s", 16000 / m}')   now / earlier: $(awk -v a="$mc" -v b="$mo" 'BEGIN {printf "%.2f", a / b}')x time"
+fi
+echo "  PyTorch eager     $mp ms   $(awk -v m="$mp" 'BEGIN {printf "%.0f samples/s", 16000 / m}')   C++ / PyTorch: $(awk -v a="$mc" -v b="$mp" 'BEGIN {printf "%.2f", a / b}')x time"
