@@ -61,7 +61,10 @@ SagaHeadImpl::SagaHeadImpl(const ModelConfig& config, int in_channels) : config_
 torch::Tensor SagaHeadImpl::forward(const torch::Tensor& features, const torch::Tensor& obs) {
   // [B, C, rows, cols] -> [B, N, C]: row-major tokens, one per anchor cell.
   const auto tokens = features.flatten(2).transpose(1, 2);
-  return forward_tokens(proj_(tokens), obs);
+  // Contiguous, the projection folds the batch into one GEMM; transposed, LibTorch's matmul takes
+  // a batched GEMM against the weight expanded per sample, 1 ms slower forward and backward at
+  // batch 16 and what training did before 2026-12-17 (set_legacy_tokens).
+  return forward_tokens(proj_(legacy_tokens_ ? tokens : tokens.contiguous()), obs);
 }
 
 torch::Tensor SagaHeadImpl::forward_tokens(const torch::Tensor& tokens, const torch::Tensor& obs) {

@@ -147,20 +147,20 @@ TerminalStates decode_batch(const torch::Tensor& u, const LatticeConfig& lattice
   const int N = l.size();
   if (u.dim() != 3 || u.size(1) != N || u.size(2) != 9)
     throw error("decode_batch expects [B, ", N, ", 9], got ", u.sizes());
-  auto yaw0 = torch::empty({N}, u.options()), pitch0 = torch::empty({N}, u.options());
-  auto R = torch::empty({N, 3, 3}, u.options());
-  {
-    auto yc = yaw0.to(torch::kCPU), pc = pitch0.to(torch::kCPU), Rc = R.to(torch::kCPU);
-    for (int i = 0; i < N; ++i) {
-      yc[i] = l.anchor(i).yaw_rad;
-      pc[i] = l.anchor(i).pitch_rad;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) Rc[i][r][c] = l.anchor(i).R_bp(r, c);
-    }
-    yaw0 = yc.to(u.device());
-    pitch0 = pc.to(u.device());
-    R = Rc.to(u.device());
+  // The anchors' angles and frames as three small tensors of u's type, made from plain arrays
+  // (element-wise tensor writes cost some 3,000 dispatched operations a step).
+  std::vector<double> yaw_v(N), pitch_v(N), R_v(9 * static_cast<size_t>(N));
+  for (int i = 0; i < N; ++i) {
+    yaw_v[i] = l.anchor(i).yaw_rad;
+    pitch_v[i] = l.anchor(i).pitch_rad;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R_v[9 * i + 3 * r + c] = l.anchor(i).R_bp(r, c);
   }
+  const auto f64 = torch::TensorOptions().dtype(torch::kFloat64);
+  // Copies: for a float64 u, to() would return the view of the arrays, which the backward keeps.
+  const auto yaw0 = torch::from_blob(yaw_v.data(), {N}, f64).to(u.options(), false, /*copy=*/true);
+  const auto pitch0 = torch::from_blob(pitch_v.data(), {N}, f64).to(u.options(), false, /*copy=*/true);
+  const auto R = torch::from_blob(R_v.data(), {N, 3, 3}, f64).to(u.options(), false, /*copy=*/true);
   const auto yaw = yaw0.unsqueeze(0) + u.select(2, 0) * deg2rad(lattice.refine_yaw_deg);
   const auto pitch = pitch0.unsqueeze(0) + u.select(2, 1) * deg2rad(lattice.refine_pitch_deg);
   const auto r = (u.select(2, 2) + 1.0) * lattice.radius_m;

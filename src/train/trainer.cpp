@@ -149,6 +149,7 @@ Trainer::Trainer(const TrainJob& job)
     if (!existed) fs::remove_all(job_.run_dir, ec);
     throw;
   }
+  net_->set_legacy_tokens(!tc_.fused);  // train.fused = false: every float rounding as before
   first_global_ = at_.global_step;
 }
 

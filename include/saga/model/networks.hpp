@@ -36,9 +36,13 @@ class SagaHeadImpl : public torch::nn::Module {
   // From projected tokens [B, N, C_h] (row-major anchor order): the part after tokenisation.
   torch::Tensor forward_tokens(const torch::Tensor& tokens, const torch::Tensor& obs);
   std::int64_t macs() const;
+  // The tokens handed to the projection as the view they are (true; the float roundings of
+  // training before 2026-12-17) or made contiguous first (false, the default: faster).
+  void set_legacy_tokens(bool legacy) { legacy_tokens_ = legacy; }
 
  private:
   ModelConfig config_;
+  bool legacy_tokens_ = false;
   torch::nn::Linear proj_{nullptr};   // the 1x1 projection phi, applied per token
   torch::nn::Linear ppe_{nullptr};    // W_pe [yaw, pitch] + b_pe
   torch::nn::LayerNorm norm1_{nullptr}, norm2_{nullptr};
@@ -82,6 +86,10 @@ class PlannerNetImpl : public torch::nn::Module {
   const Backbone& backbone() const { return backbone_; }
   std::int64_t macs() const;  // multiply-accumulates of one forward at batch 1
   std::int64_t parameter_count() const;
+  // SagaHeadImpl::set_legacy_tokens for the SAGA heads (the trainer's train.fused = false).
+  void set_legacy_tokens(bool legacy) {
+    if (saga_) saga_->set_legacy_tokens(legacy);
+  }
 
  private:
   NetOutput split(const torch::Tensor& raw) const;  // [B, N, 10] -> tanh / softplus
