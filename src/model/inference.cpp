@@ -1,3 +1,4 @@
+#include "saga/core/target_clones.hpp"
 #include "saga/model/inference.hpp"
 
 #include <ATen/Config.h>
@@ -47,15 +48,7 @@ struct Norm {
 };
 
 // Loops written lane-wise (no reductions across a vector), compiled for AVX-512, AVX2 and the
-// baseline: the build's default flags target plain x86-64, and these run where the CPU has more.
-#if defined(__x86_64__) && defined(__has_attribute)
-#if __has_attribute(target_clones)
-#define SAGA_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
-#endif
-#ifndef SAGA_CLONES
-#define SAGA_CLONES
-#endif
+// baseline (SAGA_CLONES, saga/core/target_clones.hpp).
 
 constexpr int kLanes = 16;
 

@@ -7,19 +7,11 @@
 #include <type_traits>
 
 #include "saga/core/error.hpp"
+#include "saga/core/target_clones.hpp"
 
 namespace saga::train {
 
 namespace {
-
-#if defined(__has_attribute)
-#if __has_attribute(target_clones) && defined(__x86_64__)
-#define SAGA_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
-#endif
-#ifndef SAGA_CLONES
-#define SAGA_CLONES
-#endif
 
 // The key of a parameter in an optimiser's state: its TensorImpl's address, as text (LibTorch
 // 1.x) or as the pointer (where the map is keyed so).

@@ -13,6 +13,7 @@
 #include "saga/train/map_bank.hpp"
 #include "saga/train/trainer.hpp"
 #include "support/temp_dir.hpp"
+#include "support/weights.hpp"
 
 namespace saga::train {
 namespace {
@@ -162,12 +163,7 @@ TrainJob bank_job(const std::string& run, int epochs) {
   return job;
 }
 
-std::vector<torch::Tensor> weights_of(const std::string& model) {
-  auto m = model::load_model(model);
-  std::vector<torch::Tensor> w;
-  for (const auto& p : m.net->parameters()) w.push_back(p.detach().clone());
-  return w;
-}
+using saga::testing::weights_of;
 
 TEST(MapBank, TrainingFromTheBankIsReproducibleAndResumesExactlyMidEpoch) {
   const std::string a = saga::testing::temp_dir("bank_a", false), b = saga::testing::temp_dir("bank_b", false),

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "support/temp_dir.hpp"
+#include "support/weights.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -53,12 +54,7 @@ TrainConfig tiny() {
   return t;
 }
 
-std::vector<torch::Tensor> weights_of(const std::string& model) {
-  auto m = model::load_model(model);
-  std::vector<torch::Tensor> w;
-  for (const auto& p : m.net->parameters()) w.push_back(p.detach().clone());
-  return w;
-}
+using saga::testing::weights_of;
 
 TEST(Trainer, WritesLogModelAndManifestAndLearns) {
   const std::string run = temp_dir("a");
