@@ -1,5 +1,11 @@
 #include "training_parts.hpp"
 
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -67,6 +73,17 @@ Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std:
   return b;
 }
 
+namespace {
+// The loader shares the cores with the step's LibTorch threads, which wait for one another at
+// every parallel region: where the loader takes a core from one of them, all of them wait. At a
+// lower priority it runs in the gaps instead (docs/performance.md).
+void lower_thread_priority() {
+#if defined(__linux__)
+  ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);  // failure is harmless
+#endif
+}
+}  // namespace
+
 Loader::Loader(std::function<Batch(std::int64_t)> make, std::int64_t first, std::int64_t last)
     : make_(std::move(make)), thread_([this, first, last] { run(first, last); }) {}
 
@@ -90,6 +107,7 @@ Batch Loader::next() {
 }
 
 void Loader::run(std::int64_t first, std::int64_t last) {
+  lower_thread_priority();
   for (std::int64_t s = first; s < last; ++s) {
     Batch b;
     try {
@@ -141,7 +159,9 @@ std::int64_t usable_samples(const Dataset& ds, const TrainConfig& tc) {
 }
 
 int use_threads(const TrainConfig& tc) {
-  const int threads = resolve_threads(tc.threads);
+  // 0: every core but one, which the batch loader takes (on 2 cores one LibTorch thread beside the
+  // loader trains faster than two sharing their cores with it: docs/performance.md).
+  const int threads = tc.threads == 0 ? std::max(1, resolve_threads(0) - 1) : resolve_threads(tc.threads);
   torch::set_num_threads(threads);
   return threads;
 }

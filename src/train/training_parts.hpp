@@ -80,7 +80,7 @@ extern const char* const kCsvHeader;
 // The samples a run uses: the first max_samples of the dataset (all when 0).
 std::int64_t usable_samples(const Dataset& ds, const TrainConfig& tc);
 
-// LibTorch's intra-op threads for train.threads (0 = all cores); returns the count.
+// LibTorch's intra-op threads for train.threads (0 = all cores but one, the loader's); returns the count.
 int use_threads(const TrainConfig& tc);
 
 // The samples a run holds out for validation: the first val_fraction of a seeded permutation.

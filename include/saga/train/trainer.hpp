@@ -28,7 +28,7 @@ struct TrainConfig {
   double grad_clip_norm = 5.0;
   double val_fraction = 0.1;
   std::uint64_t seed = 0;
-  int threads = 0;                // 0 = all cores
+  int threads = 0;                // LibTorch's threads; 0 = all cores but one (the loader's)
   int checkpoint_every_steps = 500;
   int log_every_steps = 50;
   std::int64_t max_samples = 0;   // use only the first N samples of the dataset (0 = all)
