@@ -72,6 +72,8 @@ if(SAGA_WITH_TORCH)
     train/cost.cpp
     train/dataset.cpp
     train/map_bank.cpp
+    train/training_data.cpp
+    train/training_maps.cpp
     train/optimizer.cpp
     train/trainer.cpp
     train/training_parts.cpp

@@ -1,0 +1,172 @@
+// The two sources of a run's batches (training_parts.hpp's TrainingData): a saga dataset folder
+// and the map bank.
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "saga/core/error.hpp"
+#include "saga/core/random.hpp"
+#include "training_parts.hpp"
+
+namespace saga::train::detail {
+
+namespace {
+
+// saga dataset's folder: the run's validation split of it, shuffled anew every epoch.
+class DatasetData final : public TrainingData {
+ public:
+  DatasetData(const std::string& dir, const TrainConfig& tc)
+      : ds_(Dataset::open(dir)),
+        split_(split_samples(usable_samples(ds_, tc), tc)),
+        bank_(std::make_shared<const EsdfBank>(ds_.esdfs(), tc.fused)),
+        dir_(dir) {}
+  int width() const override { return ds_.width(); }
+  int height() const override { return ds_.height(); }
+  double max_range_m() const override { return ds_.max_range_m(); }
+  std::int64_t train_samples() const override { return static_cast<std::int64_t>(split_.train.size()); }
+
+  Batch batch(int epoch, std::int64_t step, const model::ModelConfig& mc, const TrainConfig& tc,
+              const AugmentConfig& aug) override {
+    if (epoch != order_epoch_) {  // the epoch's order: the training split shuffled by its seed
+      order_ = split_.train;
+      Rng rng(derive_seed(tc.seed, 100 + static_cast<std::uint64_t>(epoch)));
+      for (std::int64_t i = static_cast<std::int64_t>(order_.size()) - 1; i > 0; --i)
+        std::swap(order_[i], order_[rng.below(static_cast<std::uint64_t>(i + 1))]);
+      order_epoch_ = epoch;
+    }
+    const std::uint64_t aug_seed = derive_seed(tc.seed, 10000 + static_cast<std::uint64_t>(epoch));
+    Batch b = make_batch(ds_, order_, step * tc.batch_size, tc.batch_size, aug_seed, mc, aug);
+    b.esdf = bank_;
+    return b;
+  }
+
+  Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
+                    const AugmentConfig& aug) override {
+    return evaluate_on(net, ds_, split_.val, bank_, mc, tc, w, aug);
+  }
+
+  void describe(YAML::Emitter& meta) const override {
+    meta << YAML::Key << "dataset" << YAML::Value << dir_;
+    meta << YAML::Key << "dataset_samples" << YAML::Value << static_cast<std::int64_t>(split_.train.size() + split_.val.size());
+    meta << YAML::Key << "dataset_map_seeds" << YAML::Value << YAML::Flow << ds_.map_seeds();
+  }
+  std::string objective_yaml() const override { return ""; }
+
+ private:
+  Dataset ds_;
+  Split split_;
+  std::shared_ptr<const EsdfBank> bank_;
+  std::string dir_;
+  int order_epoch_ = -1;
+  std::vector<std::int64_t> order_;
+};
+
+// The map bank: its groups of maps loaded as the steps come to them.
+class BankData final : public TrainingData {
+ public:
+  BankData(const BankConfig& bank, const DatasetConfig& geometry, const world::CameraConfig& camera,
+           const TrainConfig& tc, bool training)
+      : bank_(bank, geometry, camera, tc.seed, tc.fused), camera_(camera), tc_(tc) {
+    if (tc.max_samples > 0)
+      throw error("train.max_samples (", tc.max_samples, ") limits a dataset (--data); the map bank's epoch is "
+                  "bank.samples_per_epoch");
+    if (bank.samples_per_epoch < tc.batch_size)
+      throw error("bank.samples_per_epoch (", bank.samples_per_epoch, ") is less than one batch of ", tc.batch_size);
+    bank_.prepare(training);  // saga train makes it first, with its progress shown
+  }
+  int width() const override { return camera_.intrinsics.width; }
+  int height() const override { return camera_.intrinsics.height; }
+  double max_range_m() const override { return camera_.max_range_m; }
+  std::int64_t train_samples() const override { return bank_.config().samples_per_epoch; }
+  std::int64_t steps() const { return train_samples() / tc_.batch_size; }
+
+  Batch batch(int epoch, std::int64_t step, const model::ModelConfig& mc, const TrainConfig& tc,
+              const AugmentConfig& aug) override {
+    const int g = bank_.group_of_step(step, steps());
+    const auto group = bank_.group(epoch, g);
+    const std::int64_t local = step - bank_.first_step_of_group(g, steps());
+    const std::int64_t n = static_cast<std::int64_t>(group->order.size());
+    Batch b = allocate_batch(tc.batch_size, height(), width());
+    b.esdf = group->esdf;
+    b.keep = group;
+    for (int k = 0; k < tc.batch_size; ++k) {
+      const Sample s = group->data->sample(group->order[static_cast<size_t>((local * tc.batch_size + k) % n)]);
+      Rng rng(bank_.sample_seed(epoch, step, k));
+      fill_slot(b, k, s.depth.data(), s.pose, draw_motion(rng, s.pose, mc.limits, aug), s.map, mc);
+    }
+    return b;
+  }
+
+  Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
+                    const AugmentConfig& aug) override {
+    const auto val = bank_.validation();
+    std::vector<std::int64_t> samples(static_cast<size_t>(val->size()));
+    for (std::int64_t i = 0; i < val->size(); ++i) samples[static_cast<size_t>(i)] = i;
+    TrainConfig fixed = tc;  // the validation's motion states: the same for every training seed
+    fixed.seed = bank_.config().val_seed;
+    return evaluate_on(net, *val, samples, bank_.validation_esdf(), mc, fixed, w, aug);
+  }
+
+  void describe(YAML::Emitter& meta) const override {
+    const BankConfig& c = bank_.config();
+    meta << YAML::Key << "dataset" << YAML::Value << "map bank";
+    meta << YAML::Key << "bank_dirs" << YAML::Value << YAML::Flow << std::vector<std::string>{bank_.train_dir(), bank_.val_dir()};
+    meta << YAML::Key << "bank" << YAML::Value << YAML::Load(objective_yaml());
+    std::vector<std::uint64_t> train, val;
+    for (int k = 0; k < c.train_maps; ++k) train.push_back(bank_.train_plan(k).generator_seed);
+    for (int k = 0; k < c.val_maps; ++k) val.push_back(bank_.val_plan(k).generator_seed);
+    meta << YAML::Key << "bank_train_map_seeds" << YAML::Value << YAML::Flow << train;
+    meta << YAML::Key << "bank_val_map_seeds" << YAML::Value << YAML::Flow << val;
+  }
+
+  std::string objective_yaml() const override {
+    const BankConfig& c = bank_.config();
+    const DatasetConfig& g = bank_.train_maps();
+    YAML::Emitter e;
+    e.SetDoublePrecision(17);
+    e << YAML::BeginMap;
+    e << YAML::Key << "train_maps" << YAML::Value << c.train_maps;
+    e << YAML::Key << "samples_per_map" << YAML::Value << c.samples_per_map;
+    e << YAML::Key << "val_maps" << YAML::Value << c.val_maps;
+    e << YAML::Key << "maps_per_epoch" << YAML::Value << c.maps_per_epoch;
+    e << YAML::Key << "maps_resident" << YAML::Value << c.maps_resident;
+    e << YAML::Key << "samples_per_epoch" << YAML::Value << c.samples_per_epoch;
+    e << YAML::Key << "val_samples_per_map" << YAML::Value << c.val_samples_per_map;
+    e << YAML::Key << "val_seed" << YAML::Value << c.val_seed;
+    e << YAML::Key << "pillar_density" << YAML::Value << YAML::Flow << std::vector<double>{c.pillar_density_min, c.pillar_density_max};
+    e << YAML::Key << "forest_density" << YAML::Value << YAML::Flow << std::vector<double>{c.forest_density_min, c.forest_density_max};
+    e << YAML::Key << "forest_fraction" << YAML::Value << c.forest_fraction;
+    e << YAML::Key << "map_size_m" << YAML::Value << YAML::Flow << std::vector<double>{g.map_size_x_m, g.map_size_y_m, g.z_max_m};
+    e << YAML::Key << "pose_margin_m" << YAML::Value << g.pose_margin_m;
+    e << YAML::Key << "pose_z_m" << YAML::Value << YAML::Flow << std::vector<double>{g.pose_z_min_m, g.pose_z_max_m};
+    e << YAML::Key << "min_clearance_m" << YAML::Value << g.min_clearance_m;
+    e << YAML::Key << "attitude_sigma_deg" << YAML::Value << g.attitude_sigma_deg;
+    e << YAML::Key << "esdf_resolution_m" << YAML::Value << g.esdf_resolution_m;
+    e << YAML::Key << "esdf_above_m" << YAML::Value << g.esdf_above_m;
+    const auto& cam = camera_;
+    e << YAML::Key << "camera" << YAML::Value << YAML::Flow
+      << std::vector<double>{static_cast<double>(cam.intrinsics.width), static_cast<double>(cam.intrinsics.height),
+                             cam.intrinsics.hfov_deg, cam.max_range_m, cam.pitch_deg};
+    e << YAML::EndMap;
+    return e.c_str();
+  }
+
+ private:
+  MapBank bank_;
+  world::CameraConfig camera_;
+  TrainConfig tc_;
+};
+
+}  // namespace
+
+std::unique_ptr<TrainingData> open_dataset_data(const std::string& dir, const TrainConfig& tc) {
+  return std::make_unique<DatasetData>(dir, tc);
+}
+
+std::unique_ptr<TrainingData> open_bank_data(const BankConfig& bank, const DatasetConfig& geometry,
+                                             const world::CameraConfig& camera, const TrainConfig& tc, bool training) {
+  return std::make_unique<BankData>(bank, geometry, camera, tc, training);
+}
+
+}  // namespace saga::train::detail
