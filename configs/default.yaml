@@ -134,6 +134,9 @@ cost:                    # training objective (REFERENCE.md 1, de-normalised at 
   score: 1.0             # SmoothL1(score, J): the paper's score loss
   score_ranking: 0.0     # not the paper's: + w times a listwise cross-entropy of softmax(-J/tau) and softmax(-score/tau)
   ranking_temperature: 0.1  # tau
+  score_objective: regression  # the paper's; collision_first: YOPO's later top-1 cross-entropy toward the best
+                         # collision-free candidate; both: the two summed (saga/core/trajectory_cost.hpp)
+  score_collision_m: 0.25  # collision_first / both: a candidate this close to an obstacle is colliding
 
 augment:                 # motion-state augmentation per sample (REFERENCE.md 1)
   vx_offset: 1.2
@@ -201,6 +204,17 @@ train:
   max_samples: 0
   init_from: ""           # a model file to start from (fine-tuning; saga train --init); "" = seeded initialisation
   fused: true            # the ESDF lookup and clipping + AdamW in one loop each; false: LibTorch ops (the shipped models bit for bit)
+  keep_epoch_models: false  # also RUN/epoch-NNN.pt after each epoch (to fly every checkpoint of a run)
+
+closed_loop:             # closed-loop states in training (DAgger, the cost as teacher; saga/train/closed_loop.hpp)
+  share: 0.0             # of each batch drawn from states the network flew into; 0 = off (the paper's)
+  first_epoch: 1         # the first round of flights before this epoch (0-based)
+  every_epochs: 1        # then one every this many epochs
+  maps: 8                # bank training maps flown a round (seeded draw), each at every speed
+  speeds: [2.0, 3.0, 4.0]
+  keep_every: 3          # every n-th plan of a flight is kept (30 Hz camera -> 10 Hz)
+  rounds_kept: 2         # batches draw from the last this-many rounds
+  threads: 0             # flights in parallel; 0 = all cores
 
 episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   max_speed_mps: 4.0

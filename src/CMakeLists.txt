@@ -69,6 +69,7 @@ endif()
 if(SAGA_WITH_TORCH)
   saga_module(train
     train/augment.cpp
+    train/closed_loop.cpp
     train/cost.cpp
     train/dataset.cpp
     train/map_bank.cpp
@@ -125,9 +126,19 @@ saga_module(sim
   sim/episode.cpp
   sim/metrics.cpp
   sim/quadrotor.cpp
+  sim/recorder.cpp
   sim/vehicle.cpp
 )
 target_link_libraries(saga_sim PUBLIC saga_world saga_plan)
+
+if(SAGA_WITH_TORCH)
+  # Closed-loop training's flights (saga/train/closed_loop_flights.hpp): the trainer's network in
+  # the simulator, apart from saga::train so that training itself needs no simulator.
+  saga_module(closed_loop
+    train/closed_loop_flights.cpp
+  )
+  target_link_libraries(saga_closed_loop PUBLIC saga_train saga_learned saga_sim)
+endif()
 
 saga_module(bench
   bench/evaluation.cpp

@@ -16,6 +16,7 @@
 #include "saga/model/model_config.hpp"
 #include "saga/plan/flight_stack.hpp"
 #include "saga/plan/learned_planner.hpp"
+#include "saga/train/closed_loop_flights.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/map_bank.hpp"
 #include "saga/train/trainer.hpp"
@@ -128,6 +129,8 @@ void run_train(const TrainArgs& a) {
   job.bank = train::read_bank_config(config);
   job.bank_geometry = train::bank_geometry(config);
   job.camera = world::read_camera(config);
+  job.closed_loop = train::read_closed_loop_config(config);
+  if (job.closed_loop.enabled()) job.collect = train::make_closed_loop_collector(train::read_closed_loop_flights(config));
   if (a.data.empty()) prepare_bank(config, tc.seed);  // the map bank: made first (once; resumable)
   const auto summary = train::train(job, [](const train::TrainProgress& p) {
     static auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);

@@ -26,7 +26,14 @@ CostWeights read_cost_weights(const Config& config) {
       .field("score", w.score)
       .field("score_ranking", w.score_ranking)
       .field("ranking_temperature", w.ranking_temperature)
+      .field("score_objective", w.score_objective)
+      .field("score_collision_m", w.score_collision_m)
       .finish();
+  if (w.score_objective != "regression" && w.score_objective != "collision_first" && w.score_objective != "both")
+    throw error(config.source(), ": cost.score_objective must be regression, collision_first or both, got '",
+                w.score_objective, "'");
+  if (!(w.score_collision_m >= 0.0) || !std::isfinite(w.score_collision_m))
+    throw error(config.source(), ": cost.score_collision_m must be finite and >= 0, got ", w.score_collision_m);
   if (!(w.score_ranking >= 0.0) || !std::isfinite(w.score_ranking))
     throw error(config.source(), ": cost.score_ranking must be finite and >= 0 (0 = none), got ", w.score_ranking);
   if (!(w.ranking_temperature > 0.0) || !std::isfinite(w.ranking_temperature))

@@ -32,6 +32,14 @@ EsdfBank::EsdfBank(const std::vector<world::EsdfGrid>& grids, bool fused) : fuse
   offsets_ = torch::tensor(offsets, torch::kInt64);
 }
 
+EsdfBank::EsdfBank(const EsdfBank& a, const EsdfBank& b)
+    : values_(torch::cat({a.values_, b.values_})),
+      offsets_(torch::cat({a.offsets_, b.offsets_ + a.values_.size(0)})),
+      origins_(torch::cat({a.origins_, b.origins_})),
+      dims_(torch::cat({a.dims_, b.dims_})),
+      resolution_(torch::cat({a.resolution_, b.resolution_})),
+      fused_(a.fused_) {}
+
 // The trilinear lookup of EsdfBank::sample_reference in one loop per point, its gradient in the
 // points computed beside the value (what autograd took 8 gathers, their weights and a scatter
 // for): forward saves d value / d point, backward scales it.
@@ -242,13 +250,38 @@ CostTerms trajectory_cost(const TerminalStates& end, const CostInputs& in, const
   return c;
 }
 
+torch::Tensor collision_first_target(const torch::Tensor& cost, const torch::Tensor& clearance, double collision_m) {
+  torch::NoGradGuard no_grad;
+  const auto J = cost.detach().to(torch::kFloat64);
+  const auto collided = (clearance.detach() <= collision_m).to(torch::kFloat64);
+  const auto ceiling = std::get<0>(J.max(1, /*keepdim=*/true)) + 1.0;  // [B, 1]: above every J of the sample
+  return (J + ceiling * collided).argmin(1);
+}
+
+torch::Tensor collision_first_loss(const torch::Tensor& score, const torch::Tensor& cost, const torch::Tensor& clearance,
+                                   double collision_m) {
+  if (score.dim() != 2 || cost.sizes() != score.sizes() || clearance.sizes() != score.sizes())
+    throw error("collision_first_loss expects scores, costs and clearances of one shape [B, N], got ", score.sizes(),
+                ", ", cost.sizes(), " and ", clearance.sizes());
+  return F::cross_entropy(-score, collision_first_target(cost, clearance, collision_m));
+}
+
 LossTerms planner_loss(const torch::Tensor& u, const torch::Tensor& score, const CostInputs& in,
                        const EsdfBank& esdf, const LatticeConfig& lattice, const MotionLimits& limits,
                        const CostWeights& w) {
   const CostTerms c = trajectory_cost(decode_batch(u, lattice, limits), in, esdf, lattice, limits, w);
   LossTerms l;
   l.traj = c.total.mean();
-  l.score = F::smooth_l1_loss(score, c.total.detach(), F::SmoothL1LossFuncOptions().reduction(torch::kMean));
+  const auto J = c.total.detach();
+  if (w.score_objective == "regression") {  // the paper's
+    l.score = F::smooth_l1_loss(score, J, F::SmoothL1LossFuncOptions().reduction(torch::kMean));
+  } else {
+    l.score = collision_first_loss(score, J, candidate_clearance(u, in, esdf, lattice, limits), w.score_collision_m);
+    if (w.score_objective == "both")
+      l.score = l.score + F::smooth_l1_loss(score, J, F::SmoothL1LossFuncOptions().reduction(torch::kMean));
+    else if (w.score_objective != "collision_first")
+      throw error("cost.score_objective must be regression, collision_first or both, got '", w.score_objective, "'");
+  }
   l.loss = w.traj * l.traj + w.score * l.score;
   if (w.score_ranking > 0.0) {  // this project's listwise ranking term (off in the paper's objective)
     const auto target = torch::softmax(-c.total.detach() / w.ranking_temperature, 1);

@@ -47,6 +47,7 @@ TrainConfig read_train_config(const Config& config) {
       .field("max_samples", c.max_samples, std::int64_t{0}, std::int64_t{1} << 40)
       .field("init_from", c.init_from)
       .field("fused", c.fused)
+      .field("keep_epoch_models", c.keep_epoch_models)
       .finish();
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
     throw error(config.source(), ": train.val_fraction must be in (0, 1), got ", c.val_fraction);
@@ -83,8 +84,11 @@ class Trainer {
                  const std::function<void(const TrainProgress&)>& progress);
   Averages evaluate() { return data_->validate(net_, mc_, tc_, job_.weights, job_.augment); }
   double elapsed() const;  // this run's wall time so far
+  // Closed-loop training: round `epoch`'s states from its file, or flown now (`fly`) and saved.
+  void closed_loop_round(int epoch, bool fly);
   TrainSummary summary(const Averages& val) const;
   void write_model(TrainSummary& summary, const Averages& val);  // model.pt and manifest.yaml
+  std::string meta_yaml(const TrainSummary& summary, const Averages& val, int epochs) const;  // the model file's provenance
 
   TrainJob job_;                   // as asked
   const TrainConfig& tc_;          // job_.train
@@ -126,10 +130,12 @@ Trainer::Trainer(const TrainJob& job)
       mc_(run_model(job_, *data_)),
       steps_per_epoch_(data_->train_samples() / tc_.batch_size),
       threads_(use_threads(tc_)),
-      objective_(objective_yaml(job_.weights, job_.augment, tc_, data_->objective_yaml())),
+      objective_(objective_yaml(job_.weights, job_.augment, tc_, data_->objective_yaml(), job_.closed_loop)),
       ckpt_(job_.run_dir + "/checkpoint.pt"),
       log_path_(job_.run_dir + "/log.csv"),
       net_(model::make_network(mc_)) {
+  if (job_.closed_loop.enabled() && !job_.collect)
+    throw error("closed_loop.share is ", job_.closed_loop.share, " but this trainer was given no flights to collect");
   if (steps_per_epoch_ < 1)
     throw error(job_.data_dir.empty() ? std::string("the map bank") : "dataset '" + job_.data_dir + "'", " has ",
                 data_->train_samples(), " training samples an epoch, fewer than one batch of ", tc_.batch_size);
@@ -225,15 +231,70 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
   }
 }
 
+void Trainer::closed_loop_round(int epoch, bool fly) {
+  const std::string dir = job_.run_dir + "/closed-loop";
+  char name[40];
+  std::snprintf(name, sizeof name, "/epoch-%03d.states", epoch);
+  const std::string path = dir + name;
+  ClosedLoopRound round;
+  if (fs::exists(path)) {
+    round = load_round(path);
+    if (round.epoch != epoch) throw error("closed-loop states '", path, "' are of epoch ", round.epoch, ", not ", epoch);
+  } else {
+    if (!fly)
+      throw error("closed-loop states '", path, "' are missing: the run cannot resume as it flew (start it again "
+                  "with a new --out)");
+    std::vector<int> maps;
+    const std::vector<world::MapSpec> specs = data_->closed_loop_maps(epoch, job_.closed_loop.maps, maps);
+    round = job_.collect(net_, epoch, specs);
+    net_->train();
+    round.maps = maps;
+    fs::create_directories(dir);
+    save_round(round, path);
+    // rounds.csv: one row a speed of each round, the rows of an earlier try of this round replaced.
+    const std::string csv_path = dir + "/rounds.csv";
+    std::istringstream old(fs::exists(csv_path) ? read_file(csv_path, "closed-loop rounds") : std::string());
+    std::ostringstream csv;
+    csv << "epoch,speed,flights,successes,collisions,states\n";
+    std::string line;
+    std::getline(old, line);
+    while (std::getline(old, line))
+      if (line.rfind(std::to_string(epoch) + ",", 0) != 0) csv << line << "\n";
+    for (const auto& f : round.by_speed)
+      csv << epoch << "," << f.speed << "," << f.flights << "," << f.successes << "," << f.collisions << ","
+          << round.states.size() << "\n";
+    write_file_atomically(csv_path, csv.str());
+  }
+  data_->add_round(std::move(round), job_.closed_loop);
+}
+
 TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progress) {
   std::ofstream log(log_path_, std::ios::app);
   Averages val;
+  if (job_.closed_loop.enabled()) {  // a resumed run: the kept rounds before its epoch, from their files
+    std::vector<int> before;
+    for (int e = 0; e < at_.epoch; ++e)
+      if (job_.closed_loop.round_before(e)) before.push_back(e);
+    const std::size_t keep = static_cast<std::size_t>(job_.closed_loop.rounds_kept);
+    for (std::size_t i = before.size() > keep ? before.size() - keep : 0; i < before.size(); ++i)
+      closed_loop_round(before[i], /*fly=*/false);
+  }
   for (int epoch = at_.epoch; epoch < tc_.epochs; ++epoch) {
+    // The round before this epoch: flown at its start, with the weights of its checkpoint (a run
+    // resumed inside the epoch finds the file).
+    if (job_.closed_loop.round_before(epoch)) closed_loop_round(epoch, /*fly=*/at_.step_in_epoch == 0 || epoch != at_.epoch);
     run_epoch(epoch, epoch == at_.epoch ? at_.step_in_epoch : 0, log, progress);
     val = evaluate();
     log << epoch << "," << at_.global_step << ",val," << val.csv() << ",0," << elapsed() + at_.elapsed_s << "\n";
     log.flush();
     save_checkpoint(net_, *opt_, {epoch + 1, 0, at_.global_step, elapsed() + at_.elapsed_s}, objective_, ckpt_);
+    if (tc_.keep_epoch_models) {
+      char name[32];
+      std::snprintf(name, sizeof name, "/epoch-%03d.pt", epoch + 1);
+      net_->eval();
+      model::save_model(net_, job_.run_dir + name, meta_yaml(summary(val), val, epoch + 1));
+      net_->train();
+    }
   }
   if (val.n == 0) val = evaluate();
   TrainSummary s = summary(val);
@@ -257,13 +318,13 @@ TrainSummary Trainer::summary(const Averages& val) const {
   return s;
 }
 
-void Trainer::write_model(TrainSummary& summary, const Averages& val) {
+std::string Trainer::meta_yaml(const TrainSummary& summary, const Averages& val, int epochs) const {
   YAML::Emitter meta;
   meta << YAML::BeginMap;
   meta << YAML::Key << "command" << YAML::Value << job_.command_line;
   data_->describe(meta);
   meta << YAML::Key << "seed" << YAML::Value << tc_.seed;
-  meta << YAML::Key << "epochs" << YAML::Value << tc_.epochs;
+  meta << YAML::Key << "epochs" << YAML::Value << epochs;
   meta << YAML::Key << "batch_size" << YAML::Value << tc_.batch_size;
   meta << YAML::Key << "learning_rate" << YAML::Value << tc_.learning_rate;
   meta << YAML::Key << "lr_schedule" << YAML::Value << tc_.lr_schedule;
@@ -287,11 +348,15 @@ void Trainer::write_model(TrainSummary& summary, const Averages& val) {
   meta << YAML::EndMap;
   meta << YAML::Key << "objective" << YAML::Value << YAML::Load(objective_);
   meta << YAML::EndMap;
-  const std::string meta_yaml = std::string(meta.c_str()) + "\n";
+  return std::string(meta.c_str()) + "\n";
+}
+
+void Trainer::write_model(TrainSummary& summary, const Averages& val) {
+  const std::string meta = meta_yaml(summary, val, tc_.epochs);
   summary.model_path = job_.run_dir + "/model.pt";
   net_->eval();
-  model::save_model(net_, summary.model_path, meta_yaml);
-  write_file_atomically(job_.run_dir + "/manifest.yaml", net_->config().to_yaml() + "\n" + meta_yaml);
+  model::save_model(net_, summary.model_path, meta);
+  write_file_atomically(job_.run_dir + "/manifest.yaml", net_->config().to_yaml() + "\n" + meta);
 }
 
 }  // namespace

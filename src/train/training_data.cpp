@@ -2,6 +2,8 @@
 // and the map bank.
 #include <yaml-cpp/yaml.h>
 
+#include <deque>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -10,6 +12,13 @@
 #include "training_parts.hpp"
 
 namespace saga::train::detail {
+
+std::vector<world::MapSpec> TrainingData::closed_loop_maps(int, int, std::vector<int>&) const {
+  throw error("closed-loop training (closed_loop.share > 0) flies the map bank's maps: train without --data");
+}
+void TrainingData::add_round(ClosedLoopRound, const ClosedLoopConfig&) {
+  throw error("closed-loop training (closed_loop.share > 0) flies the map bank's maps: train without --data");
+}
 
 namespace {
 
@@ -90,12 +99,67 @@ class BankData final : public TrainingData {
     Batch b = allocate_batch(tc.batch_size, height(), width());
     b.esdf = group->esdf;
     b.keep = group;
+    if (!pool_.empty()) {  // the group's maps, then the flown rounds' (built once per group visit)
+      if (combined_epoch_ != epoch || combined_g_ != g || !combined_) {
+        combined_ = std::make_shared<const EsdfBank>(*group->esdf, *pool_esdf_);
+        combined_epoch_ = epoch;
+        combined_g_ = g;
+      }
+      b.esdf = combined_;
+    }
+    std::vector<float> flown_depth;
     for (int k = 0; k < tc.batch_size; ++k) {
+      if (!pool_.empty()) {  // no draw at all without flown states: the batches stay as before
+        Rng pick(derive_seed(bank_.sample_seed(epoch, step, k), 0x666c6f776e));
+        if (pick.bernoulli(share_)) {
+          const Pooled& p = pool_[static_cast<size_t>(pick.below(pool_.size()))];
+          flown_depth.resize(p.state->depth_mm.size());
+          for (size_t i = 0; i < flown_depth.size(); ++i)
+            flown_depth[i] = p.state->depth_mm[i] == 0 ? world::DepthImage::kNoHit : 0.001f * p.state->depth_mm[i];
+          fill_slot(b, k, flown_depth.data(), p.state->pose, p.state->motion, group->esdf->size() + p.map, mc);
+          continue;
+        }
+      }
       const Sample s = group->data->sample(group->order[static_cast<size_t>((local * tc.batch_size + k) % n)]);
       Rng rng(bank_.sample_seed(epoch, step, k));
       fill_slot(b, k, s.depth.data(), s.pose, draw_motion(rng, s.pose, mc.limits, aug), s.map, mc);
     }
     return b;
+  }
+
+  std::vector<world::MapSpec> closed_loop_maps(int epoch, int count, std::vector<int>& indices) const override {
+    const int n = bank_.config().train_maps;
+    if (count > n) throw error("closed_loop.maps (", count, ") is more than the bank's ", n, " training maps");
+    std::vector<int> all(static_cast<size_t>(n));
+    std::iota(all.begin(), all.end(), 0);
+    Rng rng(derive_seed(tc_.seed, 0x636c6f73 + static_cast<std::uint64_t>(epoch)));
+    for (int i = 0; i < count; ++i)
+      std::swap(all[static_cast<size_t>(i)], all[static_cast<size_t>(i) + rng.below(static_cast<std::uint64_t>(n - i))]);
+    indices.assign(all.begin(), all.begin() + count);
+    std::vector<world::MapSpec> specs;
+    for (int k : indices) specs.push_back(make_map(bank_.train_maps(), bank_.train_plan(k)));
+    return specs;
+  }
+
+  void add_round(ClosedLoopRound round, const ClosedLoopConfig& loop) override {
+    if (round.width != width() || round.height != height())
+      throw error("closed-loop round of epoch ", round.epoch, " has ", round.width, "x", round.height,
+                  " depth images, the bank's camera ", width(), "x", height());
+    Round r;
+    r.esdf = std::make_shared<const EsdfBank>(Dataset::open(bank_.train_dir(), round.maps).esdfs(), tc_.fused);
+    r.round = std::move(round);
+    rounds_.push_back(std::move(r));
+    while (static_cast<int>(rounds_.size()) > loop.rounds_kept) rounds_.pop_front();
+    share_ = loop.share;
+    pool_.clear();
+    pool_esdf_.reset();
+    int offset = 0;
+    for (const Round& k : rounds_) {
+      pool_esdf_ = pool_esdf_ ? std::make_shared<const EsdfBank>(*pool_esdf_, *k.esdf) : k.esdf;
+      for (const FlownState& s : k.round.states) pool_.push_back({&s, offset + s.map});
+      offset += k.esdf->size();
+    }
+    combined_.reset();
   }
 
   Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
@@ -156,6 +220,22 @@ class BankData final : public TrainingData {
   MapBank bank_;
   world::CameraConfig camera_;
   TrainConfig tc_;
+  // Closed-loop training: the kept rounds, their states with their maps' index in pool_esdf_, and
+  // the bank of the current group's maps followed by pool_esdf_'s.
+  struct Round {
+    ClosedLoopRound round;
+    std::shared_ptr<const EsdfBank> esdf;  // of round.maps
+  };
+  struct Pooled {
+    const FlownState* state;
+    int map;  // in pool_esdf_
+  };
+  std::deque<Round> rounds_;
+  std::vector<Pooled> pool_;
+  std::shared_ptr<const EsdfBank> pool_esdf_;
+  double share_ = 0.0;
+  std::shared_ptr<const EsdfBank> combined_;
+  int combined_epoch_ = -1, combined_g_ = -1;
 };
 
 }  // namespace

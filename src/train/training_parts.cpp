@@ -211,7 +211,8 @@ void put(YAML::Emitter& e, const char* key, const T& value) {
 }
 }  // namespace
 
-std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t, const std::string& data) {
+std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t, const std::string& data,
+                           const ClosedLoopConfig& loop) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::BeginMap << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
@@ -233,6 +234,10 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   if (w.score_ranking > 0.0) {  // only when on, as the barrier
     put(e, "score_ranking", w.score_ranking);
     put(e, "ranking_temperature", w.ranking_temperature);
+  }
+  if (w.score_objective != "regression") {  // only when not the paper's, as the barrier
+    put(e, "score_objective", w.score_objective);
+    put(e, "score_collision_m", w.score_collision_m);
   }
   e << YAML::EndMap << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;
   put(e, "vx_offset", g.vx_offset);
@@ -263,6 +268,17 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   if (!t.init_from.empty()) put(e, "init_from", t.init_from);  // only when set, as the barrier
   e << YAML::EndMap;
   if (!data.empty()) e << YAML::Key << "data" << YAML::Value << YAML::Load(data);  // the map bank's
+  if (loop.enabled()) {  // only when on, as the barrier
+    e << YAML::Key << "closed_loop" << YAML::Value << YAML::BeginMap;
+    put(e, "share", loop.share);
+    put(e, "first_epoch", loop.first_epoch);
+    put(e, "every_epochs", loop.every_epochs);
+    put(e, "maps", loop.maps);
+    e << YAML::Key << "speeds" << YAML::Value << YAML::Flow << loop.speeds;
+    put(e, "keep_every", loop.keep_every);
+    put(e, "rounds_kept", loop.rounds_kept);
+    e << YAML::EndMap;
+  }
   e << YAML::EndMap;
   return e.c_str();
 }

@@ -17,6 +17,7 @@
 
 #include "saga/model/networks.hpp"
 #include "saga/train/augment.hpp"
+#include "saga/train/closed_loop.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/map_bank.hpp"
@@ -119,6 +120,13 @@ class TrainingData {
   virtual void describe(YAML::Emitter& out) const = 0;
   // What a checkpoint must have been trained on too ("" for a dataset, as before the bank).
   virtual std::string objective_yaml() const = 0;
+
+  // Closed-loop training (saga/train/closed_loop.hpp), the map bank's only: the `count` training
+  // maps round `epoch` flies (a seeded draw; their bank indices into `indices`), and a flown
+  // round to mix into the batches from now on at `loop.share` (the last loop.rounds_kept rounds).
+  // Not called while a loader runs.
+  virtual std::vector<world::MapSpec> closed_loop_maps(int epoch, int count, std::vector<int>& indices) const;
+  virtual void add_round(ClosedLoopRound round, const ClosedLoopConfig& loop);
 };
 
 std::unique_ptr<TrainingData> open_dataset_data(const std::string& dir, const TrainConfig& tc);
@@ -131,8 +139,9 @@ std::unique_ptr<TrainingData> open_bank_data(const BankConfig& bank, const Datas
 // unless the learning-rate schedule depends on it). The manifest records it; a checkpoint
 // carries it, so a resume cannot switch objective half way.
 // `data`: TrainingData::objective_yaml(), appended under data: when not empty.
+// `loop`: closed-loop training's settings, under closed_loop: when it is on.
 std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t,
-                           const std::string& data = "");
+                           const std::string& data = "", const ClosedLoopConfig& loop = {});
 
 // The weights of model file `path` into `net`, whose architecture it must have (all but the
 // initialisation seed, which the copied weights make moot).

@@ -15,6 +15,7 @@
 // Training evaluates the same J batched in LibTorch (saga::train::trajectory_cost, tested equal
 // to this one); the privileged expert planner ranks candidates with it.
 #include <functional>
+#include <string>
 
 #include "saga/core/config.hpp"
 #include "saga/core/quintic.hpp"
@@ -44,6 +45,17 @@ struct CostWeights {
   // is at its minimum, so it agrees with the regression and weights the order of the candidates.
   double score_ranking = 0.0;         // w_rank (0 = none)
   double ranking_temperature = 0.1;   // tau, in units of J
+  // What the score head is trained toward (saga/train/cost.hpp, planner_loss):
+  //   "regression"      the paper's SmoothL1(score, J), w_score of it (the default);
+  //   "collision_first" YOPO's later objective: a top-1 cross-entropy of softmax(-score) toward
+  //                     argmin(J + (max J + 1) x collided), so that every collision-free candidate
+  //                     outranks every colliding one; w_score of it;
+  //   "both"            the two summed, each w_score of it (this project's: the regression keeps
+  //                     the score a cost, the cross-entropy puts colliding candidates last).
+  // A candidate is colliding when its true clearance (candidate_clearance, 121 instants) is at or
+  // under score_collision_m: the benchmark's collision distance (episode.collision_distance_m).
+  std::string score_objective = "regression";
+  double score_collision_m = 0.25;
 };
 
 // The `cost` section; throws saga::Error naming the key for unknown keys or bad values.

@@ -28,6 +28,9 @@ class EsdfBank {
   // `fused`: sample() by one loop with its gradient (the default); false: by LibTorch's operations
   // (sample_reference), as before 2026-12-17, bit for bit.
   explicit EsdfBank(const std::vector<world::EsdfGrid>& grids, bool fused = true);
+  // The maps of `first` followed by those of `second` (map index first.size() + k is second's k),
+  // sampled as `first` samples.
+  EsdfBank(const EsdfBank& first, const EsdfBank& second);
   // points [B, M, 3] world frame, map index [B] (int64) -> distances [B, M], differentiable in
   // the points. Outside a grid the point is clamped onto it (as EsdfGrid::sample).
   torch::Tensor sample(const torch::Tensor& points, const torch::Tensor& map_index) const;
@@ -121,6 +124,16 @@ torch::Tensor candidate_clearance(const torch::Tensor& u, const CostInputs& in, 
                                   const LatticeConfig& lattice, const MotionLimits& limits,
                                   int samples = kClearanceSamples);
 
+// YOPO's later score target (cost.score_objective = collision_first): per sample the candidate of
+// lowest J + (max J + 1) x [clearance <= collision_m], the best collision-free one where one exists
+// (the best of all where none does): [B] indices, no gradient.
+torch::Tensor collision_first_target(const torch::Tensor& cost, const torch::Tensor& clearance, double collision_m);
+// The top-1 cross-entropy of softmax(-score) toward that target, the batch mean (lowest score wins).
+torch::Tensor collision_first_loss(const torch::Tensor& score, const torch::Tensor& cost, const torch::Tensor& clearance,
+                                   double collision_m);
+
+// L = w_traj mean J + w_score times the score objective (cost.score_objective: the paper's
+// SmoothL1(score, J), the collision-first cross-entropy, or both) [+ w_rank ranking].
 LossTerms planner_loss(const torch::Tensor& u, const torch::Tensor& score, const CostInputs& in,
                        const EsdfBank& esdf, const LatticeConfig& lattice, const MotionLimits& limits,
                        const CostWeights& w);

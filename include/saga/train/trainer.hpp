@@ -10,6 +10,7 @@
 #include "saga/core/config.hpp"
 #include "saga/model/model_config.hpp"
 #include "saga/train/augment.hpp"
+#include "saga/train/closed_loop.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/map_bank.hpp"
@@ -40,6 +41,9 @@ struct TrainConfig {
   // operations: the same step within float rounding, not bit for bit (the models shipped before
   // 2026-12-17 were trained with false, which reproduces them).
   bool fused = true;
+  // Also write each epoch's weights as RUN/epoch-NNN.pt (a model file, after that epoch's
+  // validation): to fly every checkpoint of a run (the noise floor of flight success).
+  bool keep_epoch_models = false;
 };
 
 TrainConfig read_train_config(const Config& config);
@@ -77,6 +81,12 @@ struct TrainJob {
   BankConfig bank;              // the map bank (saga/train/map_bank.hpp), when data_dir is ""
   DatasetConfig bank_geometry;  // its maps' geometry (bank_geometry())
   world::CameraConfig camera;   // its depth camera
+  // Closed-loop training (saga/train/closed_loop.hpp; off unless closed_loop.share > 0): each
+  // round's flights by `collect` (saga/train/closed_loop_flights.hpp), their states kept in
+  // run_dir/closed-loop/epoch-NNN.states (a resumed run reads them rather than flying again) and
+  // each round's own flight outcomes in run_dir/closed-loop/rounds.csv.
+  ClosedLoopConfig closed_loop;
+  ClosedLoopCollector collect;
 };
 
 // Trains job.model on job.data_dir or the map bank, writing into job.run_dir: log.csv, checkpoint.pt, model.pt
