@@ -7,6 +7,7 @@
 #include "saga/train/augment.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/train/dataset.hpp"
+#include "saga/train/closed_loop.hpp"
 #include "saga/train/trainer.hpp"
 
 namespace saga::train {
@@ -30,6 +31,23 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(a.barrier_m, b.barrier_m);
   EXPECT_EQ(a.score_ranking, b.score_ranking);
   EXPECT_EQ(a.ranking_temperature, b.ranking_temperature);
+  EXPECT_EQ(a.score_objective, b.score_objective);
+  EXPECT_EQ(a.score_collision_m, b.score_collision_m);
+  const ClosedLoopConfig la = read_closed_loop_config(file), lb = read_closed_loop_config(none);
+  EXPECT_EQ(la.share, lb.share);
+  EXPECT_FALSE(la.enabled()) << "the paper's training: no flown states";
+  EXPECT_EQ(la.first_epoch, lb.first_epoch);
+  EXPECT_EQ(la.every_epochs, lb.every_epochs);
+  EXPECT_EQ(la.maps, lb.maps);
+  EXPECT_EQ(la.speeds, lb.speeds);
+  EXPECT_EQ(la.keep_every, lb.keep_every);
+  EXPECT_EQ(la.rounds_kept, lb.rounds_kept);
+  EXPECT_EQ(la.threads, lb.threads);
+  EXPECT_EQ(read_train_config(file).keep_epoch_models, read_train_config(none).keep_epoch_models);
+  for (const char* bad : {"closed_loop: {share: 1.5}", "closed_loop: {share: .nan}", "closed_loop: {every_epochs: 0}",
+                          "closed_loop: {speeds: []}", "closed_loop: {speeds: [0.1]}", "closed_loop: {keep_every: 0}",
+                          "closed_loop: {maps: 0}", "closed_loop: {rounds: 3}"})
+    EXPECT_THROW(read_closed_loop_config(Config::from_string(bad, "t")), Error) << bad;
   const AugmentConfig ga = read_augment_config(file), gb = read_augment_config(none);
   EXPECT_EQ(ga.vy_sigma, gb.vy_sigma);
   EXPECT_EQ(ga.goal_pull_probability, gb.goal_pull_probability);

@@ -264,6 +264,66 @@ TEST(Cost, RankingLossIsTheListwiseCrossEntropyAndAgreesWithTheRegression) {
   EXPECT_THROW(read_cost_weights(Config::from_string("cost: {score_ranking: -1}", "t")), Error);
 }
 
+TEST(Cost, CollisionFirstTargetIsTheBestSafeCandidateByBruteForce) {
+  torch::manual_seed(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int B = 6, N = 15;
+    const auto cost = torch::rand({B, N}, torch::kFloat64) * (trial % 3 == 0 ? 20.0 : 2.0);
+    auto clearance = torch::rand({B, N}, torch::kFloat64) * 0.6;
+    if (trial % 5 == 0) clearance.select(0, 0).fill_(0.1);  // a sample where every candidate collides
+    const double collision_m = 0.25;
+    const auto target = collision_first_target(cost, clearance, collision_m);
+    for (int b = 0; b < B; ++b) {
+      int best_safe = -1, best = 0;
+      for (int n = 0; n < N; ++n) {
+        if (cost[b][n].item<double>() < cost[b][best].item<double>()) best = n;
+        if (clearance[b][n].item<double>() > collision_m &&
+            (best_safe < 0 || cost[b][n].item<double>() < cost[b][best_safe].item<double>()))
+          best_safe = n;
+      }
+      EXPECT_EQ(target[b].item<std::int64_t>(), best_safe >= 0 ? best_safe : best) << "trial " << trial << " sample " << b;
+    }
+    // The loss: the mean over samples of -log softmax(-score)[target].
+    const auto score = torch::rand({B, N}, torch::kFloat64) * 3.0;
+    double ce = 0;
+    for (int b = 0; b < B; ++b) {
+      double z = 0;
+      for (int n = 0; n < N; ++n) z += std::exp(-score[b][n].item<double>());
+      ce += score[b][target[b].item<std::int64_t>()].item<double>() + std::log(z);
+    }
+    EXPECT_NEAR(collision_first_loss(score, cost, clearance, collision_m).item<double>(), ce / B, 1e-12);
+  }
+  EXPECT_THROW(collision_first_loss(torch::rand({2, 15}), torch::rand({2, 15}), torch::rand({2, 14}), 0.25), Error);
+}
+
+TEST(Cost, ScoreObjectivesChooseTheScoreTerm) {
+  const Fixture f(4);
+  const EsdfBank bank(f.grids);
+  CostWeights w;
+  EXPECT_EQ(w.score_objective, "regression");  // the paper's by default
+  const auto score = torch::rand({4, 15}, torch::kFloat64);
+  const CostTerms c = trajectory_cost(decode_batch(f.u, {}, {}), f.inputs(), bank, {}, {}, w);
+  const double smooth = torch::nn::functional::smooth_l1_loss(score, c.total).item<double>();
+  const auto clearance = candidate_clearance(f.u, f.inputs(), bank, {}, {});
+  const double ce = collision_first_loss(score, c.total, clearance, w.score_collision_m).item<double>();
+  EXPECT_NEAR(planner_loss(f.u, score, f.inputs(), bank, {}, {}, w).score.item<double>(), smooth, 1e-12);
+  w.score_objective = "collision_first";
+  w.score = 2.0;
+  const LossTerms first = planner_loss(f.u, score, f.inputs(), bank, {}, {}, w);
+  EXPECT_NEAR(first.score.item<double>(), ce, 1e-12);
+  EXPECT_NEAR(first.loss.item<double>(), c.total.mean().item<double>() + 2.0 * ce, 1e-9);
+  w.score_objective = "both";
+  EXPECT_NEAR(planner_loss(f.u, score, f.inputs(), bank, {}, {}, w).score.item<double>(), ce + smooth, 1e-12);
+  // The score is what the cross-entropy moves: its gradient reaches it.
+  auto s = score.clone().requires_grad_(true);
+  w.score_objective = "collision_first";
+  planner_loss(f.u, s, f.inputs(), bank, {}, {}, w).loss.backward();
+  EXPECT_GT(s.grad().abs().sum().item<double>(), 0.0);
+  EXPECT_THROW(read_cost_weights(Config::from_string("cost: {score_objective: top1}", "t")), Error);
+  EXPECT_THROW(read_cost_weights(Config::from_string("cost: {score_collision_m: -0.1}", "t")), Error);
+  EXPECT_EQ(read_cost_weights(Config::from_string("cost: {score_objective: both}", "t")).score_objective, "both");
+}
+
 TEST(Cost, RankingCountsAgreeWithBruteForce) {
   Rng rng(21);
   for (int trial = 0; trial < 20; ++trial) {
