@@ -108,6 +108,8 @@ class Trainer {
 };
 
 std::unique_ptr<TrainingData> open_data(const TrainJob& job) {
+  if (job.closed_loop.enabled() && !job.data_dir.empty())
+    throw error("closed-loop training (closed_loop.share > 0) flies the map bank's maps: train without --data");
   if (!job.data_dir.empty()) return open_dataset_data(job.data_dir, job.train);
   return open_bank_data(job.bank, job.bank_geometry, job.camera, job.train, /*training=*/true);
 }

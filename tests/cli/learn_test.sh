@@ -68,6 +68,27 @@ if "$saga" train --out "$work/run_bank2" "${bank[@]}" --max-samples 10 > /dev/nu
   fail "--max-samples accepted on the bank"
 fi
 grep -q "bank.samples_per_epoch" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+# Closed-loop states: a round of flights before the second epoch, its states and outcomes on disk,
+# the manifest's objective naming it, and refused by name on a dataset.
+"$saga" train --arch saga --batch 8 --epochs 2 --seed 2 --out "$work/run_loop" "${bank[@]}" --set train.threads=1 \
+  --set closed_loop.share=0.5 --set closed_loop.maps=2 --set 'closed_loop.speeds=[3.0]' \
+  --set train.keep_epoch_models=true > /dev/null 2> "$work/err" || fail "closed-loop training: $(cat "$work/err")"
+[ -s "$work/run_loop/closed-loop/epoch-001.states" ] || fail "no closed-loop states of epoch 1"
+[ -f "$work/run_loop/closed-loop/epoch-000.states" ] && fail "a round before the first epoch"
+grep -q "^1,3,2,[0-9]*,[0-9]*,[0-9]*$" "$work/run_loop/closed-loop/rounds.csv" \
+  || fail "rounds.csv: $(cat "$work/run_loop/closed-loop/rounds.csv")"
+grep -q "closed_loop:" "$work/run_loop/manifest.yaml" || fail "the manifest does not name the closed loop"
+[ -s "$work/run_loop/epoch-001.pt" ] && [ -s "$work/run_loop/epoch-002.pt" ] || fail "no epoch models"
+"$saga" score --model "$work/run_loop/epoch-001.pt" "${bank[@]}" > /dev/null 2> "$work/err" \
+  || fail "an epoch model does not load: $(cat "$work/err")"
+if "$saga" "${train[@]}" --epochs 1 --out "$work/run_loop_data" --set closed_loop.share=0.5 > /dev/null 2> "$work/err"; then
+  fail "closed-loop training accepted on a dataset"
+fi
+grep -q "train without --data" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+if "$saga" "${train[@]}" --epochs 1 --out "$work/run_bad_obj" --set cost.score_objective=top1 > /dev/null 2> "$work/err"; then
+  fail "an unknown score objective accepted"
+fi
+grep -q "cost.score_objective must be regression, collision_first or both" "$work/err" || fail "unexpected message: $(cat "$work/err")"
 
 # kill -9 after the first checkpoint, resume, and compare with a run that was never interrupted.
 "$saga" "${train[@]}" --epochs 12 --out "$work/full" > /dev/null 2>&1

@@ -212,8 +212,16 @@ TEST(ClosedLoop, TrainingMixesFlownStatesReproduciblyAndResumesWithoutFlyingAgai
   EXPECT_TRUE(differs) << "the flown states reached the batches";
   // Closed loop needs the bank, and flights to collect.
   TrainJob on_data = loop_job(saga::testing::temp_dir("cl_d", false), 0.5, &flown);
-  on_data.collect = {};
-  EXPECT_THROW(train(on_data), Error);
+  on_data.data_dir = saga::testing::temp_dir("cl_dataset");
+  try {
+    train(on_data);
+    ADD_FAILURE() << "closed loop on a dataset";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("train without --data"), std::string::npos) << e.what();
+  }
+  TrainJob no_flights = loop_job(saga::testing::temp_dir("cl_e", false), 0.5, &flown);
+  no_flights.collect = {};
+  EXPECT_THROW(train(no_flights), Error);
 }
 
 TEST(ClosedLoopFlights, StatesAreTheNetworksViewOfWhereItFlewWithTheirDepthRenderedThere) {
