@@ -26,7 +26,7 @@ std::unique_ptr<LearnedPlanner> LearnedPlanner::from_file(const std::string& pat
   // The hint names the architecture the file is named after (models/yopo.pt: --arch yopo).
   std::string arch = std::filesystem::path(path).stem().string();
   if (arch != "saga-noppe" && arch != "yopo") arch = "saga";
-  auto loaded = model::load_model(path, "saga train --arch " + arch + " --data DATASET --out RUN (then --model RUN/model.pt)");
+  auto loaded = model::load_model(path, "saga train --arch " + arch + " --out RUN (then --model RUN/model.pt)");
   return std::make_unique<LearnedPlanner>(loaded.net, o);
 }
 
