@@ -181,15 +181,16 @@ void run_score(const ScoreArgs& a) {
             << (a.data.empty() ? "the map bank's " + std::to_string(job.bank.val_maps) + " validation maps (bank.val_seed " +
                                      std::to_string(job.bank.val_seed) + ")"
                                : (a.all ? "every sample of " : "the validation split of ") + a.data)
-            << "\n| model | samples | top-1 | top-3 | mean regret | safe choice | collision choice | score loss | mean J |\n"
-               "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+            << "\n| model | samples | top-1 | top-3 | mean regret | safe choice | collision choice | lowest J unsafe | score loss | mean J |\n"
+               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
             << std::flush;
   train::score_models(a.models, job, [](const std::string& m, const train::ScoreReport& r) {
     char line[512];
-    std::snprintf(line, sizeof(line), "| %s | %lld | %.1f%% | %.1f%% | %.4f | %.2f%% | %.2f%% | %.4f | %.4f |\n", m.c_str(),
-                  static_cast<long long>(r.samples), 100.0 * r.ranking.top1_rate(), 100.0 * r.ranking.top3_rate(),
-                  r.ranking.mean_regret(), 100.0 * r.ranking.safe_choice_rate(),
-                  100.0 * r.ranking.collision_choice_rate(), r.score_loss, r.mean_cost);
+    std::snprintf(line, sizeof(line), "| %s | %lld | %.1f%% | %.1f%% | %.4f | %.2f%% | %.2f%% | %.2f%% | %.4f | %.4f |\n",
+                  m.c_str(), static_cast<long long>(r.samples), 100.0 * r.ranking.top1_rate(),
+                  100.0 * r.ranking.top3_rate(), r.ranking.mean_regret(), 100.0 * r.ranking.safe_choice_rate(),
+                  100.0 * r.ranking.collision_choice_rate(), 100.0 * r.ranking.best_j_unsafe_rate(), r.score_loss,
+                  r.mean_cost);
     std::cout << line << std::flush;
   });
 }

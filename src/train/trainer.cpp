@@ -346,6 +346,7 @@ std::string Trainer::meta_yaml(const TrainSummary& summary, const Averages& val,
   meta << YAML::Key << "regret" << YAML::Value << val.ranking.mean_regret();
   meta << YAML::Key << "safe_choice" << YAML::Value << val.ranking.safe_choice_rate();
   meta << YAML::Key << "collision_choice" << YAML::Value << val.ranking.collision_choice_rate();
+  meta << YAML::Key << "lowest_j_unsafe" << YAML::Value << val.ranking.best_j_unsafe_rate();
   meta << YAML::Key << "samples" << YAML::Value << val.n;
   meta << YAML::EndMap;
   meta << YAML::Key << "objective" << YAML::Value << YAML::Load(objective_);

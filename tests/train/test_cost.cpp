@@ -419,6 +419,7 @@ TEST(Cost, ClearanceAndSafeChoiceAgreeWithBruteForce) {
     EXPECT_EQ(r.best_j_unsafe, best_unsafe);
     if (available > 0) EXPECT_DOUBLE_EQ(r.safe_choice_rate(), static_cast<double>(safe_choice) / available);
     EXPECT_DOUBLE_EQ(r.collision_choice_rate(), static_cast<double>(available - safe_choice) / 8);
+    EXPECT_DOUBLE_EQ(r.best_j_unsafe_rate(), static_cast<double>(best_unsafe) / 8);
   }
   // Choosing by the clearance itself never picks an unsafe candidate where a safe one exists.
   const RankingCounts by_clearance = ranking_counts(-clearance, clearance, clearance);

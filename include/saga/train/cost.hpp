@@ -108,6 +108,9 @@ struct RankingCounts {
   double safe_choice_rate() const { return safe_available > 0 ? static_cast<double>(safe_choice) / safe_available : 0.0; }
   // Collision-choice rate: of all checked samples, how often the choice is unsafe while a safe one exists.
   double collision_choice_rate() const { return checked > 0 ? static_cast<double>(collision_choice) / checked : 0.0; }
+  // Of all checked samples, how often the lowest true J is itself unsafe while a safe candidate
+  // exists: the collision choice of a perfect J regressor (what the paper's score objective aims at).
+  double best_j_unsafe_rate() const { return checked > 0 ? static_cast<double>(best_j_unsafe) / checked : 0.0; }
 };
 // score, cost: [B, N]. Ties in J count in the choice's favour (its rank is the number of
 // candidates with strictly lower J). With `clearance` ([B, N], candidate_clearance), a candidate
