@@ -13,6 +13,7 @@
 #include "saga/train/map_bank.hpp"
 #include "saga/train/trainer.hpp"
 #include "support/temp_dir.hpp"
+#include "support/tiny_bank.hpp"
 #include "support/weights.hpp"
 
 namespace saga::train {
@@ -20,29 +21,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Small maps, so that their ESDFs take milliseconds.
-DatasetConfig small_maps() {
-  DatasetConfig d;
-  d.map_size_x_m = 20;
-  d.map_size_y_m = 20;
-  d.pose_margin_m = 3;
-  d.z_max_m = 4;
-  d.esdf_above_m = 1;
-  return d;
-}
-
+using saga::testing::small_maps;
+// The bank folder is made once per process (temp_dir without create clears its path).
 BankConfig tiny_bank() {
-  static const std::string dir = saga::testing::temp_dir("bank", false);
-  BankConfig b;
-  b.dir = dir;
-  b.samples_per_map = 10;
-  b.train_maps = 6;
-  b.val_maps = 2;
-  b.maps_per_epoch = 4;
-  b.maps_resident = 2;
-  b.samples_per_epoch = 48;  // 6 steps of 8: 2 groups of 3 steps
-  b.val_samples_per_map = 6;
-  return b;
+  static const BankConfig bank = saga::testing::tiny_bank("bank");
+  return bank;
 }
 
 TEST(MapBank, ValidationMapsAreHeldOutAndTheSameForEveryTrainingSeed) {
