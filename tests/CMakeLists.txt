@@ -45,8 +45,9 @@ endif()
 
 if(SAGA_WITH_TORCH)
   add_executable(test_train train/test_cost.cpp train/test_dataset.cpp train/test_trainer.cpp train/test_config_train.cpp
-    train/test_map_bank.cpp train/test_optimizer.cpp)
-  target_link_libraries(test_train PRIVATE saga::train GTest::gtest GTest::gtest_main)
+    train/test_map_bank.cpp train/test_optimizer.cpp train/test_closed_loop.cpp)
+  # saga::closed_loop for test_closed_loop.cpp's flights (it brings saga::train)
+  target_link_libraries(test_train PRIVATE saga::closed_loop GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_train PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
   gtest_discover_tests(test_train DISCOVERY_TIMEOUT 120)
   # One training step against the PyTorch twin of the network and the cost (bench/pytorch/).
@@ -55,9 +56,6 @@ if(SAGA_WITH_TORCH)
   add_test(NAME train_twin_agreement COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/train_twin_agreement.sh
     $<TARGET_FILE:train_step_dump> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/train_twin_work)
   set_tests_properties(train_twin_agreement PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
-  add_executable(test_closed_loop train/test_closed_loop.cpp)
-  target_link_libraries(test_closed_loop PRIVATE saga::closed_loop GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(test_closed_loop DISCOVERY_TIMEOUT 120)
   add_executable(test_learned plan/test_learned_planner.cpp)
   target_link_libraries(test_learned PRIVATE saga::learned GTest::gtest GTest::gtest_main)
   gtest_discover_tests(test_learned DISCOVERY_TIMEOUT 120)

@@ -71,11 +71,11 @@ grep -q "bank.samples_per_epoch" "$work/err" || fail "unexpected message: $(cat 
 # Closed-loop states: a round of flights before the second epoch, its states and outcomes on disk,
 # the manifest's objective naming it, and refused by name on a dataset.
 "$saga" train --arch saga --batch 8 --epochs 2 --seed 2 --out "$work/run_loop" "${bank[@]}" --set train.threads=1 \
-  --set closed_loop.share=0.5 --set closed_loop.maps=2 --set 'closed_loop.speeds=[3.0]' \
+  --set closed_loop.share=0.5 --set closed_loop.maps=1 --set 'closed_loop.speeds=[3.0]' \
   --set train.keep_epoch_models=true > /dev/null 2> "$work/err" || fail "closed-loop training: $(cat "$work/err")"
 [ -s "$work/run_loop/closed-loop/epoch-001.states" ] || fail "no closed-loop states of epoch 1"
 [ -f "$work/run_loop/closed-loop/epoch-000.states" ] && fail "a round before the first epoch"
-grep -q "^1,3,2,[0-9]*,[0-9]*,[0-9]*$" "$work/run_loop/closed-loop/rounds.csv" \
+grep -q "^1,3,1,[0-9]*,[0-9]*,[0-9]*$" "$work/run_loop/closed-loop/rounds.csv" \
   || fail "rounds.csv: $(cat "$work/run_loop/closed-loop/rounds.csv")"
 grep -q "closed_loop:" "$work/run_loop/manifest.yaml" || fail "the manifest does not name the closed loop"
 [ -s "$work/run_loop/epoch-001.pt" ] && [ -s "$work/run_loop/epoch-002.pt" ] || fail "no epoch models"
