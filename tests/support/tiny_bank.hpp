@@ -5,6 +5,7 @@
 
 #include "saga/train/dataset.hpp"
 #include "saga/train/map_bank.hpp"
+#include "saga/train/trainer.hpp"
 #include "support/temp_dir.hpp"
 
 namespace saga::testing {
@@ -32,6 +33,23 @@ inline train::BankConfig tiny_bank(const std::string& dir_name) {
   b.samples_per_epoch = 48;  // 6 steps of 8: 2 groups of 3 steps
   b.val_samples_per_map = 6;
   return b;
+}
+
+// A SAGA run of `epochs` epochs from `bank` into `run`: batches of 8, one thread (bit for bit
+// reproducible), a checkpoint and a log row every 2 steps, seed 4.
+inline train::TrainJob tiny_bank_job(const train::BankConfig& bank, const std::string& run, int epochs) {
+  train::TrainJob job;
+  job.train.epochs = epochs;
+  job.train.batch_size = 8;
+  job.train.threads = 1;
+  job.train.checkpoint_every_steps = 2;
+  job.train.log_every_steps = 2;
+  job.train.seed = 4;
+  job.bank = bank;
+  job.bank_geometry = small_maps();
+  job.run_dir = run;
+  job.command_line = "test";
+  return job;
 }
 
 }  // namespace saga::testing

@@ -108,17 +108,7 @@ TEST(ClosedLoop, RoundFilesRoundTripAndRefuseDamage) {
 }
 
 TrainJob loop_job(const std::string& run, double share, int* flown) {
-  TrainJob job;
-  job.train.epochs = 3;
-  job.train.batch_size = 8;
-  job.train.threads = 1;
-  job.train.checkpoint_every_steps = 2;
-  job.train.log_every_steps = 2;
-  job.train.seed = 4;
-  job.bank = tiny_bank();
-  job.bank_geometry = small_maps();
-  job.run_dir = run;
-  job.command_line = "test";
+  TrainJob job = saga::testing::tiny_bank_job(tiny_bank(), run, 3);
   job.closed_loop.share = share;
   job.closed_loop.first_epoch = 1;
   job.closed_loop.maps = 2;

@@ -131,20 +131,7 @@ TEST(MapBank, GroupsAreLoadedAheadAndTheSameWhicheverOrderTheyAreAskedIn) {
   EXPECT_THROW(MapBank(other, small_maps(), {}, 5).prepare(), Error);
 }
 
-TrainJob bank_job(const std::string& run, int epochs) {
-  TrainJob job;
-  job.train.epochs = epochs;
-  job.train.batch_size = 8;
-  job.train.threads = 1;  // bit-for-bit reproducible
-  job.train.checkpoint_every_steps = 2;
-  job.train.log_every_steps = 2;
-  job.train.seed = 4;
-  job.bank = tiny_bank();
-  job.bank_geometry = small_maps();
-  job.run_dir = run;
-  job.command_line = "test";
-  return job;
-}
+TrainJob bank_job(const std::string& run, int epochs) { return saga::testing::tiny_bank_job(tiny_bank(), run, epochs); }
 
 using saga::testing::weights_of;
 
