@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <sstream>
 
 #include "saga/core/error.hpp"
 #include "saga/core/file_io.hpp"
@@ -152,6 +154,20 @@ ClosedLoopRound load_round(const std::string& path) {
   }
   if (!in.done()) throw error("closed-loop states '", path, "' has bytes after its last state");
   return r;
+}
+
+void record_round_outcomes(const ClosedLoopRound& round, const std::string& csv_path) {
+  std::istringstream old(std::filesystem::exists(csv_path) ? read_file(csv_path, "closed-loop rounds") : std::string());
+  std::ostringstream csv;
+  csv << "epoch,speed,flights,successes,collisions,states\n";
+  std::string line;
+  std::getline(old, line);
+  while (std::getline(old, line))
+    if (line.rfind(std::to_string(round.epoch) + ",", 0) != 0) csv << line << "\n";
+  for (const auto& f : round.by_speed)
+    csv << round.epoch << "," << f.speed << "," << f.flights << "," << f.successes << "," << f.collisions << ","
+        << round.states.size() << "\n";
+  write_file_atomically(csv_path, csv.str());
 }
 
 }  // namespace saga::train

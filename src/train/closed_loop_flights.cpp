@@ -10,6 +10,7 @@
 #include "saga/plan/learned_planner.hpp"
 #include "saga/sim/recorder.hpp"
 #include "saga/world/geometric_world.hpp"
+#include "saga/world/image_io.hpp"
 
 namespace saga::train {
 
@@ -37,13 +38,10 @@ struct Flight {
   double speed;
 };
 
-// The depth as a dataset stores it: millimetres, 0 for no return (saga/world/image_io.hpp).
+// The depth as a dataset stores it: millimetres, 0 for no return.
 std::vector<std::uint16_t> to_millimetres(const world::DepthImage& d) {
   std::vector<std::uint16_t> mm(d.depth.size());
-  for (std::size_t i = 0; i < mm.size(); ++i)
-    mm[i] = world::DepthImage::is_hit(d.depth[i])
-                ? static_cast<std::uint16_t>(std::clamp(std::lround(d.depth[i] * 1000.0), 1L, 65535L))
-                : 0;
+  std::transform(d.depth.begin(), d.depth.end(), mm.begin(), world::depth_to_millimetres);
   return mm;
 }
 

@@ -2,6 +2,7 @@
 // and the map bank.
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <deque>
 #include <numeric>
 #include <string>
@@ -9,15 +10,16 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
+#include "saga/world/image_io.hpp"
 #include "training_parts.hpp"
 
 namespace saga::train::detail {
 
 std::vector<world::MapSpec> TrainingData::closed_loop_maps(int, int, std::vector<int>&) const {
-  throw error("closed-loop training (closed_loop.share > 0) flies the map bank's maps: train without --data");
+  throw error(kClosedLoopNeedsTheBank);
 }
 void TrainingData::add_round(ClosedLoopRound, const ClosedLoopConfig&) {
-  throw error("closed-loop training (closed_loop.share > 0) flies the map bank's maps: train without --data");
+  throw error(kClosedLoopNeedsTheBank);
 }
 
 namespace {
@@ -114,8 +116,8 @@ class BankData final : public TrainingData {
         if (pick.bernoulli(share_)) {
           const Pooled& p = pool_[static_cast<size_t>(pick.below(pool_.size()))];
           flown_depth.resize(p.state->depth_mm.size());
-          for (size_t i = 0; i < flown_depth.size(); ++i)
-            flown_depth[i] = p.state->depth_mm[i] == 0 ? world::DepthImage::kNoHit : 0.001f * p.state->depth_mm[i];
+          std::transform(p.state->depth_mm.begin(), p.state->depth_mm.end(), flown_depth.begin(),
+                         world::depth_from_millimetres);
           fill_slot(b, k, flown_depth.data(), p.state->pose, p.state->motion, group->esdf->size() + p.map, mc);
           continue;
         }

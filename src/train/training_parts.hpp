@@ -101,6 +101,10 @@ Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vecto
                      const std::shared_ptr<const EsdfBank>& bank, const model::ModelConfig& mc, const TrainConfig& tc,
                      const CostWeights& w, const AugmentConfig& aug);
 
+// What closed-loop training on a dataset (--data) is refused with.
+inline constexpr const char* kClosedLoopNeedsTheBank =
+    "closed-loop training (closed_loop.share > 0) flies the map bank's maps: train without --data";
+
 // Where a run's batches come from: a dataset on disk (saga dataset, --data) or the map bank.
 class TrainingData {
  public:

@@ -32,11 +32,7 @@ namespace {
 cv::Mat depth_to_mm(const DepthImage& image) {
   cv::Mat m(image.height, image.width, CV_16UC1);
   for (int v = 0; v < image.height; ++v)
-    for (int u = 0; u < image.width; ++u) {
-      const float d = image.at(u, v);
-      m.at<std::uint16_t>(v, u) =
-          DepthImage::is_hit(d) ? static_cast<std::uint16_t>(std::clamp(std::lround(d * 1000.0), 1L, 65535L)) : 0;
-    }
+    for (int u = 0; u < image.width; ++u) m.at<std::uint16_t>(v, u) = depth_to_millimetres(image.at(u, v));
   return m;
 }
 
@@ -46,10 +42,8 @@ DepthImage mm_to_depth(const cv::Mat& m) {
   img.height = m.rows;
   img.depth.resize(static_cast<size_t>(m.cols) * m.rows);
   for (int v = 0; v < m.rows; ++v)
-    for (int u = 0; u < m.cols; ++u) {
-      const std::uint16_t mm = m.at<std::uint16_t>(v, u);
-      img.depth[static_cast<size_t>(v) * m.cols + u] = mm == 0 ? DepthImage::kNoHit : mm * 1e-3f;
-    }
+    for (int u = 0; u < m.cols; ++u)
+      img.depth[static_cast<size_t>(v) * m.cols + u] = depth_from_millimetres(m.at<std::uint16_t>(v, u));
   return img;
 }
 }  // namespace

@@ -70,5 +70,8 @@ using ClosedLoopCollector =
 // magic, sizes and every state's finiteness and throws saga::Error naming the file.
 void save_round(const ClosedLoopRound& round, const std::string& path);
 ClosedLoopRound load_round(const std::string& path);
+// Its flights' outcomes as rows of `csv_path` (epoch, speed, flights, successes, collisions,
+// states; one row a speed), rewritten atomically, the rows of an earlier try of the same epoch replaced.
+void record_round_outcomes(const ClosedLoopRound& round, const std::string& csv_path);
 
 }  // namespace saga::train

@@ -1,6 +1,8 @@
 #pragma once
 // Pictures: 16-bit depth PNGs in millimetres (ROS 16UC1: 0 = no measurement), colour previews,
 // and the top view of a map.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,6 +11,12 @@
 #include "saga/world/map.hpp"
 
 namespace saga::world {
+
+// One depth pixel as a 16UC1 image stores it: millimetres in 1..65535, 0 for no return; and back.
+inline std::uint16_t depth_to_millimetres(float d) {
+  return DepthImage::is_hit(d) ? static_cast<std::uint16_t>(std::clamp(std::lround(d * 1000.0), 1L, 65535L)) : 0;
+}
+inline float depth_from_millimetres(std::uint16_t mm) { return mm == 0 ? DepthImage::kNoHit : mm * 1e-3f; }
 
 void write_depth_png_mm(const DepthImage& image, const std::string& path);
 // The same PNG in memory (datasets store many of them); compression 0-9.
