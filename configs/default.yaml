@@ -27,6 +27,20 @@ camera:
     sigma_base_m: 0.005
     sigma_per_m2: 0.001
     dropout_probability: 0.01
+  stereo:                # an active stereo pair's errors (RealSense D435-like; saga/world/stereo_depth.hpp)
+    enabled: false
+    baseline_m: 0.05     # the second imager to the right
+    subpixel_px: 0.08    # disparity error: sigma_z = z^2 s / (fx B), 80 mm at 2 m
+    min_range_m: 0.2
+    cutoff_m: 10.0
+    dropout_start_m: 4.0 # holes grow linearly from here ...
+    dropout_full_m: 8.0  # ... to dropout_probability here, kept to the cutoff
+    dropout_probability: 0.2
+    grazing_limit_deg: 75.0
+    hole_probability: 0.01
+    false_near_probability: 0.003
+    quantum_m: 0.001     # the depth unit
+    shadow: true         # the band beside near edges one imager sees
 
 pillars:                 # the benchmark protocol of DESIGN.md
   x_min: -40.0
@@ -221,7 +235,9 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   camera_rate_hz: 30.0   # a plan per depth frame
   control_rate_hz: 50.0
   ideal_tracking: false
-  plan_from_odometry: false
+  plan_from: reference    # where a plan starts: reference | odometry | reanchor (saga/plan/pilot.hpp)
+  reanchor_position_m: 0.5   # reanchor: the odometry once it is this far from the reference
+  reanchor_velocity_mps: 1.0 # ... or its velocity this far from the reference's
   goal_radius_m: 1.5
   collision_distance_m: 0.25
   timeout_factor: 3.0    # timeout = 3 x nominal time + 10 s

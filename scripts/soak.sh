@@ -12,7 +12,7 @@ maps=${2:-25}
 threads=${3:-1}
 saga=${SAGA:-build/apps/saga/saga}
 planners=saga,saga-noppe,yopo,ego-planner,fast-planner,expert,saga+oracle,saga+check,saga-noppe+check,yopo+check
-noise=(--set episode.depth_noise=true --set episode.plan_from_odometry=true
+noise=(--set episode.depth_noise=true --set episode.plan_from=odometry
        --set episode.odometry_position_sigma_m=0.05 --set episode.odometry_velocity_sigma_mps=0.1)
 mkdir -p "$out"
 summary="$out/summary.md"

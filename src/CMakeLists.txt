@@ -46,6 +46,7 @@ saga_module(world
   world/point_cloud_pcd.cpp
   world/point_cloud_ply.cpp
   world/point_cloud_world.cpp
+  world/stereo_depth.cpp
 )
 target_link_libraries(saga_world PUBLIC saga_core PRIVATE nanoflann::nanoflann Threads::Threads
   opencv_core opencv_imgproc opencv_imgcodecs)

@@ -182,7 +182,7 @@ void register_render(CLI::App& app) {
   cmd->add_option("--pose", args->pose, "X,Y,Z,YAW[,PITCH,ROLL]: metres and degrees, body frame x forward")->required();
   cmd->add_option("--out", args->out, "16-bit PNG of z-depth in millimetres (0 = no hit)")->required();
   cmd->add_option("--preview", args->preview, "colour-mapped preview PNG");
-  cmd->add_flag("--noise", args->noise, "apply the camera noise model (camera.noise in the config)");
+  cmd->add_flag("--noise", args->noise, "apply the camera noise model (camera.noise; camera.stereo applies when enabled)");
   cmd->add_option("--noise-seed", args->noise_seed, "seed of the noise model")->capture_default_str();
   cmd->add_option("--voxel", args->voxel_m, "voxel size for point-cloud maps (m)")->capture_default_str()->check(CLI::Range(0.01, 10.0));
   add_config_options(*cmd, args->config);

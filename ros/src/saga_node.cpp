@@ -76,14 +76,16 @@ class SagaNode {
       throw error("~max_speed must be in [", sim::kMinFlightSpeedMps, ", ", sim::kMaxFlightSpeedMps, "] m/s, got ", speed);
     if (twist_frame != "world" && twist_frame != "body")
       throw error("~odom_twist_frame must be world or body, got '", twist_frame, "'");
-    if (plan_from != "reference" && plan_from != "odometry")
-      throw error("~plan_from must be reference (as saga eval) or odometry, got '", plan_from, "'");
+    start_ = episode_.start;
+    start_.from = plan::parse_plan_from(plan_from, "~plan_from");
+    pnh.param("reanchor_position_m", start_.reanchor_position_m, start_.reanchor_position_m);
+    pnh.param("reanchor_velocity_mps", start_.reanchor_velocity_mps, start_.reanchor_velocity_mps);
+    start_.validate("~");
     stack_.camera.pitch_deg = pitch;
     stack_.camera.offset_body = Vec3(offset[0], offset[1], offset[2]);
     stack_.validate();
     episode_.max_speed_mps = speed;
     twist_in_body_ = twist_frame == "body";
-    plan_from_odometry_ = plan_from == "odometry";
     convention_ = ros_bridge::parse_world_convention(world_frame);
     C_ = ros_bridge::axes_to_saga(convention_);
     const plan::PlannerSpec spec = plan::PlannerSpec::parse(planner_name);
@@ -181,8 +183,9 @@ class SagaNode {
       if (stale(odom_->stamp)) return;  // the tick brakes
       const double t = now_s();
       const TrackingCommand ref = reference(t);
-      const plan::VehicleState from = plan_from_odometry_ ? plan::VehicleState{odom_->position, odom_->velocity, ref.acceleration}
-                                                          : plan::VehicleState{ref.position, ref.velocity, ref.acceleration};
+      // Odometry has no acceleration: a plan from the measurement keeps the reference's.
+      const plan::VehicleState from =
+          plan::start_state(start_, ref, plan::VehicleState{odom_->position, odom_->velocity, ref.acceleration}).state;
       const auto r = pilot_->replan(t, *d.image, from, odom_->R_wb, *goal_);
       if (!r) return say("at the goal");
       if (r->status == plan::PlanStatus::kPlannerError) {
@@ -374,7 +377,8 @@ class SagaNode {
   WorldConvention convention_ = WorldConvention::kEnu;
   Mat3 C_ = Mat3::Identity();
   double stale_s_ = 0.2;
-  bool twist_in_body_ = false, plan_from_odometry_ = false;
+  bool twist_in_body_ = false;
+  plan::StartPolicy start_;  // where each plan starts (~plan_from)
   std::string frame_id_, last_status_;
   std::uint32_t trajectory_id_ = 0;
   std::vector<double> latencies_, stamp_latencies_;

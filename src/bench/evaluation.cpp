@@ -156,6 +156,7 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
       r.metrics = res.metrics;
       r.sim_time_s = res.end_time_s;
       r.plans = res.plans;
+      r.measured_starts = res.measured_starts;
       const int stride = std::max(1, static_cast<int>(std::lround(ec.control_rate_hz / 5.0)));
       for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);
       r.path.push_back(res.trace.back().position);
@@ -230,6 +231,7 @@ std::string to_json_line(const EpisodeRecord& r) {
   j["max_speed_mps"] = number(r.metrics.max_speed_mps);
   j["anchor_switch_rate"] = number(r.metrics.anchor_switch_rate);
   j["plans"] = r.plans;
+  j["measured_starts"] = r.measured_starts;
   j["sim_time_s"] = number(r.sim_time_s);
   j["wall_s"] = number(r.wall_s);
   nlohmann::ordered_json path = nlohmann::ordered_json::array();
@@ -265,6 +267,8 @@ EpisodeRecord from_json_line(const std::string& line) {
     // Added later: records written before it read as NaN.
     r.metrics.anchor_switch_rate = j.contains("anchor_switch_rate") ? number_at(j, "anchor_switch_rate") : std::nan("");
     r.plans = static_cast<int>(count_at(j, "plans", INT32_MAX));
+    // Added later: records written before it started every plan from the reference.
+    r.measured_starts = j.contains("measured_starts") ? static_cast<int>(count_at(j, "measured_starts", r.plans)) : 0;
     r.sim_time_s = number_at(j, "sim_time_s");
     r.wall_s = number_at(j, "wall_s");
     for (const auto& p : j.at("path")) {

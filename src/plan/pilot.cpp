@@ -18,6 +18,43 @@ bool ReplanClock::due(double t) {
   return true;
 }
 
+const char* to_string(PlanFrom p) {
+  switch (p) {
+    case PlanFrom::kReference: return "reference";
+    case PlanFrom::kOdometry: return "odometry";
+    case PlanFrom::kReanchor: return "reanchor";
+  }
+  return "reference";
+}
+
+PlanFrom parse_plan_from(const std::string& s, const std::string& key) {
+  for (const PlanFrom p : {PlanFrom::kReference, PlanFrom::kOdometry, PlanFrom::kReanchor})
+    if (s == to_string(p)) return p;
+  throw error(key, " must be reference, odometry or reanchor, got '", s, "'");
+}
+
+void StartPolicy::validate(const std::string& prefix) const {
+  const auto in = [&prefix](const char* key, double v, const char* unit) {
+    if (!(v > 0 && v <= 100)) throw error(prefix, key, " must be in (0, 100] ", unit, ", got ", v);
+  };
+  in("reanchor_position_m", reanchor_position_m, "m");
+  in("reanchor_velocity_mps", reanchor_velocity_mps, "m/s");
+}
+
+StartState start_state(const StartPolicy& policy, const TrackingCommand& reference, const VehicleState& measured) {
+  const VehicleState ref{reference.position, reference.velocity, reference.acceleration};
+  switch (policy.from) {
+    case PlanFrom::kReference: return {ref, false};
+    case PlanFrom::kOdometry: return {measured, true};
+    case PlanFrom::kReanchor: {
+      const bool off = !((measured.position - ref.position).norm() <= policy.reanchor_position_m &&
+                         (measured.velocity - ref.velocity).norm() <= policy.reanchor_velocity_mps);
+      return off ? StartState{measured, true} : StartState{ref, false};
+    }
+  }
+  return {ref, false};
+}
+
 TrackingCommand FlownTrajectory::sample(double t) const {
   TrackingCommand c;
   const double tau = std::min(t - t0, body.duration());

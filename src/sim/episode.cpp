@@ -42,17 +42,21 @@ void EpisodeConfig::validate() const {
   in("odometry_position_sigma_m", odometry_position_sigma_m, 0.0, 10.0, " m");
   in("odometry_velocity_sigma_mps", odometry_velocity_sigma_mps, 0.0, 10.0, " m/s");
   yaw.validate();
+  start.validate("episode.");
 }
 
 EpisodeConfig read_episode_config(const Config& config) {
   EpisodeConfig c;
   std::string yaw_policy = plan::to_string(c.yaw.policy);
+  std::string plan_from = plan::to_string(c.start.from);
   SectionReader(config.section("episode"), config.source() + ": episode")
       .field("max_speed_mps", c.max_speed_mps)
       .field("camera_rate_hz", c.camera_rate_hz)
       .field("control_rate_hz", c.control_rate_hz)
       .field("ideal_tracking", c.ideal_tracking)
-      .field("plan_from_odometry", c.plan_from_odometry)
+      .field("plan_from", plan_from)
+      .field("reanchor_position_m", c.start.reanchor_position_m)
+      .field("reanchor_velocity_mps", c.start.reanchor_velocity_mps)
       .field("goal_radius_m", c.goal_radius_m)
       .field("collision_distance_m", c.collision_distance_m)
       .field("timeout_factor", c.timeout_factor)
@@ -70,6 +74,7 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("noise_seed", c.noise_seed)
       .finish();
   c.yaw.policy = plan::parse_yaw_policy(yaw_policy);
+  c.start.from = plan::parse_plan_from(plan_from);
   c.validate();
   return c;
 }
@@ -97,6 +102,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
   if (cfg.depth_noise) cam_cfg.noise.enabled = true;
   const world::DepthCamera camera(cam_cfg);
   Rng depth_rng(derive_seed(cfg.noise_seed, 1));
+  const bool sensed_depth = cam_cfg.noise.enabled || cam_cfg.stereo.enabled;  // else the exact image
   const Vec3 route = map.goal - map.start;
   const double yaw0 = std::atan2(route.y(), route.x());
   const OdometryConfig odometry{cfg.odometry_rate_hz, cfg.odometry_position_sigma_m, cfg.odometry_velocity_sigma_mps};
@@ -120,12 +126,13 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     tp.position = p_true;
     tp.velocity = vehicle.velocity();
 
-    // A depth frame: plan from the reference (or the measured) state in the vehicle's body frame.
+    // A depth frame: plan from the state cfg.start picks (the reference's or the odometry's) in the
+    // vehicle's body frame.
     if (clock.due(t)) {
-      depth = camera.render(world, pose_of(p_true, R_true), cfg.depth_noise ? &depth_rng : nullptr);
-      const TrackingCommand ref = pilot.reference(t);
-      const plan::VehicleState from =
-          cfg.plan_from_odometry ? vehicle.odometry() : plan::VehicleState{ref.position, ref.velocity, ref.acceleration};
+      depth = camera.render(world, pose_of(p_true, R_true), sensed_depth ? &depth_rng : nullptr);
+      const plan::StartState start = plan::start_state(cfg.start, pilot.reference(t), vehicle.odometry());
+      const plan::VehicleState& from = start.state;
+      result.measured_starts += start.measured;
       if (const std::optional<plan::PlanResult> r = pilot.replan(t, depth, from, R_true, map.goal, &world)) {
         ++result.plans;
         if (r->status == plan::PlanStatus::kOk) {

@@ -4,6 +4,7 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
+#include "saga/world/stereo_depth.hpp"
 
 namespace saga::world {
 
@@ -36,13 +37,14 @@ void CameraConfig::validate() const {
     throw error("camera noise dropout_probability must be in [0, 1], got ", noise.dropout_probability);
   if (!(noise.sigma_base_m >= 0.0) || !(noise.sigma_per_m2 >= 0.0))
     throw error("camera noise sigmas must be >= 0, got ", noise.sigma_base_m, " and ", noise.sigma_per_m2);
+  stereo.validate("camera.stereo.");
 }
 
 CameraConfig read_camera(const Config& config) {
   CameraConfig c;
   const YAML::Node node = config.section("camera");
   std::vector<double> offset{c.offset_body.x(), c.offset_body.y(), c.offset_body.z()};
-  YAML::Node noise = node["noise"];
+  YAML::Node noise = node["noise"], stereo = node["stereo"];
   SectionReader(node, config.source() + ": camera")
       .field("width", c.intrinsics.width)
       .field("height", c.intrinsics.height)
@@ -51,6 +53,7 @@ CameraConfig read_camera(const Config& config) {
       .field("pitch_deg", c.pitch_deg)
       .field("offset_body", offset)
       .field("noise", noise)
+      .field("stereo", stereo)
       .finish();
   if (offset.size() != 3) throw error(config.source(), ": camera.offset_body must have 3 values");
   c.offset_body = Vec3(offset[0], offset[1], offset[2]);
@@ -59,6 +62,22 @@ CameraConfig read_camera(const Config& config) {
       .field("sigma_base_m", c.noise.sigma_base_m)
       .field("sigma_per_m2", c.noise.sigma_per_m2)
       .field("dropout_probability", c.noise.dropout_probability)
+      .finish();
+  StereoDepthConfig& st = c.stereo;
+  SectionReader(stereo, config.source() + ": camera.stereo")
+      .field("enabled", st.enabled)
+      .field("baseline_m", st.baseline_m)
+      .field("subpixel_px", st.subpixel_px)
+      .field("min_range_m", st.min_range_m)
+      .field("cutoff_m", st.cutoff_m)
+      .field("dropout_start_m", st.dropout_start_m)
+      .field("dropout_full_m", st.dropout_full_m)
+      .field("dropout_probability", st.dropout_probability)
+      .field("grazing_limit_deg", st.grazing_limit_deg)
+      .field("hole_probability", st.hole_probability)
+      .field("false_near_probability", st.false_near_probability)
+      .field("quantum_m", st.quantum_m)
+      .field("shadow", st.shadow)
       .finish();
   c.validate();
   return c;
@@ -99,7 +118,9 @@ DepthImage DepthCamera::render(const World& world, const Pose& pose) const {
 
 DepthImage DepthCamera::render(const World& world, const Pose& pose, Rng* rng) const {
   DepthImage img = render(world, pose);
-  if (!config_.noise.enabled || rng == nullptr) return img;
+  if (rng == nullptr) return img;
+  if (config_.stereo.enabled) apply_stereo_errors(config_.stereo, config_.intrinsics, img, *rng);
+  if (!config_.noise.enabled) return img;
   const DepthNoise& n = config_.noise;
   for (float& d : img.depth) {
     if (!DepthImage::is_hit(d)) continue;

@@ -5,10 +5,82 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
+#include "saga/core/random.hpp"
 #include "saga/plan/pilot.hpp"
 
 namespace saga::plan {
 namespace {
+
+TEST(StartState, EachPolicyPicksTheReferenceOrTheMeasurementAsItsBoundsSay) {
+  const auto same = [](const VehicleState& a, const VehicleState& b) {
+    return a.position == b.position && a.velocity == b.velocity && a.acceleration == b.acceleration;
+  };
+  Rng rng(29);
+  int reanchored = 0;
+  for (int k = 0; k < 500; ++k) {
+    TrackingCommand ref;
+    ref.position = Vec3(rng.normal(0, 10), rng.normal(0, 10), rng.normal(2, 1));
+    ref.velocity = Vec3(rng.normal(0, 3), rng.normal(0, 3), rng.normal(0, 1));
+    ref.acceleration = Vec3(rng.normal(0, 2), rng.normal(0, 2), rng.normal(0, 1));
+    const VehicleState reference{ref.position, ref.velocity, ref.acceleration};
+    VehicleState measured = reference;
+    measured.position += Vec3(rng.normal(0, 0.4), rng.normal(0, 0.4), rng.normal(0, 0.2));
+    measured.velocity += Vec3(rng.normal(0, 0.7), rng.normal(0, 0.7), rng.normal(0, 0.3));
+    measured.acceleration += Vec3(rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 1));
+    StartPolicy p;
+    p.reanchor_position_m = rng.uniform(0.1, 1.0);
+    p.reanchor_velocity_mps = rng.uniform(0.2, 2.0);
+    p.from = PlanFrom::kReference;
+    EXPECT_TRUE(same(start_state(p, ref, measured).state, reference));
+    EXPECT_FALSE(start_state(p, ref, measured).measured);
+    p.from = PlanFrom::kOdometry;
+    EXPECT_TRUE(same(start_state(p, ref, measured).state, measured));
+    EXPECT_TRUE(start_state(p, ref, measured).measured);
+    // Re-anchoring: the measurement exactly when either error is past its bound.
+    p.from = PlanFrom::kReanchor;
+    const bool off = (measured.position - reference.position).norm() > p.reanchor_position_m ||
+                     (measured.velocity - reference.velocity).norm() > p.reanchor_velocity_mps;
+    const StartState s = start_state(p, ref, measured);
+    EXPECT_EQ(s.measured, off);
+    EXPECT_TRUE(same(s.state, off ? measured : reference));
+    reanchored += off;
+  }
+  EXPECT_GT(reanchored, 50);  // both branches were exercised
+  EXPECT_LT(reanchored, 450);
+}
+
+TEST(StartState, NamesAndBoundsAreChecked) {
+  for (const PlanFrom p : {PlanFrom::kReference, PlanFrom::kOdometry, PlanFrom::kReanchor})
+    EXPECT_EQ(parse_plan_from(to_string(p)), p);
+  try {
+    parse_plan_from("measured", "~plan_from");
+    FAIL() << "an unknown policy was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("~plan_from must be reference, odometry or reanchor, got 'measured'"),
+              std::string::npos)
+        << e.what();
+  }
+  StartPolicy p;
+  p.validate();
+  for (const double bad : {0.0, -1.0, std::nan(""), 1e9}) {
+    p.reanchor_velocity_mps = bad;
+    EXPECT_THROW(p.validate(), Error);
+  }
+  p.reanchor_velocity_mps = 1.0;
+  p.reanchor_position_m = std::nan("");
+  try {
+    p.validate("episode.");
+    FAIL() << "NaN was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("episode.reanchor_position_m must be in (0, 100] m"), std::string::npos) << e.what();
+  }
+  // A measurement that is not finite is off every bound: handed on, for the planner to refuse.
+  p = StartPolicy{};
+  p.from = PlanFrom::kReanchor;
+  VehicleState nan_state;
+  nan_state.position.x() = std::nan("");
+  EXPECT_TRUE(start_state(p, TrackingCommand{}, nan_state).measured);
+}
 
 TEST(ReplanClock, OneFramePerPeriodOverAnyTickRate) {
   // 30 Hz frames over 50 Hz control ticks: 30 frames in each second, the first at t = 0.

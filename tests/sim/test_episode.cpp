@@ -138,7 +138,7 @@ TEST(Episode, SeededSensorNoiseIsDeterministicAndChangesTheFlight) {
   const world::GeometricWorld w(open_map());
   EpisodeConfig c;
   c.max_speed_mps = 3.0;
-  c.plan_from_odometry = true;
+  c.start.from = plan::PlanFrom::kOdometry;
   c.timeout_factor = 0.1;  // a 10 s flight is enough
   GoalPlanner p(3.0);
   const EpisodeResult clean = run_episode(w, p, c);

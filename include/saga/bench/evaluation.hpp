@@ -38,6 +38,7 @@ struct EpisodeRecord {
   sim::FlightMetrics metrics;
   double sim_time_s = 0, wall_s = 0;
   int plans = 0;
+  int measured_starts = 0;  // plans started from the odometry (episode.plan_from)
   std::vector<Vec3> path;  // sampled at 5 Hz, for the figures
 };
 

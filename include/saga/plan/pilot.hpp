@@ -4,10 +4,12 @@
 // control rate with the yaw of saga/plan/yaw_policy.hpp. The vehicle's side (sensors, the
 // position controller) calls it; saga::sim::run_episode is one such caller.
 //
-// Per depth frame: frame_due(t), then replan(...) with the state to plan from (the reference's,
-// reference(t), or the odometry's). Per control tick: command(t, ...). When a plan fails the
+// Per depth frame: frame_due(t), then replan(...) with the state to plan from, which
+// start_state() picks from the reference, reference(t), and the odometry. Per control tick:
+// command(t, ...). When a plan fails the
 // vehicle keeps the current trajectory, and holds its end point at rest once that runs out.
 #include <optional>
+#include <string>
 
 #include "saga/core/trajectory.hpp"
 #include "saga/core/types.hpp"
@@ -47,6 +49,37 @@ struct VehicleState {
   Vec3 velocity = Vec3::Zero();
   Vec3 acceleration = Vec3::Zero();
 };
+
+// Where a plan starts (episode.plan_from; the ROS node's ~plan_from).
+// - kReference: the reference at the frame's time, the trajectory being flown (saga eval's
+//   default; what YOPO advises with a position controller). The controller's feedback closes the
+//   gap to the vehicle; a vehicle pushed far off its reference is not noticed.
+// - kOdometry: the measured position and velocity. Each plan restarts from where the vehicle
+//   is, so the tracking lag is planned into every new trajectory and the controller's
+//   position and velocity feedback never acts (at 30 Hz the vehicle drifts off its plans).
+// - kReanchor: the reference while the measurement stays within reanchor_position_m and
+//   reanchor_velocity_mps of it, the measurement once it leaves that bound (as Fast-planner's
+//   and Ego-planner's replanning start from their trajectory and re-initialise from odometry
+//   only when they must). The next plans then start from the new reference.
+enum class PlanFrom { kReference, kOdometry, kReanchor };
+const char* to_string(PlanFrom p);
+// Throws naming `key` and the three names.
+PlanFrom parse_plan_from(const std::string& s, const std::string& key = "episode.plan_from");
+
+struct StartPolicy {
+  PlanFrom from = PlanFrom::kReference;
+  double reanchor_position_m = 0.5;    // kReanchor: |p_measured - p_reference| beyond which
+  double reanchor_velocity_mps = 1.0;  // or |v_measured - v_reference| beyond which the measurement is used
+  // Throws saga::Error naming `prefix`KEY (episode.KEY, ~KEY) and its range.
+  void validate(const std::string& prefix = "episode.") const;
+};
+
+// The state the next plan starts from, and whether it is the measurement's.
+struct StartState {
+  VehicleState state;
+  bool measured = false;
+};
+StartState start_state(const StartPolicy& policy, const TrackingCommand& reference, const VehicleState& measured);
 
 class Pilot {
  public:

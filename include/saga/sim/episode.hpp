@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "saga/core/config.hpp"
+#include "saga/plan/pilot.hpp"
 #include "saga/plan/planner.hpp"
 #include "saga/plan/yaw_policy.hpp"
 #include "saga/sim/metrics.hpp"
@@ -32,7 +33,8 @@ struct EpisodeConfig {
   double camera_rate_hz = 30.0;      // a plan per depth frame
   double control_rate_hz = 50.0;     // command sampling
   bool ideal_tracking = false;       // the vehicle follows the reference exactly
-  bool plan_from_odometry = false;   // plan from the measured state instead of the reference
+  plan::StartPolicy start;           // keys plan_from, reanchor_position_m, reanchor_velocity_mps:
+                                     // where each plan starts (saga/plan/pilot.hpp)
   double goal_radius_m = 1.5;
   double collision_distance_m = 0.25;
   double timeout_factor = 3.0;       // timeout = factor x nominal time + extra
@@ -41,8 +43,7 @@ struct EpisodeConfig {
                                      // pillars' surround band, world::PillarsConfig::surround_m, is wider)
   plan::YawConfig yaw;               // keys yaw_policy, yaw_rate_limit_rps, goal_yaw_weight,
                                      // max_yaw_from_velocity_deg, look_until_reached
-  // Sensors: odometry at its own rate with optional Gaussian noise (used when planning from
-  // odometry), and the camera's noise model on the depth frames; all seeded by noise_seed.
+  // Sensors: odometry at its own rate with optional Gaussian noise (what plan_from measures), and the camera's noise model on the depth frames; all seeded by noise_seed.
   double odometry_rate_hz = 100.0;
   double odometry_position_sigma_m = 0.0;
   double odometry_velocity_sigma_mps = 0.0;
@@ -59,6 +60,7 @@ struct EpisodeResult {
   double end_time_s = 0.0;
   int plans = 0;
   int failed_plans = 0;
+  int measured_starts = 0;        // plans started from the odometry (plan_from odometry or reanchor)
   std::string error;              // the planner's message, for kPlannerError
   std::vector<TracePoint> trace;  // at the control rate
   FlightMetrics metrics;
