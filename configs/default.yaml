@@ -251,6 +251,9 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
   odometry_rate_hz: 100.0
   odometry_position_sigma_m: 0.0
   odometry_velocity_sigma_mps: 0.0
+  odometry_position_bias_walk_m: 0.0   # a VIO's drift: the bias's sigma grows by this per sqrt(s)
+  odometry_velocity_bias_walk_mps: 0.0
+  odometry_delay_s: 0.0  # a sample reports the state this long before
   depth_noise: false     # the camera section's noise model on every frame
   noise_seed: 0
 

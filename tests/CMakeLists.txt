@@ -56,8 +56,10 @@ if(SAGA_WITH_TORCH)
   add_test(NAME train_twin_agreement COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/train_twin_agreement.sh
     $<TARGET_FILE:train_step_dump> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/train_twin_work)
   set_tests_properties(train_twin_agreement PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
-  add_executable(test_learned plan/test_learned_planner.cpp)
-  target_link_libraries(test_learned PRIVATE saga::learned GTest::gtest GTest::gtest_main)
+  add_executable(test_learned plan/test_learned_planner.cpp plan/test_plan_from_flights.cpp)
+  target_link_libraries(test_learned PRIVATE saga::learned saga::sim GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_learned PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+    SAGA_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   gtest_discover_tests(test_learned DISCOVERY_TIMEOUT 120)
 endif()
 
@@ -74,7 +76,7 @@ add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_de
 target_link_libraries(test_plan PRIVATE saga::plan GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_plan DISCOVERY_TIMEOUT 60)
 
-add_executable(test_sim sim/test_quadrotor.cpp sim/test_episode.cpp sim/test_classical_flight.cpp sim/test_recorder.cpp)
+add_executable(test_sim sim/test_quadrotor.cpp sim/test_vehicle.cpp sim/test_episode.cpp sim/test_classical_flight.cpp sim/test_recorder.cpp)
 target_link_libraries(test_sim PRIVATE saga::sim GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_sim PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)

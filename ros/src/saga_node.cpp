@@ -145,7 +145,7 @@ class SagaNode {
     const Vec3 v = C_ * Vec3(tw.x, tw.y, tw.z);
     o.velocity = twist_in_body_ ? Vec3(o.R_wb * v) : v;
     o.stamp = ros::Time::now();
-    count_arrival(odom_arrivals_, 1.0 / episode_.odometry_rate_hz);
+    count_arrival(odom_arrivals_, 1.0 / episode_.odometry.rate_hz);
     if (!odom_) {
       // The flight starts here: hover at the first odometry, looking where the vehicle looks.
       t0_ = o.stamp;

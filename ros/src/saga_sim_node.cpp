@@ -79,7 +79,7 @@ class SimNode {
     const double yaw0 = std::atan2(route.y(), route.x());
     vehicle_ = std::make_unique<sim::SimulatedVehicle>(
         ideal, sim::read_quadrotor_params(config), sim::read_controller_gains(config),
-        sim::OdometryConfig{episode_.odometry_rate_hz, episode_.odometry_position_sigma_m, episode_.odometry_velocity_sigma_mps},
+        episode_.odometry,
         derive_seed(episode_.noise_seed, 2), map.start, yaw0);
     hold_.position = map.start;
     hold_.yaw_rad = yaw0;
@@ -152,7 +152,7 @@ class SimNode {
       publish_depth(camera_->render(*world_, pose_of(p, R)));
     }
     if (t >= next_odom_s_) {
-      next_odom_s_ += 1.0 / episode_.odometry_rate_hz;
+      next_odom_s_ += 1.0 / episode_.odometry.rate_hz;
       publish_odom(R);
     }
     // The outcome is decided once, as saga eval decides it; the simulation goes on after it (the

@@ -33,14 +33,12 @@ void EpisodeConfig::validate() const {
   in("max_speed_mps (the tested speed)", max_speed_mps, kMinFlightSpeedMps, kMaxFlightSpeedMps, " m/s");
   in("camera_rate_hz", camera_rate_hz, 1.0, 1000.0, " Hz");
   in("control_rate_hz", control_rate_hz, 1.0, 10000.0, " Hz");
-  in("odometry_rate_hz", odometry_rate_hz, 1.0, 10000.0, " Hz");
   in("goal_radius_m", goal_radius_m, 0.01, 100.0, " m");
   in("collision_distance_m", collision_distance_m, 0.0, 10.0, " m");
   in("timeout_factor", timeout_factor, 0.01, 100.0, "");
   in("timeout_extra_s", timeout_extra_s, 0.0, 3600.0, " s");
   in("map_margin_m", map_margin_m, 0.0, 1000.0, " m");
-  in("odometry_position_sigma_m", odometry_position_sigma_m, 0.0, 10.0, " m");
-  in("odometry_velocity_sigma_mps", odometry_velocity_sigma_mps, 0.0, 10.0, " m/s");
+  odometry.validate("episode.odometry_");
   yaw.validate();
   start.validate("episode.");
 }
@@ -67,9 +65,12 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("goal_yaw_weight", c.yaw.goal_yaw_weight)
       .field("max_yaw_from_velocity_deg", c.yaw.max_yaw_from_velocity_deg)
       .field("look_until_reached", c.yaw.look_until_reached)
-      .field("odometry_rate_hz", c.odometry_rate_hz)
-      .field("odometry_position_sigma_m", c.odometry_position_sigma_m)
-      .field("odometry_velocity_sigma_mps", c.odometry_velocity_sigma_mps)
+      .field("odometry_rate_hz", c.odometry.rate_hz)
+      .field("odometry_position_sigma_m", c.odometry.position_sigma_m)
+      .field("odometry_velocity_sigma_mps", c.odometry.velocity_sigma_mps)
+      .field("odometry_position_bias_walk_m", c.odometry.position_bias_walk_m)
+      .field("odometry_velocity_bias_walk_mps", c.odometry.velocity_bias_walk_mps)
+      .field("odometry_delay_s", c.odometry.delay_s)
       .field("depth_noise", c.depth_noise)
       .field("noise_seed", c.noise_seed)
       .finish();
@@ -105,8 +106,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
   const bool sensed_depth = cam_cfg.noise.enabled || cam_cfg.stereo.enabled;  // else the exact image
   const Vec3 route = map.goal - map.start;
   const double yaw0 = std::atan2(route.y(), route.x());
-  const OdometryConfig odometry{cfg.odometry_rate_hz, cfg.odometry_position_sigma_m, cfg.odometry_velocity_sigma_mps};
-  SimulatedVehicle vehicle(cfg.ideal_tracking, vehicle_params, gains, odometry, derive_seed(cfg.noise_seed, 2),
+  SimulatedVehicle vehicle(cfg.ideal_tracking, vehicle_params, gains, cfg.odometry, derive_seed(cfg.noise_seed, 2),
                            map.start, yaw0);
   plan::Pilot pilot(planner, cfg.yaw, map.start, yaw0);
   plan::ReplanClock clock(cfg.camera_rate_hz);
@@ -132,9 +132,9 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
       depth = camera.render(world, pose_of(p_true, R_true), sensed_depth ? &depth_rng : nullptr);
       const plan::StartState start = plan::start_state(cfg.start, pilot.reference(t), vehicle.odometry());
       const plan::VehicleState& from = start.state;
-      result.measured_starts += start.measured;
       if (const std::optional<plan::PlanResult> r = pilot.replan(t, depth, from, R_true, map.goal, &world)) {
         ++result.plans;
+        result.measured_starts += start.measured;
         if (r->status == plan::PlanStatus::kOk) {
           tp.planned = true;
           tp.source = r->best().source;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 
 namespace saga::sim {
@@ -35,21 +36,44 @@ SimulatedVehicle::SimulatedVehicle(bool ideal, const QuadrotorParams& params, co
       ideal_R_(rot_z(yaw_rad)),
       odometry_config_(odometry),
       odometry_rng_(odometry_seed) {
+  odometry_config_.validate();
   odometry_.position = start;
+  past_.push_back({0.0, odometry_});
 }
 
 Vec3 SimulatedVehicle::position() const { return ideal_ ? ideal_p_ : quad_.state().position; }
 Vec3 SimulatedVehicle::velocity() const { return ideal_ ? ideal_v_ : quad_.state().velocity; }
 Mat3 SimulatedVehicle::attitude() const { return ideal_ ? ideal_R_ : quad_.state().R_wb; }
 
+void OdometryConfig::validate(const std::string& prefix) const {
+  const auto in = [&prefix](const char* key, double v, double lo, double hi, const char* unit) {
+    if (!(v >= lo && v <= hi)) throw error(prefix, key, " must be in [", lo, ", ", hi, "]", unit, ", got ", v);
+  };
+  in("rate_hz", rate_hz, 1.0, 10000.0, " Hz");
+  in("position_sigma_m", position_sigma_m, 0.0, 10.0, " m");
+  in("velocity_sigma_mps", velocity_sigma_mps, 0.0, 10.0, " m/s");
+  in("position_bias_walk_m", position_bias_walk_m, 0.0, 10.0, " m per sqrt(s)");
+  in("velocity_bias_walk_mps", velocity_bias_walk_mps, 0.0, 10.0, " m/s per sqrt(s)");
+  in("delay_s", delay_s, 0.0, 1.0, " s");
+}
+
 void SimulatedVehicle::sample_odometry(double ts, const Vec3& p, const Vec3& v, const Vec3& a) {
-  const double sp = odometry_config_.position_sigma_m, sv = odometry_config_.velocity_sigma_mps;
+  const OdometryConfig& c = odometry_config_;
+  past_.push_back({ts, plan::VehicleState{p, v, a}});
+  // Keep the newest state at least delay_s old (the one a sample reports) and everything after it.
+  while (past_.size() > 1 && past_[1].t <= ts - c.delay_s + 1e-9) past_.pop_front();
   Rng& rng = odometry_rng_;
+  const auto gauss = [&rng](double sigma) { return Vec3(rng.normal(0, sigma), rng.normal(0, sigma), rng.normal(0, sigma)); };
   while (ts + 1e-9 >= next_odometry_s_) {
-    next_odometry_s_ += 1.0 / odometry_config_.rate_hz;
-    odometry_.position = p + Vec3(rng.normal(0, sp), rng.normal(0, sp), rng.normal(0, sp));
-    odometry_.velocity = v + Vec3(rng.normal(0, sv), rng.normal(0, sv), rng.normal(0, sv));
-    odometry_.acceleration = a;
+    const double period = 1.0 / c.rate_hz;
+    next_odometry_s_ += period;
+    // Draws in a fixed order, the bias only when it walks: a flight without drift draws as before.
+    if (c.position_bias_walk_m > 0) position_bias_ += gauss(c.position_bias_walk_m * std::sqrt(period));
+    if (c.velocity_bias_walk_mps > 0) velocity_bias_ += gauss(c.velocity_bias_walk_mps * std::sqrt(period));
+    const plan::VehicleState& then = past_.front().state;
+    odometry_.position = then.position + position_bias_ + gauss(c.position_sigma_m);
+    odometry_.velocity = then.velocity + velocity_bias_ + gauss(c.velocity_sigma_mps);
+    odometry_.acceleration = then.acceleration;
   }
 }
 

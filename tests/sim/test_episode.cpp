@@ -142,8 +142,8 @@ TEST(Episode, SeededSensorNoiseIsDeterministicAndChangesTheFlight) {
   c.timeout_factor = 0.1;  // a 10 s flight is enough
   GoalPlanner p(3.0);
   const EpisodeResult clean = run_episode(w, p, c);
-  c.odometry_position_sigma_m = 0.05;
-  c.odometry_velocity_sigma_mps = 0.05;
+  c.odometry.position_sigma_m = 0.05;
+  c.odometry.velocity_sigma_mps = 0.05;
   c.depth_noise = true;
   c.noise_seed = 3;
   const EpisodeResult a = run_episode(w, p, c), b = run_episode(w, p, c);
@@ -357,7 +357,10 @@ TEST(SimConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(a.yaw.policy, b.yaw.policy);
   EXPECT_EQ(a.yaw.max_yaw_from_velocity_deg, b.yaw.max_yaw_from_velocity_deg);
   EXPECT_EQ(a.yaw.look_until_reached, b.yaw.look_until_reached);
-  EXPECT_EQ(a.odometry_rate_hz, b.odometry_rate_hz);
+  EXPECT_EQ(a.odometry.rate_hz, b.odometry.rate_hz);
+  EXPECT_EQ(a.odometry.delay_s, b.odometry.delay_s);
+  EXPECT_EQ(a.start.from, b.start.from);
+  EXPECT_EQ(a.start.reanchor_position_m, b.start.reanchor_position_m);
   EXPECT_EQ(a.depth_noise, b.depth_noise);
   const QuadrotorParams qa = read_quadrotor_params(file), qb = read_quadrotor_params(none);
   EXPECT_EQ(qa.mass_kg, qb.mass_kg);

@@ -16,6 +16,7 @@
 #include "saga/plan/yaw_policy.hpp"
 #include "saga/sim/metrics.hpp"
 #include "saga/sim/quadrotor.hpp"
+#include "saga/sim/vehicle.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/geometric_world.hpp"
 
@@ -43,10 +44,11 @@ struct EpisodeConfig {
                                      // pillars' surround band, world::PillarsConfig::surround_m, is wider)
   plan::YawConfig yaw;               // keys yaw_policy, yaw_rate_limit_rps, goal_yaw_weight,
                                      // max_yaw_from_velocity_deg, look_until_reached
-  // Sensors: odometry at its own rate with optional Gaussian noise (what plan_from measures), and the camera's noise model on the depth frames; all seeded by noise_seed.
-  double odometry_rate_hz = 100.0;
-  double odometry_position_sigma_m = 0.0;
-  double odometry_velocity_sigma_mps = 0.0;
+  // Sensors: odometry at its own rate with a visual-inertial estimator's errors (what plan_from
+  // measures; keys odometry_rate_hz, odometry_position_sigma_m, odometry_velocity_sigma_mps,
+  // odometry_position_bias_walk_m, odometry_velocity_bias_walk_mps, odometry_delay_s), and the
+  // camera's noise model on the depth frames; all seeded by noise_seed.
+  OdometryConfig odometry;
   bool depth_noise = false;
   std::uint64_t noise_seed = 0;
 

@@ -1,9 +1,12 @@
 #pragma once
 // The simulated vehicle of an episode: the quadrotor model under the SO3 controller, or an ideal
 // vehicle that follows the reference exactly (differentially flat attitude), with odometry at its
-// own rate and optional Gaussian noise. What a real vehicle's controller and state estimator are
-// to saga::plan::Pilot.
+// own rate with the errors of a visual-inertial estimator: white noise, a slowly drifting bias and
+// a delay. What a real vehicle's controller and state estimator are to saga::plan::Pilot (the
+// controller here flies on the true state; only the odometry the planner reads has the errors).
+#include <deque>
 #include <functional>
+#include <string>
 
 #include "saga/core/random.hpp"
 #include "saga/core/types.hpp"
@@ -15,8 +18,13 @@ namespace saga::sim {
 
 struct OdometryConfig {
   double rate_hz = 100.0;
-  double position_sigma_m = 0.0;
+  double position_sigma_m = 0.0;       // white noise of each sample, per axis
   double velocity_sigma_mps = 0.0;
+  double position_bias_walk_m = 0.0;   // the bias's random walk, per axis: its sigma grows by this per sqrt(s)
+  double velocity_bias_walk_mps = 0.0;
+  double delay_s = 0.0;                // a sample says where the vehicle was this long before it is read
+
+  void validate(const std::string& prefix = "episode.odometry_") const;  // names prefix + KEY
 };
 
 class SimulatedVehicle {
@@ -29,7 +37,8 @@ class SimulatedVehicle {
   Vec3 position() const;  // true, world
   Vec3 velocity() const;
   Mat3 attitude() const;  // R_wb
-  // The last odometry sample (position and velocity with noise, acceleration as is).
+  // The last odometry sample: the state delay_s ago, position and velocity with the bias and the
+  // noise, acceleration as it was.
   const plan::VehicleState& odometry() const { return odometry_; }
 
   // Flies `reference` (the command at a time, yaw set by the caller) from `t` to `t + dt` at
@@ -51,6 +60,12 @@ class SimulatedVehicle {
   Rng odometry_rng_;
   double next_odometry_s_ = 0.0;  // when the next sample is taken
   plan::VehicleState odometry_;   // the last sample
+  Vec3 position_bias_ = Vec3::Zero(), velocity_bias_ = Vec3::Zero();  // the drift so far
+  struct Past {
+    double t;
+    plan::VehicleState state;
+  };
+  std::deque<Past> past_;  // the true states of the last delay_s, oldest first
 };
 
 }  // namespace saga::sim
