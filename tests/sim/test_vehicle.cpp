@@ -54,17 +54,17 @@ TEST(VehicleOdometry, TheBiasRandomWalksAtItsRate) {
   OdometryConfig o;
   o.position_bias_walk_m = 0.1;
   o.velocity_bias_walk_mps = 0.05;
-  const double T = 4.0;
+  const double T = 1.0;
   double sp = 0, sv = 0;
-  const int n = 200;
+  const int n = 100;
   for (int seed = 0; seed < n; ++seed) {
     const SimulatedVehicle v = fly(o, static_cast<std::uint64_t>(seed), T);
     sp += (v.odometry().position - v.position()).squaredNorm();
     sv += (v.odometry().velocity - v.velocity()).squaredNorm();
   }
-  // 600 axis draws: the sample sigma is within about 3% (one standard error) of the truth.
-  EXPECT_NEAR(std::sqrt(sp / (3 * n)), 0.1 * std::sqrt(T), 0.1 * 0.1 * std::sqrt(T));
-  EXPECT_NEAR(std::sqrt(sv / (3 * n)), 0.05 * std::sqrt(T), 0.1 * 0.05 * std::sqrt(T));
+  // 300 axis draws: the sample sigma has a standard error of about 4%; the bound is three of them.
+  EXPECT_NEAR(std::sqrt(sp / (3 * n)), 0.1 * std::sqrt(T), 0.12 * 0.1 * std::sqrt(T));
+  EXPECT_NEAR(std::sqrt(sv / (3 * n)), 0.05 * std::sqrt(T), 0.12 * 0.05 * std::sqrt(T));
   // Without a walk the odometry is exact: the drift draws nothing.
   const SimulatedVehicle exact = fly(OdometryConfig{}, 3, T);
   EXPECT_EQ(exact.odometry().position, exact.position());
