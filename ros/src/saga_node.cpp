@@ -58,7 +58,7 @@ class SagaNode {
     pnh.param<std::string>("models_dir", models_dir, SAGA_ROS_DEFAULT_MODELS);
     pnh.param<std::string>("world_frame", world_frame, "enu");
     pnh.param<std::string>("odom_twist_frame", twist_frame, "world");
-    pnh.param<std::string>("plan_from", plan_from, "reference");
+    pnh.param<std::string>("plan_from", plan_from, "reanchor");
     pnh.param<std::string>("frame_id", frame_id_, "world");
     pnh.param("stale_timeout", stale_s_, 0.2);
     const Config config = ros_bridge::config_from_parameters(pnh);
