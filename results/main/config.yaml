@@ -1,2 +1,2 @@
-# the configuration of: ./build/apps/saga/saga eval merge --out results/main results/main /work/fast_main
+# the configuration of: ./build/apps/saga/saga eval merge --out results/main A B C
 {}
