@@ -158,3 +158,7 @@ evaluation:
     success_rate: {2: 1.00, 3: 1.00, 4: 1.00, 5: 1.00, 6: 1.00}
     min_safety_m_successful: {2: 0.68, 3: 0.69, 4: 0.70, 5: 0.70, 6: 0.69}
   table: results/main/table.md
+  dense:  # --set pillars.density_per_m2=0.125, results/dense
+    paper_selection_success_rate: {2: 0.16, 3: 0.18, 4: 0.10}
+    with_check_success_rate: {2: 0.74, 3: 0.76, 4: 0.82}
+    table: results/dense/table.md

@@ -158,3 +158,7 @@ evaluation:
     success_rate: {2: 0.98, 3: 0.98, 4: 0.98, 5: 0.98, 6: 0.96}
     min_safety_m_successful: {2: 0.70, 3: 0.70, 4: 0.71, 5: 0.72, 6: 0.77}
   table: results/main/table.md
+  dense:  # --set pillars.density_per_m2=0.125, results/dense
+    paper_selection_success_rate: {2: 0.28, 3: 0.26, 4: 0.32}
+    with_check_success_rate: {2: 0.66, 3: 0.68, 4: 0.78}
+    table: results/dense/table.md

@@ -158,3 +158,7 @@ evaluation:
     success_rate: {2: 1.00, 3: 1.00, 4: 1.00, 5: 1.00, 6: 1.00}
     min_safety_m_successful: {2: 0.66, 3: 0.66, 4: 0.66, 5: 0.66, 6: 0.69}
   table: results/main/table.md
+  dense:  # --set pillars.density_per_m2=0.125, results/dense
+    paper_selection_success_rate: {2: 0.12, 3: 0.16, 4: 0.06}
+    with_check_success_rate: {2: 0.82, 3: 0.92, 4: 0.94}
+    table: results/dense/table.md
