@@ -2,7 +2,7 @@
 # (tests/core/test_config.cpp checks this); copy the file, change what you need, and pass it
 # with --config FILE, or override one value with --set section.key=value.
 
-lattice:                 # anchor lattice (paper: Anchor-based Planning Space; REFERENCE.md 1)
+lattice:                 # anchor lattice (paper: Anchor-based Planning Space; YOPO)
   rows: 3                # pitch levels: +20, 0, -20 deg
   cols: 5                # yaw levels: +36, +18, 0, -18, -36 deg
   yaw_span_deg: 90.0     # spacing = span / cols
@@ -42,7 +42,7 @@ camera:
     quantum_m: 0.001     # the depth unit
     shadow: true         # the band beside near edges one imager sees
 
-pillars:                 # the benchmark protocol of DESIGN.md
+pillars:                 # the benchmark protocol of docs/benchmark.md
   x_min: -40.0
   x_max: 40.0
   y_min: -20.0
@@ -131,7 +131,7 @@ model:                   # the planner network (stored inside every model file)
   goal_scale_m: 10.0     # g / max(|g|, goal_scale)
   seed: 0
 
-cost:                    # training objective (REFERENCE.md 1, de-normalised at 6 m/s)
+cost:                    # training objective (YOPO's, de-normalised at 6 m/s)
   smoothness: 0.0012860082304526749   # 10 / 6^5
   acceleration: 0.0046296296296296294 # 1 / 6^3
   safety: 1.0
@@ -152,7 +152,7 @@ cost:                    # training objective (REFERENCE.md 1, de-normalised at 
                          # collision-free candidate; both: the two summed (saga/core/trajectory_cost.hpp)
   score_collision_m: 0.25  # collision_first / both: a candidate this close to an obstacle is colliding
 
-augment:                 # motion-state augmentation per sample (REFERENCE.md 1)
+augment:                 # motion-state augmentation per sample (YOPO's)
   vx_offset: 1.2
   vx_lognormal_mu: 0.6
   vx_lognormal_sigma: 2.0
@@ -230,7 +230,7 @@ closed_loop:             # closed-loop states in training (DAgger, the cost as t
   rounds_kept: 2         # batches draw from the last this-many rounds
   threads: 0             # flights in parallel; 0 = all cores
 
-episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
+episode:                 # closed-loop flight (docs/benchmark.md)
   max_speed_mps: 4.0
   camera_rate_hz: 30.0   # a plan per depth frame
   control_rate_hz: 50.0
@@ -259,7 +259,7 @@ episode:                 # closed-loop flight (DESIGN.md benchmark protocol)
 
 arrival:                 # the terminal phase of every planner (saga/plan/arrival_planner.hpp): a stop
   enabled: true          # at the goal once it is this close and the depth image shows the way clear
-  radius_m: 7.5          # Ego-planner's local-target distance (REFERENCE.md 2)
+  radius_m: 7.5          # Ego-planner's local-target distance
   clearance_m: 0.5       # from every surface point the frame sees
   blind_radius_m: 1.0    # path samples this close to the vehicle need not be in view
   duration_step_s: 0.05  # the shortest feasible duration on this grid, at the flight's limits
@@ -278,7 +278,7 @@ check:                   # not the paper's: choose the best-scored candidate the
   keep_turning: true     # braking again and again: keep turning the first brake's way (false: each frame's open side)
   keep_previous: false   # true: no candidate clear, fly on along the last path chosen while it is clear (measured: no better)
 
-quadrotor:               # REFERENCE.md 4 (so3 simulator)
+quadrotor:               # the so3 quadrotor simulator of Fast-planner's and Ego-planner's repositories
   mass_kg: 0.98
   inertia: [0.00264, 0.00264, 0.00496]
   arm_m: 0.26
@@ -288,13 +288,13 @@ quadrotor:               # REFERENCE.md 4 (so3 simulator)
   max_torque_nm: 0.5
   integration_dt_s: 0.001
 
-controller:              # SO3 controller gains (REFERENCE.md 4)
+controller:              # SO3 controller gains (that simulator's)
   kx: [5.7, 5.7, 6.2]
   kv: [3.4, 3.4, 4.0]
   kR: [1.0, 1.0, 1.0]
   kOm: [0.07, 0.07, 0.1]
 
-map:                     # the classical planners' local map (saga/mapping/occupancy_map.hpp; REFERENCE.md 2)
+map:                     # the classical planners' local map (saga/mapping/occupancy_map.hpp; Ego-planner's grid map)
   resolution_m: 0.1
   size_m: [20, 20, 5]    # a box around the vehicle, a ring buffer
   p_hit: 0.65
@@ -308,7 +308,7 @@ map:                     # the classical planners' local map (saga/mapping/occup
   pixel_stride: 2        # Ego-planner's skip_pixel
   inflation_m: 0.25      # the vehicle radius (episode.collision_distance_m): 3 voxels
 
-ego:                     # Ego-planner (saga/plan/ego_planner.hpp; REFERENCE.md 2); max_vel_mps = the tested speed
+ego:                     # Ego-planner (saga/plan/ego_planner.hpp); max_vel_mps = the tested speed
   control_spacing_m: 0.4
   max_vel_mps: 2.0
   max_acc_mps2: 3.0
@@ -327,7 +327,7 @@ ego:                     # Ego-planner (saga/plan/ego_planner.hpp; REFERENCE.md 
   search_max_expansions: 200000
   search_time_limit_s: 0.2
 
-fast:                    # Fast-planner (saga/plan/fast_planner.hpp; REFERENCE.md 3); max_vel_mps = the tested speed
+fast:                    # Fast-planner (saga/plan/fast_planner.hpp); max_vel_mps = the tested speed
   max_vel_mps: 3.0
   max_acc_mps2: 2.0
   control_spacing_m: 0.4
@@ -337,7 +337,7 @@ fast:                    # Fast-planner (saga/plan/fast_planner.hpp; REFERENCE.m
   lambda_end: 0.01
   dist0_m: 0.4
   max_evaluations: 300
-  max_time_s: 0.0        # REFERENCE.md's 5 ms cap is off: a wall-clock limit makes flights machine-dependent
+  max_time_s: 0.0        # Fast-planner's 5 ms optimisation cap is off: a wall-clock limit makes flights machine-dependent
   realloc_passes: 3
   realloc_max_ratio: 1.1
   tau_s: 0.6

@@ -1,4 +1,4 @@
-# One library per module; see DESIGN.md for the dependency order.
+# One library per module; listed in dependency order, as the README's module table.
 function(saga_module name)
   add_library(saga_${name} ${ARGN})
   add_library(saga::${name} ALIAS saga_${name})
@@ -143,6 +143,7 @@ if(SAGA_WITH_TORCH)
 endif()
 
 saga_module(bench
+  bench/episode_record.cpp
   bench/evaluation.cpp
   bench/figures.cpp
 )

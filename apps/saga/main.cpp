@@ -1,4 +1,4 @@
-// The saga command line: one subcommand per job (see DESIGN.md).
+// The saga command line: one subcommand per job (the README's command line).
 #include <CLI/CLI.hpp>
 
 #include <exception>

@@ -46,22 +46,22 @@ Vec3 SimulatedVehicle::velocity() const { return ideal_ ? ideal_v_ : quad_.state
 Mat3 SimulatedVehicle::attitude() const { return ideal_ ? ideal_R_ : quad_.state().R_wb; }
 
 void OdometryConfig::validate(const std::string& prefix) const {
-  const auto in = [&prefix](const char* key, double v, double lo, double hi, const char* unit) {
-    if (!(v >= lo && v <= hi)) throw error(prefix, key, " must be in [", lo, ", ", hi, "]", unit, ", got ", v);
-  };
-  in("rate_hz", rate_hz, 1.0, 10000.0, " Hz");
-  in("position_sigma_m", position_sigma_m, 0.0, 10.0, " m");
-  in("velocity_sigma_mps", velocity_sigma_mps, 0.0, 10.0, " m/s");
-  in("position_bias_walk_m", position_bias_walk_m, 0.0, 10.0, " m per sqrt(s)");
-  in("velocity_bias_walk_mps", velocity_bias_walk_mps, 0.0, 10.0, " m/s per sqrt(s)");
-  in("delay_s", delay_s, 0.0, 1.0, " s");
+  require_in_range(prefix, "rate_hz", rate_hz, 1.0, 10000.0, " Hz");
+  require_in_range(prefix, "position_sigma_m", position_sigma_m, 0.0, 10.0, " m");
+  require_in_range(prefix, "velocity_sigma_mps", velocity_sigma_mps, 0.0, 10.0, " m/s");
+  require_in_range(prefix, "position_bias_walk_m", position_bias_walk_m, 0.0, 10.0, " m per sqrt(s)");
+  require_in_range(prefix, "velocity_bias_walk_mps", velocity_bias_walk_mps, 0.0, 10.0, " m/s per sqrt(s)");
+  require_in_range(prefix, "delay_s", delay_s, 0.0, 1.0, " s");
 }
 
 void SimulatedVehicle::sample_odometry(double ts, const Vec3& p, const Vec3& v, const Vec3& a) {
   const OdometryConfig& c = odometry_config_;
-  past_.push_back({ts, plan::VehicleState{p, v, a}});
-  // Keep the newest state at least delay_s old (the one a sample reports) and everything after it.
-  while (past_.size() > 1 && past_[1].t <= ts - c.delay_s + 1e-9) past_.pop_front();
+  const plan::VehicleState now{p, v, a};
+  if (c.delay_s > 0) {
+    // Keep the newest state at least delay_s old (the one a sample reports) and everything after it.
+    past_.push_back({ts, now});
+    while (past_.size() > 1 && past_[1].t <= ts - c.delay_s + 1e-9) past_.pop_front();
+  }
   Rng& rng = odometry_rng_;
   const auto gauss = [&rng](double sigma) { return Vec3(rng.normal(0, sigma), rng.normal(0, sigma), rng.normal(0, sigma)); };
   while (ts + 1e-9 >= next_odometry_s_) {
@@ -70,7 +70,7 @@ void SimulatedVehicle::sample_odometry(double ts, const Vec3& p, const Vec3& v, 
     // Draws in a fixed order, the bias only when it walks: a flight without drift draws as before.
     if (c.position_bias_walk_m > 0) position_bias_ += gauss(c.position_bias_walk_m * std::sqrt(period));
     if (c.velocity_bias_walk_mps > 0) velocity_bias_ += gauss(c.velocity_bias_walk_mps * std::sqrt(period));
-    const plan::VehicleState& then = past_.front().state;
+    const plan::VehicleState& then = c.delay_s > 0 ? past_.front().state : now;
     odometry_.position = then.position + position_bias_ + gauss(c.position_sigma_m);
     odometry_.velocity = then.velocity + velocity_bias_ + gauss(c.velocity_sigma_mps);
     odometry_.acceleration = then.acceleration;

@@ -21,20 +21,17 @@ Vec3 back_project(const CameraIntrinsics& k, int u, int v, double z) {
 }  // namespace
 
 void StereoDepthConfig::validate(const std::string& prefix) const {
-  const auto in = [&prefix](const char* key, double v, double lo, double hi, const char* unit) {
-    if (!(v >= lo && v <= hi)) throw error(prefix, key, " must be in [", lo, ", ", hi, "]", unit, ", got ", v);
-  };
-  in("baseline_m", baseline_m, 1e-3, 1.0, " m");
-  in("subpixel_px", subpixel_px, 0.0, 10.0, " px");
-  in("min_range_m", min_range_m, 0.0, 10.0, " m");
-  in("cutoff_m", cutoff_m, 0.1, 1000.0, " m");
-  in("dropout_start_m", dropout_start_m, 0.0, 1000.0, " m");
-  in("dropout_full_m", dropout_full_m, 0.0, 1000.0, " m");
-  in("dropout_probability", dropout_probability, 0.0, 1.0, "");
-  in("grazing_limit_deg", grazing_limit_deg, 0.0, 90.0, " deg");
-  in("hole_probability", hole_probability, 0.0, 1.0, "");
-  in("false_near_probability", false_near_probability, 0.0, 1.0, "");
-  in("quantum_m", quantum_m, 0.0, 1.0, " m");
+  require_in_range(prefix, "baseline_m", baseline_m, 1e-3, 1.0, " m");
+  require_in_range(prefix, "subpixel_px", subpixel_px, 0.0, 10.0, " px");
+  require_in_range(prefix, "min_range_m", min_range_m, 0.0, 10.0, " m");
+  require_in_range(prefix, "cutoff_m", cutoff_m, 0.1, 1000.0, " m");
+  require_in_range(prefix, "dropout_start_m", dropout_start_m, 0.0, 1000.0, " m");
+  require_in_range(prefix, "dropout_full_m", dropout_full_m, 0.0, 1000.0, " m");
+  require_in_range(prefix, "dropout_probability", dropout_probability, 0.0, 1.0);
+  require_in_range(prefix, "grazing_limit_deg", grazing_limit_deg, 0.0, 90.0, " deg");
+  require_in_range(prefix, "hole_probability", hole_probability, 0.0, 1.0);
+  require_in_range(prefix, "false_near_probability", false_near_probability, 0.0, 1.0);
+  require_in_range(prefix, "quantum_m", quantum_m, 0.0, 1.0, " m");
   if (!(min_range_m < cutoff_m)) throw error(prefix, "min_range_m (", min_range_m, ") must be below cutoff_m (", cutoff_m, ")");
   if (!(dropout_start_m < dropout_full_m))
     throw error(prefix, "dropout_start_m (", dropout_start_m, ") must be below dropout_full_m (", dropout_full_m, ")");

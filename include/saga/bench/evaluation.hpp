@@ -1,5 +1,5 @@
 #pragma once
-// The closed-loop benchmark (DESIGN.md "pillars" protocol): planners x speeds x seeded maps, the
+// The closed-loop benchmark (the pillars protocol of docs/benchmark.md): planners x speeds x seeded maps, the
 // same maps for every planner, episodes in parallel, deterministic for a seed. Writes one JSON
 // line per episode, results.csv and a table laid out like the paper's.
 #include <cstdint>

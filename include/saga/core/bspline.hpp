@@ -1,5 +1,5 @@
 #pragma once
-// Uniform cubic B-splines, the trajectories of Ego-planner and Fast-planner (REFERENCE.md 2, 3):
+// Uniform cubic B-splines, the trajectories of Ego-planner and Fast-planner (Zhou et al. 2021, 2019):
 // control points q_0..q_{N-1} and one knot span dt; the curve is defined on [0, (N - 3) dt], each
 // span a cubic in its four control points,
 //   p(s) = [1 s s^2 s^3] M [q_i q_{i+1} q_{i+2} q_{i+3}]^T / 6,  s in [0, 1).

@@ -1,6 +1,6 @@
 #pragma once
 // Geometric decoding of the network's normalised outputs into body-frame terminal states
-// (paper: "Geometric Decoding"; REFERENCE.md section 1).
+// (paper: "Geometric Decoding"; as YOPO decodes).
 //   d_yaw = u0 * refine_yaw, d_pitch = u1 * refine_pitch, r = (u2 + 1) * R,
 //   p_b = r [cos(b+db)cos(a+da), cos(b+db)sin(a+da), sin(b+db)],
 //   v_b = R_bp (u3..5 * v_max), a_b = R_bp (u6..8 * a_max).
@@ -17,7 +17,7 @@ struct MotionLimits {
   double max_speed_mps = 6.0;    // v_max: scales the velocity outputs
   double max_accel_mps2 = 6.0;   // a_max: scales the acceleration outputs
 
-  // REFERENCE.md "Speed change without retraining": v *= ratio, a *= ratio^2.
+  // YOPO's speed change without retraining: v *= ratio, a *= ratio^2.
   MotionLimits scaled(double ratio) const;
   void validate() const;
 };
@@ -39,7 +39,7 @@ AnchorOutput encode_anchor(const Anchor& anchor, const State& terminal,
 namespace saga {
 
 // The network's state input o = [v_b / v_max, a_b / a_max, g_b / max(|g_b|, goal_scale)]
-// (REFERENCE.md section 1), all body frame. Throws saga::Error on non-finite input.
+// (as YOPO), all body frame. Throws saga::Error on non-finite input.
 using Observation = Eigen::Matrix<double, 9, 1>;
 Observation normalize_observation(const Vec3& velocity_body, const Vec3& accel_body, const Vec3& goal_body,
                                   const MotionLimits& limits, double goal_scale_m = 10.0);

@@ -30,6 +30,12 @@ Error error(const Parts&... parts) {
   return Error(os.str());
 }
 
+// A setting within [lo, hi] (NaN is not): else "PREFIXKEY must be in [lo, hi]UNIT, got V".
+inline void require_in_range(const std::string& prefix, const char* key, double v, double lo, double hi,
+                             const char* unit = "") {
+  if (!(v >= lo && v <= hi)) throw error(prefix, key, " must be in [", lo, ", ", hi, "]", unit, ", got ", v);
+}
+
 // Returns the version of the library, e.g. "0.1.0".
 const char* version();
 

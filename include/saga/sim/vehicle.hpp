@@ -65,7 +65,7 @@ class SimulatedVehicle {
     double t;
     plan::VehicleState state;
   };
-  std::deque<Past> past_;  // the true states of the last delay_s, oldest first
+  std::deque<Past> past_;  // with a delay: the true states of the last delay_s, oldest first
 };
 
 }  // namespace saga::sim
