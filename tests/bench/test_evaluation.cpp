@@ -165,6 +165,10 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
   std::string wrong = to_json_line(records.front());
   wrong.replace(wrong.find("\"plans\":"), 8, "\"plans\":\"x\",\"_\":");
   EXPECT_THROW(from_json_line(wrong), Error);
+  // More plans started from the odometry than plans: refused.
+  std::string too_many = to_json_line(records.front());
+  too_many.replace(too_many.find("\"measured_starts\":0"), 19, "\"measured_starts\":999999");
+  EXPECT_THROW(from_json_line(too_many), Error);
   // A record as written before 2026-12-16 (", "-separated, 10 digits, a bare inf on a map with no
   // obstacles, no anchor_switch_rate): still read, the rate and the inf as NaN.
   const std::string old =
@@ -176,6 +180,7 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
   EXPECT_EQ(o.planner, "saga");
   EXPECT_EQ(o.map_seed, 1003u);
   EXPECT_EQ(o.plans, 1245);
+  EXPECT_EQ(o.measured_starts, 0);  // written before plan_from: every plan from the reference
   EXPECT_DOUBLE_EQ(o.metrics.length_m, 70.01234567);
   EXPECT_TRUE(std::isnan(o.metrics.anchor_switch_rate));
   EXPECT_TRUE(std::isnan(o.metrics.avg_clearance_m));
