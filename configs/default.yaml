@@ -166,6 +166,7 @@ augment:                 # motion-state augmentation per sample (YOPO's)
   goal_pitch_sigma_deg: 10.0
   goal_pull_probability: 0.1
   goal_pull_min_m: 0.0   # with that probability the goal length is U(goal_pull_min_m, goal_length_m)
+  stereo_share: 0.0      # not the paper's: this share of training samples sees its depth through camera.stereo's model
 
 dataset:                 # saga dataset (--maps, --samples-per-map, --seed override these)
   maps: 10
@@ -254,8 +255,35 @@ episode:                 # closed-loop flight (docs/benchmark.md)
   odometry_position_bias_walk_m: 0.0   # a VIO's drift: the bias's sigma grows by this per sqrt(s)
   odometry_velocity_bias_walk_mps: 0.0
   odometry_delay_s: 0.0  # a sample reports the state this long before
+  odometry_feeds_controller: false  # the position controller flies on the odometry (true) or the truth
+  gust_at_s: -1.0        # a push: at this time (< 0: none) the vehicle's velocity changes by
+  gust_velocity_mps: [0.0, 0.0, 0.0]  # this (world frame), as a gust or a knock would
   depth_noise: false     # the camera section's noise model on every frame
   noise_seed: 0
+
+sensors:                 # what the planner senses; the truth flies and is scored (saga/sim/sensors.hpp,
+                         # docs/benchmark.md "Sensors", parameters and sources in docs/reference.md)
+  profile: ideal         # ideal (the paper's) | d435 (depth) | vio (odometry) | latency | real (all three)
+  depth: profile         # each part alone: profile (as the profile says) | on | off
+  odometry: profile
+  latency: profile
+  vio:                   # the odometry part: a visual-inertial estimator's errors, the controller flying on it
+    rate_hz: 100.0
+    position_sigma_m: 0.01
+    velocity_sigma_mps: 0.03
+    position_bias_walk_m: 0.03    # drift: about 0.15 m after 25 s of flight
+    velocity_bias_walk_mps: 0.01  # about 0.05 m/s after 25 s
+    delay_s: 0.01
+  latency_model:         # the latency part: a frame reaches the planner max(min, N(mean, sigma)) + transfer
+    exposure_to_plan_s: 0.018     # after its exposure (about 22 ms in all), later still in spikes,
+    exposure_sigma_s: 0.003       # or never (dropped); each plan's commands reach the vehicle late
+    exposure_min_s: 0.010
+    transfer_s: 0.004
+    spike_probability: 0.005
+    spike_min_s: 0.020
+    spike_max_s: 0.060
+    drop_probability: 0.005
+    command_delay_s: 0.020        # one control period at 50 Hz
 
 arrival:                 # the terminal phase of every planner (saga/plan/arrival_planner.hpp): a stop
   enabled: true          # at the goal once it is this close and the depth image shows the way clear

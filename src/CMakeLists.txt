@@ -129,6 +129,7 @@ saga_module(sim
   sim/metrics.cpp
   sim/quadrotor.cpp
   sim/recorder.cpp
+  sim/sensors.cpp
   sim/vehicle.cpp
 )
 target_link_libraries(saga_sim PUBLIC saga_world saga_plan)

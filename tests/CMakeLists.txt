@@ -76,7 +76,7 @@ add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_de
 target_link_libraries(test_plan PRIVATE saga::plan GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_plan DISCOVERY_TIMEOUT 60)
 
-add_executable(test_sim sim/test_quadrotor.cpp sim/test_vehicle.cpp sim/test_episode.cpp sim/test_classical_flight.cpp sim/test_recorder.cpp)
+add_executable(test_sim sim/test_quadrotor.cpp sim/test_vehicle.cpp sim/test_episode.cpp sim/test_classical_flight.cpp sim/test_recorder.cpp sim/test_sensors.cpp)
 target_link_libraries(test_sim PRIVATE saga::sim GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_sim PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)

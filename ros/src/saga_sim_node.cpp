@@ -11,7 +11,10 @@
 //            sim_status (std_msgs/String, latched: "flying", then success / collision / left_map /
 //            timeout as saga eval names them; the simulation runs on after it).
 // ~max_speed sets the timeout as saga eval does (episode.max_speed_mps); ~drop_depth_after_s
-// stops the camera at that time, a sensor failure for the planner's failsafe.
+// stops the camera at that time, a sensor failure for the planner's failsafe. The sensors
+// section (~sensors/profile: ideal, d435, vio, latency, real) applies as in saga eval: the stereo
+// model on the depth, the VIO errors on the odometry (and the controller flying on it), the frames
+// published late or dropped (the commands' own delay is the transport's).
 // Subscribes position_cmd (quadrotor_msgs/PositionCommand): the reference the controller tracks;
 //            before the first one it hovers at the map's start.
 #include <geometry_msgs/PoseStamped.h>
@@ -25,12 +28,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <memory>
 #include <optional>
 
 #include "saga/core/config.hpp"
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
+#include "saga/core/random.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/sim/vehicle.hpp"
@@ -69,6 +74,9 @@ class SimNode {
     pnh.param("max_speed", episode_.max_speed_mps, episode_.max_speed_mps);  // the flight's speed: sets the timeout
     episode_.validate();
     world::CameraConfig cam = world::read_camera(config);
+    if (episode_.depth_noise) cam.noise.enabled = true;
+    if (episode_.stereo_depth) cam.stereo.enabled = true;  // sensors.profile d435 / real
+    sensed_depth_ = cam.noise.enabled || cam.stereo.enabled;
     camera_ = std::make_unique<world::DepthCamera>(cam);
     world_ = std::make_unique<world::GeometricWorld>(
         map_path.empty() ? world::generate_map(generator, config, static_cast<std::uint64_t>(seed)) : world::load_map(map_path));
@@ -77,6 +85,8 @@ class SimNode {
     const world::MapSpec& map = world_->spec();
     const Vec3 route = map.goal - map.start;
     const double yaw0 = std::atan2(route.y(), route.x());
+    depth_rng_ = Rng(derive_seed(episode_.noise_seed, 1));
+    latency_rng_ = Rng(derive_seed(episode_.noise_seed, 3));
     vehicle_ = std::make_unique<sim::SimulatedVehicle>(
         ideal, sim::read_quadrotor_params(config), sim::read_controller_gains(config),
         episode_.odometry,
@@ -149,7 +159,14 @@ class SimNode {
     const Mat3 R = vehicle_->attitude();
     if (t >= next_frame_s_ && (drop_depth_after_s_ < 0 || t < drop_depth_after_s_)) {
       next_frame_s_ += 1.0 / episode_.camera_rate_hz;
-      publish_depth(camera_->render(*world_, pose_of(p, R)));
+      // Exposed now; published once its delay has passed (the sensors' latency part), or never.
+      world::DepthImage d = camera_->render(*world_, pose_of(p, R), sensed_depth_ ? &depth_rng_ : nullptr);
+      if (const std::optional<double> delay = episode_.latency.frame_delay(latency_rng_))
+        frames_.push_back({t + *delay, std::move(d)});
+    }
+    while (!frames_.empty() && frames_.front().ready_s <= t + 1e-9) {
+      publish_depth(frames_.front().depth);
+      frames_.pop_front();
     }
     if (t >= next_odom_s_) {
       next_odom_s_ += 1.0 / episode_.odometry.rate_hz;
@@ -262,6 +279,13 @@ class SimNode {
   ros::WallTimer step_;
   sim::EpisodeConfig episode_;
   std::unique_ptr<world::DepthCamera> camera_;
+  bool sensed_depth_ = false;  // the camera's noise or stereo model on every frame
+  Rng depth_rng_{0}, latency_rng_{0};
+  struct Frame {
+    double ready_s;  // published then
+    world::DepthImage depth;
+  };
+  std::deque<Frame> frames_;  // exposed, not yet published
   std::unique_ptr<world::GeometricWorld> world_;
   std::unique_ptr<sim::SimulatedVehicle> vehicle_;
   std::optional<TrackingCommand> command_;

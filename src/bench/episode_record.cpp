@@ -53,6 +53,7 @@ std::string to_json_line(const EpisodeRecord& r) {
   j["anchor_switch_rate"] = number(r.metrics.anchor_switch_rate);
   j["plans"] = r.plans;
   j["measured_starts"] = r.measured_starts;
+  j["dropped_frames"] = r.dropped_frames;
   j["sim_time_s"] = number(r.sim_time_s);
   j["wall_s"] = number(r.wall_s);
   nlohmann::ordered_json path = nlohmann::ordered_json::array();
@@ -90,6 +91,8 @@ EpisodeRecord from_json_line(const std::string& line) {
     r.plans = static_cast<int>(count_at(j, "plans", INT32_MAX));
     // Added later: records written before it started every plan from the reference.
     r.measured_starts = j.contains("measured_starts") ? static_cast<int>(count_at(j, "measured_starts", r.plans)) : 0;
+    // Added later still: records written before it dropped no frame.
+    r.dropped_frames = j.contains("dropped_frames") ? static_cast<int>(count_at(j, "dropped_frames", INT32_MAX)) : 0;
     r.sim_time_s = number_at(j, "sim_time_s");
     r.wall_s = number_at(j, "wall_s");
     for (const auto& p : j.at("path")) {

@@ -156,6 +156,7 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
       r.sim_time_s = res.end_time_s;
       r.plans = res.plans;
       r.measured_starts = res.measured_starts;
+      r.dropped_frames = res.dropped_frames;
       const int stride = std::max(1, static_cast<int>(std::lround(ec.control_rate_hz / 5.0)));
       for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);
       r.path.push_back(res.trace.back().position);

@@ -74,10 +74,21 @@ Pilot::Pilot(Planner& planner, const YawConfig& yaw, const Vec3& start, double y
   planner_.reset();  // a new flight: nothing remembered from the last one
 }
 
-TrackingCommand Pilot::reference(double t) const { return trajectory_ ? trajectory_->sample(t) : hold_; }
+TrackingCommand Pilot::latest(double t) const {
+  return pending_.empty() ? reference(t) : pending_.back().trajectory.sample(t);
+}
+
+TrackingCommand Pilot::reference(double t) const {
+  for (auto it = pending_.rbegin(); it != pending_.rend(); ++it)
+    if (it->arrives_s <= t + 1e-9) return it->trajectory.sample(t);
+  return trajectory_ ? trajectory_->sample(t) : hold_;
+}
 
 std::optional<PlanResult> Pilot::replan(double t, const world::DepthImage& depth, const VehicleState& from,
-                                        const Mat3& R_wb, const Vec3& goal, const world::World* world) {
+                                        const Mat3& R_wb, const Vec3& goal, const world::World* world,
+                                        double command_delay_s) {
+  if (!(command_delay_s >= 0.0 && command_delay_s <= 1.0))
+    throw error("a plan's command delay must be in [0, 1] s, got ", command_delay_s);
   PlanRequest req;
   req.depth = &depth;
   req.velocity_body = R_wb.transpose() * from.velocity;
@@ -90,13 +101,24 @@ std::optional<PlanResult> Pilot::replan(double t, const world::DepthImage& depth
   if (!(req.goal_body.norm() > 1e-3)) return std::nullopt;
   PlanResult r = planner_.plan(req);
   if (r.status == PlanStatus::kOk) {
-    trajectory_ = FlownTrajectory{r.best().trajectory, R_wb, from.position, t};
-    yaw_.on_plan(r.look_yaw_rad);
+    const FlownTrajectory flown{r.best().trajectory, R_wb, from.position, t};
+    if (command_delay_s > 0.0) {
+      pending_.push_back({t + command_delay_s, flown, r.look_yaw_rad});
+    } else {
+      pending_.clear();  // arrives now, after every plan still on its way
+      trajectory_ = flown;
+      yaw_.on_plan(r.look_yaw_rad);
+    }
   }
   return r;
 }
 
 TrackingCommand Pilot::command(double t, const Vec3& position, const Vec3& goal, double dt) {
+  while (!pending_.empty() && pending_.front().arrives_s <= t + 1e-9) {
+    trajectory_ = pending_.front().trajectory;
+    yaw_.on_plan(pending_.front().look_yaw_rad);
+    pending_.pop_front();
+  }
   TrackingCommand cmd = reference(t);
   cmd.yaw_rad = yaw_.step(cmd.velocity, goal - position, dt);
   return cmd;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <optional>
 
 #include "saga/core/error.hpp"
@@ -39,6 +40,13 @@ void EpisodeConfig::validate() const {
   in("timeout_extra_s", timeout_extra_s, 0.0, 3600.0, " s");
   in("map_margin_m", map_margin_m, 0.0, 1000.0, " m");
   odometry.validate("episode.odometry_");
+  latency.validate();
+  in("gust_at_s", gust_at_s, -1e9, 1e6, " s (< 0: none)");
+  if (!gust_velocity_mps.allFinite() || gust_velocity_mps.norm() > 50.0)
+    throw error("episode.gust_velocity_mps: (", gust_velocity_mps.transpose(), ") must be finite and at most 50 m/s");
+  if (gust_at_s >= 0 && ideal_tracking)
+    throw error("episode.gust_at_s: the ideal vehicle (episode.ideal_tracking) follows its reference exactly and "
+                "cannot be pushed");
   yaw.validate();
   start.validate("episode.");
 }
@@ -47,6 +55,7 @@ EpisodeConfig read_episode_config(const Config& config) {
   EpisodeConfig c;
   std::string yaw_policy = plan::to_string(c.yaw.policy);
   std::string plan_from = plan::to_string(c.start.from);
+  std::vector<double> gust{0.0, 0.0, 0.0};
   SectionReader(config.section("episode"), config.source() + ": episode")
       .field("max_speed_mps", c.max_speed_mps)
       .field("camera_rate_hz", c.camera_rate_hz)
@@ -71,11 +80,21 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("odometry_position_bias_walk_m", c.odometry.position_bias_walk_m)
       .field("odometry_velocity_bias_walk_mps", c.odometry.velocity_bias_walk_mps)
       .field("odometry_delay_s", c.odometry.delay_s)
+      .field("odometry_feeds_controller", c.odometry.controller_on_estimate)
+      .field("gust_at_s", c.gust_at_s)
+      .field("gust_velocity_mps", gust)
       .field("depth_noise", c.depth_noise)
       .field("noise_seed", c.noise_seed)
       .finish();
   c.yaw.policy = plan::parse_yaw_policy(yaw_policy);
   c.start.from = plan::parse_plan_from(plan_from);
+  if (gust.size() != 3)
+    throw error(config.source(), ": episode.gust_velocity_mps must have 3 values (x, y, z in m/s), got ", gust.size());
+  c.gust_velocity_mps = Vec3(gust[0], gust[1], gust[2]);
+  const SensorsConfig sensors = read_sensors(config);
+  if (sensors.odometry) c.odometry = sensors.vio;
+  c.stereo_depth = sensors.depth;
+  c.latency = sensors.delays;
   c.validate();
   return c;
 }
@@ -101,8 +120,10 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
   const world::MapSpec& map = world.spec();
   world::CameraConfig cam_cfg = camera_cfg;
   if (cfg.depth_noise) cam_cfg.noise.enabled = true;
+  if (cfg.stereo_depth) cam_cfg.stereo.enabled = true;
   const world::DepthCamera camera(cam_cfg);
   Rng depth_rng(derive_seed(cfg.noise_seed, 1));
+  Rng latency_rng(derive_seed(cfg.noise_seed, 3));
   const bool sensed_depth = cam_cfg.noise.enabled || cam_cfg.stereo.enabled;  // else the exact image
   const Vec3 route = map.goal - map.start;
   const double yaw0 = std::atan2(route.y(), route.x());
@@ -116,7 +137,14 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
   const auto reference = [&pilot](double t) { return pilot.reference(t); };
 
   EpisodeResult result;
+  result.outcome = EpisodeOutcome::kTimeout;
   world::DepthImage depth;
+  struct Frame {
+    double ready_s;  // it reaches the planner
+    world::DepthImage depth;
+  };
+  std::deque<Frame> frames;  // exposed, not yet planned on
+  bool pushed = false;
   for (int k = 0;; ++k) {
     const double t = k * dt;
     const Vec3 p_true = vehicle.position();
@@ -126,13 +154,25 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     tp.position = p_true;
     tp.velocity = vehicle.velocity();
 
-    // A depth frame: plan from the state cfg.start picks (the reference's or the odometry's) in the
-    // vehicle's body frame.
+    // A depth frame, exposed now at the true pose. Without latency it is planned on at once; with
+    // it, it reaches the planner later (or never) and is planned on then.
     if (clock.due(t)) {
       depth = camera.render(world, pose_of(p_true, R_true), sensed_depth ? &depth_rng : nullptr);
-      const plan::StartState start = plan::start_state(cfg.start, pilot.reference(t), vehicle.odometry());
+      if (const std::optional<double> delay = cfg.latency.frame_delay(latency_rng))
+        frames.push_back({t + *delay, std::move(depth)});
+      else
+        ++result.dropped_frames;
+    }
+    // Plan on every frame that has reached the planner, at the time it arrived, from the state
+    // cfg.start picks (the newest plan's reference or the odometry), in the body frame of now.
+    while (!frames.empty() && frames.front().ready_s <= t + 1e-9) {
+      const Frame f = std::move(frames.front());
+      frames.pop_front();
+      const plan::StartState start = plan::start_state(cfg.start, pilot.latest(f.ready_s), vehicle.odometry());
       const plan::VehicleState& from = start.state;
-      if (const std::optional<plan::PlanResult> r = pilot.replan(t, depth, from, R_true, map.goal, &world)) {
+      const double command_delay = cfg.latency.enabled ? cfg.latency.command_delay_s : 0.0;
+      if (const std::optional<plan::PlanResult> r =
+              pilot.replan(f.ready_s, f.depth, from, R_true, map.goal, &world, command_delay)) {
         ++result.plans;
         result.measured_starts += start.measured;
         if (r->status == plan::PlanStatus::kOk) {
@@ -140,17 +180,20 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
           tp.source = r->best().source;
           tp.chosen_anchor = r->best().anchor;
           tp.planning_latency_ms = r->latency_ms;
-          if (observer) observer(t, *r, from.position, R_true);
+          if (observer) observer(f.ready_s, *r, from.position, R_true);
         } else {
           ++result.failed_plans;
           if (r->status == plan::PlanStatus::kPlannerError) {
-            result.trace.push_back(tp);
             result.outcome = EpisodeOutcome::kPlannerError;
             result.error = r->error;
             break;
           }
         }
       }
+    }
+    if (result.outcome == EpisodeOutcome::kPlannerError) {
+      result.trace.push_back(tp);
+      break;
     }
 
     const TrackingCommand cmd = pilot.command(t, p_true, map.goal, dt);
@@ -163,6 +206,10 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     if (const auto outcome = outcome_at(p_true, t, map.goal, cfg.goal_radius_m, region, timeout)) {
       result.outcome = *outcome;
       break;
+    }
+    if (cfg.gust_at_s >= 0 && !pushed && t + 1e-9 >= cfg.gust_at_s) {
+      vehicle.push(cfg.gust_velocity_mps);
+      pushed = true;
     }
     if (vehicle.advance(reference, t, dt, pilot.yaw(), world, cfg.collision_distance_m)) {
       TracePoint last = result.trace.back();

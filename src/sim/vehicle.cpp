@@ -97,12 +97,24 @@ bool SimulatedVehicle::advance(const std::function<TrackingCommand(double)>& ref
       const double ts = t + dt * s / substeps;
       TrackingCommand c = reference(ts);
       c.yaw_rad = yaw_rad;
-      quad_.step(controller_.compute(quad_.state(), c), dt / substeps);
+      QuadrotorState flown = quad_.state();  // what the controller flies on
+      if (odometry_config_.controller_on_estimate) {
+        flown.position = odometry_.position;
+        flown.velocity = odometry_.velocity;
+      }
+      quad_.step(controller_.compute(flown, c), dt / substeps);
       sample_odometry(ts + dt / substeps, quad_.state().position, quad_.state().velocity, quad_.state().acceleration);
       collided = world.distance(quad_.state().position) < collision_m;
     }
   }
   return collided;
+}
+
+void SimulatedVehicle::push(const Vec3& dv) {
+  if (!dv.allFinite()) throw error("a push must be finite, got (", dv.transpose(), ") m/s");
+  if (ideal_)
+    throw error("the ideal vehicle follows its reference exactly and cannot be pushed (episode.ideal_tracking)");
+  quad_.mutable_state().velocity += dv;
 }
 
 }  // namespace saga::sim

@@ -6,6 +6,7 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
+#include "saga/world/stereo_depth.hpp"
 
 namespace saga::train {
 
@@ -25,7 +26,14 @@ AugmentConfig read_augment_config(const Config& config) {
       .field("goal_pitch_sigma_deg", c.goal_pitch_sigma_deg)
       .field("goal_pull_probability", c.goal_pull_probability)
       .field("goal_pull_min_m", c.goal_pull_min_m)
+      .field("stereo_share", c.stereo_share)
       .finish();
+  if (!(c.stereo_share >= 0.0 && c.stereo_share <= 1.0))
+    throw error(config.source(), ": augment.stereo_share must be in [0, 1], got ", c.stereo_share);
+  const world::CameraConfig camera = world::read_camera(config);
+  c.stereo = camera.stereo;
+  c.stereo.enabled = c.stereo_share > 0.0;
+  c.hfov_deg = camera.intrinsics.hfov_deg;
   if (!(c.goal_length_m > 0.0) || !std::isfinite(c.goal_length_m))
     throw error(config.source(), ": augment.goal_length_m must be finite and > 0, got ", c.goal_length_m);
   if (!(c.goal_pull_min_m >= 0.0 && c.goal_pull_min_m <= c.goal_length_m))
@@ -34,6 +42,24 @@ AugmentConfig read_augment_config(const Config& config) {
   if (!(c.goal_pull_probability >= 0.0 && c.goal_pull_probability <= 1.0))
     throw error(config.source(), ": augment.goal_pull_probability must be in [0, 1], got ", c.goal_pull_probability);
   return c;
+}
+
+void sense_depth(std::vector<float>& depth_m, int width, int height, const AugmentConfig& c, std::uint64_t seed) {
+  if (!(c.stereo_share > 0.0)) return;
+  Rng rng(derive_seed(seed, 0x73746572656f));
+  if (!rng.bernoulli(c.stereo_share)) return;
+  if (depth_m.size() != static_cast<size_t>(width) * static_cast<size_t>(height))
+    throw error("a ", width, "x", height, " depth image has ", depth_m.size(), " pixels");
+  world::DepthImage img;
+  img.width = width;
+  img.height = height;
+  img.depth = std::move(depth_m);
+  world::CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.hfov_deg = c.hfov_deg;
+  world::apply_stereo_errors(c.stereo, k, img, rng);
+  depth_m = std::move(img.depth);
 }
 
 MotionSample draw_motion(Rng& rng, const Pose& pose, const MotionLimits& limits, const AugmentConfig& c) {

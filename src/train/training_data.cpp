@@ -47,7 +47,7 @@ class DatasetData final : public TrainingData {
       order_epoch_ = epoch;
     }
     const std::uint64_t aug_seed = derive_seed(tc.seed, 10000 + static_cast<std::uint64_t>(epoch));
-    Batch b = make_batch(ds_, order_, step * tc.batch_size, tc.batch_size, aug_seed, mc, aug);
+    Batch b = make_batch(ds_, order_, step * tc.batch_size, tc.batch_size, aug_seed, mc, aug, /*sensed_depth=*/true);
     b.esdf = bank_;
     return b;
   }
@@ -118,12 +118,14 @@ class BankData final : public TrainingData {
           flown_depth.resize(p.state->depth_mm.size());
           std::transform(p.state->depth_mm.begin(), p.state->depth_mm.end(), flown_depth.begin(),
                          world::depth_from_millimetres);
+          sense_depth(flown_depth, width(), height(), aug, bank_.sample_seed(epoch, step, k));
           fill_slot(b, k, flown_depth.data(), p.state->pose, p.state->motion, group->esdf->size() + p.map, mc);
           continue;
         }
       }
-      const Sample s = group->data->sample(group->order[static_cast<size_t>((local * tc.batch_size + k) % n)]);
+      Sample s = group->data->sample(group->order[static_cast<size_t>((local * tc.batch_size + k) % n)]);
       Rng rng(bank_.sample_seed(epoch, step, k));
+      sense_depth(s.depth, width(), height(), aug, bank_.sample_seed(epoch, step, k));
       fill_slot(b, k, s.depth.data(), s.pose, draw_motion(rng, s.pose, mc.limits, aug), s.map, mc);
     }
     return b;

@@ -59,13 +59,14 @@ void fill_slot(Batch& b, int k, const float* depth_m, const Pose& pose, const Mo
 }
 
 Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std::int64_t first, int count,
-                 std::uint64_t aug_seed, const model::ModelConfig& mc, const AugmentConfig& aug) {
+                 std::uint64_t aug_seed, const model::ModelConfig& mc, const AugmentConfig& aug, bool sensed_depth) {
   Batch b = allocate_batch(count, ds.height(), ds.width());
   for (int k = 0; k < count; ++k) {
     const std::int64_t idx = order[static_cast<size_t>(first + k)];
-    const Sample s = ds.sample(idx);
+    Sample s = ds.sample(idx);
     Rng rng(derive_seed(aug_seed, static_cast<std::uint64_t>(idx)));
     const MotionSample m = draw_motion(rng, s.pose, mc.limits, aug);
+    if (sensed_depth) sense_depth(s.depth, ds.width(), ds.height(), aug, derive_seed(aug_seed, static_cast<std::uint64_t>(idx)));
     fill_slot(b, k, s.depth.data(), s.pose, m, s.map, mc);
   }
   return b;
@@ -253,6 +254,11 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   put(e, "goal_pitch_sigma_deg", g.goal_pitch_sigma_deg);
   put(e, "goal_pull_probability", g.goal_pull_probability);
   put(e, "goal_pull_min_m", g.goal_pull_min_m);
+  if (g.stereo_share > 0.0) {  // only when on, as the barrier
+    put(e, "stereo_share", g.stereo_share);
+    put(e, "stereo_subpixel_px", g.stereo.subpixel_px);
+    put(e, "stereo_hole_probability", g.stereo.hole_probability);
+  }
   e << YAML::EndMap << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
   put(e, "batch_size", t.batch_size);
   put(e, "learning_rate", t.learning_rate);

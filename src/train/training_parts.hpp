@@ -39,9 +39,11 @@ Batch allocate_batch(int count, int height, int width);
 void fill_slot(Batch& b, int k, const float* depth_m, const Pose& pose, const MotionSample& m, std::int64_t map_index,
                const model::ModelConfig& mc);
 
-// Samples order[first, first + count) with their motion states drawn from `aug_seed`.
+// Samples order[first, first + count) with their motion states drawn from `aug_seed`;
+// `sensed_depth` (training batches): their depth through the stereo model at aug.stereo_share.
 Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std::int64_t first, int count,
-                 std::uint64_t aug_seed, const model::ModelConfig& mc, const AugmentConfig& aug);
+                 std::uint64_t aug_seed, const model::ModelConfig& mc, const AugmentConfig& aug,
+                 bool sensed_depth = false);
 
 // Background producer of the batches of one epoch, so that decoding overlaps the network.
 class Loader {

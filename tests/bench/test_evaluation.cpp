@@ -169,6 +169,11 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
   std::string too_many = to_json_line(records.front());
   too_many.replace(too_many.find("\"measured_starts\":0"), 19, "\"measured_starts\":999999");
   EXPECT_THROW(from_json_line(too_many), Error);
+  std::string dropped = to_json_line(records.front());
+  dropped.replace(dropped.find("\"dropped_frames\":0"), 18, "\"dropped_frames\":17");
+  EXPECT_EQ(from_json_line(dropped).dropped_frames, 17);
+  dropped.replace(dropped.find("\"dropped_frames\":17"), 19, "\"dropped_frames\":-1");
+  EXPECT_THROW(from_json_line(dropped), Error);
   // A record as written before 2026-12-16 (", "-separated, 10 digits, a bare inf on a map with no
   // obstacles, no anchor_switch_rate): still read, the rate and the inf as NaN.
   const std::string old =
@@ -181,6 +186,7 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
   EXPECT_EQ(o.map_seed, 1003u);
   EXPECT_EQ(o.plans, 1245);
   EXPECT_EQ(o.measured_starts, 0);  // written before plan_from: every plan from the reference
+  EXPECT_EQ(o.dropped_frames, 0);   // and before the latency part: every frame planned on
   EXPECT_DOUBLE_EQ(o.metrics.length_m, 70.01234567);
   EXPECT_TRUE(std::isnan(o.metrics.anchor_switch_rate));
   EXPECT_TRUE(std::isnan(o.metrics.avg_clearance_m));

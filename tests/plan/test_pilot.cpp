@@ -7,6 +7,7 @@
 #include "saga/core/frames.hpp"
 #include "saga/core/random.hpp"
 #include "saga/plan/pilot.hpp"
+#include "support/error_message.hpp"
 
 namespace saga::plan {
 namespace {
@@ -164,6 +165,34 @@ TEST(Pilot, HoversUntilThePlanFliesItAndKeepsItWhenAPlanFails) {
   const int before = planner.plans;
   EXPECT_FALSE(pilot.replan(2.0, depth, VehicleState{Vec3(1, 12, 3)}, R, Vec3(1, 12, 3)).has_value());
   EXPECT_EQ(planner.plans, before);
+}
+
+TEST(Pilot, ADelayedPlanIsFlownOnlyOnceItsCommandsArrive) {
+  StepPlanner planner;
+  Pilot pilot(planner, YawConfig{}, Vec3(0, 0, 3), 0.0);
+  world::DepthImage depth;
+  const Vec3 goal(100, 0, 3);
+  ASSERT_TRUE(pilot.replan(1.0, depth, VehicleState{Vec3(0, 0, 3)}, Mat3::Identity(), goal).has_value());
+  // The second plan starts 1 m aside at t = 1.5 and arrives 0.1 s later: until then the first is flown.
+  ASSERT_TRUE(pilot.replan(1.5, depth, VehicleState{Vec3(0, 1, 3)}, Mat3::Identity(), goal, nullptr, 0.1).has_value());
+  const double first_at_1_55 = pilot.reference(1.55).position.y();
+  EXPECT_EQ(first_at_1_55, 0.0);
+  EXPECT_EQ(pilot.latest(1.55).position.y(), 1.0);  // what the planning side asked for
+  EXPECT_EQ(pilot.reference(1.6).position.y(), 1.0);  // arrived
+  EXPECT_EQ(pilot.command(1.55, Vec3(0, 0, 3), goal, 0.02).position.y(), 0.0);
+  EXPECT_EQ(pilot.command(1.6, Vec3(0, 0, 3), goal, 0.02).position.y(), 1.0);
+  // Flown from its own start time: at 1.6 it is 0.1 s into its 1 s step of 2 m.
+  const Vec3 expect = Vec3(0, 1, 3) + Quintic(State{}, State{Vec3(2, 0, 0), Vec3::Zero(), Vec3::Zero()}, 1.0).position(0.1);
+  EXPECT_LT((pilot.reference(1.6).position - expect).norm(), 1e-12);
+  // A plan without a delay arrives at once and overtakes every plan still on its way.
+  ASSERT_TRUE(pilot.replan(2.0, depth, VehicleState{Vec3(0, 2, 3)}, Mat3::Identity(), goal, nullptr, 0.3).has_value());
+  ASSERT_TRUE(pilot.replan(2.1, depth, VehicleState{Vec3(0, 3, 3)}, Mat3::Identity(), goal).has_value());
+  EXPECT_EQ(pilot.reference(2.5).position.y(), 3.0);
+  EXPECT_EQ(pilot.command(2.5, Vec3(0, 3, 3), goal, 0.02).position.y(), 3.0);
+  EXPECT_NE(saga::testing::error_message([&] {
+              pilot.replan(3.0, depth, VehicleState{Vec3(0, 3, 3)}, Mat3::Identity(), goal, nullptr, -0.1);
+            }).find("command delay"),
+            std::string::npos);
 }
 
 TEST(Pilot, CommandsTurnTheYawAsThePlanAsksWithinTheRateLimit) {

@@ -52,6 +52,8 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ga.vy_sigma, gb.vy_sigma);
   EXPECT_EQ(ga.goal_pull_probability, gb.goal_pull_probability);
   EXPECT_EQ(ga.goal_pull_min_m, gb.goal_pull_min_m);
+  EXPECT_EQ(ga.stereo_share, gb.stereo_share);
+  EXPECT_THROW(read_augment_config(Config::from_string("augment: {stereo_share: 1.5}", "t")), Error);
   const DatasetConfig da = read_dataset_config(file), db = read_dataset_config(none);
   EXPECT_EQ(da.maps, db.maps);
   EXPECT_EQ(da.samples_per_map, db.samples_per_map);
@@ -68,6 +70,43 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ta.init_from, tb.init_from);
   EXPECT_THROW(model::read_model_config(Config::from_string("model: {arch: transformer}", "t")), Error);
   EXPECT_THROW(read_train_config(Config::from_string("train: {val_fraction: 1.5}", "t")), Error);
+}
+
+TEST(StereoAugmentation, AShareOfTheSamplesSeesTheStereoModelSeededAndNoneAtZero) {
+  // A wall 3 m ahead, a near post 0.8 m ahead at the left third: at share 1 every image changes
+  // (noise, the post's shadow, 1 mm units), the same seed alike; at share 0 none; at 0.5 about half.
+  const int W = 160, H = 96;
+  std::vector<float> scene(static_cast<size_t>(W) * H, 3.0f);
+  for (int v = 0; v < H; ++v)
+    for (int u = 50; u < 60; ++u) scene[static_cast<size_t>(v) * W + u] = 0.8f;
+  AugmentConfig c = read_augment_config(Config::from_string("augment: {stereo_share: 1.0}", "t"));
+  std::vector<float> a = scene, b = scene, other = scene;
+  sense_depth(a, W, H, c, 11);
+  sense_depth(b, W, H, c, 11);
+  sense_depth(other, W, H, c, 12);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, scene);
+  EXPECT_NE(a, other);
+  // The shadow: background pixels just left of the post (the second imager to the right sees
+  // behind it) are holes, fB (1/0.8 - 1/3) = 80 x 0.05 x 0.92 = 3.7 px wide.
+  int holes = 0;
+  for (int v = 0; v < H; ++v) holes += !world::DepthImage::is_hit(a[static_cast<size_t>(v) * W + 47]);
+  EXPECT_GT(holes, H / 2);
+  AugmentConfig off;
+  std::vector<float> clean = scene;
+  sense_depth(clean, W, H, off, 11);
+  EXPECT_EQ(clean, scene);
+  c.stereo_share = 0.5;
+  int changed = 0;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    std::vector<float> d = scene;
+    sense_depth(d, W, H, c, seed);
+    changed += d != scene;
+  }
+  EXPECT_NEAR(changed, 100, 25);  // binomial(200, 0.5): sigma 7
+  std::vector<float> wrong(10, 1.0f);
+  c.stereo_share = 1.0;
+  EXPECT_THROW(sense_depth(wrong, W, H, c, 1), Error);
 }
 
 TEST(TrainConfigFile, LearningRateSchedules) {

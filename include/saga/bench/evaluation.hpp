@@ -39,6 +39,7 @@ struct EpisodeRecord {
   double sim_time_s = 0, wall_s = 0;
   int plans = 0;
   int measured_starts = 0;  // plans started from the odometry (episode.plan_from)
+  int dropped_frames = 0;   // frames that never reached the planner (sensors' latency part)
   std::vector<Vec3> path;  // sampled at 5 Hz, for the figures
 };
 

@@ -8,6 +8,7 @@
 // start_state() picks from the reference, reference(t), and the odometry. Per control tick:
 // command(t, ...). When a plan fails the
 // vehicle keeps the current trajectory, and holds its end point at rest once that runs out.
+#include <deque>
 #include <optional>
 #include <string>
 
@@ -86,16 +87,21 @@ class Pilot {
   // Hovers at `start` with heading `yaw_rad` until the first plan. Calls planner.reset(): a new flight.
   Pilot(Planner& planner, const YawConfig& yaw, const Vec3& start, double yaw_rad);
 
-  // The reference at `t`: the current trajectory, or the hover point before the first plan (yaw
-  // is the current one).
+  // The reference at `t`: the current trajectory (or a later plan whose commands have arrived by
+  // `t`), or the hover point before the first plan (yaw is the current one).
   TrackingCommand reference(double t) const;
+  // The newest plan's reference at `t`, its commands arrived or not: what the planning side knows
+  // it asked for, where the next plan starts from (the same as reference(t) without a delay).
+  TrackingCommand latest(double t) const;
 
   // Plans on a depth frame from `from` (world) with the vehicle's attitude `R_wb` towards
   // `goal` (world), at time `t`; `world` is the simulator's, for the privileged planners only
   // (null on a vehicle). An ok plan is flown from `t`. nullopt when the goal is at the vehicle
-  // (nothing to plan). Throws what the planner throws for invalid input.
+  // (nothing to plan). `command_delay_s` > 0: the plan's commands reach the vehicle that long
+  // later (a link's latency): until then the current trajectory is flown, then the new one from
+  // where it is by then. Throws what the planner throws for invalid input.
   std::optional<PlanResult> replan(double t, const world::DepthImage& depth, const VehicleState& from, const Mat3& R_wb,
-                                   const Vec3& goal, const world::World* world = nullptr);
+                                   const Vec3& goal, const world::World* world = nullptr, double command_delay_s = 0.0);
 
   // The command at `t`: the reference, with the yaw stepped `dt` towards its target from the
   // vehicle at `position` towards `goal` (world).
@@ -109,6 +115,12 @@ class Pilot {
   YawController yaw_;                         // where the vehicle looks
   TrackingCommand hold_;                      // before the first plan: hover here
   std::optional<FlownTrajectory> trajectory_;  // the trajectory being flown
+  struct Pending {
+    double arrives_s;            // its commands reach the vehicle
+    FlownTrajectory trajectory;
+    double look_yaw_rad;
+  };
+  std::deque<Pending> pending_;  // plans made but not yet arrived, oldest first
 };
 
 }  // namespace saga::plan

@@ -16,6 +16,7 @@
 #include "saga/plan/yaw_policy.hpp"
 #include "saga/sim/metrics.hpp"
 #include "saga/sim/quadrotor.hpp"
+#include "saga/sim/sensors.hpp"
 #include "saga/sim/vehicle.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/geometric_world.hpp"
@@ -48,9 +49,18 @@ struct EpisodeConfig {
   // measures; keys odometry_rate_hz, odometry_position_sigma_m, odometry_velocity_sigma_mps,
   // odometry_position_bias_walk_m, odometry_velocity_bias_walk_mps, odometry_delay_s), and the
   // camera's noise model on the depth frames; all seeded by noise_seed.
+  // odometry_feeds_controller: the SO3 controller flies on it, as a vehicle's does). The `sensors`
+  // section's parts (saga/sim/sensors.hpp) override these: its vio part is the odometry, its depth
+  // part turns camera.stereo on, its latency part delays the frames and the commands.
   OdometryConfig odometry;
   bool depth_noise = false;
+  bool stereo_depth = false;         // camera.stereo on every frame (the sensors' depth part)
+  LatencyConfig latency;             // the sensors' latency part (off unless it is on)
   std::uint64_t noise_seed = 0;
+  // A push (keys gust_at_s, gust_velocity_mps): at the first control tick from gust_at_s (< 0:
+  // none) the vehicle's velocity changes by gust_velocity_mps (world), the SO3 vehicle only.
+  double gust_at_s = -1.0;
+  Vec3 gust_velocity_mps = Vec3::Zero();
 
   void validate() const;  // throws saga::Error naming the key (as episode.KEY) and its range
 };
@@ -63,6 +73,7 @@ struct EpisodeResult {
   int plans = 0;
   int failed_plans = 0;
   int measured_starts = 0;        // plans started from the odometry (plan_from odometry or reanchor)
+  int dropped_frames = 0;         // frames that never reached the planner (the latency part)
   std::string error;              // the planner's message, for kPlannerError
   std::vector<TracePoint> trace;  // at the control rate
   FlightMetrics metrics;

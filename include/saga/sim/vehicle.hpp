@@ -3,7 +3,7 @@
 // vehicle that follows the reference exactly (differentially flat attitude), with odometry at its
 // own rate with the errors of a visual-inertial estimator: white noise, a slowly drifting bias and
 // a delay. What a real vehicle's controller and state estimator are to saga::plan::Pilot (the
-// controller here flies on the true state; only the odometry the planner reads has the errors).
+// controller flies on the true state unless OdometryConfig::controller_on_estimate).
 #include <deque>
 #include <functional>
 #include <string>
@@ -23,6 +23,9 @@ struct OdometryConfig {
   double position_bias_walk_m = 0.0;   // the bias's random walk, per axis: its sigma grows by this per sqrt(s)
   double velocity_bias_walk_mps = 0.0;
   double delay_s = 0.0;                // a sample says where the vehicle was this long before it is read
+  bool controller_on_estimate = false; // the SO3 controller flies on these samples (a vehicle's), not the
+                                       // true state (attitude and rates stay true: the IMU's); the
+                                       // ideal vehicle follows its reference in truth either way
 
   void validate(const std::string& prefix = "episode.odometry_") const;  // names prefix + KEY
 };
@@ -46,6 +49,10 @@ class SimulatedVehicle {
   // `collision_m` of an obstacle of `world` (checked at every substep, where the flight stops).
   bool advance(const std::function<TrackingCommand(double)>& reference, double t, double dt, double yaw_rad,
                const world::World& world, double collision_m);
+
+  // A push: the velocity changes by `dv` (world) at once, as a gust or a knock would. Throws for
+  // the ideal vehicle, which follows its reference exactly.
+  void push(const Vec3& dv);
 
  private:
   void sample_odometry(double t, const Vec3& p, const Vec3& v, const Vec3& a);
