@@ -293,6 +293,12 @@ arrival:                 # the terminal phase of every planner (saga/plan/arriva
   duration_step_s: 0.05  # the shortest feasible duration on this grid, at the flight's limits
   max_duration_s: 20.0
 
+depth_filter:            # not the paper's: a speckle filter on every frame before any planner (saga/plan/depth_filter.hpp)
+  enabled: false         # a return is kept with at least min_support of its 8 neighbours on its surface
+  min_support: 2
+  tolerance: 0.3         # |z_n - z| <= tolerance z
+  median_radius: 2       # then each return the median of its surface in a (2r + 1)^2 window (px); 0 = none
+
 check:                   # not the paper's: choose the best-scored candidate the depth frame shows clear
   enabled: false         # (saga/plan/depth_check.hpp); false: the paper's argmin. saga eval NAME+check and
                          # saga demo --check fly through it whatever this says

@@ -95,6 +95,7 @@ target_link_libraries(saga_mapping PUBLIC saga_world)
 # classical baselines build without it; the learned planners live in saga::learned.
 saga_module(plan
   plan/arrival_planner.cpp
+  plan/depth_filter.cpp
   plan/classical_planner.cpp
   plan/depth_check.cpp
   plan/depth_frame.cpp

@@ -372,6 +372,23 @@ TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mps) {
   EXPECT_LE(yaw_excess(c), 0.02) << "the yaw turned faster than its rate limit";
 }
 
+// The same flight with the sim node's odometry a visual-inertial estimator's (sensors.profile=vio:
+// noise, a drifting bias, 10 ms late, the vehicle's controller flying on it), the planner node
+// from its default start policy (reanchor): what the node's default was validated with.
+TEST(SagaNode, ClosedLoopOverRosWithVioOdometryReachesTheGoal) {
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> sim_status(nh, "/vio/sim_status");
+  auto sim = node(SAGA_ROS_SIM_NODE, "/vio", "sim", {"_seed:=7", "_max_speed:=2", "_set:=sensors.profile=vio"});
+  auto planner = node(SAGA_ROS_NODE, "/vio", "saga", {"_max_speed:=2"});
+  const bool ended = wait_for([&] {
+    for (const auto& m : sim_status.all())
+      if (m.data != "flying") return true;
+    return false;
+  }, 120);
+  ASSERT_TRUE(ended) << "the flight did not end within 120 s (" << kWork << "/vio_*.log)";
+  EXPECT_EQ(sim_status.all().back().data, "success") << kWork << "/vio_sim.log";
+}
+
 // Failsafes: a camera that stops makes the node brake within 0.3 s of its last frame; images of
 // the wrong size or encoding and NaN odometry are refused by name, and the node keeps running.
 TEST(SagaNode, FailsafesBrakeOnStaleDepthAndRefuseBadInput) {

@@ -30,7 +30,7 @@ const std::vector<std::string>& known_sections() {
   static const std::vector<std::string> names = {
       "lattice", "limits", "camera", "pillars", "forest", "rings", "walls",     "esdf",
       "model",   "cost",   "augment", "dataset", "bank", "train", "closed_loop", "episode", "arrival", "check",
-      "quadrotor", "controller", "map", "ego", "fast", "sensors"};
+      "quadrotor", "controller", "map", "ego", "fast", "sensors", "depth_filter"};
   return names;
 }
 

@@ -23,6 +23,7 @@ FlightStackConfig read_flight_stack_config(const Config& config, const std::stri
   c.camera = world::read_camera(config);
   c.check = read_check_options(config);
   c.arrival = read_arrival_options(config);
+  c.depth_filter = read_depth_filter_options(config);
   c.ego = read_ego_options(config);
   c.fast = read_fast_options(config);
   c.map = mapping::read_occupancy_config(config);
@@ -70,6 +71,7 @@ std::unique_ptr<Planner> wrap_flight_stack(std::unique_ptr<Planner> base, bool c
   const MotionLimits limits = SpeedScale::of(c.limits, speed_mps).limits;
   if (check || c.check.enabled) base = std::make_unique<CheckedPlanner>(std::move(base), c.check, c.camera, limits);
   if (c.arrival.enabled) base = std::make_unique<ArrivalPlanner>(std::move(base), c.arrival, limits, c.camera);
+  if (c.depth_filter.enabled) base = std::make_unique<DepthFilterPlanner>(std::move(base), c.depth_filter);
   return base;
 }
 

@@ -11,6 +11,7 @@
 #include "saga/core/decode.hpp"
 #include "saga/core/trajectory_cost.hpp"
 #include "saga/plan/arrival_planner.hpp"
+#include "saga/plan/depth_filter.hpp"
 #include "saga/plan/depth_check.hpp"
 #include "saga/plan/ego_optimizer.hpp"
 #include "saga/plan/fast_optimizer.hpp"
@@ -28,6 +29,7 @@ struct FlightStackConfig {
   world::CameraConfig camera;         // the camera of the depth frames
   CheckOptions check;                 // section check (check.enabled: a plain name flies it too)
   ArrivalOptions arrival;             // section arrival
+  DepthFilterOptions depth_filter;    // section depth_filter (every planner plans on the filtered frame)
   EgoOptions ego;                     // section ego (max_vel_mps: the flight's speed replaces it)
   FastOptions fast;                   // section fast (the same)
   mapping::OccupancyConfig map;       // section map: the classical planners' local map
@@ -57,7 +59,8 @@ struct PlannerSpec {
 
 // `base` with the wrappers of a flight at `speed_mps` (0 = the training speed of config.limits):
 // the depth check when `check` or config.check.enabled, then the arrival stop unless
-// config.arrival is disabled. Both keep to config.limits scaled to the speed.
+// config.arrival is disabled (both keep to config.limits scaled to the speed), and outermost the
+// speckle filter when config.depth_filter is enabled.
 std::unique_ptr<Planner> wrap_flight_stack(std::unique_ptr<Planner> base, bool check, const FlightStackConfig& config,
                                            double speed_mps);
 
