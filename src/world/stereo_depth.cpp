@@ -14,9 +14,12 @@ namespace {
 // Neighbours whose depths differ by more than this fraction are on two surfaces (an edge), not one.
 constexpr double kSameSurface = 0.3;
 
-Vec3 back_project(const CameraIntrinsics& k, int u, int v, double z) {
-  return z * Vec3((u + 0.5 - k.cx()) / k.fx(), (v + 0.5 - k.cy()) / k.fy(), 1.0);
-}
+// The camera's constants, computed once an image (fx() takes a tangent).
+struct Pinhole {
+  double fx, cx, cy;
+  explicit Pinhole(const CameraIntrinsics& k) : fx(k.fx()), cx(k.cx()), cy(k.cy()) {}
+  Vec3 back_project(int u, int v, double z) const { return z * Vec3((u + 0.5 - cx) / fx, (v + 0.5 - cy) / fx, 1.0); }
+};
 
 }  // namespace
 
@@ -59,6 +62,7 @@ std::vector<bool> stereo_shadow(const DepthImage& img, double fx, double baselin
 std::vector<bool> grazing_pixels(const DepthImage& img, const CameraIntrinsics& k, double limit_deg) {
   std::vector<bool> grazing(img.depth.size(), false);
   const double cos_limit = std::cos(deg2rad(limit_deg));
+  const Pinhole pin(k);
   const auto same_surface = [&img](int u, int v, double z) {
     if (u < 0 || v < 0 || u >= img.width || v >= img.height) return false;
     const float n = img.at(u, v);
@@ -71,9 +75,9 @@ std::vector<bool> grazing_pixels(const DepthImage& img, const CameraIntrinsics& 
       if (!same_surface(u - 1, v, z) || !same_surface(u + 1, v, z) || !same_surface(u, v - 1, z) ||
           !same_surface(u, v + 1, z))
         continue;
-      const Vec3 du = back_project(k, u + 1, v, img.at(u + 1, v)) - back_project(k, u - 1, v, img.at(u - 1, v));
-      const Vec3 dv = back_project(k, u, v + 1, img.at(u, v + 1)) - back_project(k, u, v - 1, img.at(u, v - 1));
-      const Vec3 normal = du.cross(dv), ray = back_project(k, u, v, z);
+      const Vec3 du = pin.back_project(u + 1, v, img.at(u + 1, v)) - pin.back_project(u - 1, v, img.at(u - 1, v));
+      const Vec3 dv = pin.back_project(u, v + 1, img.at(u, v + 1)) - pin.back_project(u, v - 1, img.at(u, v - 1));
+      const Vec3 normal = du.cross(dv), ray = pin.back_project(u, v, z);
       const double denom = normal.norm() * ray.norm();
       if (denom > 0 && std::abs(normal.dot(ray)) < cos_limit * denom) grazing[static_cast<size_t>(v) * img.width + u] = true;
     }
@@ -85,7 +89,8 @@ void apply_stereo_errors(const StereoDepthConfig& c, const CameraIntrinsics& k, 
   k.validate();
   if (img.width != k.width || img.height != k.height || img.depth.size() != static_cast<size_t>(k.width) * k.height)
     throw error("stereo depth: the image is ", img.width, " x ", img.height, ", the camera's ", k.width, " x ", k.height);
-  const std::vector<bool> shadow = c.shadow ? stereo_shadow(img, k.fx(), c.baseline_m) : std::vector<bool>();
+  const double fx = k.fx();
+  const std::vector<bool> shadow = c.shadow ? stereo_shadow(img, fx, c.baseline_m) : std::vector<bool>();
   const std::vector<bool> grazing = grazing_pixels(img, k, c.grazing_limit_deg);
   for (size_t i = 0; i < img.depth.size(); ++i) {
     float& d = img.depth[i];
@@ -104,7 +109,7 @@ void apply_stereo_errors(const StereoDepthConfig& c, const CameraIntrinsics& k, 
       continue;
     }
     double measured = u_near < c.false_near_probability ? c.min_range_m + u_depth * (z - c.min_range_m)
-                                                         : z + noise * stereo_depth_sigma(c, k.fx(), z);
+                                                         : z + noise * stereo_depth_sigma(c, fx, z);
     if (c.quantum_m > 0) measured = std::round(measured / c.quantum_m) * c.quantum_m;
     d = (measured >= c.min_range_m && measured <= c.cutoff_m) ? static_cast<float>(measured) : DepthImage::kNoHit;
   }
