@@ -354,19 +354,29 @@ TEST(SagaNode, YawTurnsTowardsAGoalBehindNoFasterThanItsLimit) {
 }
 
 // The sim node and the planner node fly pillar map 7 at 2 m/s through topics to the goal.
-TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mps) {
+// Flies the two nodes in namespace `ns` on pillar map 7 at 2 m/s (the sim node given `sim_extra`)
+// until the simulator says how it ended, or 120 s; returns that ("" when it did not end).
+std::string fly_map7(const std::string& ns, const std::vector<std::string>& sim_extra) {
   ros::NodeHandle nh;
-  Inbox<std_msgs::String> sim_status(nh, "/loop/sim_status");
-  Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/loop/position_cmd");
-  auto sim = node(SAGA_ROS_SIM_NODE, "/loop", "sim", {"_seed:=7", "_max_speed:=2"});
-  auto planner = node(SAGA_ROS_NODE, "/loop", "saga", {"_max_speed:=2"});
-  const bool ended = wait_for([&] {
+  Inbox<std_msgs::String> sim_status(nh, ns + "/sim_status");
+  std::vector<std::string> params{"_seed:=7", "_max_speed:=2"};
+  params.insert(params.end(), sim_extra.begin(), sim_extra.end());
+  auto sim = node(SAGA_ROS_SIM_NODE, ns, "sim", params);
+  auto planner = node(SAGA_ROS_NODE, ns, "saga", {"_max_speed:=2"});
+  wait_for([&] {
     for (const auto& m : sim_status.all())
       if (m.data != "flying") return true;
     return false;
   }, 120);
-  ASSERT_TRUE(ended) << "the flight did not end within 120 s (" << kWork << "/loop_*.log)";
-  EXPECT_EQ(sim_status.all().back().data, "success") << kWork << "/loop_sim.log";
+  for (const auto& m : sim_status.all())
+    if (m.data != "flying") return sim_status.all().back().data;
+  return "";
+}
+
+TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mps) {
+  ros::NodeHandle nh;
+  Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/loop/position_cmd");
+  EXPECT_EQ(fly_map7("/loop", {}), "success") << "(" << kWork << "/loop_*.log)";
   const auto c = commands.all();
   EXPECT_GT(c.size(), 100u);
   EXPECT_LE(yaw_excess(c), 0.02) << "the yaw turned faster than its rate limit";
@@ -376,17 +386,7 @@ TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mps) {
 // noise, a drifting bias, 10 ms late, the vehicle's controller flying on it), the planner node
 // from its default start policy (reanchor): what the node's default was validated with.
 TEST(SagaNode, ClosedLoopOverRosWithVioOdometryReachesTheGoal) {
-  ros::NodeHandle nh;
-  Inbox<std_msgs::String> sim_status(nh, "/vio/sim_status");
-  auto sim = node(SAGA_ROS_SIM_NODE, "/vio", "sim", {"_seed:=7", "_max_speed:=2", "_set:=sensors.profile=vio"});
-  auto planner = node(SAGA_ROS_NODE, "/vio", "saga", {"_max_speed:=2"});
-  const bool ended = wait_for([&] {
-    for (const auto& m : sim_status.all())
-      if (m.data != "flying") return true;
-    return false;
-  }, 120);
-  ASSERT_TRUE(ended) << "the flight did not end within 120 s (" << kWork << "/vio_*.log)";
-  EXPECT_EQ(sim_status.all().back().data, "success") << kWork << "/vio_sim.log";
+  EXPECT_EQ(fly_map7("/vio", {"_set:=sensors.profile=vio"}), "success") << "(" << kWork << "/vio_*.log)";
 }
 
 // Failsafes: a camera that stops makes the node brake within 0.3 s of its last frame; images of

@@ -15,15 +15,10 @@
 namespace saga::sim {
 namespace {
 
+using testing::open_map;
+
 using testing::GoalPlanner;
 
-world::MapSpec open_map() {
-  world::MapSpec m;
-  m.bounds = {Vec3(-40, -20, 0), Vec3(40, 20, 6)};
-  m.start = Vec3(-35, 0, 1.5);
-  m.goal = Vec3(35, 0, 1.5);
-  return m;
-}
 
 TEST(Episode, ReachesTheGoalOnAnEmptyMap) {
   const world::GeometricWorld w(open_map());

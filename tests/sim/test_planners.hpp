@@ -4,8 +4,26 @@
 
 #include "saga/core/quintic.hpp"
 #include "saga/plan/planner.hpp"
+#include "saga/world/geometric_world.hpp"
 
 namespace saga::sim::testing {
+
+// The 80 x 40 x 6 m region with nothing in it, a flight along x from (-35, 0) to (35, 0) at 1.5 m.
+inline world::MapSpec open_map() {
+  world::MapSpec m;
+  m.bounds = {Vec3(-40, -20, 0), Vec3(40, 20, 6)};
+  m.start = Vec3(-35, 0, 1.5);
+  m.goal = Vec3(35, 0, 1.5);
+  return m;
+}
+
+// A world with no obstacles and no ground, 200 m wide and 20 m high around the origin.
+inline world::GeometricWorld open_world() {
+  world::MapSpec m;
+  m.bounds = {Vec3(-100, -100, 0), Vec3(100, 100, 20)};
+  m.ground = false;
+  return world::GeometricWorld(m);
+}
 
 // Test planners: one heads for the goal at a given speed (from the state it is given); a
 // scripted one flies a fixed body-frame direction at constant speed, whatever the state.

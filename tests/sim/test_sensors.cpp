@@ -15,6 +15,9 @@
 namespace saga::sim {
 namespace {
 
+using testing::open_map;
+using testing::open_world;
+
 Config with(std::initializer_list<const char*> sets) {
   Config c;
   for (const char* s : sets) c.set(s);
@@ -147,12 +150,6 @@ TEST(LatencyModel, DelaysAndDropsDrawnAsTheirClosedForms) {
   EXPECT_LE(hi, 0.022 + 0.060 + 1e-12);
 }
 
-world::GeometricWorld open_world() {
-  world::MapSpec m;
-  m.bounds = {Vec3(-100, -100, 0), Vec3(100, 100, 20)};
-  m.ground = false;
-  return world::GeometricWorld(m);
-}
 
 TEST(VehicleOnEstimate, TheControllerHoldsTheEstimateOnTheReferenceAndTheTruthDriftsByTheBias) {
   // Hovering 20 s at (0, 0, 3) with a drifting position estimate: flying on the truth, the vehicle
@@ -194,13 +191,6 @@ TEST(VehicleOnEstimate, APushChangesTheVelocityAtOnce) {
             std::string::npos);
 }
 
-world::MapSpec open_map() {
-  world::MapSpec m;
-  m.bounds = {Vec3(-40, -20, 0), Vec3(40, 20, 6)};
-  m.start = Vec3(-35, 0, 1.5);
-  m.goal = Vec3(35, 0, 1.5);
-  return m;
-}
 
 TEST(EpisodeSensing, LateFramesAreFewerAndLaterAndTheFlightStillArrives) {
   const world::GeometricWorld w(open_map());

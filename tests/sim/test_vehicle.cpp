@@ -8,16 +8,13 @@
 #include "saga/sim/vehicle.hpp"
 #include "saga/world/geometric_world.hpp"
 #include "support/error_message.hpp"
+#include "test_planners.hpp"
 
 namespace saga::sim {
 namespace {
 
-world::GeometricWorld open_world() {
-  world::MapSpec m;
-  m.bounds = {Vec3(-100, -100, 0), Vec3(100, 100, 20)};
-  m.ground = false;
-  return world::GeometricWorld(m);
-}
+using testing::open_world;
+
 
 // The reference: 2 m/s along x from the origin at 3 m.
 TrackingCommand cruise(double t) {
