@@ -101,6 +101,20 @@ std::optional<PlanResult> Pilot::replan(double t, const world::DepthImage& depth
   if (!(req.goal_body.norm() > 1e-3)) return std::nullopt;
   PlanResult r = planner_.plan(req);
   if (r.status == PlanStatus::kOk) {
+    // A trajectory that is not finite would fly the vehicle into NaN: the planner failed.
+    const Trajectory& best = r.best().trajectory;
+    const double T = best.duration();
+    bool finite = std::isfinite(T);
+    for (const double f : {0.0, 0.25, 0.5, 0.75, 1.0})
+      if (finite)
+        finite = best.position(f * T).allFinite() && best.velocity(f * T).allFinite() &&
+                 best.acceleration(f * T).allFinite();
+    if (!finite) {
+      r.status = PlanStatus::kPlannerError;
+      r.error = planner_.name() + " returned a trajectory that is not finite (NaN or inf)";
+    }
+  }
+  if (r.status == PlanStatus::kOk) {
     const FlownTrajectory flown{r.best().trajectory, R_wb, from.position, t};
     if (command_delay_s > 0.0) {
       pending_.push_back({t + command_delay_s, flown, r.look_yaw_rad});

@@ -211,7 +211,17 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
       vehicle.push(cfg.gust_velocity_mps);
       pushed = true;
     }
-    if (vehicle.advance(reference, t, dt, pilot.yaw(), world, cfg.collision_distance_m)) {
+    const bool collided = vehicle.advance(reference, t, dt, pilot.yaw(), world, cfg.collision_distance_m);
+    if (!vehicle.position().allFinite() || !vehicle.velocity().allFinite()) {
+      // The simulation cannot go on (the model integrated a command it could not fly into NaN):
+      // the flight ends here as failed, with what happened, and the others of a run go on.
+      result.outcome = EpisodeOutcome::kPlannerError;
+      result.error = "the simulated vehicle's state became non-finite at t = " + std::to_string(t + dt) +
+                     " s after the command (" + std::to_string(cmd.position.x()) + ", " +
+                     std::to_string(cmd.position.y()) + ", " + std::to_string(cmd.position.z()) + ")";
+      break;
+    }
+    if (collided) {
       TracePoint last = result.trace.back();
       last.t = t + dt;
       last.position = vehicle.position();

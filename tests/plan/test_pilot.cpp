@@ -125,7 +125,7 @@ class StepPlanner final : public Planner {
     }
     State start, end;
     start.velocity = r.velocity_body;
-    end.position = Vec3(2, 0, 0);
+    end.position = Vec3(nan_end ? 1e308 : 2.0, 0, 0);  // 1e308: its polynomial overflows to inf
     Candidate c;
     c.trajectory = Quintic(start, end, 1.0);
     res.candidates.push_back(c);
@@ -137,6 +137,7 @@ class StepPlanner final : public Planner {
   void reset() override { ++resets; }
   int plans = 0, resets = 0;
   bool fail = false;
+  bool nan_end = false;  // an ok plan whose trajectory is not finite
   double look = std::nan("");
   PlanRequest last;
 };
@@ -161,6 +162,15 @@ TEST(Pilot, HoversUntilThePlanFliesItAndKeepsItWhenAPlanFails) {
   planner.fail = true;
   pilot.replan(1.5, depth, VehicleState{Vec3(1, 3, 3)}, R, Vec3(1, 12, 3));
   EXPECT_LT((pilot.reference(2.0).position - Vec3(1, 4, 3)).norm(), 1e-12);
+  // An ok plan whose trajectory is not finite is the planner's error, and is not flown.
+  planner.fail = false;
+  planner.nan_end = true;
+  const auto bad = pilot.replan(1.6, depth, VehicleState{Vec3(1, 3, 3)}, R, Vec3(1, 12, 3));
+  ASSERT_TRUE(bad.has_value());
+  EXPECT_EQ(bad->status, PlanStatus::kPlannerError);
+  EXPECT_EQ(bad->error, "step returned a trajectory that is not finite (NaN or inf)");
+  EXPECT_LT((pilot.reference(2.0).position - Vec3(1, 4, 3)).norm(), 1e-12);
+  planner.nan_end = false;
   // The goal at the vehicle: nothing to plan.
   const int before = planner.plans;
   EXPECT_FALSE(pilot.replan(2.0, depth, VehicleState{Vec3(1, 12, 3)}, R, Vec3(1, 12, 3)).has_value());
