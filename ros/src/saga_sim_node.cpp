@@ -25,6 +25,7 @@
 #include <std_msgs/String.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -161,8 +162,10 @@ class SimNode {
       next_frame_s_ += 1.0 / episode_.camera_rate_hz;
       // Exposed now; published once its delay has passed (the sensors' latency part), or never.
       world::DepthImage d = camera_->render(*world_, pose_of(p, R), sensed_depth_ ? &depth_rng_ : nullptr);
-      if (const std::optional<double> delay = episode_.latency.frame_delay(latency_rng_))
-        frames_.push_back({t + *delay, std::move(d)});
+      if (const std::optional<double> delay = episode_.latency.frame_delay(latency_rng_)) {
+        last_ready_s_ = std::max(last_ready_s_, t + *delay);  // in order: one held up holds up the next
+        frames_.push_back({last_ready_s_, std::move(d)});
+      }
     }
     while (!frames_.empty() && frames_.front().ready_s <= t + 1e-9) {
       publish_depth(frames_.front().depth);
@@ -286,6 +289,7 @@ class SimNode {
     world::DepthImage depth;
   };
   std::deque<Frame> frames_;  // exposed, not yet published
+  double last_ready_s_ = 0.0;  // when the newest of them is published
   std::unique_ptr<world::GeometricWorld> world_;
   std::unique_ptr<sim::SimulatedVehicle> vehicle_;
   std::optional<TrackingCommand> command_;

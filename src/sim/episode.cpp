@@ -144,6 +144,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     world::DepthImage depth;
   };
   std::deque<Frame> frames;  // exposed, not yet planned on
+  double last_ready = 0.0;   // when the newest of them reaches the planner
   bool pushed = false;
   for (int k = 0;; ++k) {
     const double t = k * dt;
@@ -158,10 +159,13 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
     // it, it reaches the planner later (or never) and is planned on then.
     if (clock.due(t)) {
       depth = camera.render(world, pose_of(p_true, R_true), sensed_depth ? &depth_rng : nullptr);
-      if (const std::optional<double> delay = cfg.latency.frame_delay(latency_rng))
-        frames.push_back({t + *delay, std::move(depth)});
-      else
+      // Frames come through in order: one held up holds up the next (a serial pipeline).
+      if (const std::optional<double> delay = cfg.latency.frame_delay(latency_rng)) {
+        last_ready = std::max(last_ready, t + *delay);
+        frames.push_back({last_ready, std::move(depth)});
+      } else {
         ++result.dropped_frames;
+      }
     }
     // Plan on every frame that has reached the planner, at the time it arrived, from the state
     // cfg.start picks (the newest plan's reference or the odometry), in the body frame of now.

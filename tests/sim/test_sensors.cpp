@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 #include <string>
 
 #include "saga/core/config.hpp"
@@ -216,6 +217,16 @@ TEST(EpisodeSensing, LateFramesAreFewerAndLaterAndTheFlightStillArrives) {
   for (const TracePoint& tp : late.trace) planned_ticks += tp.planned;
   EXPECT_GT(planned_ticks, 0);
   EXPECT_LE(planned_ticks, late.plans);
+  // Every frame spiked by up to 60 ms: the frames still reach the planner in order (a plan never
+  // starts before the one it replaces), and the flight arrives.
+  c.latency.drop_probability = 0.0;
+  c.latency.spike_probability = 1.0;
+  std::vector<double> starts;
+  const EpisodeResult spiked = run_episode(w, p, c, world::CameraConfig{}, QuadrotorParams{}, ControllerGains{},
+                                           [&](double t, const plan::PlanResult&, const Vec3&, const Mat3&) { starts.push_back(t); });
+  EXPECT_EQ(spiked.outcome, EpisodeOutcome::kSuccess);
+  ASSERT_GT(starts.size(), 100u);
+  for (size_t i = 1; i < starts.size(); ++i) ASSERT_GE(starts[i], starts[i - 1]) << i;
 }
 
 TEST(EpisodeSensing, APushMovesTheVehicleOffItsReferenceAndReanchoringPlansFromIt) {
