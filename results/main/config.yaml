@@ -1,2 +1,2 @@
-# the configuration of: ./build/apps/saga/saga eval merge --out results/main A B C
+# the configuration of: build/apps/saga/saga eval merge --out /tmp/main-new runs/main-merged runs/main-barrier
 {}
