@@ -121,3 +121,7 @@ evaluation:
     success_rate: {2: 0.96, 4: 0.96}
     min_safety_m_successful: {2: 0.79, 4: 0.80}
   table: results/main/table.md
+  dense:  # --set pillars.density_per_m2=0.125, results/dense
+    paper_selection_success_rate: {2: 0.48, 3: 0.58, 4: 0.50}
+    with_check_success_rate: {2: 0.60, 3: 0.76, 4: 0.80}
+    table: results/dense/table.md
