@@ -1,4 +1,4 @@
-# the configuration of: build/apps/saga/saga eval merge --out /tmp/sens-real /tmp/real-complete --set episode.plan_from=reanchor --set depth_filter.enabled=true --set sensors.profile=real
+# the configuration of: runs/bin6/saga eval --planners saga,saga+check,ego-planner,fast-planner --speeds 2,3,4 --episodes 50 --seed 1000 --set episode.plan_from=reanchor --set depth_filter.enabled=true --set sensors.profile=real --out runs/sensing-real
 episode:
   plan_from: reanchor
 depth_filter:
