@@ -25,11 +25,9 @@
 #include <std_msgs/String.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <deque>
 #include <memory>
 #include <optional>
 
@@ -87,7 +85,7 @@ class SimNode {
     const Vec3 route = map.goal - map.start;
     const double yaw0 = std::atan2(route.y(), route.x());
     depth_rng_ = Rng(derive_seed(episode_.noise_seed, 1));
-    latency_rng_ = Rng(derive_seed(episode_.noise_seed, 3));
+    frames_ = std::make_unique<sim::FrameQueue>(episode_.latency, derive_seed(episode_.noise_seed, 3));
     vehicle_ = std::make_unique<sim::SimulatedVehicle>(
         ideal, sim::read_quadrotor_params(config), sim::read_controller_gains(config),
         episode_.odometry,
@@ -161,16 +159,9 @@ class SimNode {
     if (t >= next_frame_s_ && (drop_depth_after_s_ < 0 || t < drop_depth_after_s_)) {
       next_frame_s_ += 1.0 / episode_.camera_rate_hz;
       // Exposed now; published once its delay has passed (the sensors' latency part), or never.
-      world::DepthImage d = camera_->render(*world_, pose_of(p, R), sensed_depth_ ? &depth_rng_ : nullptr);
-      if (const std::optional<double> delay = episode_.latency.frame_delay(latency_rng_)) {
-        last_ready_s_ = std::max(last_ready_s_, t + *delay);  // in order: one held up holds up the next
-        frames_.push_back({last_ready_s_, std::move(d)});
-      }
+      frames_->expose(t, camera_->render(*world_, pose_of(p, R), sensed_depth_ ? &depth_rng_ : nullptr));
     }
-    while (!frames_.empty() && frames_.front().ready_s <= t + 1e-9) {
-      publish_depth(frames_.front().depth);
-      frames_.pop_front();
-    }
+    while (const auto f = frames_->arrived(t)) publish_depth(f->second);
     if (t >= next_odom_s_) {
       next_odom_s_ += 1.0 / episode_.odometry.rate_hz;
       publish_odom(R);
@@ -283,13 +274,8 @@ class SimNode {
   sim::EpisodeConfig episode_;
   std::unique_ptr<world::DepthCamera> camera_;
   bool sensed_depth_ = false;  // the camera's noise or stereo model on every frame
-  Rng depth_rng_{0}, latency_rng_{0};
-  struct Frame {
-    double ready_s;  // published then
-    world::DepthImage depth;
-  };
-  std::deque<Frame> frames_;  // exposed, not yet published
-  double last_ready_s_ = 0.0;  // when the newest of them is published
+  Rng depth_rng_{0};
+  std::unique_ptr<sim::FrameQueue> frames_;  // exposed, not yet published
   std::unique_ptr<world::GeometricWorld> world_;
   std::unique_ptr<sim::SimulatedVehicle> vehicle_;
   std::optional<TrackingCommand> command_;

@@ -74,6 +74,22 @@ Pilot::Pilot(Planner& planner, const YawConfig& yaw, const Vec3& start, double y
   planner_.reset();  // a new flight: nothing remembered from the last one
 }
 
+namespace {
+
+// Whether `traj` is finite at its start, end and three points between (a polynomial that
+// overflows does so towards its end).
+bool flyable(const Trajectory& traj) {
+  const double T = traj.duration();
+  if (!std::isfinite(T)) return false;
+  for (const double f : {0.0, 0.25, 0.5, 0.75, 1.0})
+    if (!traj.state(f * T).position.allFinite() || !traj.state(f * T).velocity.allFinite() ||
+        !traj.state(f * T).acceleration.allFinite())
+      return false;
+  return true;
+}
+
+}  // namespace
+
 TrackingCommand Pilot::latest(double t) const {
   return pending_.empty() ? reference(t) : pending_.back().trajectory.sample(t);
 }
@@ -100,19 +116,10 @@ std::optional<PlanResult> Pilot::replan(double t, const world::DepthImage& depth
   req.world = world;
   if (!(req.goal_body.norm() > 1e-3)) return std::nullopt;
   PlanResult r = planner_.plan(req);
-  if (r.status == PlanStatus::kOk) {
-    // A trajectory that is not finite would fly the vehicle into NaN: the planner failed.
-    const Trajectory& best = r.best().trajectory;
-    const double T = best.duration();
-    bool finite = std::isfinite(T);
-    for (const double f : {0.0, 0.25, 0.5, 0.75, 1.0})
-      if (finite)
-        finite = best.position(f * T).allFinite() && best.velocity(f * T).allFinite() &&
-                 best.acceleration(f * T).allFinite();
-    if (!finite) {
-      r.status = PlanStatus::kPlannerError;
-      r.error = planner_.name() + " returned a trajectory that is not finite (NaN or inf)";
-    }
+  // A trajectory that is not finite would fly the vehicle into NaN: the planner failed.
+  if (r.status == PlanStatus::kOk && !flyable(r.best().trajectory)) {
+    r.status = PlanStatus::kPlannerError;
+    r.error = planner_.name() + " returned a trajectory that is not finite (NaN or inf)";
   }
   if (r.status == PlanStatus::kOk) {
     const FlownTrajectory flown{r.best().trajectory, R_wb, from.position, t};

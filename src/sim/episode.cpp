@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <optional>
 
 #include "saga/core/error.hpp"
@@ -123,7 +122,8 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
   if (cfg.stereo_depth) cam_cfg.stereo.enabled = true;
   const world::DepthCamera camera(cam_cfg);
   Rng depth_rng(derive_seed(cfg.noise_seed, 1));
-  Rng latency_rng(derive_seed(cfg.noise_seed, 3));
+  FrameQueue frames(cfg.latency, derive_seed(cfg.noise_seed, 3));
+  const double command_delay = cfg.latency.enabled ? cfg.latency.command_delay_s : 0.0;
   const bool sensed_depth = cam_cfg.noise.enabled || cam_cfg.stereo.enabled;  // else the exact image
   const Vec3 route = map.goal - map.start;
   const double yaw0 = std::atan2(route.y(), route.x());
@@ -138,13 +138,6 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
 
   EpisodeResult result;
   result.outcome = EpisodeOutcome::kTimeout;
-  world::DepthImage depth;
-  struct Frame {
-    double ready_s;  // it reaches the planner
-    world::DepthImage depth;
-  };
-  std::deque<Frame> frames;  // exposed, not yet planned on
-  double last_ready = 0.0;   // when the newest of them reaches the planner
   bool pushed = false;
   for (int k = 0;; ++k) {
     const double t = k * dt;
@@ -157,26 +150,17 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
 
     // A depth frame, exposed now at the true pose. Without latency it is planned on at once; with
     // it, it reaches the planner later (or never) and is planned on then.
-    if (clock.due(t)) {
-      depth = camera.render(world, pose_of(p_true, R_true), sensed_depth ? &depth_rng : nullptr);
-      // Frames come through in order: one held up holds up the next (a serial pipeline).
-      if (const std::optional<double> delay = cfg.latency.frame_delay(latency_rng)) {
-        last_ready = std::max(last_ready, t + *delay);
-        frames.push_back({last_ready, std::move(depth)});
-      } else {
-        ++result.dropped_frames;
-      }
-    }
+    if (clock.due(t) &&
+        !frames.expose(t, camera.render(world, pose_of(p_true, R_true), sensed_depth ? &depth_rng : nullptr)))
+      ++result.dropped_frames;
     // Plan on every frame that has reached the planner, at the time it arrived, from the state
     // cfg.start picks (the newest plan's reference or the odometry), in the body frame of now.
-    while (!frames.empty() && frames.front().ready_s <= t + 1e-9) {
-      const Frame f = std::move(frames.front());
-      frames.pop_front();
-      const plan::StartState start = plan::start_state(cfg.start, pilot.latest(f.ready_s), vehicle.odometry());
+    while (const auto f = frames.arrived(t)) {
+      const auto& [ready_s, depth] = *f;
+      const plan::StartState start = plan::start_state(cfg.start, pilot.latest(ready_s), vehicle.odometry());
       const plan::VehicleState& from = start.state;
-      const double command_delay = cfg.latency.enabled ? cfg.latency.command_delay_s : 0.0;
       if (const std::optional<plan::PlanResult> r =
-              pilot.replan(f.ready_s, f.depth, from, R_true, map.goal, &world, command_delay)) {
+              pilot.replan(ready_s, depth, from, R_true, map.goal, &world, command_delay)) {
         ++result.plans;
         result.measured_starts += start.measured;
         if (r->status == plan::PlanStatus::kOk) {
@@ -184,7 +168,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
           tp.source = r->best().source;
           tp.chosen_anchor = r->best().anchor;
           tp.planning_latency_ms = r->latency_ms;
-          if (observer) observer(f.ready_s, *r, from.position, R_true);
+          if (observer) observer(ready_s, *r, from.position, R_true);
         } else {
           ++result.failed_plans;
           if (r->status == plan::PlanStatus::kPlannerError) {

@@ -21,8 +21,6 @@ bool part(const std::string& value, bool from_profile, const std::string& key) {
 
 }  // namespace
 
-const char* const* sensor_profiles() { return kProfiles; }
-
 void LatencyConfig::validate(const std::string& prefix) const {
   require_in_range(prefix, "exposure_to_plan_s", exposure_to_plan_s, 0.0, 1.0, " s");
   require_in_range(prefix, "exposure_sigma_s", exposure_sigma_s, 0.0, 1.0, " s");
@@ -41,6 +39,21 @@ std::optional<double> LatencyConfig::frame_delay(Rng& rng) const {
   double d = std::max(exposure_min_s, rng.normal(exposure_to_plan_s, exposure_sigma_s)) + transfer_s;
   if (rng.uniform() < spike_probability) d += rng.uniform(spike_min_s, spike_max_s);
   return d;
+}
+
+bool FrameQueue::expose(double t, world::DepthImage frame) {
+  const std::optional<double> delay = latency_.frame_delay(rng_);
+  if (!delay) return false;
+  last_ready_s_ = std::max(last_ready_s_, t + *delay);
+  frames_.emplace_back(last_ready_s_, std::move(frame));
+  return true;
+}
+
+std::optional<std::pair<double, world::DepthImage>> FrameQueue::arrived(double t) {
+  if (frames_.empty() || frames_.front().first > t + 1e-9) return std::nullopt;
+  std::pair<double, world::DepthImage> f = std::move(frames_.front());
+  frames_.pop_front();
+  return f;
 }
 
 SensorsConfig read_sensors(const Config& config) {

@@ -28,8 +28,7 @@ AugmentConfig read_augment_config(const Config& config) {
       .field("goal_pull_min_m", c.goal_pull_min_m)
       .field("stereo_share", c.stereo_share)
       .finish();
-  if (!(c.stereo_share >= 0.0 && c.stereo_share <= 1.0))
-    throw error(config.source(), ": augment.stereo_share must be in [0, 1], got ", c.stereo_share);
+  require_in_range(config.source() + ": augment.", "stereo_share", c.stereo_share, 0.0, 1.0);
   const world::CameraConfig camera = world::read_camera(config);
   c.stereo = camera.stereo;
   c.stereo.enabled = c.stereo_share > 0.0;

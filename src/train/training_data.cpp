@@ -124,8 +124,9 @@ class BankData final : public TrainingData {
         }
       }
       Sample s = group->data->sample(group->order[static_cast<size_t>((local * tc.batch_size + k) % n)]);
-      Rng rng(bank_.sample_seed(epoch, step, k));
-      sense_depth(s.depth, width(), height(), aug, bank_.sample_seed(epoch, step, k));
+      const std::uint64_t seed = bank_.sample_seed(epoch, step, k);
+      Rng rng(seed);
+      sense_depth(s.depth, width(), height(), aug, seed);
       fill_slot(b, k, s.depth.data(), s.pose, draw_motion(rng, s.pose, mc.limits, aug), s.map, mc);
     }
     return b;

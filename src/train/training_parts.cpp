@@ -6,8 +6,6 @@
 #include <unistd.h>
 #endif
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -64,9 +62,10 @@ Batch make_batch(const Dataset& ds, const std::vector<std::int64_t>& order, std:
   for (int k = 0; k < count; ++k) {
     const std::int64_t idx = order[static_cast<size_t>(first + k)];
     Sample s = ds.sample(idx);
-    Rng rng(derive_seed(aug_seed, static_cast<std::uint64_t>(idx)));
+    const std::uint64_t seed = derive_seed(aug_seed, static_cast<std::uint64_t>(idx));
+    Rng rng(seed);
     const MotionSample m = draw_motion(rng, s.pose, mc.limits, aug);
-    if (sensed_depth) sense_depth(s.depth, ds.width(), ds.height(), aug, derive_seed(aug_seed, static_cast<std::uint64_t>(idx)));
+    if (sensed_depth) sense_depth(s.depth, ds.width(), ds.height(), aug, seed);
     fill_slot(b, k, s.depth.data(), s.pose, m, s.map, mc);
   }
   return b;
@@ -203,90 +202,6 @@ Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vecto
     b.esdf = bank;
     return b;
   }, mc, w);
-}
-
-namespace {
-template <class T>
-void put(YAML::Emitter& e, const char* key, const T& value) {
-  e << YAML::Key << key << YAML::Value << value;
-}
-}  // namespace
-
-std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const TrainConfig& t, const std::string& data,
-                           const ClosedLoopConfig& loop) {
-  YAML::Emitter e;
-  e.SetDoublePrecision(17);
-  e << YAML::BeginMap << YAML::Key << "cost" << YAML::Value << YAML::BeginMap;
-  put(e, "smoothness", w.smoothness);
-  put(e, "acceleration", w.acceleration);
-  put(e, "safety", w.safety);
-  put(e, "goal", w.goal);
-  put(e, "goal_lateral", w.goal_lateral);
-  put(e, "safety_d0_m", w.safety_d0_m);
-  put(e, "safety_sigma_m", w.safety_sigma_m);
-  put(e, "ceiling_m", w.ceiling_m);
-  put(e, "safety_samples", w.safety_samples);
-  if (w.barrier > 0.0) {  // only when on: the objective of every earlier checkpoint stays the same text
-    put(e, "barrier", w.barrier);
-    put(e, "barrier_m", w.barrier_m);
-  }
-  put(e, "traj", w.traj);
-  put(e, "score", w.score);
-  if (w.score_ranking > 0.0) {  // only when on, as the barrier
-    put(e, "score_ranking", w.score_ranking);
-    put(e, "ranking_temperature", w.ranking_temperature);
-  }
-  if (w.score_objective != "regression") {  // only when not the paper's, as the barrier
-    put(e, "score_objective", w.score_objective);
-    put(e, "score_collision_m", w.score_collision_m);
-  }
-  e << YAML::EndMap << YAML::Key << "augment" << YAML::Value << YAML::BeginMap;
-  put(e, "vx_offset", g.vx_offset);
-  put(e, "vx_lognormal_mu", g.vx_lognormal_mu);
-  put(e, "vx_lognormal_sigma", g.vx_lognormal_sigma);
-  put(e, "vy_sigma", g.vy_sigma);
-  put(e, "vz_sigma", g.vz_sigma);
-  put(e, "a_sigma_xy", g.a_sigma_xy);
-  put(e, "a_sigma_z", g.a_sigma_z);
-  put(e, "limit", g.limit);
-  put(e, "goal_length_m", g.goal_length_m);
-  put(e, "goal_yaw_sigma_deg", g.goal_yaw_sigma_deg);
-  put(e, "goal_pitch_sigma_deg", g.goal_pitch_sigma_deg);
-  put(e, "goal_pull_probability", g.goal_pull_probability);
-  put(e, "goal_pull_min_m", g.goal_pull_min_m);
-  if (g.stereo_share > 0.0) {  // only when on, as the barrier
-    put(e, "stereo_share", g.stereo_share);
-    put(e, "stereo_subpixel_px", g.stereo.subpixel_px);
-    put(e, "stereo_hole_probability", g.stereo.hole_probability);
-  }
-  e << YAML::EndMap << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
-  put(e, "batch_size", t.batch_size);
-  put(e, "learning_rate", t.learning_rate);
-  if (t.lr_schedule != "constant") {  // absent for constant, so older checkpoints still resume
-    put(e, "lr_schedule", t.lr_schedule);
-    put(e, "lr_schedule_epochs", t.epochs);
-  }
-  put(e, "weight_decay", t.weight_decay);
-  put(e, "grad_clip_norm", t.grad_clip_norm);
-  put(e, "val_fraction", t.val_fraction);
-  put(e, "seed", t.seed);
-  put(e, "max_samples", t.max_samples);
-  if (!t.init_from.empty()) put(e, "init_from", t.init_from);  // only when set, as the barrier
-  e << YAML::EndMap;
-  if (!data.empty()) e << YAML::Key << "data" << YAML::Value << YAML::Load(data);  // the map bank's
-  if (loop.enabled()) {  // only when on, as the barrier
-    e << YAML::Key << "closed_loop" << YAML::Value << YAML::BeginMap;
-    put(e, "share", loop.share);
-    put(e, "first_epoch", loop.first_epoch);
-    put(e, "every_epochs", loop.every_epochs);
-    put(e, "maps", loop.maps);
-    e << YAML::Key << "speeds" << YAML::Value << YAML::Flow << loop.speeds;
-    put(e, "keep_every", loop.keep_every);
-    put(e, "rounds_kept", loop.rounds_kept);
-    e << YAML::EndMap;
-  }
-  e << YAML::EndMap;
-  return e.c_str();
 }
 
 void init_weights(model::PlannerNet& net, const std::string& path) {

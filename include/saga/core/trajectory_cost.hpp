@@ -1,5 +1,5 @@
 #pragma once
-// The paper's per-candidate trajectory cost (Training Objective; REFERENCE.md section 1) in
+// The paper's per-candidate trajectory cost (Training Objective; YOPO, Lu et al., RA-L 2024) in
 // double precision for one candidate, and its weights:
 //   J = w_s * int |jerk|^2 + w_a * int |acc|^2 + w_c * mean_k exp(-(d(p_k) - d0) / sigma)
 //       + w_g * (SmoothL1(|g|, p_T . g_hat) + w_l * |p_T - (p_T . g_hat) g_hat|)
@@ -7,7 +7,7 @@
 // The bracketed barrier is this project's, off by default (w_b = 0, the paper's objective): the
 // mean over samples hardly sees one close pass (a sample at 0.25 m adds 0.16 of 30 samples'
 // worth), so the cheapest candidate may skim an obstacle; the barrier charges the closest one.
-// The goal term is YOPO's guidance cost as of December 2025 (REFERENCE.md 1): progress along the
+// The goal term is YOPO's guidance cost as of December 2025 (its repository TJU-Aerial-Robotics/YOPO): progress along the
 // goal direction, plus w_l = 0.5 times the plain Euclidean distance of the end point from the
 // start-goal line (vertical offset included), both under w_g. Without the lateral part
 // (w_l = 0, YOPO's released weights) an end 10 m out and 20 deg off the goal costs w_g * 0.03

@@ -1,6 +1,6 @@
 #pragma once
 // The Euclidean signed distance field of a region of the occupancy map (Fast-planner's ESDF,
-// REFERENCE.md 3): the exact distance transform of Felzenszwalb and Huttenlocher, one pass per
+// Zhou et al. 2019): the exact distance transform of Felzenszwalb and Huttenlocher, one pass per
 // axis, between cell centres; positive in free (and unknown) space, the distance to the nearest
 // occupied cell; negative in occupied space, minus the distance to the nearest free cell.
 // Trilinear value and gradient between the centres.

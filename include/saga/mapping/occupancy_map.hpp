@@ -1,6 +1,6 @@
 #pragma once
 // The local map the classical planners build from the depth camera (Ego-planner's and
-// Fast-planner's grid map, REFERENCE.md 2 and 3): a 0.1 m occupancy grid in a box that moves with
+// Fast-planner's grid map, Zhou et al. 2021 and 2019): a 0.1 m occupancy grid in a box that moves with
 // the vehicle (a ring buffer: cells that leave the box are forgotten), fused from each depth frame
 // by ray casting with log-odds, and inflated by the vehicle's radius.
 //

@@ -1,6 +1,6 @@
 #pragma once
 // The planner networks: SAGA (paper, "The Proposed SAGA"), SAGA w/o PPE (the same with the polar
-// positional encoding off) and YOPO (REFERENCE.md section 1), each a backbone plus a head that
+// positional encoding off) and YOPO (Lu et al., RA-L 2024), each a backbone plus a head that
 // maps C x rows x cols features and the 9-value observation to 9 tanh outputs and one softplus
 // score per anchor.
 #include <torch/torch.h>

@@ -6,7 +6,7 @@
 // at a point, so without this a planner that reaches the goal's neighbourhood at speed circles
 // it. The classical planners end the same way: Ego-planner's local target becomes the goal at
 // rest once it is within 7.5 m, Fast-planner tries an analytic one-shot to the goal
-// (REFERENCE.md 2 and 3).
+// (Zhou et al. 2021 and 2019).
 //
 // "Clear" is check_path_in_depth (saga/plan/depth_frame.hpp), with the options' clearance; the
 // stop is arrival_trajectory (saga/plan/manoeuvres.hpp).

@@ -2,7 +2,7 @@
 // The depth check: a planner that chooses among another planner's candidates by what the depth
 // frames show, and falls back on manoeuvres of its own when none is clear. Not part of the
 // paper's method, which flies the lowest score as it is (Ego-planner, for one, stops when a
-// collision is less than 1 s ahead, REFERENCE.md 2); docs/depth-check.md gives the design.
+// collision is less than 1 s ahead, Zhou et al. 2021); docs/depth-check.md gives the design.
 //
 // Its three jobs live in three files: what is clear (saga/plan/depth_frame.hpp: the frame test
 // and the near field), how to move when nothing is (saga/plan/manoeuvres.hpp: brake, escapes,

@@ -1,5 +1,5 @@
 #pragma once
-// Ego-planner's trajectory optimisation (Zhou et al. 2021; REFERENCE.md 2): a uniform cubic
+// Ego-planner's trajectory optimisation (Zhou et al. 2021, ZJU-FAST-Lab/ego-planner): a uniform cubic
 // B-spline whose control points are pushed out of obstacles by {p, v} pairs and smoothed,
 // without an ESDF.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Ego-planner in this project's harness (Zhou et al. 2021; REFERENCE.md 2), from the same depth
+// Ego-planner in this project's harness (Zhou et al. 2021, ZJU-FAST-Lab/ego-planner), from the same depth
 // frames and odometry every planner gets, with the replanning rules of
 // saga/plan/classical_planner.hpp (replan after replan_distance_m flown). A replan fits a
 // B-spline (control points control_spacing_m / max_vel apart in time) to a quintic from the

@@ -10,12 +10,15 @@
 // Each part has its own key (profile | off | on) to switch it alone. Parameters and their sources:
 // docs/reference.md.
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "saga/core/config.hpp"
 #include "saga/core/random.hpp"
 #include "saga/sim/vehicle.hpp"
+#include "saga/world/camera.hpp"
 
 namespace saga::sim {
 
@@ -62,8 +65,24 @@ struct SensorsConfig {
   LatencyConfig delays;   // the latency part's model (enabled when the part is on)
 };
 
-// The profiles by name, in order: ideal d435 vio latency real.
-const char* const* sensor_profiles();
+// Depth frames on their way to the planner under a latency model: each is queued at its exposure
+// with its arrival time, in order (one held up holds up the next, as through a serial pipeline),
+// or dropped; without latency it arrives at once. The simulator's and the ROS sim node's.
+class FrameQueue {
+ public:
+  FrameQueue(const LatencyConfig& latency, std::uint64_t seed) : latency_(latency), rng_(seed) {}
+  // A frame exposed at `t`; false when it is dropped.
+  bool expose(double t, world::DepthImage frame);
+  // The oldest frame that has arrived by `t` and its arrival time, taken off the queue; nullopt if none.
+  std::optional<std::pair<double, world::DepthImage>> arrived(double t);
+
+ private:
+  LatencyConfig latency_;
+  Rng rng_;
+  double last_ready_s_ = 0.0;  // when the newest queued frame arrives
+  std::deque<std::pair<double, world::DepthImage>> frames_;
+};
+
 // The `sensors` section, the parts resolved from the profile and their own keys. Throws naming the
 // key, the value and what is accepted.
 SensorsConfig read_sensors(const Config& config);
