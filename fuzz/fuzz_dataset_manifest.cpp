@@ -1,5 +1,8 @@
 // A dataset's manifest.yaml: a small dataset is generated once, then every input replaces its
 // manifest and the dataset is opened (the manifest names the maps, the samples and their sizes).
+// The dataset is made in LLVMFuzzerInitialize, not by the first input: under ASan its generation
+// takes longer than the per-input timeout (-timeout=20), which then reported the first input
+// (whatever it was) as a timeout.
 #include <filesystem>
 
 #include "fuzz_support.hpp"
@@ -24,6 +27,11 @@ std::string dataset_dir() {
 }
 
 }  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  (void)dataset_dir();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string dir = dataset_dir();
