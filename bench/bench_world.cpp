@@ -1,5 +1,5 @@
 // World performance: depth rendering, exact distance queries and ESDF construction on the
-// default pillar map (DESIGN.md benchmark protocol, seed 7). Run:
+// default pillar map (docs/benchmark.md's protocol, seed 7). Run:
 //   build/bench/bench_world --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Targets (issue 2): >= 2,000 frames/s at 160x96 on one core; >= 2 M distance queries/s on one
 // core; ESDF at 0.1 m in < 5 s.

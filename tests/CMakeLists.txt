@@ -22,6 +22,9 @@ if(SAGA_BUILD_APPS)
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.cmake)
 endif()
 
+# Nothing in the repository points outside it, and the licence is there (tests/repo/).
+add_test(NAME repository_self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/self_contained.sh ${PROJECT_SOURCE_DIR})
+
 # find_package(saga) from another CMake project, against an install of this build.
 add_test(NAME consumer_find_package COMMAND ${CMAKE_COMMAND}
   -DSAGA_BUILD=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer

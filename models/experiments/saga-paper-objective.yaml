@@ -60,6 +60,6 @@ dataset_map_seeds_note: >-
   derived by SplitMix64 from dataset seed 1; the benchmark flies pillar maps of seeds 1000-1049.
 evaluation:
   command: ./build/apps/saga/saga eval --planners saga-paper-objective,saga-noppe-paper-objective,yopo-paper-objective --models-dir models/experiments --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/experiments/paper_objective/main
-  protocol: DESIGN.md pillars benchmark, SO3 controller, planning from the reference state at 30 Hz
+  protocol: docs/benchmark.md pillars benchmark, SO3 controller, planning from the reference state at 30 Hz
   success_rate: {2: 0.00, 3: 0.00, 4: 0.02, 5: 0.08, 6: 0.10}
   table: results/experiments/paper_objective/main/table.md

@@ -1,5 +1,5 @@
 #pragma once
-// Fast-planner's B-spline optimisation (Zhou et al. 2019; REFERENCE.md 3): the searched path as
+// Fast-planner's B-spline optimisation (Zhou et al. 2019; docs/reference.md, Fast-planner): the searched path as
 // a uniform cubic B-spline, refined by NLopt's LD_LBFGS over every control point but the first
 // three (the start state) under
 //   smoothness   lambda_smooth  sum |q_{i+3} - 3 q_{i+2} + 3 q_{i+1} - q_i|^2

@@ -1,5 +1,5 @@
 #pragma once
-// Fast-planner in this project's harness (Zhou et al. 2019; REFERENCE.md 3), from the same depth
+// Fast-planner in this project's harness (Zhou et al. 2019; docs/reference.md, Fast-planner), from the same depth
 // frames and odometry every planner gets, with the replanning rules of
 // saga/plan/classical_planner.hpp (replan after replan_interval_s on a trajectory). A replan
 // searches a kinodynamic path towards the goal (saga/plan/kino_astar.hpp: 7 m out or to the goal

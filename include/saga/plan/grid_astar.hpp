@@ -1,5 +1,5 @@
 #pragma once
-// A* on the occupancy grid (Ego-planner's path search for a colliding stretch, REFERENCE.md 2):
+// A* on the occupancy grid (Ego-planner's path search for a colliding stretch, docs/reference.md):
 // 26-connected cells of the map's box, the Euclidean step cost and the Euclidean distance as the
 // (consistent) heuristic, blocked cells (occupied after inflation) avoided, unknown ones free.
 #include <optional>

@@ -1,5 +1,5 @@
 #pragma once
-// Fast-planner's kinodynamic A* (Zhou et al. 2019; REFERENCE.md 3) on a double integrator:
+// Fast-planner's kinodynamic A* (Zhou et al. 2019; docs/reference.md, Fast-planner) on a double integrator:
 // states (p, v), inputs u in {-a, -a/2, 0, a/2, a}^3 held for tau (the first expansion holds the
 // current acceleration for k/20 x 0.8 s, k = 1..20), edge cost (|u|^2 + w_time) tau, the heuristic
 // lambda_heu x min_T J(T) of the closed-form double-integrator cost (double_integrator_cost), a

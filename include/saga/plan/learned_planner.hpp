@@ -1,7 +1,7 @@
 #pragma once
 // SAGA, SAGA w/o PPE and YOPO as planners: depth + body-frame state + goal -> 15 candidates,
 // the lowest predicted score wins and becomes a quintic. Speeds other than the training speed
-// use REFERENCE.md's time scaling (v_max *= r, a_max *= r^2, T /= r). The network runs in its
+// use YOPO's time scaling (docs/reference.md) (v_max *= r, a_max *= r^2, T /= r). The network runs in its
 // inference form (saga/model/inference.hpp), made from the trainable one at construction.
 #include <memory>
 #include <string>

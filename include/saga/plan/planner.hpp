@@ -75,7 +75,7 @@ struct PlanResult {
   const Candidate& best() const { return candidates.at(static_cast<size_t>(chosen)); }
 };
 
-// A flight at another speed than the training speed (REFERENCE.md's time scaling): speeds x r,
+// A flight at another speed than the training speed (YOPO's time scaling, docs/reference.md): speeds x r,
 // accelerations x r^2, durations / r, with r = speed / training speed. Computed once, by the
 // builder (saga/plan/flight_stack.hpp), for every part of a planner stack.
 struct SpeedScale {

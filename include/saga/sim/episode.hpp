@@ -1,5 +1,5 @@
 #pragma once
-// The receding-horizon episode (DESIGN.md benchmark protocol): the planning side is the
+// The receding-horizon episode (docs/benchmark.md's protocol): the planning side is the
 // vehicle's (saga/plan/pilot.hpp: a plan per depth frame from the reference state, commands at
 // the control rate, the yaw policy); the simulator adds the camera, the vehicle (ideal or
 // SO3-tracked, saga/sim/vehicle.hpp) with its odometry, and the outcome checks. Ends on success,

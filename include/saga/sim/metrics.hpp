@@ -1,5 +1,5 @@
 #pragma once
-// The benchmark's flight metrics (DESIGN.md): time, path length, mean and minimum distance to the
+// The benchmark's flight metrics (docs/benchmark.md): time, path length, mean and minimum distance to the
 // nearest obstacle, smoothness = integral of |d a_ref / dt|^2 from the commanded acceleration at
 // the control rate (YOPO's evaluator), and planning latency.
 #include <vector>

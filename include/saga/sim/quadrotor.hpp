@@ -1,6 +1,6 @@
 #pragma once
-// Quadrotor rigid-body dynamics with first-order motor lag and quadratic drag (REFERENCE.md
-// section 4: the so3 simulator's vehicle), and the SO3 geometric controller of Lee et al. that
+// Quadrotor rigid-body dynamics with first-order motor lag and quadratic drag (docs/reference.md,
+// the simulator: the so3 simulator's vehicle), and the SO3 geometric controller of Lee et al. that
 // tracks position / velocity / acceleration / yaw commands. World frame z up; body x forward.
 #include "saga/core/config.hpp"
 #include "saga/core/types.hpp"

@@ -4,7 +4,7 @@
 //       [+ w_b * barrier, this project's, off by default: saga/core/trajectory_cost.hpp]
 //   L_traj = mean J,  L_score = SmoothL1(score, J detached),  L = w_traj L_traj + w_score L_score
 //   [+ w_rank * mean_b CE(softmax(-J_b / tau), softmax(-score_b / tau)), this project's, off by default]
-// with the term definitions and default weights of REFERENCE.md section 1. Everything is in the
+// with the term definitions and default weights of YOPO (docs/reference.md). Everything is in the
 // body frame of the sample, whose trajectory starts at the origin.
 #include <torch/torch.h>
 

@@ -1,6 +1,6 @@
 #pragma once
 // Training data: random maps from the world generators, random collision-free poses with
-// roll/pitch noise, the depth each pose sees, and each map's ESDF (REFERENCE.md section 1).
+// roll/pitch noise, the depth each pose sees, and each map's ESDF (YOPO's, docs/reference.md).
 //
 // Layout of a dataset folder:
 //   manifest.yaml            what was generated and how (written last)

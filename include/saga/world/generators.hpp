@@ -10,7 +10,7 @@
 
 namespace saga::world {
 
-// The benchmark protocol of DESIGN.md.
+// The benchmark protocol of docs/benchmark.md.
 struct PillarsConfig {
   double x_min = -40, x_max = 40, y_min = -20, y_max = 20;  // m
   double z_max = 6.0;                   // top of the flight region (m)
