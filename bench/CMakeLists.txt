@@ -4,7 +4,7 @@ target_link_libraries(bench_world PRIVATE saga::world benchmark::benchmark)
 
 if(SAGA_WITH_TORCH)
   add_executable(bench_plan bench_plan.cpp)
-  target_link_libraries(bench_plan PRIVATE saga::learned saga::train benchmark::benchmark)
+  target_link_libraries(bench_plan PRIVATE saga::plan_stack saga::train benchmark::benchmark)
   target_compile_definitions(bench_plan PRIVATE SAGA_BENCH_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
     SAGA_BENCH_CONFIG="${PROJECT_SOURCE_DIR}/configs/default.yaml")
   # bench/compare.sh: the C++ side of the comparison with the PyTorch twin (bench/pytorch/)

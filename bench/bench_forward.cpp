@@ -24,7 +24,7 @@
 #include "saga/core/error.hpp"
 #include "saga/model/inference.hpp"
 #include "saga/model/model_file.hpp"
-#include "saga/plan/learned_planner.hpp"
+#include "saga/plan/learned/learned_planner.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"

@@ -18,12 +18,12 @@
 #include "saga/core/config.hpp"
 #include "saga/model/conv.hpp"
 #include "saga/model/inference.hpp"
-#include "saga/model/networks.hpp"
-#include "saga/plan/arrival_planner.hpp"
-#include "saga/plan/depth_check.hpp"
-#include "saga/plan/flight_planner.hpp"
 #include "saga/model/model_file.hpp"
-#include "saga/plan/learned_planner.hpp"
+#include "saga/model/networks.hpp"
+#include "saga/plan/learned/learned_planner.hpp"
+#include "saga/plan/safety/arrival_planner.hpp"
+#include "saga/plan/safety/depth_check.hpp"
+#include "saga/plan/stack/flight_planner.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/train/map_bank.hpp"
 #include "saga/train/optimizer.hpp"
@@ -107,7 +107,7 @@ BENCHMARK(BM_PlanningStep)
     ->Unit(benchmark::kMicrosecond);
 
 // The batch-1 question: per-sample forward time at batch 1 and 4 (one thread).
-// The arrival check of a frame (saga/plan/arrival_planner.hpp): the stop's duration search and
+// The arrival check of a frame (saga/plan/safety/arrival_planner.hpp): the stop's duration search and
 // the path's clearance in the image. Arg 0: an open field (ground only), where the whole path is
 // checked and passes, the worst case; arg 1: the pillar map's start frame, goal 6 m ahead.
 void BM_ArrivalCheck(benchmark::State& state) {
@@ -133,7 +133,7 @@ void BM_ArrivalCheck(benchmark::State& state) {
 }
 BENCHMARK(BM_ArrivalCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
-// The depth check (saga/plan/depth_check.hpp) of one frame over 15 candidates, without the
+// The depth check (saga/plan/safety/depth_check.hpp) of one frame over 15 candidates, without the
 // network: 10 m straight candidates at 4 m/s in the lattice's 15 directions, best score straight
 // ahead. Arg 0: an open field, the first candidate passes (the common case); arg 1: a wall 2.6 m
 // ahead, every candidate and every escape fails and the brake is flown (the worst case).

@@ -236,7 +236,7 @@ episode:                 # closed-loop flight (docs/benchmark.md)
   camera_rate_hz: 30.0   # a plan per depth frame
   control_rate_hz: 50.0
   ideal_tracking: false
-  plan_from: reference    # where a plan starts: reference | odometry | reanchor (saga/plan/pilot.hpp)
+  plan_from: reference    # where a plan starts: reference | odometry | reanchor (saga/plan/flight/pilot.hpp)
   reanchor_position_m: 0.5   # reanchor: the odometry once it is this far from the reference
   reanchor_velocity_mps: 1.0 # ... or its velocity this far from the reference's
   goal_radius_m: 1.5
@@ -285,7 +285,7 @@ sensors:                 # what the planner senses; the truth flies and is score
     drop_probability: 0.005
     command_delay_s: 0.020        # one control period at 50 Hz
 
-arrival:                 # the terminal phase of every planner (saga/plan/arrival_planner.hpp): a stop
+arrival:                 # the terminal phase of every planner (saga/plan/safety/arrival_planner.hpp): a stop
   enabled: true          # at the goal once it is this close and the depth image shows the way clear
   radius_m: 7.5          # Ego-planner's local-target distance
   clearance_m: 0.5       # from every surface point the frame sees
@@ -293,14 +293,14 @@ arrival:                 # the terminal phase of every planner (saga/plan/arriva
   duration_step_s: 0.05  # the shortest feasible duration on this grid, at the flight's limits
   max_duration_s: 20.0
 
-depth_filter:            # not the paper's: a speckle filter on every frame before any planner (saga/plan/depth_filter.hpp)
+depth_filter:            # not the paper's: a speckle filter on every frame before any planner (saga/plan/safety/depth_filter.hpp)
   enabled: false         # a return is kept with at least min_support of its 8 neighbours on its surface
   min_support: 2
   tolerance: 0.3         # |z_n - z| <= tolerance z
   median_radius: 2       # then each return the median of its surface in a (2r + 1)^2 window (px); 0 = none
 
 check:                   # not the paper's: choose the best-scored candidate the depth frame shows clear
-  enabled: false         # (saga/plan/depth_check.hpp); false: the paper's argmin. saga eval NAME+check and
+  enabled: false         # (saga/plan/safety/depth_check.hpp); false: the paper's argmin. saga eval NAME+check and
                          # saga demo --check fly through it whatever this says
   clearance_m: 0.5       # from every surface point the frame sees, along the whole candidate
   blind_radius_m: 1.0    # path samples this close to the vehicle need not be in view
@@ -342,7 +342,7 @@ map:                     # the classical planners' local map (saga/mapping/occup
   pixel_stride: 2        # Ego-planner's skip_pixel
   inflation_m: 0.25      # the vehicle radius (episode.collision_distance_m): 3 voxels
 
-ego:                     # Ego-planner (saga/plan/ego_planner.hpp); max_vel_mps = the tested speed
+ego:                     # Ego-planner (saga/plan/classical/ego_planner.hpp); max_vel_mps = the tested speed
   control_spacing_m: 0.4
   max_vel_mps: 2.0
   max_acc_mps2: 3.0
@@ -361,7 +361,7 @@ ego:                     # Ego-planner (saga/plan/ego_planner.hpp); max_vel_mps 
   search_max_expansions: 200000
   search_time_limit_s: 0.2
 
-fast:                    # Fast-planner (saga/plan/fast_planner.hpp); max_vel_mps = the tested speed
+fast:                    # Fast-planner (saga/plan/classical/fast_planner.hpp); max_vel_mps = the tested speed
   max_vel_mps: 3.0
   max_acc_mps2: 2.0
   control_spacing_m: 0.4

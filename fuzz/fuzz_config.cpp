@@ -4,7 +4,7 @@
 #include "saga/core/config.hpp"
 #include "saga/core/trajectory_cost.hpp"
 #include "saga/mapping/occupancy_map.hpp"
-#include "saga/plan/flight_stack.hpp"
+#include "saga/plan/stack/flight_stack.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/world/camera.hpp"

@@ -38,7 +38,7 @@ foreach(node saga_node saga_sim_node)
   target_compile_definitions(${node} PRIVATE ${defaults})
   target_link_libraries(${node} PRIVATE saga_ros_bridge PkgConfig::SAGA_ROS)
 endforeach()
-target_link_libraries(saga_node PRIVATE saga_learned saga_sim)
+target_link_libraries(saga_node PRIVATE saga_plan_stack saga_sim)
 target_link_libraries(saga_sim_node PRIVATE saga_sim)
 
 # Tests against a real ROS master (roscore started by the test on a free 127.0.0.1 port).

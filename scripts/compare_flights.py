@@ -4,7 +4,9 @@ planner, speed and episode in outcome, plans, simulated time, every metric but t
 latency and wall time, and every point of the 5 Hz path, to 10 significant digits (what records
 written before 2026-12-16 hold).
 
-usage: scripts/compare_flights.py A/episodes.jsonl B/episodes.jsonl
+usage: scripts/compare_flights.py [--subset] A/episodes.jsonl B/episodes.jsonl
+  --subset: A's flights are a part of B's (a few maps flown again against a full run); only
+            those are compared, and each must be in B.
 """
 import json
 import math
@@ -35,18 +37,32 @@ def same(a, b):
 
 
 def main():
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    subset = "--subset" in args
+    args = [x for x in args if x != "--subset"]
+    if len(args) != 2:
         sys.exit(__doc__)
-    a, b = load(sys.argv[1]), load(sys.argv[2])
+    a, b = load(args[0]), load(args[1])
+    if subset:
+        if not a.keys() <= b.keys():
+            sys.exit(f"{len(a.keys() - b.keys())} flights of A are not in B, e.g. {sorted(a.keys() - b.keys())[0]}")
+        b = {k: b[k] for k in a}
     if a.keys() != b.keys():
         sys.exit(f"different flights: {len(a)} in A, {len(b)} in B, {len(a.keys() & b.keys())} in both")
     differ = []
+    unshared = set()
     for key, ra in sorted(a.items()):
         rb = b[key]
-        fields = [k for k in ra if k not in MEASURED and not same(ra[k], rb.get(k))]
+        # A field one side's records do not have (added to the record since) is no difference
+        # in the flight; it is counted apart.
+        newer = [k for k in ra.keys() ^ rb.keys() if k not in MEASURED]
+        if newer:
+            unshared.update(newer)
+        fields = [k for k in ra.keys() & rb.keys() if k not in MEASURED and not same(ra[k], rb[k])]
         if fields:
             differ.append(f"{key}: {', '.join(fields)}")
-    print(f"{len(a)} flights compared, {len(differ)} differ")
+    print(f"{len(a)} flights compared, {len(differ)} differ"
+          + (f" (fields in only one side's records, not compared: {', '.join(sorted(unshared))})" if unshared else ""))
     for d in differ[:20]:
         print("  " + d)
     sys.exit(1 if differ else 0)

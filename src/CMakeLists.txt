@@ -9,6 +9,7 @@ function(saga_module name)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(saga_${name} PRIVATE -Wall -Wextra)
+  set_property(GLOBAL APPEND PROPERTY SAGA_LIBRARIES saga_${name})
   install(TARGETS saga_${name} EXPORT sagaTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -91,38 +92,73 @@ saga_module(mapping
 )
 target_link_libraries(saga_mapping PUBLIC saga_world)
 
-# The Planner interface carries no LibTorch, so that the simulator, the benchmark and the
-# classical baselines build without it; the learned planners live in saga::learned.
+# The plan layer, one target per folder (docs/architecture.md): the Planner interface and the
+# manoeuvres at its root; search/ beneath classical/; classical/, safety/, learned/, privileged/
+# and flight/ beside each other, none including another; stack/ (the builder) above them all.
+# Only learned/ needs LibTorch: a build without it has every other planner, and the builder
+# makes them (cmake/SagaLayers.cmake checks the includes against these links).
 saga_module(plan
-  plan/arrival_planner.cpp
-  plan/depth_filter.cpp
-  plan/classical_planner.cpp
-  plan/depth_check.cpp
-  plan/depth_frame.cpp
-  plan/ego_optimizer.cpp
-  plan/ego_planner.cpp
-  plan/expert_planner.cpp
-  plan/fast_optimizer.cpp
-  plan/fast_planner.cpp
-  plan/flight_stack.cpp
-  plan/grid_astar.cpp
-  plan/kino_astar.cpp
   plan/manoeuvres.cpp
-  plan/oracle_scored_planner.cpp
-  plan/pilot.cpp
   plan/planner.cpp
-  plan/yaw_policy.cpp
 )
+target_link_libraries(saga_plan PUBLIC saga_world)
+
+saga_module(plan_search
+  plan/search/grid_astar.cpp
+  plan/search/kino_astar.cpp
+)
+target_link_libraries(saga_plan_search PUBLIC saga_mapping)
+
 find_library(SAGA_LBFGS_LIBRARY lbfgs REQUIRED)
 find_package(NLopt REQUIRED)
-target_link_libraries(saga_plan PUBLIC saga_world saga_mapping PRIVATE ${SAGA_LBFGS_LIBRARY} NLopt::nlopt)
+saga_module(plan_classical
+  plan/classical/classical_planner.cpp
+  plan/classical/ego_optimizer.cpp
+  plan/classical/ego_planner.cpp
+  plan/classical/fast_optimizer.cpp
+  plan/classical/fast_planner.cpp
+  plan/classical/map_checks.cpp
+  plan/classical/options.cpp
+  plan/classical/replan_fsm.cpp
+)
+target_link_libraries(saga_plan_classical PUBLIC saga_plan saga_plan_search saga_mapping
+  PRIVATE ${SAGA_LBFGS_LIBRARY} NLopt::nlopt)
+
+saga_module(plan_safety
+  plan/safety/arrival_planner.cpp
+  plan/safety/depth_check.cpp
+  plan/safety/depth_filter.cpp
+  plan/safety/depth_frame.cpp
+)
+target_link_libraries(saga_plan_safety PUBLIC saga_plan)
+
+saga_module(plan_privileged
+  plan/privileged/expert_planner.cpp
+  plan/privileged/oracle_scored_planner.cpp
+)
+target_link_libraries(saga_plan_privileged PUBLIC saga_plan)
+
+saga_module(plan_flight
+  plan/flight/pilot.cpp
+  plan/flight/yaw_policy.cpp
+)
+target_link_libraries(saga_plan_flight PUBLIC saga_plan)
 
 if(SAGA_WITH_TORCH)
   saga_module(learned
-    plan/flight_planner.cpp
-    plan/learned_planner.cpp
+    plan/learned/learned_planner.cpp
   )
   target_link_libraries(saga_learned PUBLIC saga_plan saga_model)
+endif()
+
+saga_module(plan_stack
+  plan/stack/flight_planner.cpp
+  plan/stack/flight_stack.cpp
+)
+target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_plan_safety saga_plan_privileged)
+if(SAGA_WITH_TORCH)
+  target_link_libraries(saga_plan_stack PUBLIC saga_learned)
+  target_compile_definitions(saga_plan_stack PRIVATE SAGA_STACK_WITH_LEARNED)
 endif()
 
 saga_module(sim
@@ -133,7 +169,7 @@ saga_module(sim
   sim/sensors.cpp
   sim/vehicle.cpp
 )
-target_link_libraries(saga_sim PUBLIC saga_world saga_plan)
+target_link_libraries(saga_sim PUBLIC saga_world saga_plan saga_plan_flight)
 
 if(SAGA_WITH_TORCH)
   # Closed-loop training's flights (saga/train/closed_loop_flights.hpp): the trainer's network in
@@ -141,7 +177,7 @@ if(SAGA_WITH_TORCH)
   saga_module(closed_loop
     train/closed_loop_flights.cpp
   )
-  target_link_libraries(saga_closed_loop PUBLIC saga_train saga_learned saga_sim)
+  target_link_libraries(saga_closed_loop PUBLIC saga_train saga_learned saga_plan_stack saga_sim)
 endif()
 
 saga_module(bench
@@ -149,4 +185,13 @@ saga_module(bench
   bench/evaluation.cpp
   bench/figures.cpp
 )
-target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE Threads::Threads nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE saga_plan_stack Threads::Threads nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+
+# The layering, checked on every build (cmake/SagaLayers.cmake, docs/architecture.md).
+include(${PROJECT_SOURCE_DIR}/cmake/SagaLayers.cmake)
+saga_write_layers(${PROJECT_BINARY_DIR}/saga_layers.txt)
+add_custom_target(saga_layers ALL
+  COMMAND ${CMAKE_COMMAND} -DTABLE=${PROJECT_BINARY_DIR}/saga_layers.txt -DROOT=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "Checking the includes against the libraries' links (docs/architecture.md)"
+  VERBATIM)

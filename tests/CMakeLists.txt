@@ -24,6 +24,9 @@ endif()
 
 # Nothing in the repository points outside it, and the licence is there (tests/repo/).
 add_test(NAME repository_self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/self_contained.sh ${PROJECT_SOURCE_DIR})
+# The layering check itself (cmake/check_layers.cmake, run by every build) on a made-up tree.
+add_test(NAME layers_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/layers_check.sh ${PROJECT_SOURCE_DIR}
+  ${CMAKE_CURRENT_BINARY_DIR}/layers_check_work)
 
 # find_package(saga) from another CMake project, against an install of this build.
 add_test(NAME consumer_find_package COMMAND ${CMAKE_COMMAND}
@@ -47,7 +50,7 @@ if(SAGA_WITH_TORCH)
 endif()
 
 if(SAGA_WITH_TORCH)
-  add_executable(test_train train/test_cost.cpp train/test_dataset.cpp train/test_trainer.cpp train/test_config_train.cpp
+  add_executable(test_train train/test_cost.cpp train/test_score_loss.cpp train/test_dataset.cpp train/test_trainer.cpp train/test_config_train.cpp
     train/test_map_bank.cpp train/test_optimizer.cpp train/test_closed_loop.cpp)
   # saga::closed_loop for test_closed_loop.cpp's flights (it brings saga::train)
   target_link_libraries(test_train PRIVATE saga::closed_loop GTest::gtest GTest::gtest_main)
@@ -60,7 +63,7 @@ if(SAGA_WITH_TORCH)
     $<TARGET_FILE:train_step_dump> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/train_twin_work)
   set_tests_properties(train_twin_agreement PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
   add_executable(test_learned plan/test_learned_planner.cpp plan/test_plan_from_flights.cpp)
-  target_link_libraries(test_learned PRIVATE saga::learned saga::sim GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_learned PRIVATE saga::learned saga::plan_stack saga::sim GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_learned PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
     SAGA_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   gtest_discover_tests(test_learned DISCOVERY_TIMEOUT 120)
@@ -75,13 +78,13 @@ endif()
 
 add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_depth_frame.cpp plan/test_manoeuvres.cpp
   plan/test_depth_check.cpp plan/test_flight_stack.cpp plan/test_yaw_policy.cpp plan/test_pilot.cpp
-  plan/test_ego_planner.cpp plan/test_fast_planner.cpp)
-target_link_libraries(test_plan PRIVATE saga::plan GTest::gtest GTest::gtest_main)
+  plan/test_ego_planner.cpp plan/test_fast_planner.cpp plan/test_replan_fsm.cpp)
+target_link_libraries(test_plan PRIVATE saga::plan_stack saga::plan_flight GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_plan PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(test_plan DISCOVERY_TIMEOUT 60)
 
 add_executable(test_sim sim/test_quadrotor.cpp sim/test_vehicle.cpp sim/test_episode.cpp sim/test_classical_flight.cpp sim/test_recorder.cpp sim/test_sensors.cpp)
-target_link_libraries(test_sim PRIVATE saga::sim GTest::gtest GTest::gtest_main)
+target_link_libraries(test_sim PRIVATE saga::sim saga::plan_stack GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_sim PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
 

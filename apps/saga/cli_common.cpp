@@ -69,4 +69,12 @@ std::string joined_command_line(int argc, char** argv) {
   return line;
 }
 
+Pose start_pose(const world::MapSpec& spec) {
+  Pose p;
+  p.position = spec.start;
+  const Vec3 d = spec.goal - spec.start;
+  p.yaw_rad = std::atan2(d.y(), d.x());
+  return p;
+}
+
 }  // namespace saga::cli

@@ -9,6 +9,7 @@
 
 #include "saga/core/config.hpp"
 #include "saga/core/types.hpp"
+#include "saga/world/map.hpp"
 
 namespace saga::cli {
 
@@ -23,6 +24,9 @@ Config load_config(const ConfigOptions& options);
 // "1,2,3" -> {1, 2, 3}; throws saga::Error naming `what` with the expected count.
 std::vector<double> parse_numbers(const std::string& text, const char* what, size_t min_count, size_t max_count);
 Pose parse_pose_deg(const std::string& text);
+
+// The pose at a map's start, facing its goal (level).
+Pose start_pose(const world::MapSpec& spec);
 
 // Rate limit for progress lines: true at most every 0.25 s on a terminal and every 10 s when
 // stderr is a file or pipe (logs stay readable); `last` is the caller's clock.

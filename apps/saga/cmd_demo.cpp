@@ -1,4 +1,5 @@
-// saga demo: fly the shipped SAGA model through one seeded pillar map.
+// saga demo: fly a planner through one seeded pillar map (the shipped SAGA model; Ego-planner in a
+// build without LibTorch), draw the flight, and write the map and the depth image at its start.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,8 +12,9 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saga/core/error.hpp"
-#include "saga/plan/flight_planner.hpp"
+#include "saga/plan/stack/flight_planner.hpp"
 #include "saga/sim/episode.hpp"
+#include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/image_io.hpp"
 #include "saga/world/map_io.hpp"
@@ -22,8 +24,13 @@ namespace saga::cli {
 namespace {
 
 struct FlyArgs {
+#ifdef SAGA_WITH_TORCH
   std::string model = "models/saga.pt";
   std::string planner;  // a planner name as saga eval takes (default: the --model file)
+#else
+  std::string model;    // no network without LibTorch
+  std::string planner = "ego-planner";
+#endif
   std::uint64_t seed = 7;
   double speed = 4.0;
   std::string out_dir = "out/demo";
@@ -128,6 +135,14 @@ void run_fly(const FlyArgs& a) {
   opt.max_speed = a.speed * 1.2;
   const std::string png = a.out_dir + "/demo.png";
   world::write_top_view(spec, png, opt);
+  // The map and what the camera sees at the start, facing the goal (saga map and saga render
+  // make the same for any map and pose).
+  const std::string dir = a.out_dir + "/";
+  world::save_map(spec, dir + "map.yaml");
+  const world::DepthCamera camera(world::read_camera(config));
+  const world::DepthImage start_depth = camera.render(world, start_pose(spec));
+  world::write_depth_png_mm(start_depth, dir + "depth.png");
+  world::write_depth_preview(start_depth, camera.config().max_range_m, dir + "depth_preview.png");
   if (!a.trace.empty()) write_trace(a.trace, r, world);
   const auto& m = r.metrics;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -141,15 +156,20 @@ void run_fly(const FlyArgs& a) {
             << "\n  max speed      " << m.max_speed_mps << " m/s"
             << "\n  planning       " << r.plans << " plans, mean " << m.mean_latency_ms << " ms" << parts_line(replan_ms, search_ms, optimise_ms, map_ms)
             << "\n  picture        " << png << (a.trace.empty() ? "" : "\n  trace          " + a.trace)
+            << "\n  map, depth     " << dir << "map.yaml, " << dir << "depth.png (16-bit, mm), " << dir << "depth_preview.png"
             << "\n  done in " << wall << " s\n";
 }
 
 }  // namespace
 
-void register_fly_demo(CLI::App& app) {
+void register_demo(CLI::App& app) {
   auto a = std::make_shared<FlyArgs>();
+#ifdef SAGA_WITH_TORCH
   auto* cmd = app.add_subcommand("demo", "fly the shipped SAGA model through a seeded pillar map and draw the flight");
   cmd->add_option("--model", a->model, "model file")->capture_default_str();
+#else
+  auto* cmd = app.add_subcommand("demo", "fly Ego-planner through a seeded pillar map and draw the flight (this build has no LibTorch)");
+#endif
   cmd->add_option("--planner", a->planner, "a planner name as saga eval takes (saga, yopo+check, ego-planner...) instead of --model");
   cmd->add_option("--seed", a->seed, "map seed")->capture_default_str();
   cmd->add_option("--speed", a->speed, "maximum speed (m/s)")->capture_default_str()->check(CLI::Range(sim::kMinFlightSpeedMps, sim::kMaxFlightSpeedMps));

@@ -12,7 +12,7 @@
 #include "saga/bench/evaluation.hpp"
 #include "saga/bench/figures.hpp"
 #include "saga/core/error.hpp"
-#include "saga/plan/flight_planner.hpp"
+#include "saga/plan/stack/flight_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
 
@@ -47,7 +47,7 @@ std::vector<std::string> split_names(const std::string& s) {
 // Beside the results: the command that made them and the configuration it ran with (every
 // --config and --set merged), so that a folder of numbers says how to make it again.
 void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::string& dir, const Config& config,
-                   std::uint64_t seed, const std::string& command_line) {
+                   const std::string& command_line) {
   std::filesystem::create_directories(dir);
   write_file_atomically(dir + "/command.txt", command_line + "\n");
   write_file_atomically(dir + "/config.yaml", "# the configuration of: " + command_line + "\n" + config.dump() + "\n");
@@ -59,13 +59,14 @@ void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::
   bench::write_success_rate_png(records, dir + "/success_rate.png");
   if (records.empty()) return;  // an empty shard: no flight to draw
   std::vector<double> speeds;
-  int first_episode = -1;
+  const bench::EpisodeRecord* first = nullptr;  // the figure's map: the lowest episode's, as its record names it
   for (const auto& r : records) {
     if (std::find(speeds.begin(), speeds.end(), r.speed) == speeds.end()) speeds.push_back(r.speed);
-    if (first_episode < 0 || r.episode < first_episode) first_episode = r.episode;
+    if (!first || r.episode < first->episode) first = &r;
   }
+  const int first_episode = first->episode;
   const world::PillarsConfig pillars = world::read_pillars(config.section("pillars"), config.source() + ": pillars");
-  const world::MapSpec map = world::generate_pillars(pillars, seed + static_cast<std::uint64_t>(first_episode));
+  const world::MapSpec map = world::generate_pillars(pillars, first->map_seed);
   for (double v : speeds) {
     char name[64];
     std::snprintf(name, sizeof(name), "/trajectories_%g.png", v);
@@ -84,7 +85,7 @@ void run_eval(const EvalArgs& a) {
   c.threads = a.threads;
   if (std::sscanf(a.shard.c_str(), "%d/%d", &c.shard_index, &c.shard_count) != 2)
     throw error("--shard must look like I/N, got '", a.shard, "'");
-  // Every planner by its name's grammar (saga/plan/flight_stack.hpp), with the terminal phase of
+  // Every planner by its name's grammar (saga/plan/stack/flight_stack.hpp), with the terminal phase of
   // section `arrival`.
   const plan::FlightStackConfig stack = plan::read_flight_stack_config(config, a.models_dir);
   const auto factory = [&stack](const std::string& name, double speed) {
@@ -110,7 +111,7 @@ void run_eval(const EvalArgs& a) {
                  p.done > 0 ? (std::to_string(static_cast<int>((p.total - p.done) / rate)) + " s").c_str() : "--");
   });
   std::fprintf(stderr, "\n");
-  write_outputs(records, a.out, config, c.seed, a.command_line);
+  write_outputs(records, a.out, config, a.command_line);
   std::filesystem::remove(c.journal_path);  // the results are complete
   double sim_s = 0, wall_s = 0;
   for (const auto& r : records) sim_s += r.sim_time_s, wall_s += r.wall_s;
@@ -135,8 +136,7 @@ void run_merge(const EvalArgs& a) {
         records[k].planner == records[k - 1].planner)
       throw error("episode ", records[k].episode, " of ", records[k].planner, " at ", records[k].speed,
                   " m/s appears in two shards");
-  std::uint64_t seed = records.empty() ? 0 : records.front().map_seed - static_cast<std::uint64_t>(records.front().episode);
-  write_outputs(records, a.merge_out, load_config(a.config), seed, a.command_line);
+  write_outputs(records, a.merge_out, load_config(a.config), a.command_line);
   std::cout << bench::results_table_markdown(records) << "\n" << records.size() << " episodes merged -> " << a.merge_out << "\n";
 }
 

@@ -1,4 +1,4 @@
-// saga dataset, saga train, saga plan.
+// saga dataset, saga train, saga score.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,21 +7,17 @@
 #include <memory>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "saga/sim/episode.hpp"
 #include "saga/core/error.hpp"
 #include "saga/model/model_config.hpp"
-#include "saga/plan/flight_stack.hpp"
-#include "saga/plan/learned_planner.hpp"
+#include "saga/plan/stack/flight_stack.hpp"
+#include "saga/sim/episode.hpp"
 #include "saga/train/closed_loop_flights.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/map_bank.hpp"
 #include "saga/train/trainer.hpp"
 #include "saga/world/camera.hpp"
-#include "saga/world/image_io.hpp"
 
 namespace saga::cli {
 
@@ -195,83 +191,6 @@ void run_score(const ScoreArgs& a) {
   });
 }
 
-struct PlanArgs {
-  std::string model;
-  std::string depth;
-  std::string state = "0,0,0,0,0,0";
-  std::string goal;
-  double speed = 0.0;
-  bool as_flown = false;
-  ConfigOptions config;
-};
-
-nlohmann::json json_vec(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-
-// A number, or null where it is not finite (JSON has no NaN or inf).
-nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-void run_plan(const PlanArgs& a) {
-  const auto s = parse_numbers(a.state, "--state VX,VY,VZ,AX,AY,AZ", 6, 6);
-  const auto g = parse_numbers(a.goal, "--goal GX,GY,GZ", 3, 3);
-  const Config config = load_config(a.config);
-  plan::LearnedPlannerOptions opt;
-  opt.speed_mps = a.speed;
-  auto learned = plan::LearnedPlanner::from_file(a.model, opt);
-  const plan::LearnedPlanner& net = *learned;
-  // --as-flown: the network inside the depth check and the arrival stop, as saga eval and saga demo
-  // fly it (the check's memory then holds this one frame).
-  std::unique_ptr<plan::Planner> planner = std::move(learned);
-  if (a.as_flown)
-    planner = plan::wrap_flight_stack(std::move(planner), /*check=*/true, plan::read_flight_stack_config(config), a.speed);
-  const world::DepthImage depth = world::read_depth_png_mm(a.depth);
-  plan::PlanRequest req;
-  req.depth = &depth;
-  req.velocity_body = Vec3(s[0], s[1], s[2]);
-  req.accel_body = Vec3(s[3], s[4], s[5]);
-  req.goal_body = Vec3(g[0], g[1], g[2]);
-  planner->plan(req);  // warm-up: the first call allocates
-  planner->reset();    // and the check forgets the warm-up's frame and turn
-  const plan::PlanResult r = planner->plan(req);
-  const int cols = net.model_config().lattice.cols;
-  nlohmann::ordered_json out;
-  out["planner"] = planner->name();
-  out["status"] = plan::to_string(r.status);
-  if (!r.error.empty()) out["error"] = r.error;
-  out["speed_mps"] = net.limits().max_speed_mps;
-  out["horizon_s"] = net.horizon();
-  out["latency_ms"] = r.latency_ms;
-  out["chosen"] = r.chosen;
-  if (r.chosen >= 0) out["chosen_source"] = plan::to_string(r.best().source);
-  if (std::isfinite(r.look_yaw_rad)) out["look_yaw_deg"] = rad2deg(r.look_yaw_rad);
-  nlohmann::ordered_json candidates = nlohmann::ordered_json::array();
-  for (const auto& c : r.candidates) {
-    nlohmann::ordered_json j;
-    j["source"] = plan::to_string(c.source);
-    if (c.source == plan::PlanSource::kLattice) {
-      j["anchor"] = c.anchor;
-      j["row"] = c.anchor / cols;
-      j["col"] = c.anchor % cols;
-    }
-    j["score"] = json_number(c.score);  // the check's own manoeuvres have no predicted score
-    j["position"] = json_vec(c.terminal_body.position);
-    j["velocity"] = json_vec(c.terminal_body.velocity);
-    j["acceleration"] = json_vec(c.terminal_body.acceleration);
-    candidates.push_back(j);
-  }
-  out["candidates"] = candidates;
-  if (r.chosen >= 0) {
-    const Quintic& q = r.best().trajectory.quintic();
-    nlohmann::ordered_json coefficients = nlohmann::ordered_json::array();
-    for (int k = 0; k < 3; ++k) {
-      nlohmann::ordered_json row = nlohmann::ordered_json::array();
-      for (int m = 0; m < 6; ++m) row.push_back(q.coeffs()(k, m));
-      coefficients.push_back(row);
-    }
-    out["trajectory"] = {{"frame", "body"}, {"duration_s", q.duration()}, {"coefficients_increasing_powers", coefficients}};
-  }
-  std::cout << out.dump(2) << "\n";
-}
-
 }  // namespace
 
 void register_dataset(CLI::App& app) {
@@ -316,20 +235,6 @@ void register_score(CLI::App& app) {
   cmd->add_option("--max-samples", a->max_samples, "the first N samples, as saga train --max-samples")->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_score(*a); });
-}
-
-void register_plan(CLI::App& app) {
-  auto a = std::make_shared<PlanArgs>();
-  auto* cmd = app.add_subcommand("plan", "one planning step on a depth image; prints the candidates as JSON");
-  cmd->add_option("--model", a->model, "model file (saga train)")->required();
-  cmd->add_option("--depth", a->depth, "16-bit depth PNG in millimetres (saga render)")->required();
-  cmd->add_option("--state", a->state, "VX,VY,VZ,AX,AY,AZ in the body frame")->capture_default_str();
-  cmd->add_option("--goal", a->goal, "GX,GY,GZ: goal relative to the vehicle, body frame (m)")->required();
-  cmd->add_option("--speed", a->speed, "flight speed (m/s); default the training speed")->check(CLI::Range(sim::kMinFlightSpeedMps, sim::kMaxFlightSpeedMps));
-  cmd->add_flag("--as-flown", a->as_flown,
-                "choose as saga eval and saga demo fly: through the depth check (section check) and the arrival stop");
-  add_config_options(*cmd, a->config);
-  cmd->callback([a]() { run_plan(*a); });
 }
 
 }  // namespace saga::cli

@@ -47,21 +47,6 @@ struct RenderArgs {
   ConfigOptions config;
 };
 
-struct DemoArgs {
-  std::string out_dir = "out/demo";
-  std::uint64_t seed = 7;
-  ConfigOptions config;
-};
-
-// Pose at the map's start, facing the goal.
-Pose start_pose(const world::MapSpec& spec) {
-  Pose p;
-  p.position = spec.start;
-  const Vec3 d = spec.goal - spec.start;
-  p.yaw_rad = std::atan2(d.y(), d.x());
-  return p;
-}
-
 void run_map(const MapArgs& a) {
   if (a.out.empty() && a.png.empty() && a.pcd.empty() && !a.stats)
     throw error("saga map: give --out MAP.yaml, --png MAP.png, --pcd MAP.pcd and/or --stats");
@@ -129,32 +114,6 @@ void run_render(const RenderArgs& a) {
   }
 }
 
-void run_demo(const DemoArgs& a) {
-  const Config config = load_config(a.config);
-  std::filesystem::create_directories(a.out_dir);
-  const auto t0 = std::chrono::steady_clock::now();
-  const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
-  const world::GeometricWorld world(spec);
-  const world::DepthCamera camera(world::read_camera(config));
-  const Pose pose = start_pose(spec);
-  const world::DepthImage img = camera.render(world, pose);
-  const std::string dir = a.out_dir + "/";
-  world::save_map(spec, dir + "map.yaml");
-  world::write_top_view(spec, dir + "map.png");
-  world::write_depth_png_mm(img, dir + "depth.png");
-  world::write_depth_preview(img, camera.config().max_range_m, dir + "depth_preview.png");
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::cout << "saga demo: pillar map seed " << a.seed << " (" << spec.obstacles.size() << " pillars, "
-            << spec.bounds.max.x() - spec.bounds.min.x() << " x " << spec.bounds.max.y() - spec.bounds.min.y()
-            << " m), depth image from the start (" << spec.start.transpose() << ") facing the goal\n"
-            << "  clearance at the start: " << world.distance(spec.start) << " m\n"
-            << "  map        " << dir << "map.yaml\n"
-            << "  top view   " << dir << "map.png\n"
-            << "  depth      " << dir << "depth.png (16-bit, mm)\n"
-            << "  preview    " << dir << "depth_preview.png\n"
-            << "  done in " << s << " s\n";
-}
-
 }  // namespace
 
 void register_map(CLI::App& app) {
@@ -187,15 +146,6 @@ void register_render(CLI::App& app) {
   cmd->add_option("--voxel", args->voxel_m, "voxel size for point-cloud maps (m)")->capture_default_str()->check(CLI::Range(0.01, 10.0));
   add_config_options(*cmd, args->config);
   cmd->callback([args]() { run_render(*args); });
-}
-
-void register_demo(CLI::App& app) {
-  auto args = std::make_shared<DemoArgs>();
-  auto* cmd = app.add_subcommand("demo", "draw a seeded pillar map and the depth image from its start");
-  cmd->add_option("--out", args->out_dir, "output folder")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "map seed")->capture_default_str();
-  add_config_options(*cmd, args->config);
-  cmd->callback([args]() { run_demo(*args); });
 }
 
 }  // namespace saga::cli

@@ -6,14 +6,13 @@ namespace saga::cli {
 // Each registers one subcommand and its callback on `app`.
 void register_map(CLI::App& app);
 void register_render(CLI::App& app);
-void register_demo(CLI::App& app);
+void register_demo(CLI::App& app);  // flies SAGA, or Ego-planner in a build without LibTorch
+void register_eval(CLI::App& app, int argc, char** argv);
 #ifdef SAGA_WITH_TORCH
 void register_dataset(CLI::App& app);
 void register_train(CLI::App& app, int argc, char** argv);
 void register_plan(CLI::App& app);
 void register_score(CLI::App& app);
-void register_fly_demo(CLI::App& app);
-void register_eval(CLI::App& app, int argc, char** argv);
 #endif
 
 }  // namespace saga::cli

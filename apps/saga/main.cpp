@@ -15,19 +15,15 @@ int main(int argc, char** argv) {
   CLI::App app{"saga: self-attention, goal-aware anchor-based local planner for quadrotors"};
   app.set_version_flag("--version", std::string("saga ") + saga::version());
   app.require_subcommand(1);
-#ifdef SAGA_WITH_TORCH
-  saga::cli::register_fly_demo(app);
-#else
-  saga::cli::register_demo(app);  // without LibTorch: the map and depth pictures
-#endif
+  saga::cli::register_demo(app);
   saga::cli::register_map(app);
   saga::cli::register_render(app);
+  saga::cli::register_eval(app, argc, argv);
 #ifdef SAGA_WITH_TORCH
   saga::cli::register_dataset(app);
   saga::cli::register_train(app, argc, argv);
   saga::cli::register_plan(app);
   saga::cli::register_score(app);
-  saga::cli::register_eval(app, argc, argv);
 #endif
   try {
     app.parse(argc, argv);

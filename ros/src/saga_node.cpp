@@ -32,9 +32,9 @@
 
 #include "saga/core/config.hpp"
 #include "saga/core/error.hpp"
-#include "saga/plan/flight_planner.hpp"
+#include "saga/plan/flight/pilot.hpp"
 #include "saga/plan/manoeuvres.hpp"
-#include "saga/plan/pilot.hpp"
+#include "saga/plan/stack/flight_planner.hpp"
 #include "saga/sim/episode.hpp"
 #include "node_common.hpp"
 #include "saga_ros/frames.hpp"

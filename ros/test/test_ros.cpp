@@ -1,11 +1,7 @@
 // saga_node and saga_sim_node against a real ROS master: roscore started by the test on a free
 // port of 127.0.0.1 and stopped by it; each test runs its nodes in its own namespace.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <geometry_msgs/PoseStamped.h>
@@ -16,21 +12,16 @@
 #include <sensor_msgs/Image.h>
 #include <std_msgs/String.h>
 
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <functional>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "ros_harness.hpp"
 #include "saga/core/types.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
@@ -40,181 +31,7 @@
 namespace {
 
 using namespace std::chrono_literals;
-
-// A child process in its own process group (roscore's rosmaster and rosout die with it):
-// SIGINT when destroyed, SIGKILL after 5 s.
-class Child {
- public:
-  explicit Child(std::vector<std::string> argv, const std::string& log) {
-    std::fflush(stdout);  // or the child's freopen writes the parent's buffered output a second time
-    std::fflush(stderr);
-    pid_ = fork();
-    if (pid_ == 0) {
-      setpgid(0, 0);
-      if (FILE* f = std::freopen(log.c_str(), "w", stdout)) (void)f;
-      dup2(fileno(stdout), fileno(stderr));
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
-      execvp(args[0], args.data());
-      std::_Exit(127);
-    }
-  }
-  ~Child() { stop(); }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  // The exit status once it has ended within `seconds`; -1 if it is still running.
-  int exit_status(double seconds) {
-    for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
-      int status = 0;
-      if (pid_ > 0 && waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-      }
-      std::this_thread::sleep_for(100ms);
-    }
-    return -1;
-  }
-
-  bool alive() const {
-    if (pid_ <= 0) return false;
-    return waitpid(pid_, nullptr, WNOHANG) == 0;
-  }
-  void stop() {
-    if (pid_ <= 0) return;
-    kill(-pid_, SIGINT);
-    for (int i = 0; i < 50; ++i) {
-      if (waitpid(pid_, nullptr, WNOHANG) != 0) {
-        pid_ = -1;
-        return;
-      }
-      std::this_thread::sleep_for(100ms);
-    }
-    kill(-pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
-
-int free_port() {
-  const int s = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
-  close(s);
-  return ntohs(a.sin_port);
-}
-
-const std::string kWork = SAGA_ROS_TEST_WORK;
-
-std::unique_ptr<Child> g_master;
-
-class RosMaster : public ::testing::Environment {
- public:
-  void SetUp() override {
-    std::filesystem::create_directories(kWork);
-    const int port = free_port();
-    const std::string uri = "http://127.0.0.1:" + std::to_string(port);
-    setenv("ROS_MASTER_URI", uri.c_str(), 1);
-    setenv("ROS_IP", "127.0.0.1", 1);
-    setenv("ROS_HOME", kWork.c_str(), 1);
-    setenv("ROS_LOG_DIR", (kWork + "/log").c_str(), 1);
-    g_master = std::make_unique<Child>(std::vector<std::string>{"roscore", "-p", std::to_string(port)}, kWork + "/roscore.log");
-    int argc = 1;
-    char name[] = "test_ros";
-    char* argv[] = {name, nullptr};
-    ros::init(argc, argv, "test_ros", ros::init_options::NoSigintHandler | ros::init_options::AnonymousName);
-    for (int i = 0; i < 200 && !ros::master::check(); ++i) std::this_thread::sleep_for(100ms);
-    ASSERT_TRUE(ros::master::check()) << "roscore did not come up on " << uri << " (" << kWork << "/roscore.log)";
-    spinner_ = std::make_unique<ros::AsyncSpinner>(2);
-    spinner_->start();
-  }
-  void TearDown() override {
-    spinner_.reset();
-    ros::shutdown();
-    g_master.reset();
-  }
-
- private:
-  std::unique_ptr<ros::AsyncSpinner> spinner_;
-};
-
-// A node of ros/ in namespace ns with private parameters "_key:=value".
-std::unique_ptr<Child> node(const std::string& exe, const std::string& ns, const std::string& name,
-                            std::vector<std::string> params) {
-  std::vector<std::string> argv{exe, "__ns:=" + ns, "__name:=" + name};
-  for (auto& p : params) argv.push_back(p);
-  return std::make_unique<Child>(argv, kWork + "/" + ns.substr(1) + "_" + name + ".log");
-}
-
-bool wait_for(const std::function<bool()>& done, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return done();
-}
-
-// Collects a topic's messages.
-template <class M>
-struct Inbox {
-  Inbox(ros::NodeHandle& nh, const std::string& topic) {
-    sub = nh.subscribe<M>(topic, 100, [this](const boost::shared_ptr<const M>& m) {
-      std::lock_guard<std::mutex> lock(mutex);
-      messages.push_back(*m);
-      arrivals.push_back(std::chrono::steady_clock::now());
-    });
-  }
-  size_t size() {
-    std::lock_guard<std::mutex> lock(mutex);
-    return messages.size();
-  }
-  std::vector<M> all() {
-    std::lock_guard<std::mutex> lock(mutex);
-    return messages;
-  }
-  std::mutex mutex;
-  std::vector<M> messages;
-  std::vector<std::chrono::steady_clock::time_point> arrivals;
-  ros::Subscriber sub;
-};
-
-bool any_status_contains(Inbox<std_msgs::String>& s, const std::string& text) {
-  for (const auto& m : s.all())
-    if (m.data.find(text) != std::string::npos) return true;
-  return false;
-}
-
-sensor_msgs::Image image_mm(const saga::world::DepthImage& d) {
-  sensor_msgs::Image m;
-  m.width = static_cast<std::uint32_t>(d.width);
-  m.height = static_cast<std::uint32_t>(d.height);
-  m.encoding = "16UC1";
-  m.step = m.width * 2;
-  m.data.resize(static_cast<size_t>(m.step) * m.height);
-  for (size_t i = 0; i < d.depth.size(); ++i) {
-    const std::uint16_t v = saga::world::DepthImage::is_hit(d.depth[i]) ? static_cast<std::uint16_t>(std::lround(d.depth[i] * 1000.0)) : 0;
-    std::memcpy(&m.data[2 * i], &v, 2);
-  }
-  return m;
-}
-
-nav_msgs::Odometry odometry(const saga::Vec3& p) {
-  nav_msgs::Odometry o;
-  o.header.frame_id = "world";
-  o.pose.pose.position.x = p.x(), o.pose.pose.position.y = p.y(), o.pose.pose.position.z = p.z();
-  o.pose.pose.orientation.w = 1.0;
-  return o;
-}
+using namespace saga_ros_test;
 
 TEST(RosMessages, PositionCommandHasTheMd5OfEgoAndFastPlannersControllers) {
   EXPECT_EQ(std::string(ros::message_traits::md5sum<quadrotor_msgs::PositionCommand>()),
@@ -503,6 +320,6 @@ TEST(SagaLaunch, SimLaunchFliesAndRecordsABag) {
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
-  ::testing::AddGlobalTestEnvironment(new RosMaster);
+  ::testing::AddGlobalTestEnvironment(new saga_ros_test::RosMaster);
   return RUN_ALL_TESTS();
 }

@@ -17,6 +17,7 @@
 #include "saga/core/error.hpp"
 #include "saga/core/file_io.hpp"
 #include "saga/core/parallel.hpp"
+#include "saga/plan/stack/flight_stack.hpp"
 #include "saga/world/generators.hpp"
 
 namespace saga::bench {
@@ -227,10 +228,14 @@ std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records
     if (std::find(names.begin(), names.end(), r.planner) == names.end()) names.push_back(r.planner);
   static const std::vector<std::string> paper{"saga", "saga-noppe", "yopo", "ego-planner", "fast-planner"};
   const auto rank = [](const std::string& name) {
-    const size_t plus = name.find('+');
-    const std::string base = name.substr(0, plus), suffix = plus == std::string::npos ? "" : name.substr(plus);
-    const auto at = std::find(paper.begin(), paper.end(), base);
-    return std::pair<int, int>(suffix.empty() ? 0 : suffix == "+oracle" ? 1 : 2, static_cast<int>(at - paper.begin()));
+    plan::PlannerSpec spec;
+    try {
+      spec = plan::PlannerSpec::parse(name);
+    } catch (const Error&) {  // a name no planner has (a foreign record): last, as it came
+      return std::pair<int, int>(3, static_cast<int>(paper.size()));
+    }
+    const auto at = std::find(paper.begin(), paper.end(), spec.base);
+    return std::pair<int, int>(spec.check ? 2 : spec.oracle ? 1 : 0, static_cast<int>(at - paper.begin()));
   };
   std::stable_sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
   return names;

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "saga/core/error.hpp"
+#include "saga/plan/speed_scale.hpp"
 
 namespace saga::plan {
 

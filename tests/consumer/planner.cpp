@@ -2,7 +2,7 @@
 // one depth frame, one plan.
 #include <iostream>
 
-#include "saga/plan/flight_planner.hpp"
+#include "saga/plan/stack/flight_planner.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"

@@ -6,10 +6,11 @@
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/arrival_planner.hpp"
+#include "saga/plan/safety/arrival_planner.hpp"
 #include "saga/world/geometric_world.hpp"
-#include "scenes.hpp"
 #include "support/error_message.hpp"
+#include "support/scenes.hpp"
+#include "support/stub_planners.hpp"
 
 namespace saga::plan {
 namespace {
@@ -140,28 +141,12 @@ TEST(PathClearInDepth, AClearPathKeepsItsClearanceOnTheTrueMapOverSeededScenes) 
   EXPECT_GT(worst, clearance - 0.1) << passed << " paths passed";
 }
 
-// The wrapped planner: always its one candidate, anchor 7.
-class FixedPlanner final : public Planner {
- public:
-  PlanResult plan(const PlanRequest& r) override {
-    if (!r.velocity_body.allFinite()) throw error("fixed planner: state must be finite");
-    PlanResult res;
-    Candidate c;
-    c.anchor = 7;
-    c.trajectory = Quintic(State{}, State{Vec3(4, 0, 0), Vec3(2, 0, 0), Vec3::Zero()}, 2.0);
-    res.candidates.push_back(c);
-    res.chosen = 0;
-    return res;
-  }
-  std::string name() const override { return "fixed"; }
-};
-
 TEST(ArrivalPlanner, StopsAtAVisibleGoalWithinItsRadiusAndLeavesEverythingElseToTheBase) {
   Scene open, hidden;
   hidden.pillar(4.0, 0.0, 0.5);
   const world::DepthImage d_open = open.depth(), d_hidden = hidden.depth();
   ArrivalOptions o;
-  ArrivalPlanner p(std::make_unique<FixedPlanner>(), o, MotionLimits{4.0, 2.67}, open.camera);
+  ArrivalPlanner p(std::make_unique<testing::FixedPlanner>(), o, MotionLimits{4.0, 2.67}, open.camera);
   EXPECT_EQ(p.name(), "fixed");
   PlanRequest r;
   r.depth = &d_open;
@@ -179,7 +164,7 @@ TEST(ArrivalPlanner, StopsAtAVisibleGoalWithinItsRadiusAndLeavesEverythingElseTo
   r.depth = &d_hidden;  // the way is blocked
   EXPECT_EQ(p.plan(r).best().anchor, 7);
   o.enabled = false;
-  ArrivalPlanner off(std::make_unique<FixedPlanner>(), o, MotionLimits{4.0, 2.67}, open.camera);
+  ArrivalPlanner off(std::make_unique<testing::FixedPlanner>(), o, MotionLimits{4.0, 2.67}, open.camera);
   r.depth = &d_open;
   EXPECT_EQ(off.plan(r).best().anchor, 7);
   // A bad state is not the arrival's to judge: the base reports it.

@@ -7,10 +7,11 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/depth_check.hpp"
+#include "saga/plan/safety/depth_check.hpp"
 #include "saga/world/geometric_world.hpp"
-#include "scenes.hpp"
 #include "support/error_message.hpp"
+#include "support/scenes.hpp"
+#include "support/stub_planners.hpp"
 
 namespace saga::plan {
 namespace {
@@ -19,29 +20,7 @@ using testing::clear;
 using testing::sampled_max;
 using testing::Scene;
 using testing::straight;
-
-// Candidates scored as given, chosen by their lowest score.
-class ScriptedPlanner final : public Planner {
- public:
-  explicit ScriptedPlanner(std::vector<std::pair<Vec3, double>> ends) : ends_(std::move(ends)) {}
-  PlanResult plan(const PlanRequest& r) override {
-    if (r.depth == nullptr) throw error("scripted planner: no depth image");
-    PlanResult res;
-    for (size_t i = 0; i < ends_.size(); ++i) {
-      Candidate c;
-      c.anchor = static_cast<int>(i);
-      c.trajectory = straight(ends_[i].first);
-      c.score = ends_[i].second;
-      res.candidates.push_back(c);
-      if (res.chosen < 0 || c.score < res.candidates[static_cast<size_t>(res.chosen)].score) res.chosen = static_cast<int>(i);
-    }
-    return res;
-  }
-  std::string name() const override { return "scripted"; }
-
- private:
-  std::vector<std::pair<Vec3, double>> ends_;
-};
+using testing::ScriptedPlanner;
 
 TEST(DepthFrameCheck, ReachLimitsHowFarAlongThePathItMustBeClear) {
   // A pillar (radius 0.3) on the line ahead at 7 m: a straight 10 m path is blocked; clear when

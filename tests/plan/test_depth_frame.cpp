@@ -7,9 +7,9 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/depth_frame.hpp"
+#include "saga/plan/safety/depth_frame.hpp"
 #include "saga/world/geometric_world.hpp"
-#include "scenes.hpp"
+#include "support/scenes.hpp"
 #include "support/error_message.hpp"
 
 namespace saga::plan {

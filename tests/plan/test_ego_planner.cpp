@@ -9,10 +9,11 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/ego_optimizer.hpp"
-#include "saga/plan/ego_planner.hpp"
-#include "saga/plan/grid_astar.hpp"
+#include "saga/plan/classical/ego_optimizer.hpp"
+#include "saga/plan/classical/ego_planner.hpp"
+#include "saga/plan/search/grid_astar.hpp"
 #include "support/error_message.hpp"
+#include "support/occupancy_scenes.hpp"
 
 namespace saga::plan {
 namespace {
@@ -101,10 +102,7 @@ TEST(GridAstar, ShortestPathsEqualDijkstraAndABlockedGoalFails) {
 // A pillar (a column of occupied cells, radius 0.3 m) on the straight line from (-3, 0) to (3, 0).
 OccupancyMap pillar_map() {
   OccupancyMap m = box_map(Vec3(10, 10, 3), 0.1);
-  for (double x = -0.3; x <= 0.3; x += 0.05)
-    for (double y = -0.3; y <= 0.3; y += 0.05)
-      for (double z = 0.05; z < 3.0; z += 0.1)
-        if (x * x + y * y <= 0.09) m.set(m.cell_of(Vec3(x, y, z)), Occupancy::kOccupied);
+  mapping::testing::mark_pillar(m, 0.0, 0.0, 0.3, /*z_from=*/0.05);
   return m;
 }
 

@@ -6,8 +6,8 @@
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/expert_planner.hpp"
-#include "saga/plan/oracle_scored_planner.hpp"
+#include "saga/plan/privileged/expert_planner.hpp"
+#include "saga/plan/privileged/oracle_scored_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
 

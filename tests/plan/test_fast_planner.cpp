@@ -7,9 +7,10 @@
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
 #include "saga/mapping/local_esdf.hpp"
-#include "saga/plan/fast_optimizer.hpp"
-#include "saga/plan/kino_astar.hpp"
+#include "saga/plan/classical/fast_optimizer.hpp"
+#include "saga/plan/search/kino_astar.hpp"
 #include "support/error_message.hpp"
+#include "support/occupancy_scenes.hpp"
 
 namespace saga::plan {
 namespace {
@@ -95,10 +96,7 @@ struct PillarScene {
   OccupancyMap map = open_map(0.0);
   mapping::LocalEsdf esdf;
   PillarScene() {
-    for (double x = -0.3; x <= 0.3; x += 0.05)
-      for (double y = -0.3; y <= 0.3; y += 0.05)
-        for (double z = 0.0; z < 3.0; z += 0.1)
-          if (x * x + y * y <= 0.09) map.set(map.cell_of(Vec3(x, y, z)), Occupancy::kOccupied);
+    mapping::testing::mark_pillar(map, 0.0, 0.0, 0.3);
     esdf.compute(map);
   }
 };

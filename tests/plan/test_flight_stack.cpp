@@ -7,21 +7,16 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/flight_stack.hpp"
+#include "saga/plan/speed_scale.hpp"
+#include "saga/plan/stack/flight_stack.hpp"
 #include "support/error_message.hpp"
+#include "support/stub_planners.hpp"
 
 namespace saga::plan {
 namespace {
 
-// No candidates: the stack's wrappers are what is under test.
-class ScriptedPlanner final : public Planner {
- public:
-  PlanResult plan(const PlanRequest&) override { return {}; }
-  std::string name() const override { return "scripted"; }
-};
-
 TEST(FlightStack, WrapsTheCheckWhenAskedOrEnabledAndTheArrivalUnlessDisabled) {
-  const auto scripted = [] { return std::make_unique<ScriptedPlanner>(); };
+  const auto scripted = [] { return std::make_unique<testing::ScriptedPlanner>(); };
   const auto stack = [](const std::string& yaml) { return read_flight_stack_config(Config::from_string(yaml, "t.yaml")); };
   const FlightStackConfig plain = stack("arrival: {enabled: false}");
   // Off by default (the paper's selection), and nothing else asked: the base as it is.
@@ -39,17 +34,6 @@ TEST(FlightStack, WrapsTheCheckWhenAskedOrEnabledAndTheArrivalUnlessDisabled) {
   EXPECT_NE(saga::testing::error_message([&] { stack("check: {clearance_m: -1}"); }).find("check.clearance_m"),
             std::string::npos);
 }
-
-// Records the frame it was given.
-class RecordingPlanner final : public Planner {
- public:
-  PlanResult plan(const PlanRequest& r) override {
-    seen = *r.depth;
-    return {};
-  }
-  std::string name() const override { return "recording"; }
-  world::DepthImage seen;
-};
 
 TEST(DepthFilter, AnIsolatedReturnGoesAndASurfaceStaysAgainstBruteForce) {
   // Seeded random frames: a wall at 5 m with random holes, a post at 1 m, random speckles at
@@ -100,8 +84,8 @@ TEST(DepthFilter, AnIsolatedReturnGoesAndASurfaceStaysAgainstBruteForce) {
   // In the stack: the planner sees the filtered frame, outermost.
   const FlightStackConfig stack = read_flight_stack_config(
       Config::from_string("depth_filter: {enabled: true, median_radius: 0}\narrival: {enabled: false}", "t.yaml"));
-  auto rec = std::make_unique<RecordingPlanner>();
-  RecordingPlanner* seen = rec.get();
+  auto rec = std::make_unique<testing::FrameRecorder>();
+  testing::FrameRecorder* seen = rec.get();
   auto wrapped = wrap_flight_stack(std::move(rec), false, stack, 4.0);
   EXPECT_NE(dynamic_cast<DepthFilterPlanner*>(wrapped.get()), nullptr);
   EXPECT_EQ(wrapped->name(), "recording");

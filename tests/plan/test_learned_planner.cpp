@@ -7,8 +7,8 @@
 
 #include "saga/core/error.hpp"
 #include "saga/model/model_file.hpp"
-#include "saga/plan/flight_planner.hpp"
-#include "saga/plan/learned_planner.hpp"
+#include "saga/plan/learned/learned_planner.hpp"
+#include "saga/plan/stack/flight_planner.hpp"
 #include "support/temp_dir.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"

@@ -9,7 +9,7 @@
 #include "saga/core/random.hpp"
 
 #include "saga/plan/manoeuvres.hpp"
-#include "scenes.hpp"
+#include "support/scenes.hpp"
 
 namespace saga::plan {
 namespace {

@@ -6,7 +6,7 @@
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/pilot.hpp"
+#include "saga/plan/flight/pilot.hpp"
 #include "support/error_message.hpp"
 
 namespace saga::plan {

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "saga/plan/flight_planner.hpp"
+#include "saga/plan/stack/flight_planner.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/world/generators.hpp"

@@ -6,7 +6,7 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/yaw_policy.hpp"
+#include "saga/plan/flight/yaw_policy.hpp"
 
 namespace saga::plan {
 namespace {

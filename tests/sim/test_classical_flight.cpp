@@ -1,9 +1,9 @@
 // Ego-planner and Fast-planner flown by the episode runner as saga eval flies them.
 #include <gtest/gtest.h>
 
-#include "saga/plan/ego_planner.hpp"
-#include "saga/plan/fast_planner.hpp"
-#include "saga/plan/flight_stack.hpp"
+#include "saga/plan/classical/ego_planner.hpp"
+#include "saga/plan/classical/fast_planner.hpp"
+#include "saga/plan/stack/flight_stack.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/world/generators.hpp"
 

@@ -7,8 +7,8 @@
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/core/random.hpp"
-#include "saga/plan/arrival_planner.hpp"
-#include "saga/plan/depth_check.hpp"
+#include "saga/plan/safety/arrival_planner.hpp"
+#include "saga/plan/safety/depth_check.hpp"
 #include "saga/sim/episode.hpp"
 #include "test_planners.hpp"
 

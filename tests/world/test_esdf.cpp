@@ -9,7 +9,7 @@
 #include "saga/core/random.hpp"
 #include "saga/world/esdf.hpp"
 #include "saga/world/geometric_world.hpp"
-#include "test_maps.hpp"
+#include "support/random_maps.hpp"
 
 namespace saga::world {
 namespace {

@@ -5,7 +5,7 @@
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
-#include "test_maps.hpp"
+#include "support/random_maps.hpp"
 
 namespace saga::world {
 namespace {

@@ -8,7 +8,7 @@
 #include "saga/core/error.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
-#include "test_maps.hpp"
+#include "support/random_maps.hpp"
 
 namespace saga::world {
 namespace {

@@ -5,7 +5,7 @@
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
 #include "saga/world/obstacles.hpp"
-#include "test_maps.hpp"
+#include "support/random_maps.hpp"
 
 namespace saga::world {
 namespace {

@@ -1,6 +1,6 @@
 #pragma once
 // The receding-horizon episode (docs/benchmark.md's protocol): the planning side is the
-// vehicle's (saga/plan/pilot.hpp: a plan per depth frame from the reference state, commands at
+// vehicle's (saga/plan/flight/pilot.hpp: a plan per depth frame from the reference state, commands at
 // the control rate, the yaw policy); the simulator adds the camera, the vehicle (ideal or
 // SO3-tracked, saga/sim/vehicle.hpp) with its odometry, and the outcome checks. Ends on success,
 // collision, timeout or leaving the map.
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "saga/core/config.hpp"
-#include "saga/plan/pilot.hpp"
+#include "saga/plan/flight/pilot.hpp"
+#include "saga/plan/flight/yaw_policy.hpp"
 #include "saga/plan/planner.hpp"
-#include "saga/plan/yaw_policy.hpp"
 #include "saga/sim/metrics.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/sim/sensors.hpp"
@@ -36,7 +36,7 @@ struct EpisodeConfig {
   double control_rate_hz = 50.0;     // command sampling
   bool ideal_tracking = false;       // the vehicle follows the reference exactly
   plan::StartPolicy start;           // keys plan_from, reanchor_position_m, reanchor_velocity_mps:
-                                     // where each plan starts (saga/plan/pilot.hpp)
+                                     // where each plan starts (saga/plan/flight/pilot.hpp)
   double goal_radius_m = 1.5;
   double collision_distance_m = 0.25;
   double timeout_factor = 3.0;       // timeout = factor x nominal time + extra

@@ -10,7 +10,7 @@
 
 #include "saga/core/random.hpp"
 #include "saga/core/types.hpp"
-#include "saga/plan/pilot.hpp"
+#include "saga/plan/flight/pilot.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/world/world.hpp"
 

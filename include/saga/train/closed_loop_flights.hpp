@@ -3,7 +3,7 @@
 // alone (no depth check), with the arrival stop every flight ends with, flown in the benchmark's
 // closed loop (SO3 vehicle, camera and control rates) on the round's maps at each speed. A library
 // of its own (saga::closed_loop) because it needs the simulator, which saga::train does not.
-#include "saga/plan/flight_stack.hpp"
+#include "saga/plan/stack/flight_stack.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/train/closed_loop.hpp"

@@ -1,0 +1,19 @@
+#pragma once
+// The one builder of a flight's planner stack (saga/plan/stack/flight_stack.hpp), for every name saga
+// eval takes: what saga eval, saga demo and a vehicle node call.
+#include <memory>
+#include <string>
+
+#include "saga/plan/planner.hpp"
+#include "saga/plan/stack/flight_stack.hpp"
+
+namespace saga::plan {
+
+// The base planner of `spec` at `speed_mps` (0 = the training speed): the expert, or the model
+// file (through +oracle when asked). A missing model's error names the command that makes one.
+std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const FlightStackConfig& config, double speed_mps);
+
+// make_base_planner, then wrap_flight_stack: the planner `name` (PlannerSpec's grammar) as it flies.
+std::unique_ptr<Planner> make_flight_planner(const std::string& name, const FlightStackConfig& config, double speed_mps);
+
+}  // namespace saga::plan

@@ -1,0 +1,66 @@
+#pragma once
+// The planner stack a flight flies, the same in saga eval, saga demo, saga plan --as-flown and on
+// a vehicle: a base planner (a network, or the privileged expert), optionally ranked on the true
+// map (+oracle), optionally choosing through the depth check (+check), and the arrival stop that
+// ends every flight. The name grammar and the typed configuration live here;
+// saga/plan/stack/flight_planner.hpp builds the networks (it needs LibTorch).
+#include <memory>
+#include <string>
+
+#include "saga/core/config.hpp"
+#include "saga/core/decode.hpp"
+#include "saga/core/trajectory_cost.hpp"
+#include "saga/mapping/occupancy_map.hpp"
+#include "saga/plan/classical/options.hpp"
+#include "saga/plan/planner.hpp"
+#include "saga/plan/safety/arrival_planner.hpp"
+#include "saga/plan/safety/depth_check.hpp"
+#include "saga/plan/safety/depth_filter.hpp"
+#include "saga/world/camera.hpp"
+
+namespace saga::plan {
+
+// Everything the stack reads, typed; YAML is read once, at the application's edge.
+struct FlightStackConfig {
+  MotionLimits limits;                // section limits: the training speed the flight's limits scale from
+  LatticeConfig lattice;              // the expert's anchor lattice
+  CostWeights weights;                // the expert's and +oracle's ranking cost
+  world::CameraConfig camera;         // the camera of the depth frames
+  CheckOptions check;                 // section check (check.enabled: a plain name flies it too)
+  ArrivalOptions arrival;             // section arrival
+  DepthFilterOptions depth_filter;    // section depth_filter (every planner plans on the filtered frame)
+  EgoOptions ego;                     // section ego (max_vel_mps: the flight's speed replaces it)
+  FastOptions fast;                   // section fast (the same)
+  mapping::OccupancyConfig map;       // section map: the classical planners' local map
+  std::string models_dir = "models";  // where a model name's NAME.pt is
+  int threads = 1;                    // intra-op threads of a network
+
+  void validate() const;  // throws saga::Error naming the bad field
+};
+
+// Sections limits, lattice, cost, camera, check and arrival of `config`, validated.
+FlightStackConfig read_flight_stack_config(const Config& config, const std::string& models_dir = "models");
+
+// A planner's name: BASE[+oracle][+check], the suffixes in either order. BASE is "expert",
+// "ego-planner", "fast-planner", a model name (models_dir/BASE.pt) or a model file (a path: ending in .pt or
+// with a folder).
+struct PlannerSpec {
+  std::string base;
+  bool oracle = false;  // the base's candidates ranked by the training cost on the true map
+  bool check = false;   // through the depth check, whatever check.enabled says
+
+  static PlannerSpec parse(const std::string& name);  // throws saga::Error for an empty or malformed name
+  bool is_expert() const { return base == "expert"; }
+  bool is_classical() const { return base == "ego-planner" || base == "fast-planner"; }
+  bool is_model_file() const;                          // BASE ends in .pt or names a folder
+  std::string model_path(const std::string& models_dir) const;
+};
+
+// `base` with the wrappers of a flight at `speed_mps` (0 = the training speed of config.limits):
+// the depth check when `check` or config.check.enabled, then the arrival stop unless
+// config.arrival is disabled (both keep to config.limits scaled to the speed), and outermost the
+// speckle filter when config.depth_filter is enabled.
+std::unique_ptr<Planner> wrap_flight_stack(std::unique_ptr<Planner> base, bool check, const FlightStackConfig& config,
+                                           double speed_mps);
+
+}  // namespace saga::plan
