@@ -184,6 +184,8 @@ saga_module(bench
   bench/episode_record.cpp
   bench/evaluation.cpp
   bench/figures.cpp
+  bench/journal.cpp
+  bench/tables.cpp
 )
 target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE saga_plan_stack Threads::Threads nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 

@@ -1,5 +1,5 @@
 // The episode record's JSONL line (the journal of saga eval and episodes.jsonl).
-#include "saga/bench/evaluation.hpp"
+#include "saga/bench/episode_record.hpp"
 
 #include <cmath>
 #include <regex>

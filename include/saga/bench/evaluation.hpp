@@ -1,7 +1,8 @@
 #pragma once
 // The closed-loop benchmark (the pillars protocol of docs/benchmark.md): planners x speeds x seeded maps, the
-// same maps for every planner, episodes in parallel, deterministic for a seed. Writes one JSON
-// line per episode, results.csv and a table laid out like the paper's.
+// same maps for every planner, episodes in parallel, deterministic for a seed, resumable from its
+// journal (src/bench/journal.hpp). Its records are in saga/bench/episode_record.hpp, its tables
+// in saga/bench/tables.hpp.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -10,6 +11,8 @@
 
 #include "saga/core/config.hpp"
 #include "saga/plan/planner.hpp"
+#include "saga/bench/episode_record.hpp"
+#include "saga/bench/tables.hpp"
 #include "saga/sim/episode.hpp"
 
 namespace saga::bench {
@@ -29,20 +32,6 @@ struct EvalConfig {
   std::string journal_identity;
 };
 
-struct EpisodeRecord {
-  std::string planner;
-  double speed = 0;
-  int episode = 0;
-  std::uint64_t map_seed = 0;
-  sim::EpisodeOutcome outcome = sim::EpisodeOutcome::kTimeout;
-  sim::FlightMetrics metrics;
-  double sim_time_s = 0, wall_s = 0;
-  int plans = 0;
-  int measured_starts = 0;  // plans started from the odometry (episode.plan_from)
-  int dropped_frames = 0;   // frames that never reached the planner (sensors' latency part)
-  std::vector<Vec3> path;  // sampled at 5 Hz, for the figures
-};
-
 // Makes a planner by name for a speed (one per worker thread).
 using PlannerFactory = std::function<std::unique_ptr<plan::Planner>(const std::string& name, double speed)>;
 
@@ -54,13 +43,5 @@ struct EvalProgress {
 std::vector<EpisodeRecord> run_evaluation(const EvalConfig& config, const Config& sim_config,
                                           const PlannerFactory& factory,
                                           const std::function<void(const EvalProgress&)>& progress = {});
-
-std::string to_json_line(const EpisodeRecord& r);
-EpisodeRecord from_json_line(const std::string& line);  // throws saga::Error on a malformed line
-
-// The paper's table: metrics by speed, planners as columns, success rate over all episodes and
-// the other metrics averaged over successful ones; the best value of each row in bold.
-std::string results_table_markdown(const std::vector<EpisodeRecord>& records);
-std::string results_csv(const std::vector<EpisodeRecord>& records);
 
 }  // namespace saga::bench

@@ -118,23 +118,15 @@ FastOptions read_fast_options(const Config& config) {
   return o;
 }
 
+// Ego-planner replans after a distance flown, Fast-planner (as flown here) after a time; both
+// brake at their planner's acceleration limit. In ReplanRules' order: distance, interval,
+// no-replan radius, checked share, emergency time, brake.
 ReplanRules replan_rules(const EgoOptions& o) {
-  ReplanRules r;
-  r.replan_distance_m = o.replan_distance_m;
-  r.no_replan_goal_m = o.no_replan_goal_m;
-  r.check_fraction = o.check_fraction;
-  r.emergency_s = o.emergency_s;
-  r.brake_acc_mps2 = o.max_acc_mps2;
-  return r;
+  return {o.replan_distance_m, 0.0, o.no_replan_goal_m, o.check_fraction, o.emergency_s, o.max_acc_mps2};
 }
 
 ReplanRules replan_rules(const FastOptions& o) {
-  ReplanRules r;
-  r.replan_interval_s = o.replan_interval_s;
-  r.check_fraction = o.check_fraction;
-  r.emergency_s = o.emergency_s;
-  r.brake_acc_mps2 = o.max_acc_mps2;
-  return r;
+  return {0.0, o.replan_interval_s, ReplanRules{}.no_replan_goal_m, o.check_fraction, o.emergency_s, o.max_acc_mps2};
 }
 
 }  // namespace saga::plan
