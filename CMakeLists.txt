@@ -62,6 +62,16 @@ if(SAGA_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# The Python package (python/): when Debian's pybind11-dev is there (or SAGA_WITH_PYTHON=ON).
+if(NOT SAGA_WITH_PYTHON STREQUAL "OFF" AND NOT SAGA_SANITIZE AND SAGA_BUILD_APPS)
+  find_path(SAGA_PYBIND11_INCLUDE pybind11/pybind11.h)
+  if(SAGA_PYBIND11_INCLUDE OR SAGA_WITH_PYTHON STREQUAL "ON")
+    add_subdirectory(python)
+  else()
+    message(STATUS "saga: pybind11 not found; the Python package (python/) is not built")
+  endif()
+endif()
+
 # The ROS 1 nodes (ros/): with LibTorch, when Debian's roscpp is there (or SAGA_WITH_ROS=ON).
 if(SAGA_WITH_TORCH AND NOT SAGA_WITH_ROS STREQUAL "OFF" AND NOT SAGA_SANITIZE)
   find_package(PkgConfig)

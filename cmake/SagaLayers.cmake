@@ -56,6 +56,12 @@ function(saga_write_layers file)
       saga_folder_of_target(${l} f)
       list(APPEND allowed "${f}")
     endforeach()
+    # Folders a library includes only under a build option it is built without here (its
+    # SAGA_OPTIONAL_LAYERS property, the include behind #ifdef): checked where the option is on.
+    get_target_property(optional ${t} SAGA_OPTIONAL_LAYERS)
+    if(optional)
+      list(APPEND allowed ${optional})
+    endif()
     get_target_property(sources ${t} SOURCES)
     string(REPLACE ";" "," allowed "${allowed}")
     string(REPLACE ";" "," sources "${sources}")

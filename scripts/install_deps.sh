@@ -15,6 +15,8 @@ packages=(
   # ros/: the ROS 1 nodes, their message generation and tests (roscore, rosbag, roslaunch)
   ros-core libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev
   libstd-msgs-dev ros-std-msgs ros-geometry-msgs python3-gencpp python3-rospy python3-roslaunch python3-rosbag
+  # python/: the Python package (pybind11) and its tests
+  pybind11-dev python3-dev
   # bench/pytorch/: the PyTorch twin of the networks (the twin_agreement test, bench/compare.sh)
   python3-torch python3-yaml python3-numpy
 )

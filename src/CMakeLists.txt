@@ -159,6 +159,9 @@ target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_
 if(SAGA_WITH_TORCH)
   target_link_libraries(saga_plan_stack PUBLIC saga_learned)
   target_compile_definitions(saga_plan_stack PRIVATE SAGA_STACK_WITH_LEARNED)
+else()
+  # flight_planner.cpp includes the learned planner only #ifdef SAGA_STACK_WITH_LEARNED.
+  set_target_properties(saga_plan_stack PROPERTIES SAGA_OPTIONAL_LAYERS plan/learned)
 endif()
 
 saga_module(sim

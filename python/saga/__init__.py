@@ -1,0 +1,24 @@
+"""saga: the SAGA planner (arXiv:2605.02301), its baselines, depth camera, maps, simulator and
+benchmark, from Python. A layer over the same C++ the `saga` command line runs, not a second
+implementation: a plan, a depth image or an episode here equals the command line's.
+
+    import saga
+    m = saga.Map.generate("pillars", seed=7)
+    depth = saga.Camera().render(m, (*m.start, 0.0))
+    result = saga.Planner("saga+check", speed=4).plan(depth, goal=m.goal - m.start, velocity=(2, 0, 0))
+"""
+from ._saga import (  # noqa: F401
+    Candidate,
+    Camera,
+    Config,
+    Error,
+    Map,
+    Planner,
+    PlanResult,
+    Record,
+    Trajectory,
+    __version__,
+    cost,
+    evaluate,
+    table,
+)

@@ -1,0 +1,84 @@
+// saga._saga: the C++ core for Python; saga/__init__.py re-exports it.
+#include "bindings.hpp"
+
+#include <cmath>
+
+#include "saga/core/error.hpp"
+
+namespace saga::python {
+
+py::array_t<double, py::array::c_style> finite_doubles(const py::handle& obj, const char* what) {
+  const py::array a = py::array::ensure(obj);
+  if (!a) throw py::type_error(std::string(what) + ": expected an array of numbers, got " + std::string(py::str(py::type::of(obj))));
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::type_error(std::string(what) + ": expected a float array, got dtype " + std::string(py::str(a.dtype())));
+  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  const double* p = d.data();
+  for (py::ssize_t i = 0; i < d.size(); ++i)
+    if (!std::isfinite(p[i])) throw error(what, ": value ", i, " is ", p[i], ", expected a finite number");
+  return d;
+}
+
+Vec3 vec3(const py::handle& obj, const char* what) {
+  const auto a = finite_doubles(obj, what);
+  if (a.size() != 3) throw error(what, ": expected 3 numbers, got ", a.size());
+  return Vec3(a.data()[0], a.data()[1], a.data()[2]);
+}
+
+py::array_t<double> to_numpy(const Vec3& v) {
+  py::array_t<double> a(3);
+  for (int i = 0; i < 3; ++i) a.mutable_data()[i] = v(i);
+  return a;
+}
+
+Pose pose_of(const py::handle& obj) {
+  const auto a = finite_doubles(obj, "pose");
+  if (a.ndim() != 1 || a.size() < 4 || a.size() > 6)
+    throw error("pose: expected (x, y, z, yaw[, pitch, roll]) in metres and radians, got ", a.size(), " numbers");
+  Pose p;
+  p.position = Vec3(a.data()[0], a.data()[1], a.data()[2]);
+  p.yaw_rad = a.data()[3];
+  if (a.size() > 4) p.pitch_rad = a.data()[4];
+  if (a.size() > 5) p.roll_rad = a.data()[5];
+  return p;
+}
+
+const Config& config_of(const py::object& obj, Config& storage) {
+  if (obj.is_none()) return storage;
+  return obj.cast<const Config&>();
+}
+
+void bind_config(py::module_& m) {
+  py::class_<Config>(m, "Config", "saga's configuration: the built-in defaults (configs/default.yaml), files merged "
+                                  "in order, then section.key=value overrides, as the command line's --config and --set")
+      .def(py::init([](const std::vector<std::string>& files, const std::vector<std::string>& overrides) {
+             Config c;
+             for (const auto& f : files) c.merge(Config::load(f));
+             for (const auto& s : overrides) c.set(s);
+             return c;
+           }),
+           py::arg("files") = std::vector<std::string>{}, py::arg("set") = std::vector<std::string>{})
+      .def("dump", &Config::dump, "the merged configuration as YAML");
+}
+
+}  // namespace saga::python
+
+PYBIND11_MODULE(_saga, m) {
+  namespace py = pybind11;
+  m.doc() = "saga: the SAGA planner, its baselines, camera, maps, simulator and benchmark (C++ core)";
+  m.attr("__version__") = saga::version();
+  // Every saga::Error is a saga.Error (a ValueError) with the same message.
+  static py::exception<saga::Error> error_type(m, "Error", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const saga::Error& e) {
+      error_type(e.what());
+    }
+  });
+  saga::python::bind_config(m);
+  saga::python::bind_world(m);
+  saga::python::bind_planning(m);
+  saga::python::bind_evaluation(m);
+}

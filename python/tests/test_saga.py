@@ -1,0 +1,238 @@
+"""The Python package against the command line it wraps: the same maps, depth images, plans and
+episodes bit for bit on seeded cases, the training cost equal to the expert's ranking, and bad
+input refused by name. Run by CTest (python_package) with PYTHONPATH at the build's python/."""
+import json
+import math
+import os
+import struct
+import subprocess
+import unittest
+import zlib
+
+import numpy as np
+
+import saga
+
+CLI = os.environ.get("SAGA_CLI", "saga")
+MODELS = os.environ.get("SAGA_MODELS", "models")
+WORK = os.environ.get("SAGA_WORK", "/tmp/saga_python_test")
+WITH_TORCH = os.environ.get("SAGA_WITH_TORCH", "ON").upper() in ("ON", "1", "TRUE", "YES")
+
+
+def run_cli(*args):
+    out = subprocess.run([CLI, *args], check=True, capture_output=True, text=True)
+    return out.stdout
+
+
+def read_png16(path):
+    """A 16-bit greyscale PNG (what saga render writes) as a uint16 array: the PNG format's
+    zlib stream and its five row filters, nothing else needed."""
+    with open(path, "rb") as f:
+        data = f.read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat, width, height = 8, b"", 0, 0
+    while pos < len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            width, height, depth, colour = struct.unpack(">IIBB", body[:10])
+            assert depth == 16 and colour == 0, "not a 16-bit greyscale PNG"
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + length
+    raw = zlib.decompress(idat)
+    bpp, stride = 2, width * 2
+    rows, prev = [], bytearray(stride)
+    for r in range(height):
+        kind = raw[r * (stride + 1)]
+        line = bytearray(raw[r * (stride + 1) + 1:(r + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b = prev[i]
+            c = prev[i - bpp] if i >= bpp else 0
+            if kind == 1:
+                line[i] = (line[i] + a) & 0xFF
+            elif kind == 2:
+                line[i] = (line[i] + b) & 0xFF
+            elif kind == 3:
+                line[i] = (line[i] + (a + b) // 2) & 0xFF
+            elif kind == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+                line[i] = (line[i] + pred) & 0xFF
+        rows.append(bytes(line))
+        prev = line
+    return np.frombuffer(b"".join(rows), dtype=">u2").reshape(height, width).astype(np.uint16)
+
+
+class WorldTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        os.makedirs(WORK, exist_ok=True)
+        cls.map = saga.Map.generate("pillars", seed=7)
+        cls.camera = saga.Camera()
+
+    def test_a_seeded_map_equals_the_command_lines(self):
+        path = os.path.join(WORK, "map7.yaml")
+        run_cli("map", "--generator", "pillars", "--seed", "7", "--out", path)
+        loaded = saga.Map.load(path)
+        self.assertTrue(loaded.exact)
+        self.assertEqual(loaded.obstacles, self.map.obstacles)
+        np.testing.assert_array_equal(loaded.start, self.map.start)
+        rng = np.random.default_rng(3)
+        lo, hi = self.map.bounds
+        points = rng.uniform(lo, hi, size=(500, 3))
+        np.testing.assert_array_equal(loaded.distance(points), self.map.distance(points))
+        # One point, and the brute-force truth of a known spot: the ground is 1.5 m below the start.
+        self.assertAlmostEqual(self.map.distance(self.map.start), min(1.5, self.map.distance(self.map.start)))
+
+    def test_a_depth_image_equals_saga_render(self):
+        x, y, z = self.map.start
+        png = os.path.join(WORK, "start.png")
+        run_cli("map", "--generator", "pillars", "--seed", "7", "--out", os.path.join(WORK, "map7.yaml"))
+        run_cli("render", "--map", os.path.join(WORK, "map7.yaml"), "--pose", f"{x!r},{y!r},{z!r},0", "--out", png)
+        mm = self.camera.render(self.map, (x, y, z, 0.0), dtype="uint16")
+        self.assertEqual(mm.shape, (self.camera.height, self.camera.width))
+        np.testing.assert_array_equal(mm, read_png16(png))
+        metres = self.camera.render(self.map, (x, y, z, 0.0))
+        self.assertEqual(metres.dtype, np.float32)
+        self.assertTrue(np.all((mm == 0) == np.isinf(metres)))
+
+    def test_a_batch_equals_one_pose_at_a_time(self):
+        rng = np.random.default_rng(5)
+        x, y, z = self.map.start
+        poses = np.column_stack([x + rng.uniform(0, 20, 12), y + rng.uniform(-3, 3, 12), np.full(12, z),
+                                 rng.uniform(-1, 1, 12), rng.uniform(-0.2, 0.2, 12), rng.uniform(-0.2, 0.2, 12)])
+        batch = self.camera.render(self.map, poses, threads=2)
+        self.assertEqual(batch.shape, (12, self.camera.height, self.camera.width))
+        for i in range(12):
+            np.testing.assert_array_equal(batch[i], self.camera.render(self.map, poses[i]))
+        np.testing.assert_array_equal(self.camera.render(self.map, poses, dtype="uint16")[3],
+                                      self.camera.render(self.map, poses[3], dtype="uint16"))
+
+    def test_bad_input_is_refused_by_name(self):
+        with self.assertRaisesRegex(saga.Error, "missing"):
+            saga.Map.load(os.path.join(WORK, "missing.yaml"))
+        with self.assertRaisesRegex(saga.Error, "unknown map generator"):
+            saga.Map.generate("maze", seed=1)
+        with self.assertRaisesRegex(saga.Error, "finite"):
+            self.map.distance(np.array([[0.0, float("nan"), 1.0]]))
+        with self.assertRaisesRegex(saga.Error, r"\(N, 3\)"):
+            self.map.distance(np.zeros((4, 2)))
+        with self.assertRaisesRegex(TypeError, "float array"):
+            self.map.distance(np.array([["a", "b", "c"]]))
+        with self.assertRaisesRegex(saga.Error, "dtype must be"):
+            self.camera.render(self.map, (0, 0, 1, 0), dtype="float64")
+        with self.assertRaisesRegex(saga.Error, "pose"):
+            self.camera.render(self.map, (0, 0, 1))
+        with self.assertRaisesRegex(saga.Error, "unknown key|camera"):
+            saga.Camera(saga.Config(set=["camera.nonsense=1"]))
+
+
+class PlanningTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        os.makedirs(WORK, exist_ok=True)
+        cls.map = saga.Map.generate("pillars", seed=7)
+        x, y, z = cls.map.start
+        cls.png = os.path.join(WORK, "plan_depth.png")
+        run_cli("map", "--generator", "pillars", "--seed", "7", "--out", os.path.join(WORK, "map7.yaml"))
+        run_cli("render", "--map", os.path.join(WORK, "map7.yaml"), "--pose", f"{x!r},{y!r},{z!r},0", "--out", cls.png)
+        cls.depth = saga.Camera().render(cls.map, (x, y, z, 0.0), dtype="uint16")
+        cls.goal = cls.map.goal - cls.map.start
+
+    @unittest.skipUnless(WITH_TORCH, "a build without LibTorch flies no network")
+    def test_a_plan_equals_saga_plan(self):
+        goal = ",".join(repr(float(v)) for v in self.goal)
+        for name, extra in (("saga", []), ("saga+check", ["--as-flown"])):
+            with self.subTest(planner=name):
+                cli = json.loads(run_cli("plan", "--model", os.path.join(MODELS, "saga.pt"), "--depth", self.png,
+                                         "--state", "2,0,0,0,0,0", "--goal", goal, *extra))
+                planner = saga.Planner(name, models_dir=MODELS)
+                r = planner.plan(self.depth, goal=self.goal, velocity=(2, 0, 0))
+                self.assertEqual(r.status, cli["status"])
+                self.assertEqual(r.chosen, cli["chosen"])
+                self.assertEqual(r.best.source, cli["chosen_source"])
+                self.assertEqual(len(r.candidates), len(cli["candidates"]))
+                for c, j in zip(r.candidates, cli["candidates"]):
+                    self.assertEqual(c.source, j["source"])
+                    if j["score"] is not None:
+                        self.assertEqual(c.score, j["score"])
+                    self.assertEqual(list(c.position), j["position"])
+                np.testing.assert_array_equal(r.best.trajectory.coefficients(),
+                                              np.array(cli["trajectory"]["coefficients_increasing_powers"]))
+                self.assertGreater(r.latency_ms, 0.0)
+                t = np.linspace(0, r.best.trajectory.duration, 7)
+                self.assertEqual(r.best.trajectory.position(t).shape, (7, 3))
+                np.testing.assert_allclose(r.best.trajectory.position(0.0), 0.0, atol=1e-12)
+
+    def test_the_cost_is_the_experts_ranking(self):
+        # The expert's score of each candidate is the training cost J on the true map: saga.cost of
+        # the same trajectories from the same pose gives it again.
+        expert = saga.Planner("expert")
+        r = expert.plan(self.depth, goal=self.goal, velocity=(2, 0, 0), position=self.map.start, attitude=0.0,
+                        map=self.map)
+        self.assertEqual(len(r.candidates), 15)
+        costs = saga.cost(self.map, [c.trajectory for c in r.candidates], goal=self.goal, position=self.map.start,
+                          attitude=0.0)
+        for c, j in zip(r.candidates, costs):
+            self.assertTrue(math.isclose(j["total"], c.score, rel_tol=1e-12), (j["total"], c.score))
+            self.assertGreaterEqual(j["safety"], 0.0)
+        self.assertEqual(min(range(15), key=lambda i: costs[i]["total"]), r.chosen)
+
+    def test_the_classical_planners_plan_from_python(self):
+        p = saga.Planner("ego-planner", speed=2)
+        r = p.plan(self.depth, goal=self.goal, velocity=(0, 0, 0), position=self.map.start, time=0.0)
+        self.assertEqual(r.status, "ok")
+        self.assertEqual(r.best.source, "spline")
+        self.assertFalse(r.best.trajectory.is_quintic)
+        with self.assertRaisesRegex(saga.Error, "quintic"):
+            saga.cost(self.map, [r.best.trajectory], goal=self.goal, position=self.map.start)
+
+    def test_bad_input_is_refused_by_name(self):
+        p = saga.Planner("ego-planner")
+        with self.assertRaisesRegex(saga.Error, r"\(96, 160\)"):
+            p.plan(np.zeros((90, 160), np.float32), goal=(10, 0, 0))
+        with self.assertRaisesRegex(TypeError, "uint16 millimetres"):
+            p.plan(np.zeros((96, 160), np.int32), goal=(10, 0, 0))
+        with self.assertRaisesRegex(saga.Error, "goal.*finite"):
+            p.plan(self.depth, goal=(float("inf"), 0, 0))
+        bad = self.depth.astype(np.float32) / 1000.0
+        bad[10, 10] = float("nan")
+        with self.assertRaisesRegex(saga.Error, "depth pixel 10,10 is nan"):
+            p.plan(bad, goal=(10, 0, 0))
+        with self.assertRaisesRegex(saga.Error, "needs the simulator's world"):
+            saga.Planner("expert").plan(self.depth, goal=(10, 0, 0))
+        with self.assertRaisesRegex(saga.Error, "planner name"):
+            saga.Planner("ego-planner+oracle")
+        with self.assertRaisesRegex(saga.Error, "saga train" if WITH_TORCH else "no LibTorch"):
+            saga.Planner("nosuch", models_dir=WORK)
+        with self.assertRaisesRegex(saga.Error, "rotation"):
+            p.plan(self.depth, goal=(10, 0, 0), attitude=np.eye(3) * 2)
+
+
+class EvaluationTest(unittest.TestCase):
+    def test_an_episode_equals_saga_evals(self):
+        name = "saga" if WITH_TORCH else "ego-planner"
+        out = os.path.join(WORK, "eval")
+        run_cli("eval", "--planners", name, "--speeds", "4", "--episodes", "1", "--seed", "1000", "--out", out,
+                "--models-dir", MODELS, "--threads", "1")
+        with open(os.path.join(out, "episodes.jsonl")) as f:
+            cli = json.loads(f.readline())
+        records = saga.evaluate([name], speeds=[4], episodes=1, seed=1000, models_dir=MODELS, threads=1)
+        self.assertEqual(len(records), 1)
+        mine = json.loads(records[0].to_json())
+        for key in cli:
+            if key in ("wall_s", "latency_ms"):  # clocks, not the flight
+                continue
+            self.assertEqual(mine[key], cli[key], key)
+        self.assertEqual(records[0].outcome, cli["outcome"])
+        self.assertEqual(records[0].path.shape[1], 3)
+        self.assertIn(name, saga.table(records))
+        with self.assertRaisesRegex(saga.Error, "planner name"):
+            saga.evaluate(["saga+nonsense"], speeds=[4], episodes=1)
+
+
+if __name__ == "__main__":
+    unittest.main()
