@@ -6,6 +6,11 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "saga/core/random.hpp"
 #include "saga/world/camera.hpp"
@@ -66,6 +71,38 @@ void BM_RenderDepthRandomPoses(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderDepthRandomPoses)->Unit(benchmark::kMicrosecond);
+
+// The poses of a file (SAGA_BENCH_POSES: one "x,y,z,yaw,pitch,roll" line each, metres and
+// radians), each rendered once an iteration: the C++ side of python/bench_render.py's comparison.
+void BM_RenderDepthPosesFromFile(benchmark::State& state) {
+  const char* path = std::getenv("SAGA_BENCH_POSES");
+  if (!path || !*path) {
+    state.SkipWithError("set SAGA_BENCH_POSES to a file of poses");
+    return;
+  }
+  std::ifstream in(path);
+  std::vector<Pose> poses;
+  for (std::string line; std::getline(in, line);) {
+    Pose p;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &p.position.x(), &p.position.y(), &p.position.z(), &p.yaw_rad,
+                    &p.pitch_rad, &p.roll_rad) == 6)
+      poses.push_back(p);
+  }
+  if (poses.empty()) {
+    state.SkipWithError("no pose in SAGA_BENCH_POSES");
+    return;
+  }
+  const DepthCamera camera;
+  DepthImage img;
+  for (auto _ : state) {
+    for (const Pose& p : poses) {
+      camera.render_into(default_world(), p, img);
+      benchmark::DoNotOptimize(img.depth.data());
+    }
+  }
+  state.counters["poses"] = static_cast<double>(poses.size());
+}
+BENCHMARK(BM_RenderDepthPosesFromFile)->Unit(benchmark::kMillisecond);
 
 // The reference path: one indexed ray per pixel.
 void BM_RenderDepthPerRay(benchmark::State& state) {

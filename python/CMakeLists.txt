@@ -9,7 +9,7 @@ endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module REQUIRED)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(saga_python MODULE src/module.cpp src/world.cpp src/planning.cpp src/evaluation.cpp)
+pybind11_add_module(saga_python MODULE src/module.cpp src/world.cpp src/planning.cpp src/evaluation.cpp src/flight_env.cpp)
 set_target_properties(saga_python PROPERTIES OUTPUT_NAME _saga LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/saga)
 target_link_libraries(saga_python PRIVATE saga::plan_stack saga::bench saga::sim saga::world)
 target_compile_options(saga_python PRIVATE -Wall -Wextra)
@@ -25,4 +25,11 @@ if(SAGA_BUILD_TESTS)
   add_test(NAME python_package COMMAND ${Python3_EXECUTABLE} -m unittest discover -v -s ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_package PROPERTIES TIMEOUT 600 ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SAGA_CLI=$<TARGET_FILE:saga_cli>;SAGA_MODELS=${PROJECT_SOURCE_DIR}/models;SAGA_WORK=${CMAKE_CURRENT_BINARY_DIR}/test_work;SAGA_WITH_TORCH=${SAGA_WITH_TORCH}")
+  if(SAGA_WITH_TORCH)
+    # The README's example keeps working (two maps; the README's five take about half a minute).
+    add_test(NAME python_example COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/own_score.py
+      --models ${PROJECT_SOURCE_DIR}/models --maps 2)
+    set_tests_properties(python_example PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python"
+      PASS_REGULAR_EXPRESSION "success at 4 m/s on 2 maps: my rule [0-9]+%, SAGA [0-9]+%")
+  endif()
 endif()

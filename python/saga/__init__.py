@@ -12,6 +12,7 @@ from ._saga import (  # noqa: F401
     Camera,
     Config,
     Error,
+    FlightEnv,
     Map,
     Planner,
     PlanResult,

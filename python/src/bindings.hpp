@@ -17,6 +17,7 @@ void bind_config(py::module_& m);
 void bind_world(py::module_& m);
 void bind_planning(py::module_& m);
 void bind_evaluation(py::module_& m);
+void bind_flight_env(py::module_& m);
 
 // A float array of `what`, refused by name unless its dtype is a floating type and every value
 // finite (NaN and inf have no meaning in a position, a state or a goal).

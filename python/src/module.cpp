@@ -81,4 +81,5 @@ PYBIND11_MODULE(_saga, m) {
   saga::python::bind_world(m);
   saga::python::bind_planning(m);
   saga::python::bind_evaluation(m);
+  saga::python::bind_flight_env(m);
 }

@@ -131,12 +131,16 @@ void bind_world(py::module_& m) {
             }
             const std::vector<py::ssize_t> shape{n, h, w};
             const size_t frame = static_cast<size_t>(w) * h;
+            // One image buffer a worker, reused from pose to pose (as the C++ benchmark renders).
+            const int workers = std::max(1, std::min(resolve_threads(threads), n));
+            std::vector<world::DepthImage> buffers(static_cast<size_t>(workers));
             if (mm) {
               py::array_t<std::uint16_t> out(shape);
               std::uint16_t* dst = out.mutable_data();
               py::gil_scoped_release unlocked;
-              parallel_for(n, threads, [&](int i, int) {
-                world::DepthImage img = cam.render(*map.world, poses[static_cast<size_t>(i)]);
+              parallel_for(n, workers, [&](int i, int worker) {
+                world::DepthImage& img = buffers[static_cast<size_t>(worker)];
+                cam.render_into(*map.world, poses[static_cast<size_t>(i)], img);
                 for (size_t k = 0; k < frame; ++k) dst[static_cast<size_t>(i) * frame + k] = world::depth_to_millimetres(img.depth[k]);
               });
               return std::move(out);
@@ -144,8 +148,8 @@ void bind_world(py::module_& m) {
             py::array_t<float> out(shape);
             float* dst = out.mutable_data();
             py::gil_scoped_release unlocked;
-            parallel_for(n, threads, [&](int i, int) {
-              world::DepthImage img;
+            parallel_for(n, workers, [&](int i, int worker) {
+              world::DepthImage& img = buffers[static_cast<size_t>(worker)];
               cam.render_into(*map.world, poses[static_cast<size_t>(i)], img);
               std::copy(img.depth.begin(), img.depth.end(), dst + static_cast<size_t>(i) * frame);
             });

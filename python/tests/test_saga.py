@@ -234,5 +234,54 @@ class EvaluationTest(unittest.TestCase):
             saga.evaluate(["saga+nonsense"], speeds=[4], episodes=1)
 
 
+
+
+class FlightEnvTest(unittest.TestCase):
+    def test_stepping_with_the_planners_choice_is_saga_evals_episode(self):
+        name = "saga" if WITH_TORCH else "ego-planner"
+        [cli] = saga.evaluate([name], speeds=[4], episodes=1, seed=1003, models_dir=MODELS, threads=1)
+        env = saga.FlightEnv(saga.Map.generate("pillars", seed=1003), speed=4, planner=name, models_dir=MODELS)
+        obs = env.reset()
+        self.assertEqual(obs["depth"].shape, (96, 160))
+        self.assertIn("proposal", obs)
+        steps, progress, done, info = 0, 0.0, False, {}
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(None)
+            progress += reward
+            steps += 1
+            done = terminated or truncated
+        mine = json.loads(info["record"].to_json())
+        theirs = json.loads(cli.to_json())
+        for key in theirs:
+            if key not in ("wall_s", "latency_ms", "episode"):
+                self.assertEqual(mine[key], theirs[key], key)
+        self.assertEqual(steps, cli.plans)
+        self.assertEqual(info["outcome"], cli.outcome)
+        with self.assertRaisesRegex(saga.Error, "reset"):
+            env.step(None)
+
+    def test_a_users_choice_flies_and_bad_actions_are_refused(self):
+        env = saga.FlightEnv(saga.Map.generate("pillars", seed=1001), speed=2, planner="expert")
+        obs = env.reset()
+        with self.assertRaisesRegex(saga.Error, "candidate 99"):
+            env.step(99)
+        with self.assertRaisesRegex(TypeError, "the action is None"):
+            env.step("left")
+        # Always the proposal's last candidate for 30 frames, then a hand-made trajectory: both fly.
+        for _ in range(30):
+            obs, _, terminated, truncated, _ = env.step(len(obs["proposal"].candidates) - 1)
+            self.assertFalse(terminated or truncated)
+        obs, _, terminated, _, _ = env.step(obs["proposal"].candidates[7].trajectory)
+        self.assertFalse(terminated)
+        self.assertIsNotNone(env.reset())  # a new flight while one is under way
+        env.close()
+        bare = saga.FlightEnv(saga.Map.generate("pillars", seed=1001), speed=2, planner=None)
+        self.assertNotIn("proposal", bare.reset())
+        with self.assertRaisesRegex(saga.Error, "takes a Trajectory"):
+            bare.step(None)
+        with self.assertRaisesRegex(saga.Error, "finite"):
+            saga.FlightEnv(saga.Map.generate("pillars", seed=1), goal=(float("nan"), 0, 1))
+
+
 if __name__ == "__main__":
     unittest.main()

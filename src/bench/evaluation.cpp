@@ -16,6 +16,19 @@ namespace saga::bench {
 
 using detail::Journal;
 
+void record_flight(const sim::EpisodeResult& res, const sim::EpisodeConfig& ec, EpisodeRecord& r) {
+  r.outcome = res.outcome;
+  r.metrics = res.metrics;
+  r.sim_time_s = res.end_time_s;
+  r.plans = res.plans;
+  r.measured_starts = res.measured_starts;
+  r.dropped_frames = res.dropped_frames;
+  const int stride = std::max(1, static_cast<int>(std::lround(ec.control_rate_hz / 5.0)));
+  r.path.clear();
+  for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);
+  r.path.push_back(res.trace.back().position);
+}
+
 std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim_config, const PlannerFactory& factory,
                                           const std::function<void(const EvalProgress&)>& progress) {
   if (c.planners.empty() || c.speeds.empty() || c.episodes < 1)
@@ -87,16 +100,7 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
       const world::GeometricWorld world(world::generate_pillars(pillars, r.map_seed));
       sim::EpisodeConfig ec = base;
       ec.max_speed_mps = j.speed;
-      const sim::EpisodeResult res = sim::run_episode(world, *planner, ec, camera, vehicle, gains);
-      r.outcome = res.outcome;
-      r.metrics = res.metrics;
-      r.sim_time_s = res.end_time_s;
-      r.plans = res.plans;
-      r.measured_starts = res.measured_starts;
-      r.dropped_frames = res.dropped_frames;
-      const int stride = std::max(1, static_cast<int>(std::lround(ec.control_rate_hz / 5.0)));
-      for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);
-      r.path.push_back(res.trace.back().position);
+      record_flight(sim::run_episode(world, *planner, ec, camera, vehicle, gains), ec, r);
       r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       if (journal) journal->append(r);
       records[static_cast<size_t>(k)] = std::move(r);

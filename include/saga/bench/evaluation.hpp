@@ -40,6 +40,10 @@ struct EvalProgress {
   double elapsed_s = 0;
 };
 
+// The flight's part of a record (outcome, metrics, counts, the 5 Hz path) from an episode flown
+// with `episode`: what run_evaluation and the Python environment both record.
+void record_flight(const sim::EpisodeResult& flight, const sim::EpisodeConfig& episode, EpisodeRecord& record);
+
 std::vector<EpisodeRecord> run_evaluation(const EvalConfig& config, const Config& sim_config,
                                           const PlannerFactory& factory,
                                           const std::function<void(const EvalProgress&)>& progress = {});
