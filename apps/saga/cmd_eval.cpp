@@ -21,7 +21,11 @@ namespace saga::cli {
 namespace {
 
 struct EvalArgs {
+#ifdef SAGA_WITH_TORCH
   std::string planners = "saga,saga-noppe,yopo";
+#else
+  std::string planners = "ego-planner,fast-planner";  // a build without LibTorch flies no network
+#endif
   std::string speeds = "2,3,4";
   int episodes = 50;
   std::uint64_t seed = 1000;
