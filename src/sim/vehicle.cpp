@@ -63,7 +63,12 @@ void SimulatedVehicle::sample_odometry(double ts, const Vec3& p, const Vec3& v, 
     while (past_.size() > 1 && past_[1].t <= ts - c.delay_s + 1e-9) past_.pop_front();
   }
   Rng& rng = odometry_rng_;
-  const auto gauss = [&rng](double sigma) { return Vec3(rng.normal(0, sigma), rng.normal(0, sigma), rng.normal(0, sigma)); };
+  // One draw a statement, z, y, then x (GCC's order of the once-unsequenced arguments: the
+  // flights made since fly again, and a clang build flies the same).
+  const auto gauss = [&rng](double sigma) {
+    const double z = rng.normal(0, sigma), y = rng.normal(0, sigma), x = rng.normal(0, sigma);
+    return Vec3(x, y, z);
+  };
   while (ts + 1e-9 >= next_odometry_s_) {
     const double period = 1.0 / c.rate_hz;
     next_odometry_s_ += period;

@@ -72,14 +72,20 @@ MotionSample draw_motion(Rng& rng, const Pose& pose, const MotionLimits& limits,
       if (vx > 0.0) break;
       vx = 0.0;
     }
-    v = Vec3(vx, rng.normal(0.0, c.vy_sigma * vmax), rng.normal(0.0, c.vz_sigma * vmax));
+    // One draw a statement, z before y (and below, z, y, x): GCC's order of the
+    // once-unsequenced arguments, so that training draws the same states with either compiler.
+    const double vz = rng.normal(0.0, c.vz_sigma * vmax);
+    const double vy = rng.normal(0.0, c.vy_sigma * vmax);
+    v = Vec3(vx, vy, vz);
     if (v.norm() < c.limit * vmax || tries > 100) break;
   }
   if (v.norm() >= c.limit * vmax) v *= (c.limit * vmax * 0.999) / v.norm();
   Vec3 a;
   for (int tries = 0;; ++tries) {
-    a = Vec3(rng.normal(0.0, c.a_sigma_xy * amax), rng.normal(0.0, c.a_sigma_xy * amax),
-             rng.normal(0.0, c.a_sigma_z * amax));
+    const double az = rng.normal(0.0, c.a_sigma_z * amax);
+    const double ay = rng.normal(0.0, c.a_sigma_xy * amax);
+    const double ax = rng.normal(0.0, c.a_sigma_xy * amax);
+    a = Vec3(ax, ay, az);
     if (a.norm() < c.limit * amax || tries > 100) break;
   }
   if (a.norm() >= c.limit * amax) a *= (c.limit * amax * 0.999) / a.norm();

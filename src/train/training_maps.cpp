@@ -54,9 +54,12 @@ Pose draw_training_pose(const DatasetConfig& c, const world::MapSpec& spec, cons
   const auto& b = spec.bounds;
   for (int tries = 0; tries < 100000; ++tries) {
     Pose pose;
-    pose.position = Vec3(rng.uniform(b.min.x() + c.pose_margin_m, b.max.x() - c.pose_margin_m),
-                         rng.uniform(b.min.y() + c.pose_margin_m, b.max.y() - c.pose_margin_m),
-                         rng.uniform(c.pose_z_min_m, c.pose_z_max_m));
+    // One draw a statement, z, y, then x: GCC's order of the once-unsequenced arguments, so
+    // that the map bank and the datasets made since are made again by either compiler.
+    const double z = rng.uniform(c.pose_z_min_m, c.pose_z_max_m);
+    const double y = rng.uniform(b.min.y() + c.pose_margin_m, b.max.y() - c.pose_margin_m);
+    const double x = rng.uniform(b.min.x() + c.pose_margin_m, b.max.x() - c.pose_margin_m);
+    pose.position = Vec3(x, y, z);
     pose.yaw_rad = rng.uniform(-kPi, kPi);
     pose.pitch_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));
     pose.roll_rad = rng.normal(0.0, deg2rad(c.attitude_sigma_deg));

@@ -22,7 +22,11 @@ ClearanceStats clearance_at_height(const MapSpec& map, double z, int samples, st
   std::vector<double> d;
   d.reserve(static_cast<size_t>(samples));
   for (int k = 0; k < samples; ++k) {
-    const Vec3 p(rng.uniform(map.bounds.min.x(), map.bounds.max.x()), rng.uniform(map.bounds.min.y(), map.bounds.max.y()), z);
+    // One draw a statement, y before x (the order GCC gave the unsequenced arguments this was
+    // first written with, so that every figure made since is made again; clang's was the other).
+    const double y = rng.uniform(map.bounds.min.y(), map.bounds.max.y());
+    const double x = rng.uniform(map.bounds.min.x(), map.bounds.max.x());
+    const Vec3 p(x, y, z);
     const double dist = world.distance(p);
     if (dist > free_distance_m) d.push_back(dist);
   }

@@ -201,8 +201,12 @@ MapSpec generate_pillars_rings(const RingsConfig& c, std::uint64_t seed) {
     if (++attempts > 200LL * std::max(1, count))
       throw error("rings: placed only ", placed, " of ", count, " rings clear of start and goal");
     Ring ring;
-    ring.center = Vec3(rng.uniform(p.x_min, p.x_max), rng.uniform(p.y_min, p.y_max),
-                       rng.uniform(c.center_z_min, c.center_z_max));
+    // One draw a statement, z, y, then x: the order GCC gave these once-unsequenced arguments,
+    // so that every map made since is made again by either compiler.
+    const double cz = rng.uniform(c.center_z_min, c.center_z_max);
+    const double cy = rng.uniform(p.y_min, p.y_max);
+    const double cx = rng.uniform(p.x_min, p.x_max);
+    ring.center = Vec3(cx, cy, cz);
     ring.yaw_rad = rng.uniform(0.0, kPi);
     ring.semi_axis_h = rng.uniform(c.semi_axis_min, c.semi_axis_max);
     ring.semi_axis_v = rng.uniform(c.semi_axis_min, c.semi_axis_max);
@@ -283,7 +287,9 @@ MapSpec generate_walls(const WallsConfig& c, std::uint64_t seed) {
     Box b;
     const double len = rng.uniform(c.length_min, c.length_max);
     const double h = rng.uniform(c.height_min, c.height_max);
-    b.center = Vec3(rng.uniform(c.x_min, c.x_max), rng.uniform(c.y_min, c.y_max), 0.5 * h);
+    const double by = rng.uniform(c.y_min, c.y_max);  // y before x, as for the rings' centres
+    const double bx = rng.uniform(c.x_min, c.x_max);
+    b.center = Vec3(bx, by, 0.5 * h);
     b.yaw_rad = rng.uniform(0.0, kPi);
     b.half_extent = Vec3(0.5 * len, 0.5 * c.thickness, 0.5 * h);
     if (!clear_of_endpoints(spec, b, c.keep_out)) continue;

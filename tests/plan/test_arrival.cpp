@@ -39,10 +39,10 @@ TEST(ArrivalTrajectory, EndsAtTheGoalAtRestWithinLimitsAndNoGridDurationIsShorte
   const MotionLimits lim{4.0, 6.0 * (4.0 / 6.0) * (4.0 / 6.0)};
   for (int trial = 0; trial < 40; ++trial) {
     State s;
-    s.velocity = Vec3(rng.uniform(0, 4), rng.uniform(-1.5, 1.5), rng.uniform(-0.5, 0.5));
+    s.velocity = testing::uniform3(rng, 0, 4, -1.5, 1.5, -0.5, 0.5);
     if (s.velocity.norm() > 4.0) s.velocity *= 3.9 / s.velocity.norm();
-    s.acceleration = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5));
-    const Vec3 goal(rng.uniform(-2, 7), rng.uniform(-4, 4), rng.uniform(-0.5, 0.5));
+    s.acceleration = testing::uniform3(rng, -1, 1, -1, 1, -0.5, 0.5);
+    const Vec3 goal = testing::uniform3(rng, -2, 7, -4, 4, -0.5, 0.5);
     const auto q = arrival_trajectory(s, goal, lim, o.search());
     ASSERT_TRUE(q.has_value()) << trial;
     const State end = q->state(q->duration());
@@ -118,12 +118,12 @@ TEST(PathClearInDepth, AClearPathKeepsItsClearanceOnTheTrueMapOverSeededScenes) 
     s.pose.yaw_rad = rng.uniform(-0.3, 0.3);
     s.pose.pitch_rad = rng.uniform(-0.1, 0.1);
     s.pose.roll_rad = rng.uniform(-0.1, 0.1);
-    for (int k = 0; k < 10; ++k) s.pillar(rng.uniform(1.5, 10), rng.uniform(-5, 5), rng.uniform(0.12, 0.5));
+    for (int k = 0; k < 10; ++k) s.random_pillar(rng, 1.5, 10, -5, 5, 0.12, 0.5);
     const world::GeometricWorld w(s.spec);
     if (w.distance(s.pose.position) < 0.6) continue;
     State st;
-    st.velocity = Vec3(rng.uniform(0.5, 4), rng.uniform(-1, 1), rng.uniform(-0.3, 0.3));
-    const Vec3 goal(rng.uniform(2, 7.5), rng.uniform(-3, 3), rng.uniform(-0.4, 0.4));
+    st.velocity = testing::uniform3(rng, 0.5, 4, -1, 1, -0.3, 0.3);
+    const Vec3 goal = testing::uniform3(rng, 2, 7.5, -3, 3, -0.4, 0.4);
     const auto q = arrival_trajectory(st, goal, MotionLimits{4.0, 2.67});
     ASSERT_TRUE(q.has_value());
     if (!clear(check_path_in_depth(*q, s.depth(), s.camera, clearance, 1.0))) continue;

@@ -24,11 +24,11 @@ TEST(DepthFrameCheck, OneFrameForManyPathsAgreesWithTheSingleCheck) {
   Rng rng(21);
   for (int scene = 0; scene < 30; ++scene) {
     Scene s;
-    for (int k = 0; k < 6; ++k) s.pillar(rng.uniform(2, 12), rng.uniform(-6, 6), rng.uniform(0.15, 0.5));
+    for (int k = 0; k < 6; ++k) s.random_pillar(rng, 2, 12, -6, 6, 0.15, 0.5);
     const world::DepthImage d = s.depth();
     const DepthFrameCheck frame(d, s.camera);
     for (int k = 0; k < 10; ++k) {
-      const Quintic q = straight(Vec3(rng.uniform(2, 10), rng.uniform(-5, 5), rng.uniform(-0.8, 0.8)));
+      const Quintic q = straight(testing::uniform3(rng, 2, 10, -5, 5, -0.8, 0.8));
       EXPECT_EQ(clear(frame.check(q, 0.5, 1.0)), clear(check_path_in_depth(q, d, s.camera, 0.5, 1.0)));
     }
   }
@@ -66,7 +66,7 @@ TEST(NearField, HoldsAPathsFirstMetresToTheClearanceOrToNoCloserThanNow) {
   Rng rng(3);
   const NearField right = pole(0.0, -0.8);
   for (int k = 0; k < 50; ++k) {
-    const Vec3 p(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-0.9, 0.9));
+    const Vec3 p = testing::uniform3(rng, -2, 2, -2, 2, -0.9, 0.9);
     const double axis = std::hypot(p.x(), p.y() + 0.8);
     EXPECT_GE(right.distance(p), axis - 1e-12);
     EXPECT_LE(right.distance(p), std::hypot(axis, 0.025) + 1e-12);
@@ -94,7 +94,7 @@ TEST(SurfacePoints, EveryPointOnASurfaceWithinTheRadiusOnePerVoxel) {
   for (int scene = 0; scene < 8; ++scene) {
     Scene s;
     s.camera.pitch_deg = scene % 2 ? 10.0 : 0.0;  // the extrinsic pitch, as the check's frame has it
-    for (int k = 0; k < 8; ++k) s.pillar(rng.uniform(1.5, 9), rng.uniform(-5, 5), rng.uniform(0.15, 0.5));
+    for (int k = 0; k < 8; ++k) s.random_pillar(rng, 1.5, 9, -5, 5, 0.15, 0.5);
     const world::DepthImage d = s.depth();
     const world::GeometricWorld w(s.spec);
     int hits = 0;

@@ -46,8 +46,8 @@ TEST(Brake, EndsAtRestWithinTheLimitAndNoGridDurationIsShorter) {
   Rng rng(5);
   for (int trial = 0; trial < 40; ++trial) {
     State s;
-    s.velocity = Vec3(rng.uniform(0, 4), rng.uniform(-1.5, 1.5), rng.uniform(-0.5, 0.5));
-    s.acceleration = Vec3(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-0.5, 0.5));
+    s.velocity = testing::uniform3(rng, 0, 4, -1.5, 1.5, -0.5, 0.5);
+    s.acceleration = testing::uniform3(rng, -2, 2, -2, 2, -0.5, 0.5);
     const double a_max = std::min(2.67, s.velocity.norm() / 0.25);  // A
     const Quintic q = brake_trajectory(s, 2.67);
     const State end = q.state(q.duration());

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "saga/core/quintic.hpp"
+#include "saga/core/random.hpp"
 #include "saga/plan/safety/depth_frame.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/geometric_world.hpp"
@@ -11,6 +12,16 @@
 namespace saga::plan::testing {
 
 inline bool clear(PathVerdict v) { return v == PathVerdict::kClear; }
+
+// Three uniform draws, the last coordinate first: the order GCC gave the unsequenced arguments
+// of Vec3(rng.uniform(...), rng.uniform(...), rng.uniform(...)) these tests were written with
+// (clang gives the other), so that every compiler builds the same seeded scenes.
+inline Vec3 uniform3(Rng& rng, double x0, double x1, double y0, double y1, double z0, double z1) {
+  const double z = rng.uniform(z0, z1);
+  const double y = rng.uniform(y0, y1);
+  const double x = rng.uniform(x0, x1);
+  return Vec3(x, y, z);
+}
 
 // A straight path at constant speed from the origin to `end`.
 inline Quintic straight(const Vec3& end, double speed = 3.0) {
@@ -31,6 +42,11 @@ struct Scene {
     pose.position = Vec3(0, 0, 1.5);
   }
   void pillar(double x, double y, double r) { spec.obstacles.emplace_back(world::Cylinder{Vec3(x, y, 0), Vec3(x, y, 8), r}); }
+  // A pillar at a random place and radius (uniform3's order of draws).
+  void random_pillar(Rng& rng, double x0, double x1, double y0, double y1, double r0, double r1) {
+    const Vec3 d = uniform3(rng, x0, x1, y0, y1, r0, r1);
+    pillar(d.x(), d.y(), d.z());
+  }
   world::DepthImage depth() const { return world::DepthCamera(camera).render(world::GeometricWorld(spec), pose); }
 };
 
