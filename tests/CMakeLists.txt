@@ -24,6 +24,8 @@ endif()
 
 # Nothing in the repository points outside it, and the licence is there (tests/repo/).
 add_test(NAME repository_self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/self_contained.sh ${PROJECT_SOURCE_DIR})
+# No call draws two random numbers as its arguments (their order would depend on the compiler).
+add_test(NAME sequenced_draws COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/repo/sequenced_draws.py ${PROJECT_SOURCE_DIR})
 # The layering check itself (cmake/check_layers.cmake, run by every build) on a made-up tree.
 add_test(NAME layers_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/layers_check.sh ${PROJECT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/layers_check_work)
