@@ -20,8 +20,4 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # closed-loop flights and training runs, which take minutes each under ASan with the fuzzers'
 # coverage instrumentation (FastFlight's 2 m/s flight: 427 s). Their units are all run here.
 slow='^(cli_|consumer_)|Flight\.ReachesTheGoal|^Trainer\.(Writes|SameSeed|InitFrom|Cosine|Manifest)|^Dataset\.(Deterministic|Resumes)|^MapBank\.Training|^ClosedLoop\.Training|^PlanFromFlights\.'
-# Open (2026-12-16): built by clang 14, two depth-check tests see no surface point within 4 m
-# of scenes where GCC's build sees them; UBSan and ASan report nothing. Left out until understood
-# (docs/robustness.md, "Open").
-open_under_clang='|^SurfacePoints\.EveryPointOnASurface|^PathClearInDepth\.AClearPathKeeps'
-ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$slow$open_under_clang"
+ctest --test-dir build-asan --output-on-failure -j "$jobs" -E "$slow"
