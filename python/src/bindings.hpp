@@ -25,8 +25,10 @@ py::array_t<double, py::array::c_style> finite_doubles(const py::handle& obj, co
 // Three finite numbers.
 Vec3 vec3(const py::handle& obj, const char* what);
 py::array_t<double> to_numpy(const Vec3& v);
-// A pose from (x, y, z, yaw[, pitch, roll]), metres and radians.
+// A pose from (x, y, z, yaw[, pitch, roll]), metres and radians: from Python, or from the n
+// (4 to 6) finite numbers at r.
 Pose pose_of(const py::handle& obj);
+Pose pose_from(const double* r, py::ssize_t n);
 
 // The configuration a Python caller gives: a saga.Config, or None for the built-in defaults.
 const Config& config_of(const py::object& obj, Config& storage);

@@ -32,16 +32,20 @@ py::array_t<double> to_numpy(const Vec3& v) {
   return a;
 }
 
+Pose pose_from(const double* r, py::ssize_t n) {
+  Pose p;
+  p.position = Vec3(r[0], r[1], r[2]);
+  p.yaw_rad = r[3];
+  if (n > 4) p.pitch_rad = r[4];
+  if (n > 5) p.roll_rad = r[5];
+  return p;
+}
+
 Pose pose_of(const py::handle& obj) {
   const auto a = finite_doubles(obj, "pose");
   if (a.ndim() != 1 || a.size() < 4 || a.size() > 6)
     throw error("pose: expected (x, y, z, yaw[, pitch, roll]) in metres and radians, got ", a.size(), " numbers");
-  Pose p;
-  p.position = Vec3(a.data()[0], a.data()[1], a.data()[2]);
-  p.yaw_rad = a.data()[3];
-  if (a.size() > 4) p.pitch_rad = a.data()[4];
-  if (a.size() > 5) p.roll_rad = a.data()[5];
-  return p;
+  return pose_from(a.data(), a.size());
 }
 
 const Config& config_of(const py::object& obj, Config& storage) {

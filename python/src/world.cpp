@@ -107,8 +107,11 @@ void bind_world(py::module_& m) {
             const bool mm = wants_mm(dtype);
             const auto a = finite_doubles(pose, "pose");
             if (a.ndim() == 1) {
+              if (a.size() < 4 || a.size() > 6)
+                throw error("pose: expected (x, y, z, yaw[, pitch, roll]) in metres and radians, got ", a.size(),
+                            " numbers");
               world::DepthImage img;
-              const Pose p = pose_of(pose);
+              const Pose p = pose_from(a.data(), a.size());
               {
                 py::gil_scoped_release unlocked;
                 img = cam.render(*map.world, p);
@@ -122,13 +125,7 @@ void bind_world(py::module_& m) {
             const int n = static_cast<int>(a.shape(0)), cols = static_cast<int>(a.shape(1));
             const int w = cam.config().intrinsics.width, h = cam.config().intrinsics.height;
             std::vector<Pose> poses(static_cast<size_t>(n));
-            for (int i = 0; i < n; ++i) {
-              const double* r = a.data() + static_cast<size_t>(i) * cols;
-              poses[i].position = Vec3(r[0], r[1], r[2]);
-              poses[i].yaw_rad = r[3];
-              if (cols > 4) poses[i].pitch_rad = r[4];
-              if (cols > 5) poses[i].roll_rad = r[5];
-            }
+            for (int i = 0; i < n; ++i) poses[static_cast<size_t>(i)] = pose_from(a.data() + static_cast<size_t>(i) * cols, cols);
             const std::vector<py::ssize_t> shape{n, h, w};
             const size_t frame = static_cast<size_t>(w) * h;
             // One image buffer a worker, reused from pose to pose (as the C++ benchmark renders).
