@@ -190,6 +190,28 @@ struct Inbox {
   ros::Subscriber sub;
 };
 
+// The last `lines` lines of a node's log (ANSI colours removed), for a failure message that
+// says how a flight ended without opening the file the CI machine keeps.
+inline std::string log_tail(const std::string& path, size_t lines) {
+  std::ifstream f(path);
+  if (!f) return "(no log at " + path + ")";
+  std::vector<std::string> all;
+  for (std::string line; std::getline(f, line);) {
+    std::string clean;
+    for (size_t i = 0; i < line.size(); ++i) {
+      if (line[i] == '\x1b') {
+        while (i < line.size() && line[i] != 'm') ++i;
+        continue;
+      }
+      clean += line[i];
+    }
+    all.push_back(clean);
+  }
+  std::string out = path + ":\n";
+  for (size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "  " + all[i] + "\n";
+  return out;
+}
+
 inline bool any_status_contains(Inbox<std_msgs::String>& s, const std::string& text) {
   for (const auto& m : s.all())
     if (m.data.find(text) != std::string::npos) return true;
