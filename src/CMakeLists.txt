@@ -55,6 +55,7 @@ target_link_libraries(saga_world PUBLIC saga_core PRIVATE nanoflann::nanoflann T
 if(SAGA_WITH_TORCH)
   saga_module(model
     model/backbone.cpp
+    model/batch_norm.cpp
     model/conv.cpp
     model/convert.cpp
     model/inference.cpp
@@ -74,6 +75,7 @@ if(SAGA_WITH_TORCH)
     train/closed_loop.cpp
     train/cost.cpp
     train/dataset.cpp
+    train/distributed.cpp
     train/map_bank.cpp
     train/training_data.cpp
     train/training_maps.cpp
@@ -83,6 +85,23 @@ if(SAGA_WITH_TORCH)
     train/training_parts.cpp
   )
   target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads)
+  # Data-parallel training (saga/train/distributed.hpp) on LibTorch's c10d with Gloo, where this
+  # LibTorch has it (Debian's and PyTorch's do); without it --world-size and --nproc say so.
+  set(saga_c10d 0)
+  foreach(dir ${TORCH_INCLUDE_DIRS})
+    if(EXISTS "${dir}/torch/csrc/distributed/c10d/ProcessGroupGloo.hpp" AND EXISTS "${dir}/gloo/algorithm.h")
+      set(saga_c10d 1)
+    endif()
+  endforeach()
+  if(NOT saga_c10d AND EXISTS /usr/include/gloo/algorithm.h)
+    foreach(dir ${TORCH_INCLUDE_DIRS})
+      if(EXISTS "${dir}/torch/csrc/distributed/c10d/ProcessGroupGloo.hpp")
+        set(saga_c10d 1)
+      endif()
+    endforeach()
+  endif()
+  set_source_files_properties(train/distributed.cpp PROPERTIES COMPILE_DEFINITIONS "SAGA_HAS_C10D=${saga_c10d};USE_C10D_GLOO=1")
+  message(STATUS "saga: data-parallel training on c10d/Gloo: ${saga_c10d}")
 endif()
 
 # The local map of the classical planners: occupancy fused from depth frames, its ESDF.

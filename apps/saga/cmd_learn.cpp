@@ -6,15 +6,19 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "rank_launcher.hpp"
 #include "saga/core/error.hpp"
 #include "saga/model/model_config.hpp"
 #include "saga/plan/stack/flight_stack.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/train/closed_loop_flights.hpp"
 #include "saga/train/dataset.hpp"
+#include "saga/train/distributed.hpp"
 #include "saga/train/map_bank.hpp"
 #include "saga/train/trainer.hpp"
 #include "saga/world/camera.hpp"
@@ -100,9 +104,28 @@ struct TrainArgs {
   std::string init;
   ConfigOptions config;
   std::string command_line;
+  std::vector<std::string> argv;
+  train::DistributedConfig dist;
+  int nproc = 0;
 };
 
 void run_train(const TrainArgs& a) {
+  train::validate(a.dist);
+  if (a.nproc > 0) {  // the launcher: the ranks on this machine, each a process of this command
+    if (a.dist.enabled()) throw error("--nproc starts the ranks itself: give it without --world-size and --rank");
+    std::vector<std::string> extra;
+    const Config config = load_config(a.config);
+    if (train::read_train_config(config).threads == 0)  // every rank its share of the cores
+      extra = {"--set", "train.threads=" + std::to_string(std::max(1u, std::thread::hardware_concurrency() /
+                                                                         static_cast<unsigned>(a.nproc)))};
+    launch_ranks(a.argv, a.nproc, a.dist.timeout_s, extra);
+    return;
+  }
+  // A rank of a data-parallel run: it joins first, so that a rank missing is named before the
+  // bank is made.
+  std::unique_ptr<train::Collective> collective;
+  if (a.dist.enabled()) collective = std::make_unique<train::Collective>(a.dist);
+  const bool rank0 = !collective || collective->rank() == 0;
   Config config = load_config(a.config);
   config.set("model.arch=" + a.arch);
   config.set("model.backbone=" + a.backbone);
@@ -127,8 +150,14 @@ void run_train(const TrainArgs& a) {
   job.camera = world::read_camera(config);
   job.closed_loop = train::read_closed_loop_config(config);
   if (job.closed_loop.enabled()) job.collect = train::make_closed_loop_collector(train::read_closed_loop_flights(config));
-  if (a.data.empty()) prepare_bank(config, tc.seed);  // the map bank: made first (once; resumable)
-  const auto summary = train::train(job, [](const train::TrainProgress& p) {
+  job.collective = collective.get();
+  if (a.data.empty()) {  // the map bank: made first (once; resumable); by rank 0 in a data-parallel run
+    if (rank0) prepare_bank(config, tc.seed);
+    if (collective && rank0) collective->announce("the map bank");
+    if (collective && !rank0) collective->await("the map bank", 24 * 3600.0);
+  }
+  const auto summary = train::train(job, [rank0](const train::TrainProgress& p) {
+    if (!rank0) return;
     static auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
     if (!progress_due(last, p.step >= p.steps_total)) return;
     const int width = 24;
@@ -138,6 +167,7 @@ void run_train(const TrainArgs& a) {
                  static_cast<long long>(p.step), static_cast<long long>(p.steps_total), p.samples_per_s, p.loss,
                  eta(p.eta_s).c_str());
   });
+  if (!rank0) return;
   std::fprintf(stderr, "\n");
   std::cout << "train: " << a.arch << " (" << a.backbone << "), " << summary.steps << " steps, "
             << summary.samples_per_s << " samples/s, " << summary.seconds << " s\n"
@@ -148,6 +178,10 @@ void run_train(const TrainArgs& a) {
             << 100.0 * summary.final_val_ranking.collision_choice_rate() << "% of "
             << summary.final_val_ranking.samples << " samples\n"
             << "  model -> " << summary.model_path << "\n";
+  if (summary.world_size > 1)
+    std::cout << "  data-parallel: " << summary.world_size << " ranks, " << summary.allreduce_bytes_per_step
+              << " bytes all-reduced a step in " << summary.buckets << " buckets, "
+              << 1e3 * summary.comm_wait_s_per_step << " ms a step waiting for them after the backward pass\n";
 }
 
 struct ScoreArgs {
@@ -208,6 +242,7 @@ void register_dataset(CLI::App& app) {
 void register_train(CLI::App& app, int argc, char** argv) {
   auto a = std::make_shared<TrainArgs>();
   a->command_line = joined_command_line(argc, argv);
+  a->argv.assign(argv, argv + argc);
   auto* cmd = app.add_subcommand("train", "train a planner network through the differentiable trajectory cost");
   cmd->add_option("--arch", a->arch, "saga, saga-noppe or yopo")->capture_default_str();
   cmd->add_option("--backbone", a->backbone, "compact, resnet14 or resnet18")->capture_default_str();
@@ -219,6 +254,16 @@ void register_train(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--max-samples", a->max_samples, "use only the first N samples")->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
   cmd->add_option("--seed", a->seed, "training seed")->each([a](const std::string&) { a->seed_given = true; });
   cmd->add_option("--init", a->init, "start from this model file's weights (fine-tuning; default train.init_from)");
+  cmd->add_option("--world-size", a->dist.world_size, "data-parallel: the number of ranks (processes) of the run")
+      ->check(CLI::Range(1, 65536));
+  cmd->add_option("--rank", a->dist.rank, "data-parallel: this process's rank, 0 .. world size - 1 (rank 0 writes)")
+      ->check(CLI::Range(0, 65535));
+  cmd->add_option("--master", a->dist.master, "data-parallel: HOST:PORT of rank 0's store (rendezvous)")
+      ->capture_default_str();
+  cmd->add_option("--dist-timeout", a->dist.timeout_s, "data-parallel: seconds a rank waits for the others")
+      ->capture_default_str();
+  cmd->add_option("--nproc", a->nproc, "data-parallel on this machine: start N ranks (127.0.0.1, a free port)")
+      ->check(CLI::Range(1, 256));
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_train(*a); });
 }

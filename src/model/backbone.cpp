@@ -1,6 +1,7 @@
 #include "saga/model/backbone.hpp"
 
 #include "saga/core/error.hpp"
+#include "saga/model/batch_norm.hpp"
 #include "saga/model/conv.hpp"
 
 namespace saga::model {
@@ -19,13 +20,13 @@ struct Shape {
   }
 };
 
-FoldedConv fold(const ConvImpl& conv, const torch::nn::BatchNorm2dImpl& bn, bool relu) {
+FoldedConv fold(const ConvImpl& conv, const BatchNormImpl& bn, bool relu) {
   torch::NoGradGuard no_grad;
   // In double, so that the folded form differs from conv-then-BN by float rounding only.
   const auto var = bn.running_var.to(torch::kFloat64), mean = bn.running_mean.to(torch::kFloat64);
   const auto gamma = bn.weight.defined() ? bn.weight.to(torch::kFloat64) : torch::ones_like(var);
   const auto beta = bn.bias.defined() ? bn.bias.to(torch::kFloat64) : torch::zeros_like(var);
-  const auto scale = gamma / torch::sqrt(var + bn.options.eps());
+  const auto scale = gamma / torch::sqrt(var + bn.eps);
   FoldedConv f;
   f.weight = (conv.weight.to(torch::kFloat64) * scale.view({-1, 1, 1, 1})).to(torch::kFloat32).contiguous();
   auto shift = beta - mean * scale;
@@ -42,7 +43,7 @@ void conv_bn_relu(torch::nn::Sequential& net, Shape& s, int out, int k, int stri
   const int in = s.c;
   s.conv(out, k, stride, pad);
   net->push_back(Conv(ConvOptions{in, out, k, stride, pad, /*bias=*/false}));
-  net->push_back(torch::nn::BatchNorm2d(out));
+  net->push_back(BatchNorm(out));
   net->push_back(torch::nn::ReLU(torch::nn::ReLUOptions(/*inplace=*/true)));
 }
 
@@ -51,15 +52,15 @@ class BasicBlockImpl : public torch::nn::Module {
   BasicBlockImpl(Shape& s, int out, int stride) {
     const int in = s.c;
     conv1_ = register_module("conv1", Conv(ConvOptions{in, out, 3, stride, 1, /*bias=*/false}));
-    bn1_ = register_module("bn1", torch::nn::BatchNorm2d(out));
+    bn1_ = register_module("bn1", BatchNorm(out));
     conv2_ = register_module("conv2", Conv(ConvOptions{out, out, 3, 1, 1, /*bias=*/false}));
-    bn2_ = register_module("bn2", torch::nn::BatchNorm2d(out));
+    bn2_ = register_module("bn2", BatchNorm(out));
     Shape shortcut{s.c, s.h, s.w};
     s.conv(out, 3, stride, 1);
     s.conv(out, 3, 1, 1);
     if (stride != 1 || in != out) {
       down_ = register_module("down", torch::nn::Sequential(
-          Conv(ConvOptions{in, out, 1, stride, 0, /*bias=*/false}), torch::nn::BatchNorm2d(out)));
+          Conv(ConvOptions{in, out, 1, stride, 0, /*bias=*/false}), BatchNorm(out)));
       shortcut.conv(out, 1, stride, 0);
       s.macs += static_cast<std::int64_t>(out) * shortcut.h * shortcut.w * in;  // the 1x1 projection
     }
@@ -69,7 +70,7 @@ class BasicBlockImpl : public torch::nn::Module {
     step.kind = BackboneStep::Kind::kBlock;
     step.conv = fold(*conv1_, *bn1_, /*relu=*/true);
     step.conv2 = fold(*conv2_, *bn2_, /*relu=*/false);
-    if (down_) step.down = fold(*(*down_)[0]->as<ConvImpl>(), *(*down_)[1]->as<torch::nn::BatchNorm2dImpl>(), false);
+    if (down_) step.down = fold(*(*down_)[0]->as<ConvImpl>(), *(*down_)[1]->as<BatchNormImpl>(), false);
     return step;
   }
   torch::Tensor forward(const torch::Tensor& x) {
@@ -80,7 +81,7 @@ class BasicBlockImpl : public torch::nn::Module {
 
  private:
   Conv conv1_{nullptr}, conv2_{nullptr};
-  torch::nn::BatchNorm2d bn1_{nullptr}, bn2_{nullptr};
+  BatchNorm bn1_{nullptr}, bn2_{nullptr};
   torch::nn::Sequential down_{nullptr};
 };
 TORCH_MODULE(BasicBlock);
@@ -133,9 +134,9 @@ std::vector<BackboneStep> BackboneImpl::folded() const {
   const auto& layers = net_->children();
   for (size_t i = 0; i < layers.size(); ++i) {
     if (const auto* conv = layers[i]->as<ConvImpl>()) {
-      // conv_bn_relu: Conv, BatchNorm2d, ReLU
+      // conv_bn_relu: Conv, BatchNorm, ReLU
       BackboneStep step;
-      step.conv = fold(*conv, *layers.at(i + 1)->as<torch::nn::BatchNorm2dImpl>(), /*relu=*/true);
+      step.conv = fold(*conv, *layers.at(i + 1)->as<BatchNormImpl>(), /*relu=*/true);
       steps.push_back(step);
       i += 2;
     } else if (const auto* pool = layers[i]->as<torch::nn::MaxPool2dImpl>()) {

@@ -17,6 +17,7 @@
 #include "saga/core/allocator.hpp"
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
+#include "saga/model/batch_norm.hpp"
 #include "saga/model/convert.hpp"
 #include "saga/model/model_file.hpp"
 #include "saga/train/dataset.hpp"
@@ -44,7 +45,20 @@ class Trainer {
   void start();   // a fresh run: no checkpoint there, optional init_from, a new log
   void run_epoch(int epoch, std::int64_t first_step, std::ofstream& log,
                  const std::function<void(const TrainProgress&)>& progress);
-  Averages evaluate() { return data_->validate(net_, mc_, tc_, job_.weights, job_.augment); }
+  Averages evaluate();  // the validation split (each rank its share, summed over the ranks)
+  bool writer() const { return col_ == nullptr || col_->rank() == 0; }  // writes the run folder
+  void reduce(Averages& a);  // sums over the ranks (nothing in one process)
+  std::string weights_digest() const;  // of every parameter and buffer's bytes
+ public:
+  // Throws on every rank unless all were started with the same network, objective and run.
+  void require_same_configuration() {
+    col_->require_same("configuration", net_->config().to_yaml() + "\n" + objective_ + "\nepochs: " +
+                                            std::to_string(tc_.epochs) + "\nresume: " + (job_.resume ? "true" : "false") +
+                                            "\ndata: " + job_.data_dir + "\nrun: " + job_.run_dir +
+                                            "\nstart: step " + std::to_string(at_.global_step));
+  }
+
+ private:
   double elapsed() const;  // this run's wall time so far
   // Closed-loop training: round `epoch`'s states from its file, or flown now (`fly`) and saved.
   void closed_loop_round(int epoch, bool fly);
@@ -54,6 +68,8 @@ class Trainer {
 
   TrainJob job_;                   // as asked
   const TrainConfig& tc_;          // job_.train
+  Collective* col_;                // job_.collective
+  Share share_;                    // this rank's part of every batch
   std::unique_ptr<TrainingData> data_;  // the samples: a dataset or the map bank
   model::ModelConfig mc_;          // job_.model with the data's depth range and the run's seed
   std::int64_t steps_per_epoch_;   // whole batches of an epoch's training samples
@@ -67,6 +83,7 @@ class Trainer {
   std::int64_t first_global_ = 0;  // the global step this run started at
   double final_train_loss_ = 0.0;  // of the last train row
   Averages window_;                // the train rows' running sums
+  double comm_wait_s_ = 0.0;       // waited for the gradients' all-reduce, this run
 };
 
 std::unique_ptr<TrainingData> open_data(const TrainJob& job) {
@@ -90,6 +107,8 @@ model::ModelConfig run_model(const TrainJob& job, const TrainingData& ds) {
 Trainer::Trainer(const TrainJob& job)
     : job_(job),
       tc_(job_.train),
+      col_(job_.collective),
+      share_(col_ ? Share{col_->rank(), col_->world_size()} : Share{}),
       data_(open_data(job_)),
       mc_(run_model(job_, *data_)),
       steps_per_epoch_(data_->train_samples() / tc_.batch_size),
@@ -103,10 +122,13 @@ Trainer::Trainer(const TrainJob& job)
   if (steps_per_epoch_ < 1)
     throw error(job_.data_dir.empty() ? std::string("the map bank") : "dataset '" + job_.data_dir + "'", " has ",
                 data_->train_samples(), " training samples an epoch, fewer than one batch of ", tc_.batch_size);
+  if (col_ && tc_.batch_size % col_->world_size() != 0)
+    throw error("train.batch_size (", tc_.batch_size, ") must be a multiple of --world-size (", col_->world_size(),
+                "): every rank trains an equal share of every batch");
   // A run that cannot start (a bad --init model, a foreign checkpoint) leaves no half-made
   // folder behind: the folder is removed again when this constructor made it.
   const bool existed = fs::exists(job_.run_dir);
-  fs::create_directories(job_.run_dir);
+  if (writer()) fs::create_directories(job_.run_dir);
   try {
     opt_ = std::make_unique<torch::optim::AdamW>(
         net_->parameters(), torch::optim::AdamWOptions(tc_.learning_rate).weight_decay(tc_.weight_decay));
@@ -116,15 +138,17 @@ Trainer::Trainer(const TrainJob& job)
       start();
   } catch (...) {
     std::error_code ec;
-    if (!existed) fs::remove_all(job_.run_dir, ec);
+    if (!existed && writer()) fs::remove_all(job_.run_dir, ec);
     throw;
   }
+  if (col_) col_->watch_gradients(net_->parameters());
   net_->set_legacy_tokens(!tc_.fused);  // train.fused = false: every float rounding as before
   first_global_ = at_.global_step;
 }
 
 void Trainer::resume() {
   at_ = load_checkpoint(net_, *opt_, objective_, ckpt_);
+  if (!writer()) return;
   // Keep the log rows up to the checkpoint: what came after it is trained again.
   std::istringstream in(fs::exists(log_path_) ? read_file(log_path_, "training log") : std::string());
   std::ostringstream kept;
@@ -147,7 +171,7 @@ void Trainer::start() {
   if (fs::exists(ckpt_) && !job_.resume)
     throw error("run folder '", job_.run_dir, "' already holds a checkpoint: pass --resume to continue it, or use a new --out");
   if (!tc_.init_from.empty()) init_weights(net_, tc_.init_from);
-  write_file_atomically(log_path_, std::string(kCsvHeader) + "\n");
+  if (writer()) write_file_atomically(log_path_, std::string(kCsvHeader) + "\n");
 }
 
 double Trainer::elapsed() const {
@@ -156,8 +180,9 @@ double Trainer::elapsed() const {
 
 void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
                         const std::function<void(const TrainProgress&)>& progress) {
-  Loader loader([&](std::int64_t s) { return data_->batch(epoch, s, mc_, tc_, job_.augment); }, first,
+  Loader loader([&](std::int64_t s) { return data_->batch(epoch, s, mc_, tc_, job_.augment, share_); }, first,
                 steps_per_epoch_);
+  const int count = share_.size(tc_.batch_size);  // this rank's samples a step
   const std::int64_t steps_total = steps_per_epoch_ * tc_.epochs;
   net_->train();
   for (std::int64_t s = first; s < steps_per_epoch_; ++s) {
@@ -170,6 +195,7 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
     for (auto& group : opt_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
     opt_->zero_grad();
     l.loss.backward();
+    if (col_) comm_wait_s_ += col_->finish_gradients();  // every rank's mean gradient
     if (tc_.fused) {
       fused_adamw_step(*opt_, tc_.grad_clip_norm);  // saga/train/optimizer.hpp: the same step in one pass
     } else {
@@ -177,22 +203,64 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
       opt_->step();
     }
     ++at_.global_step;
-    window_.add(l, out.score, tc_.batch_size);
+    window_.add(l, out.score, count);
     const double el = elapsed();
     const double rate = (at_.global_step - first_global_) * tc_.batch_size / std::max(el, 1e-9);
     if (at_.global_step % tc_.log_every_steps == 0 || s + 1 == steps_per_epoch_) {
-      log << epoch << "," << at_.global_step << ",train," << window_.csv() << "," << rate << ","
-          << el + at_.elapsed_s << "\n";
-      log.flush();
+      reduce(window_);  // the row of the whole batches
+      if (writer()) {
+        log << epoch << "," << at_.global_step << ",train," << window_.csv() << "," << rate << ","
+            << el + at_.elapsed_s << "\n";
+        log.flush();
+      }
       final_train_loss_ = window_.mean(window_.loss);
       window_ = Averages();
     }
     if (progress)
       progress({epoch + 1, tc_.epochs, at_.global_step, steps_total, rate,
                 (steps_total - at_.global_step) * tc_.batch_size / std::max(rate, 1e-9), l.loss.item<double>()});
-    if (tc_.checkpoint_every_steps > 0 && at_.global_step % tc_.checkpoint_every_steps == 0)
+    if (writer() && tc_.checkpoint_every_steps > 0 && at_.global_step % tc_.checkpoint_every_steps == 0)
       save_checkpoint(net_, *opt_, {epoch, s + 1, at_.global_step, el + at_.elapsed_s}, objective_, ckpt_);
   }
+}
+
+Averages Trainer::evaluate() {
+  Averages a = data_->validate(net_, mc_, tc_, job_.weights, job_.augment, share_);
+  reduce(a);
+  return a;
+}
+
+void Trainer::reduce(Averages& a) {
+  if (!col_) return;
+  RankingCounts& r = a.ranking;
+  auto t = torch::tensor({a.loss, a.traj, a.score, a.smooth, a.safe, a.goal, a.acc, static_cast<double>(a.n),
+                          static_cast<double>(r.samples), static_cast<double>(r.top1), static_cast<double>(r.top3),
+                          r.regret_sum, static_cast<double>(r.checked), static_cast<double>(r.safe_available),
+                          static_cast<double>(r.safe_choice), static_cast<double>(r.collision_choice),
+                          static_cast<double>(r.best_j_unsafe)},
+                         torch::kFloat64);
+  col_->all_reduce_sum(t);
+  const auto v = t.accessor<double, 1>();
+  const auto count = [&](int i) { return static_cast<std::int64_t>(std::llround(v[i])); };
+  a.loss = v[0], a.traj = v[1], a.score = v[2], a.smooth = v[3], a.safe = v[4], a.goal = v[5], a.acc = v[6];
+  a.n = count(7);
+  r.samples = count(8), r.top1 = count(9), r.top3 = count(10), r.regret_sum = v[11], r.checked = count(12);
+  r.safe_available = count(13), r.safe_choice = count(14), r.collision_choice = count(15), r.best_j_unsafe = count(16);
+}
+
+std::string Trainer::weights_digest() const {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes
+  const auto eat = [&h](const torch::Tensor& t) {
+    const auto c = t.contiguous();
+    const auto* p = static_cast<const unsigned char*>(c.data_ptr());
+    for (std::int64_t i = 0, n = c.numel() * static_cast<std::int64_t>(c.element_size()); i < n; ++i)
+      h = (h ^ p[i]) * 1099511628211ull;
+  };
+  for (const auto& p : net_->parameters()) eat(p);
+  for (const auto& b : net_->buffers()) eat(b);
+  char text[24];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
 }
 
 void Trainer::closed_loop_round(int epoch, bool fly) {
@@ -201,6 +269,11 @@ void Trainer::closed_loop_round(int epoch, bool fly) {
   std::snprintf(name, sizeof name, "/epoch-%03d.states", epoch);
   const std::string path = dir + name;
   ClosedLoopRound round;
+  if (!writer()) {  // rank 0 flies the round; the others read its file
+    char key[40];
+    std::snprintf(key, sizeof key, "closed-loop round %d", epoch);
+    if (fly) col_->await(key, 24 * 3600.0);
+  }
   if (fs::exists(path)) {
     round = load_round(path);
     if (round.epoch != epoch) throw error("closed-loop states '", path, "' are of epoch ", round.epoch, ", not ", epoch);
@@ -216,12 +289,21 @@ void Trainer::closed_loop_round(int epoch, bool fly) {
     fs::create_directories(dir);
     save_round(round, path);
     record_round_outcomes(round, dir + "/rounds.csv");
+    if (col_) {
+      char key[40];
+      std::snprintf(key, sizeof key, "closed-loop round %d", epoch);
+      col_->announce(key);
+    }
   }
   data_->add_round(std::move(round), job_.closed_loop);
 }
 
 TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progress) {
-  std::ofstream log(log_path_, std::ios::app);
+  std::ofstream log;
+  if (writer()) log.open(log_path_, std::ios::app);
+  // The batch-norm statistics over every rank's batch (saga/model/batch_norm.hpp).
+  std::unique_ptr<model::BatchNormSync> sync;
+  if (col_) sync = std::make_unique<model::BatchNormSync>([c = col_](torch::Tensor& t) { c->all_reduce_sum(t); });
   Averages val;
   if (job_.closed_loop.enabled()) {  // a resumed run: the kept rounds before its epoch, from their files
     std::vector<int> before;
@@ -237,6 +319,9 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
     if (job_.closed_loop.round_before(epoch)) closed_loop_round(epoch, /*fly=*/at_.step_in_epoch == 0 || epoch != at_.epoch);
     run_epoch(epoch, epoch == at_.epoch ? at_.step_in_epoch : 0, log, progress);
     val = evaluate();
+    // Every rank took the same steps: a rank whose weights differ is a defect, not noise.
+    if (col_) col_->require_same("weights after epoch " + std::to_string(epoch + 1), weights_digest());
+    if (!writer()) continue;
     log << epoch << "," << at_.global_step << ",val," << val.csv() << ",0," << elapsed() + at_.elapsed_s << "\n";
     log.flush();
     save_checkpoint(net_, *opt_, {epoch + 1, 0, at_.global_step, elapsed() + at_.elapsed_s}, objective_, ckpt_);
@@ -250,7 +335,8 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
   }
   if (val.n == 0) val = evaluate();
   TrainSummary s = summary(val);
-  write_model(s, val);
+  if (writer()) write_model(s, val);
+  if (col_) col_->barrier("the model file");  // no rank leaves before rank 0 has written it
   return s;
 }
 
@@ -267,6 +353,12 @@ TrainSummary Trainer::summary(const Averages& val) const {
   s.final_val_acc = val.mean(val.acc);
   s.final_val_score = val.mean(val.score);
   s.final_val_ranking = val.ranking;
+  if (col_) {
+    s.world_size = col_->world_size();
+    s.comm_wait_s_per_step = comm_wait_s_ / std::max<std::int64_t>(1, at_.global_step - first_global_);
+    s.allreduce_bytes_per_step = col_->gradient_bytes();
+    s.buckets = col_->buckets();
+  }
   return s;
 }
 
@@ -283,6 +375,7 @@ std::string Trainer::meta_yaml(const TrainSummary& summary, const Averages& val,
   meta << YAML::Key << "steps" << YAML::Value << at_.global_step;
   meta << YAML::Key << "training_seconds" << YAML::Value << summary.seconds + at_.elapsed_s;
   meta << YAML::Key << "threads" << YAML::Value << threads_;
+  if (col_) meta << YAML::Key << "world_size" << YAML::Value << col_->world_size();
   meta << YAML::Key << "final_train_loss" << YAML::Value << summary.final_train_loss;
   meta << YAML::Key << "final_val" << YAML::Value << YAML::BeginMap;
   meta << YAML::Key << "loss" << YAML::Value << summary.final_val_loss;
@@ -316,8 +409,22 @@ void Trainer::write_model(TrainSummary& summary, const Averages& val) {
 
 TrainSummary train(const TrainJob& job, const std::function<void(const TrainProgress&)>& progress) {
   keep_freed_memory();  // saga/core/allocator.hpp: no page faults for each step's buffers
-  Trainer trainer(job);
-  return trainer.run(progress);
+  if (!job.collective) {
+    Trainer trainer(job);
+    return trainer.run(progress);
+  }
+  // A data-parallel run: every rank sets up, then all learn whether all could (a rank whose
+  // checkpoint or configuration is wrong ends every rank with its error, not with a timeout).
+  std::unique_ptr<Trainer> trainer;
+  std::string failure;
+  try {
+    trainer = std::make_unique<Trainer>(job);
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  job.collective->agree("setting up the run", failure);
+  trainer->require_same_configuration();
+  return trainer->run(progress);
 }
 
 void score_models(const std::vector<std::string>& model_paths, const ScoreJob& job,

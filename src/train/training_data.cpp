@@ -38,7 +38,7 @@ class DatasetData final : public TrainingData {
   std::int64_t train_samples() const override { return static_cast<std::int64_t>(split_.train.size()); }
 
   Batch batch(int epoch, std::int64_t step, const model::ModelConfig& mc, const TrainConfig& tc,
-              const AugmentConfig& aug) override {
+              const AugmentConfig& aug, const Share& share) override {
     if (epoch != order_epoch_) {  // the epoch's order: the training split shuffled by its seed
       order_ = split_.train;
       Rng rng(derive_seed(tc.seed, 100 + static_cast<std::uint64_t>(epoch)));
@@ -47,14 +47,15 @@ class DatasetData final : public TrainingData {
       order_epoch_ = epoch;
     }
     const std::uint64_t aug_seed = derive_seed(tc.seed, 10000 + static_cast<std::uint64_t>(epoch));
-    Batch b = make_batch(ds_, order_, step * tc.batch_size, tc.batch_size, aug_seed, mc, aug, /*sensed_depth=*/true);
+    Batch b = make_batch(ds_, order_, step * tc.batch_size + share.first(tc.batch_size), share.size(tc.batch_size),
+                         aug_seed, mc, aug, /*sensed_depth=*/true);
     b.esdf = bank_;
     return b;
   }
 
   Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
-                    const AugmentConfig& aug) override {
-    return evaluate_on(net, ds_, split_.val, bank_, mc, tc, w, aug);
+                    const AugmentConfig& aug, const Share& share) override {
+    return evaluate_on(net, ds_, share.of(split_.val), bank_, mc, tc, w, aug);
   }
 
   void describe(YAML::Emitter& meta) const override {
@@ -93,12 +94,13 @@ class BankData final : public TrainingData {
   std::int64_t steps() const { return train_samples() / tc_.batch_size; }
 
   Batch batch(int epoch, std::int64_t step, const model::ModelConfig& mc, const TrainConfig& tc,
-              const AugmentConfig& aug) override {
+              const AugmentConfig& aug, const Share& share) override {
     const int g = bank_.group_of_step(step, steps());
     const auto group = bank_.group(epoch, g);
     const std::int64_t local = step - bank_.first_step_of_group(g, steps());
     const std::int64_t n = static_cast<std::int64_t>(group->order.size());
-    Batch b = allocate_batch(tc.batch_size, height(), width());
+    const int first = share.first(tc.batch_size), count = share.size(tc.batch_size);
+    Batch b = allocate_batch(count, height(), width());
     b.esdf = group->esdf;
     b.keep = group;
     if (!pool_.empty()) {  // the group's maps, then the flown rounds' (built once per group visit)
@@ -110,7 +112,8 @@ class BankData final : public TrainingData {
       b.esdf = combined_;
     }
     std::vector<float> flown_depth;
-    for (int k = 0; k < tc.batch_size; ++k) {
+    for (int k = first; k < first + count; ++k) {
+      const int slot = k - first;
       if (!pool_.empty()) {  // no draw at all without flown states: the batches stay as before
         Rng pick(derive_seed(bank_.sample_seed(epoch, step, k), 0x666c6f776e));
         if (pick.bernoulli(share_)) {
@@ -119,7 +122,7 @@ class BankData final : public TrainingData {
           std::transform(p.state->depth_mm.begin(), p.state->depth_mm.end(), flown_depth.begin(),
                          world::depth_from_millimetres);
           sense_depth(flown_depth, width(), height(), aug, bank_.sample_seed(epoch, step, k));
-          fill_slot(b, k, flown_depth.data(), p.state->pose, p.state->motion, group->esdf->size() + p.map, mc);
+          fill_slot(b, slot, flown_depth.data(), p.state->pose, p.state->motion, group->esdf->size() + p.map, mc);
           continue;
         }
       }
@@ -127,7 +130,7 @@ class BankData final : public TrainingData {
       const std::uint64_t seed = bank_.sample_seed(epoch, step, k);
       Rng rng(seed);
       sense_depth(s.depth, width(), height(), aug, seed);
-      fill_slot(b, k, s.depth.data(), s.pose, draw_motion(rng, s.pose, mc.limits, aug), s.map, mc);
+      fill_slot(b, slot, s.depth.data(), s.pose, draw_motion(rng, s.pose, mc.limits, aug), s.map, mc);
     }
     return b;
   }
@@ -168,13 +171,13 @@ class BankData final : public TrainingData {
   }
 
   Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc, const CostWeights& w,
-                    const AugmentConfig& aug) override {
+                    const AugmentConfig& aug, const Share& share) override {
     const auto val = bank_.validation();
     std::vector<std::int64_t> samples(static_cast<size_t>(val->size()));
     for (std::int64_t i = 0; i < val->size(); ++i) samples[static_cast<size_t>(i)] = i;
     TrainConfig fixed = tc;  // the validation's motion states: the same for every training seed
     fixed.seed = bank_.config().val_seed;
-    return evaluate_on(net, *val, samples, bank_.validation_esdf(), mc, fixed, w, aug);
+    return evaluate_on(net, *val, share.of(samples), bank_.validation_esdf(), mc, fixed, w, aug);
   }
 
   void describe(YAML::Emitter& meta) const override {

@@ -164,6 +164,13 @@ int use_threads(const TrainConfig& tc) {
   return threads;
 }
 
+std::vector<std::int64_t> Share::of(const std::vector<std::int64_t>& samples) const {
+  if (count == 1) return samples;
+  std::vector<std::int64_t> mine;
+  for (size_t i = static_cast<size_t>(index); i < samples.size(); i += static_cast<size_t>(count)) mine.push_back(samples[i]);
+  return mine;
+}
+
 Split split_samples(std::int64_t N, const TrainConfig& tc) {
   std::vector<std::int64_t> perm(static_cast<size_t>(N));
   std::iota(perm.begin(), perm.end(), 0);

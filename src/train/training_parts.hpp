@@ -107,6 +107,17 @@ Averages evaluate_on(model::PlannerNet& net, const Dataset& ds, const std::vecto
 inline constexpr const char* kClosedLoopNeedsTheBank =
     "closed-loop training (closed_loop.share > 0) flies the map bank's maps: train without --data";
 
+// One rank's part of a data-parallel run (saga/train/distributed.hpp): of every global batch the
+// slots [index * B / count, (index + 1) * B / count), of the validation samples every count-th
+// from index. {0, 1}: everything (one process).
+struct Share {
+  int index = 0, count = 1;
+  int first(int batch) const { return index * batch / count; }
+  int size(int batch) const { return (index + 1) * batch / count - first(batch); }
+  std::vector<std::int64_t> of(const std::vector<std::int64_t>& samples) const;
+};
+
+
 // Where a run's batches come from: a dataset on disk (saga dataset, --data) or the map bank.
 class TrainingData {
  public:
@@ -117,11 +128,12 @@ class TrainingData {
   virtual std::int64_t train_samples() const = 0;  // per epoch
   // The batch of step `step` of epoch `epoch`: the same for the same arguments, whatever was
   // asked before (a resumed run gets what an uninterrupted one did). Called from the loader thread.
+  // `share`: this rank's slots of that batch (their samples and draws those of the whole batch).
   virtual Batch batch(int epoch, std::int64_t step, const model::ModelConfig& mc, const TrainConfig& tc,
-                      const AugmentConfig& aug) = 0;
-  // The held-out losses and measure.
+                      const AugmentConfig& aug, const Share& share = {}) = 0;
+  // The held-out losses and measure (of this rank's share of the samples).
   virtual Averages validate(model::PlannerNet& net, const model::ModelConfig& mc, const TrainConfig& tc,
-                            const CostWeights& w, const AugmentConfig& aug) = 0;
+                            const CostWeights& w, const AugmentConfig& aug, const Share& share = {}) = 0;
   // The manifest's lines on the data (a YAML map's entries).
   virtual void describe(YAML::Emitter& out) const = 0;
   // What a checkpoint must have been trained on too ("" for a dataset, as before the bank).

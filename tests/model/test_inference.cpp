@@ -9,6 +9,7 @@
 
 #include "model/kernels.hpp"
 #include "saga/core/error.hpp"
+#include "saga/model/batch_norm.hpp"
 #include "saga/model/convert.hpp"
 #include "saga/model/inference.hpp"
 #include "saga/model/model_file.hpp"
@@ -81,7 +82,7 @@ void randomise_batch_norm(PlannerNetImpl& net, std::uint64_t seed) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(seed);
   for (const auto& m : net.modules(/*include_self=*/false)) {
-    if (auto* bn = m->as<torch::nn::BatchNorm2dImpl>()) {
+    if (auto* bn = m->as<saga::model::BatchNormImpl>()) {
       bn->running_mean.copy_(torch::randn_like(bn->running_mean) * 0.2);
       bn->running_var.copy_(torch::rand_like(bn->running_var) * 1.5 + 0.5);
       bn->weight.copy_(torch::rand_like(bn->weight) + 0.5);

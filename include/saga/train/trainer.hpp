@@ -13,6 +13,7 @@
 #include "saga/train/closed_loop.hpp"
 #include "saga/train/cost.hpp"
 #include "saga/train/dataset.hpp"
+#include "saga/train/distributed.hpp"
 #include "saga/train/map_bank.hpp"
 #include "saga/world/camera.hpp"
 
@@ -66,6 +67,13 @@ struct TrainSummary {
          final_val_score = 0.0;
   RankingCounts final_val_ranking;  // the offline measure of the score head on the validation split
   std::string model_path;
+  // A data-parallel run (saga/train/distributed.hpp): its ranks, the seconds a step waited for the
+  // gradients' all-reduce after its backward pass (the part the backward pass did not hide), and
+  // the bytes each rank all-reduced a step in how many buckets.
+  int world_size = 1;
+  double comm_wait_s_per_step = 0.0;
+  std::int64_t allreduce_bytes_per_step = 0;
+  int buckets = 0;
 };
 
 // What a training run trains, on what, and where it writes.
@@ -87,6 +95,10 @@ struct TrainJob {
   // each round's own flight outcomes in run_dir/closed-loop/rounds.csv.
   ClosedLoopConfig closed_loop;
   ClosedLoopCollector collect;
+  // A data-parallel run's membership (saga/train/distributed.hpp; nullptr = one process): this
+  // rank trains its share of every batch, rank 0 alone writes the run folder (which every rank
+  // reads: a folder all ranks share), and the weights are the same on every rank after each step.
+  Collective* collective = nullptr;
 };
 
 // Trains job.model on job.data_dir or the map bank, writing into job.run_dir: log.csv, checkpoint.pt, model.pt
