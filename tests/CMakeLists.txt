@@ -58,6 +58,10 @@ if(SAGA_WITH_TORCH)
   target_link_libraries(test_train PRIVATE saga::closed_loop GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_train PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
   gtest_discover_tests(test_train DISCOVERY_TIMEOUT 120)
+  # Data-parallel parts against one process (its ranks: child processes of itself on 127.0.0.1).
+  add_executable(test_distributed train/test_distributed.cpp)
+  target_link_libraries(test_distributed PRIVATE saga::train GTest::gtest)
+  gtest_discover_tests(test_distributed DISCOVERY_TIMEOUT 120)
   # One training step against the PyTorch twin of the network and the cost (bench/pytorch/).
   add_executable(train_step_dump train/train_step_dump.cpp)
   target_link_libraries(train_step_dump PRIVATE saga::train saga::world)
@@ -74,6 +78,9 @@ endif()
 if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
   add_test(NAME cli_learn COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/learn_test.sh $<TARGET_FILE:saga_cli>
     ${CMAKE_CURRENT_BINARY_DIR}/learn_work)
+  add_test(NAME cli_distributed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/distributed_test.sh $<TARGET_FILE:saga_cli>
+    ${CMAKE_CURRENT_BINARY_DIR}/distributed_work)
+  set_tests_properties(cli_distributed PROPERTIES TIMEOUT 300)
   add_test(NAME cli_hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_test.sh $<TARGET_FILE:saga_cli>
     ${PROJECT_SOURCE_DIR}/models ${CMAKE_CURRENT_BINARY_DIR}/hostile_work)
 endif()

@@ -105,6 +105,10 @@ void run_eval(const EvalArgs& a) {
   c.journal_identity = "planners=" + a.planners + " speeds=" + a.speeds + " episodes=" + std::to_string(a.episodes) +
                        " seed=" + std::to_string(a.seed) + " shard=" + a.shard + " models-dir=" + a.models_dir +
                        "\n" + config.dump();
+  // What saga eval merge checks every shard against (all but the shard's own index).
+  const std::string identity = "shard=" + a.shard + "\nplanners=" + a.planners + "\nspeeds=" + a.speeds +
+                               "\nepisodes=" + std::to_string(a.episodes) + "\nseed=" + std::to_string(a.seed) +
+                               "\nmodels-dir=" + a.models_dir + "\n" + config.dump() + "\n";
   if (std::filesystem::exists(c.journal_path))
     std::fprintf(stderr, "eval: resuming from %s\n", c.journal_path.c_str());
   auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
@@ -116,6 +120,7 @@ void run_eval(const EvalArgs& a) {
   });
   std::fprintf(stderr, "\n");
   write_outputs(records, a.out, config, a.command_line);
+  write_file_atomically(a.out + "/identity.txt", identity);
   std::filesystem::remove(c.journal_path);  // the results are complete
   double sim_s = 0, wall_s = 0;
   for (const auto& r : records) sim_s += r.sim_time_s, wall_s += r.wall_s;
@@ -124,8 +129,60 @@ void run_eval(const EvalArgs& a) {
             << sim_s / std::max(wall_s, 1e-9) << " simulated s per wall s per core\n";
 }
 
+// A shard's identity.txt: its "shard=I/N" line and the rest (planners, speeds, episodes, seed,
+// models folder, the whole configuration), which every shard of one benchmark shares.
+struct ShardIdentity {
+  int index = 0, count = 1;
+  std::string rest;
+};
+
+ShardIdentity read_identity(const std::string& dir) {
+  const std::string path = dir + "/identity.txt";
+  if (!std::filesystem::exists(path))
+    throw error("shard '", dir, "' has no identity.txt (a complete saga eval --out folder has one; this one is "
+                "unfinished, or was made before merge checked shards): fly it again with saga eval --shard");
+  const std::string text = read_file(path, "shard identity");
+  ShardIdentity id;
+  const auto nl = text.find('\n');
+  if (nl == std::string::npos || std::sscanf(text.c_str(), "shard=%d/%d", &id.index, &id.count) != 2)
+    throw error("'", path, "' does not begin with a shard=I/N line");
+  id.rest = text.substr(nl + 1);
+  return id;
+}
+
+// The first line where two identities differ, for the refusal.
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream x(a), y(b);
+  std::string lx, ly;
+  while (true) {
+    const bool gx = static_cast<bool>(std::getline(x, lx)), gy = static_cast<bool>(std::getline(y, ly));
+    if (!gx && !gy) return "";
+    if (!gx) lx = "(nothing)";
+    if (!gy) ly = "(nothing)";
+    if (lx != ly) return "'" + lx + "' against '" + ly + "'";
+  }
+}
+
 void run_merge(const EvalArgs& a) {
   if (a.merge_out.empty() || a.merge_inputs.empty()) throw error("saga eval merge: give --out DIR and shard folders");
+  // Every shard of the same benchmark (planners, speeds, maps, seeds, configuration), each index once.
+  const ShardIdentity first = read_identity(a.merge_inputs.front());
+  std::vector<int> indices;
+  for (const auto& dir : a.merge_inputs) {
+    const ShardIdentity id = read_identity(dir);
+    if (id.rest != first.rest)
+      throw error("shard '", dir, "' is of another benchmark than '", a.merge_inputs.front(), "': ",
+                  first_difference(id.rest, first.rest), " (planners, speeds, episodes, seed, models and "
+                  "configuration must be the same in every shard)");
+    if (id.count != first.count)
+      throw error("shard '", dir, "' is one of ", id.count, " shards, '", a.merge_inputs.front(), "' one of ", first.count);
+    if (std::find(indices.begin(), indices.end(), id.index) != indices.end())
+      throw error("shard ", id.index, "/", id.count, " is given twice ('", dir, "')");
+    indices.push_back(id.index);
+  }
+  if (static_cast<int>(indices.size()) != first.count)
+    std::fprintf(stderr, "eval merge: %zu of %d shards given: the results cover only their episodes\n", indices.size(),
+                 first.count);
   std::vector<bench::EpisodeRecord> records;
   for (const auto& dir : a.merge_inputs) {
     std::istringstream in(read_file(dir + "/episodes.jsonl", "shard episodes"));

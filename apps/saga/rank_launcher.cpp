@@ -114,7 +114,7 @@ int launch_ranks(const std::vector<std::string>& argv, int nproc, double timeout
   }
   if (failed_rank >= 0)
     throw error("train --nproc ", nproc, ": rank ", failed_rank, " ", describe(failed_status),
-                " (its error is above); the run folder keeps its last checkpoint: the same command with --resume "
+                WIFEXITED(failed_status) ? " (its error is above)" : "", "; the run folder keeps its last checkpoint: the same command with --resume "
                 "continues it");
   return 0;
 }

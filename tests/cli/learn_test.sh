@@ -165,6 +165,13 @@ cmp -s <(cut -d, -f1-10 "$work/eval/results.csv") <(cut -d, -f1-10 "$work/merged
 if "$saga" eval merge --out "$work/merged2" "$work/shard0" "$work/shard0" > /dev/null 2> "$work/err"; then
   fail "merging a shard twice was accepted"
 fi
+# A shard of another benchmark (other maps) is refused by what differs.
+"$saga" eval --planners saga,yopo --speeds 2,4 --episodes 2 --seed 2000 --models-dir "$work/models" \
+  --set episode.ideal_tracking=true --shard 1/2 --out "$work/shard1_other" > /dev/null 2>&1 || fail "shard of seed 2000"
+if "$saga" eval merge --out "$work/merged3" "$work/shard0" "$work/shard1_other" > /dev/null 2> "$work/err"; then
+  fail "merging shards of two benchmarks was accepted"
+fi
+grep -q "seed=2000" "$work/err" || fail "merge refusal does not name the seed: $(cat "$work/err")"
 # The diagnostic planners: the expert and a model's candidates ranked on the true map.
 "$saga" eval --planners expert,saga+oracle --speeds 4 --episodes 1 --seed 1000 --models-dir "$work/models" \
   --set episode.ideal_tracking=true --set episode.timeout_factor=0.2 --out "$work/diag" > /dev/null 2>&1 || fail "expert/oracle eval"
