@@ -220,6 +220,7 @@ train:
   init_from: ""           # a model file to start from (fine-tuning; saga train --init); "" = seeded initialisation
   fused: true            # the ESDF lookup and clipping + AdamW in one loop each; false: LibTorch ops (the shipped models bit for bit)
   keep_epoch_models: false  # also RUN/epoch-NNN.pt after each epoch (to fly every checkpoint of a run)
+  sync_batch_norm: true  # data-parallel runs: batch-norm statistics over all ranks (one process's weights); false: each rank's own
 
 closed_loop:             # closed-loop states in training (DAgger, the cost as teacher; saga/train/closed_loop.hpp)
   share: 0.0             # of each batch drawn from states the network flew into; 0 = off (the paper's)

@@ -31,6 +31,7 @@ TrainConfig read_train_config(const Config& config) {
       .field("init_from", c.init_from)
       .field("fused", c.fused)
       .field("keep_epoch_models", c.keep_epoch_models)
+      .field("sync_batch_norm", c.sync_batch_norm)
       .finish();
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
     throw error(config.source(), ": train.val_fraction must be in (0, 1), got ", c.val_fraction);

@@ -49,13 +49,18 @@ class Trainer {
   bool writer() const { return col_ == nullptr || col_->rank() == 0; }  // writes the run folder
   void reduce(Averages& a);  // sums over the ranks (nothing in one process)
   std::string weights_digest() const;  // of every parameter and buffer's bytes
+  // Ranks with their own batch-norm statistics (train.sync_batch_norm = false): the running
+  // statistics averaged over the ranks, at every checkpoint and epoch end (so that the files, the
+  // validation and a resumed run see one set, the same on every rank).
+  void equalize_buffers();
  public:
   // Throws on every rank unless all were started with the same network, objective and run.
   void require_same_configuration() {
     col_->require_same("configuration", net_->config().to_yaml() + "\n" + objective_ + "\nepochs: " +
                                             std::to_string(tc_.epochs) + "\nresume: " + (job_.resume ? "true" : "false") +
                                             "\ndata: " + job_.data_dir + "\nrun: " + job_.run_dir +
-                                            "\nstart: step " + std::to_string(at_.global_step));
+                                            "\nstart: step " + std::to_string(at_.global_step) +
+                                            "\nsync_batch_norm: " + (tc_.sync_batch_norm ? "true" : "false"));
   }
 
  private:
@@ -219,8 +224,21 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
     if (progress)
       progress({epoch + 1, tc_.epochs, at_.global_step, steps_total, rate,
                 (steps_total - at_.global_step) * tc_.batch_size / std::max(rate, 1e-9), l.loss.item<double>()});
-    if (writer() && tc_.checkpoint_every_steps > 0 && at_.global_step % tc_.checkpoint_every_steps == 0)
+    const bool checkpoint = tc_.checkpoint_every_steps > 0 && at_.global_step % tc_.checkpoint_every_steps == 0;
+    if (checkpoint) equalize_buffers();
+    if (writer() && checkpoint)
       save_checkpoint(net_, *opt_, {epoch, s + 1, at_.global_step, el + at_.elapsed_s}, objective_, ckpt_);
+  }
+}
+
+void Trainer::equalize_buffers() {
+  if (!col_ || tc_.sync_batch_norm) return;
+  torch::NoGradGuard no_grad;
+  for (auto& b : net_->named_buffers()) {
+    if (b.value().scalar_type() != torch::kFloat32) continue;  // num_batches_tracked: the same everywhere
+    auto sum = b.value().to(torch::kFloat64);
+    col_->all_reduce_sum(sum);
+    b.value().copy_(sum / col_->world_size());
   }
 }
 
@@ -303,7 +321,7 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
   if (writer()) log.open(log_path_, std::ios::app);
   // The batch-norm statistics over every rank's batch (saga/model/batch_norm.hpp).
   std::unique_ptr<model::BatchNormSync> sync;
-  if (col_) sync = std::make_unique<model::BatchNormSync>([c = col_](torch::Tensor& t) { c->all_reduce_sum(t); });
+  if (col_ && tc_.sync_batch_norm) sync = std::make_unique<model::BatchNormSync>([c = col_](torch::Tensor& t) { c->all_reduce_sum(t); });
   Averages val;
   if (job_.closed_loop.enabled()) {  // a resumed run: the kept rounds before its epoch, from their files
     std::vector<int> before;
@@ -318,6 +336,7 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
     // resumed inside the epoch finds the file).
     if (job_.closed_loop.round_before(epoch)) closed_loop_round(epoch, /*fly=*/at_.step_in_epoch == 0 || epoch != at_.epoch);
     run_epoch(epoch, epoch == at_.epoch ? at_.step_in_epoch : 0, log, progress);
+    equalize_buffers();
     val = evaluate();
     // Every rank took the same steps: a rank whose weights differ is a defect, not noise.
     if (col_) col_->require_same("weights after epoch " + std::to_string(epoch + 1), weights_digest());
@@ -376,6 +395,7 @@ std::string Trainer::meta_yaml(const TrainSummary& summary, const Averages& val,
   meta << YAML::Key << "training_seconds" << YAML::Value << summary.seconds + at_.elapsed_s;
   meta << YAML::Key << "threads" << YAML::Value << threads_;
   if (col_) meta << YAML::Key << "world_size" << YAML::Value << col_->world_size();
+  if (col_) meta << YAML::Key << "sync_batch_norm" << YAML::Value << tc_.sync_batch_norm;
   meta << YAML::Key << "final_train_loss" << YAML::Value << summary.final_train_loss;
   meta << YAML::Key << "final_val" << YAML::Value << YAML::BeginMap;
   meta << YAML::Key << "loss" << YAML::Value << summary.final_val_loss;

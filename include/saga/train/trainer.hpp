@@ -45,6 +45,11 @@ struct TrainConfig {
   // Also write each epoch's weights as RUN/epoch-NNN.pt (a model file, after that epoch's
   // validation): to fly every checkpoint of a run (the noise floor of flight success).
   bool keep_epoch_models = false;
+  // A data-parallel run (--world-size, --nproc): batch-norm statistics over every rank's batch
+  // (the weights of one process with the whole batch, within rounding), or each rank's own
+  // (PyTorch's DistributedDataParallel without SyncBatchNorm: fewer synchronisations a step,
+  // statistics of B / N samples). No effect in one process.
+  bool sync_batch_norm = true;
 };
 
 TrainConfig read_train_config(const Config& config);
