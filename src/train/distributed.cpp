@@ -52,7 +52,7 @@ void validate(const DistributedConfig& c) {
   if (c.rank < 0 || c.rank >= c.world_size)
     throw error("--rank must be in 0..", c.world_size - 1, " for --world-size ", c.world_size, ", got ", c.rank);
   if (!(c.timeout_s > 0.0) || c.timeout_s > 86400.0)
-    throw error("the distributed timeout must be in (0, 86400] s, got ", c.timeout_s);
+    throw error("--dist-timeout (the seconds a rank waits for the others) must be in (0, 86400], got ", c.timeout_s);
   if (c.enabled()) parse_master(c.master);
 }
 

@@ -55,6 +55,15 @@ refused "not in range" eval --models-dir "$models" --planners saga --episodes -3
 refused "train.log_every_steps: 0 is out of range" train --data "$work/none" --out "$work/run" --set train.log_every_steps=0
 refused "not in range" train --data "$work/none" --out "$work/run" --epochs -1
 refused "not in range" train --data "$work/none" --out "$work/run" --batch 0
+# Data-parallel membership: refused by name before anything starts.
+refused "not in range" train --data "$work/none" --out "$work/run" --world-size 0
+refused "--rank must be in 0..1" train --data "$work/none" --out "$work/run" --world-size 2 --rank 5
+refused "--master must be HOST:PORT" train --data "$work/none" --out "$work/run" --world-size 2 --master nohost
+refused "port must be a number in 1..65535" train --data "$work/none" --out "$work/run" --world-size 2 --master h:99999
+refused "--dist-timeout (the seconds a rank waits for the others) must be in (0, 86400]" train --data "$work/none" --out "$work/run" --world-size 2 --dist-timeout nan
+refused "--dist-timeout (the seconds a rank waits for the others) must be in (0, 86400]" train --data "$work/none" --out "$work/run" --world-size 2 --dist-timeout -1
+refused "not in range" train --data "$work/none" --out "$work/run" --nproc 0
+refused "without --world-size" train --data "$work/none" --out "$work/run" --nproc 2 --world-size 2
 refused "asks for" map --generator pillars --seed 1 --out "$work/m.yaml" --set pillars.density_per_m2=1e30
 refused "asks for" map --generator pillars --seed 1 --out "$work/m.yaml" --set pillars.surround_m=100000
 refused "is not a finite number" map --generator pillars --seed 1 --out "$work/m.yaml" --set pillars.density_per_m2=.nan
