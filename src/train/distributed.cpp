@@ -104,6 +104,28 @@ struct Collective::State {
     }
   }
 
+  // Every rank's `text` (rank order), through the store; `what` names the step in errors.
+  std::vector<std::string> gather(const std::string& name, const std::string& what, const std::string& text) {
+    const std::string base = key(name);
+    try {
+      store->set(base + "/" + std::to_string(config.rank), std::vector<std::uint8_t>(text.begin(), text.end()));
+      store->add(base + "/n", 1);
+    } catch (const std::exception& e) {
+      fail(what, e);
+    }
+    await_count(base + "/n", what, config.timeout_s);
+    std::vector<std::string> all;
+    for (int r = 0; r < config.world_size; ++r) {
+      try {
+        const auto v = store->get(base + "/" + std::to_string(r));
+        all.emplace_back(v.begin(), v.end());
+      } catch (const std::exception& e) {
+        fail(what, e);
+      }
+    }
+    return all;
+  }
+
   void launch(Bucket& b) {
     std::vector<at::Tensor> t{b.flat};
     try {
@@ -195,22 +217,9 @@ std::string Collective::broadcast_text(const std::string& what, const std::strin
 }
 
 void Collective::require_same(const std::string& what, const std::string& text) {
-  const std::string base = s_->key("same/" + what);
-  try {
-    s_->store->set(base + "/" + std::to_string(rank()), std::vector<std::uint8_t>(text.begin(), text.end()));
-    s_->store->add(base + "/n", 1);
-  } catch (const std::exception& e) {
-    s_->fail("comparing " + what, e);
-  }
-  s_->await_count(base + "/n", "comparing " + what, s_->config.timeout_s);
+  const std::vector<std::string> all = s_->gather("same/" + what, "comparing " + what, text);
   for (int r = 0; r < world_size(); ++r) {
-    std::vector<std::uint8_t> v;
-    try {
-      v = s_->store->get(base + "/" + std::to_string(r));
-    } catch (const std::exception& e) {
-      s_->fail("comparing " + what, e);
-    }
-    const std::string theirs(v.begin(), v.end());
+    const std::string& theirs = all[static_cast<size_t>(r)];
     if (theirs == text) continue;
     // The first line that differs, for the message.
     std::istringstream a(text), b(theirs);
@@ -223,23 +232,9 @@ void Collective::require_same(const std::string& what, const std::string& text) 
 }
 
 void Collective::agree(const std::string& what, const std::string& error_here) {
-  const std::string base = s_->key("agree/" + what);
-  try {
-    s_->store->set(base + "/" + std::to_string(rank()), std::vector<std::uint8_t>(error_here.begin(), error_here.end()));
-    s_->store->add(base + "/n", 1);
-  } catch (const std::exception& e) {
-    s_->fail(what, e);
-  }
-  s_->await_count(base + "/n", what, s_->config.timeout_s);
-  for (int r = 0; r < world_size(); ++r) {
-    std::vector<std::uint8_t> v;
-    try {
-      v = s_->store->get(base + "/" + std::to_string(r));
-    } catch (const std::exception& e) {
-      s_->fail(what, e);
-    }
-    if (!v.empty()) throw error("rank ", r, " of ", world_size(), ": ", std::string(v.begin(), v.end()));
-  }
+  const std::vector<std::string> all = s_->gather("agree/" + what, what, error_here);
+  for (int r = 0; r < world_size(); ++r)
+    if (!all[static_cast<size_t>(r)].empty()) throw error("rank ", r, " of ", world_size(), ": ", all[static_cast<size_t>(r)]);
 }
 
 void Collective::announce(const std::string& key) {
