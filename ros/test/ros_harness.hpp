@@ -79,6 +79,14 @@ class Child {
     return -1;
   }
 
+  pid_t pid() const { return pid_; }
+  // Its resident memory in kB (/proc/PID/status VmRSS; 0 when it is not running).
+  long rss_kb() const {
+    std::ifstream f("/proc/" + std::to_string(pid_) + "/status");
+    for (std::string line; std::getline(f, line);)
+      if (line.rfind("VmRSS:", 0) == 0) return std::strtol(line.c_str() + 6, nullptr, 10);
+    return 0;
+  }
   bool alive() const {
     if (pid_ <= 0) return false;
     return waitpid(pid_, nullptr, WNOHANG) == 0;

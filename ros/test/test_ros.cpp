@@ -229,6 +229,70 @@ TEST(SagaNode, StampsInTheFutureOrOutOfOrderDoNotDefeatTheFailsafes) {
   EXPECT_GT(gap, 0.0);
 }
 
+// A message storm: depth at ~4-5x its rate (one every 7 ms of the test's loop) and odometry at
+// ~1 kHz for 10 s. What the node cannot plan is dropped (its depth subscription holds 2 frames),
+// not queued: the latency from a frame's stamp to its command stays bounded, the 50 Hz commands
+// go on, and its memory does not grow.
+TEST(SagaNode, StormOfDepthAndOdometryKeepsLatencyAndMemoryBounded) {
+  using saga::Vec3;
+  const saga::world::GeometricWorld w(saga::world::generate_pillars({}, 7));
+  const Vec3 start = w.spec().start;
+  saga::Pose pose;
+  pose.position = start;
+  sensor_msgs::Image frame = image_mm(saga::world::DepthCamera().render(w, pose));
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> status(nh, "/storm/status");
+  Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/storm/position_cmd");
+  auto planner = node(SAGA_ROS_NODE, "/storm", "saga", {"_max_speed:=2"});
+  ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("/storm/odom", 100);
+  ros::Publisher goal_pub = nh.advertise<geometry_msgs::PoseStamped>("/storm/goal", 1, true);
+  ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>("/storm/depth", 10);
+  ASSERT_TRUE(wait_for([&] { return depth_pub.getNumSubscribers() > 0 && odom_pub.getNumSubscribers() > 0 &&
+                                    goal_pub.getNumSubscribers() > 0 && commands.sub.getNumPublishers() > 0; }, 30))
+      << "saga_node did not connect (" << kWork << "/storm_saga.log)";
+  geometry_msgs::PoseStamped g;
+  g.pose.position.x = start.x() + 10.0, g.pose.position.y = start.y(), g.pose.position.z = start.z();
+  goal_pub.publish(g);
+  nav_msgs::Odometry o = odometry(start);
+  const auto t0 = std::chrono::steady_clock::now();
+  long rss_early = 0;
+  size_t commands_early = 0;
+  int frames = 0;
+  for (int k = 0; std::chrono::steady_clock::now() - t0 < 10s; ++k) {
+    o.header.stamp = ros::Time::now();
+    odom_pub.publish(o);
+    if (k % 7 == 0) {
+      frame.header.stamp = ros::Time::now();
+      depth_pub.publish(frame);
+      ++frames;
+    }
+    if (rss_early == 0 && std::chrono::steady_clock::now() - t0 > 2s) {
+      rss_early = planner->rss_kb();
+      commands_early = commands.size();
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const long rss_late = planner->rss_kb();
+  const size_t commands_storm = commands.size() - commands_early;
+  ASSERT_TRUE(wait_for([&] { return any_status_contains(status, "figures:"); }, 3)) << "no figures on status";
+  std::string figures;
+  for (const auto& m : status.all())
+    if (m.data.find("figures:") != std::string::npos) figures = m.data;
+  double median = -1, p95 = -1;
+  const auto at = figures.find("depth stamp -> command ");
+  ASSERT_NE(at, std::string::npos) << figures;
+  ASSERT_EQ(std::sscanf(figures.c_str() + at, "depth stamp -> command median %lf ms, p95 %lf ms", &median, &p95), 2)
+      << figures;
+  std::printf("storm: %d frames (%.0f Hz) and odometry at %.0f Hz for %.1f s; %s; %.0f commands/s; RSS %ld -> %ld kB\n",
+              frames, frames / seconds, frames * 7 / seconds, seconds, figures.c_str(),
+              commands_storm / (seconds - 2.0), rss_early, rss_late);
+  EXPECT_LT(p95, 50.0) << "frames planned late: " << figures;
+  EXPECT_GT(commands_storm / (seconds - 2.0), 40.0) << "the commands did not go on at 50 Hz";
+  EXPECT_LT(rss_late - rss_early, 20 * 1024) << "the node's memory grew in the storm";
+  EXPECT_TRUE(planner->alive());
+}
+
 // Flies the two nodes in namespace `ns` on pillar map 7 at 2 m/s (the sim node given `sim_extra`,
 // the planner node `planner_extra`) until the simulator says how it ended, or 120 s; returns that
 // ("" when it did not end).
