@@ -229,6 +229,56 @@ TEST(SagaNode, StampsInTheFutureOrOutOfOrderDoNotDefeatTheFailsafes) {
   EXPECT_GT(gap, 0.0);
 }
 
+// A goal changed with every depth frame, between left, right and behind the vehicle: each is
+// taken ("goal set"), the commands stay finite and the yaw keeps its rate limit however the goal
+// jumps.
+TEST(SagaNode, GoalChangedEveryFrameKeepsCommandsFiniteAndTheYawLimit) {
+  using saga::Vec3;
+  const saga::world::GeometricWorld w(saga::world::generate_pillars({}, 7));
+  const Vec3 start = w.spec().start;
+  saga::Pose pose;
+  pose.position = start;
+  sensor_msgs::Image frame = image_mm(saga::world::DepthCamera().render(w, pose));
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> status(nh, "/goals/status");
+  Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/goals/position_cmd");
+  auto planner = node(SAGA_ROS_NODE, "/goals", "saga", {"_max_speed:=2"});
+  ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("/goals/odom", 10);
+  ros::Publisher goal_pub = nh.advertise<geometry_msgs::PoseStamped>("/goals/goal", 10);
+  ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>("/goals/depth", 1);
+  ASSERT_TRUE(wait_for([&] { return depth_pub.getNumSubscribers() > 0 && odom_pub.getNumSubscribers() > 0 &&
+                                    goal_pub.getNumSubscribers() > 0 && commands.sub.getNumPublishers() > 0; }, 30))
+      << "saga_node did not connect (" << kWork << "/goals_saga.log)";
+  const Vec3 goals[] = {{10, 8, 0}, {10, -8, 0.5}, {-12, 0, 0}, {3, 0, 2}};
+  nav_msgs::Odometry o = odometry(start);
+  for (int k = 0; k < 300; ++k) {  // 3 s: odometry at 100 Hz, a depth frame and a new goal at ~33 Hz
+    o.header.stamp = ros::Time::now();
+    odom_pub.publish(o);
+    if (k % 3 == 0) {
+      const Vec3 gp = start + goals[(k / 3) % 4];
+      geometry_msgs::PoseStamped g;
+      g.pose.position.x = gp.x(), g.pose.position.y = gp.y(), g.pose.position.z = gp.z();
+      goal_pub.publish(g);
+      depth_pub.publish(frame);
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  const auto c = commands.all();
+  ASSERT_GT(c.size(), 100u) << "the commands stopped (" << kWork << "/goals_saga.log)";
+  for (const auto& m : c) {
+    ASSERT_TRUE(std::isfinite(m.position.x) && std::isfinite(m.position.y) && std::isfinite(m.position.z) &&
+                std::isfinite(m.velocity.x) && std::isfinite(m.velocity.y) && std::isfinite(m.velocity.z) &&
+                std::isfinite(m.yaw))
+        << "a command that is not finite";
+  }
+  EXPECT_TRUE(any_status_contains(status, "goal set"));
+  EXPECT_TRUE(any_status_contains(status, "flying"));
+  const double excess = yaw_excess(c);
+  std::printf("goal changed every frame: %zu commands, at most %.3f rad beyond the yaw rate limit\n", c.size(), excess);
+  EXPECT_LE(excess, 0.02) << "the yaw turned faster than its rate limit";
+  EXPECT_TRUE(planner->alive());
+}
+
 // A message storm: depth at ~4-5x its rate (one every 7 ms of the test's loop) and odometry at
 // ~1 kHz for 10 s. What the node cannot plan is dropped (its depth subscription holds 2 frames),
 // not queued: the latency from a frame's stamp to its command stays bounded, the 50 Hz commands
