@@ -126,6 +126,7 @@ inline int free_port() {
 const std::string kWork = SAGA_ROS_TEST_WORK;
 
 inline std::unique_ptr<Child> g_master;
+inline int g_master_port = 0;
 
 class RosMaster : public ::testing::Environment {
  public:
@@ -137,6 +138,7 @@ class RosMaster : public ::testing::Environment {
     setenv("ROS_IP", "127.0.0.1", 1);
     setenv("ROS_HOME", kWork.c_str(), 1);
     setenv("ROS_LOG_DIR", (kWork + "/log").c_str(), 1);
+    g_master_port = port;
     g_master = std::make_unique<Child>(std::vector<std::string>{"roscore", "-p", std::to_string(port)}, kWork + "/roscore.log");
     int argc = 1;
     char name[] = "test_ros";

@@ -395,6 +395,37 @@ TEST(SagaNode, ClosedLoopOverRosWithVioOdometryReachesTheGoal) {
   EXPECT_EQ(fly_map7("/vio", {"_set:=sensors.profile=vio"}, {"_planner:=saga+check"}), "success") << flight_logs("vio");
 }
 
+// The master killed mid-flight and started again on its port: ROS 1 topics run peer to peer once
+// connected, so the flight goes on without it (the commands keep coming while it is down) and
+// ends at the goal; the nodes keep running.
+TEST(SagaNode, MasterKilledAndRestartedMidFlightKeepsFlying) {
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> sim_status(nh, "/restart/sim_status");
+  Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/restart/position_cmd");
+  auto sim = node(SAGA_ROS_SIM_NODE, "/restart", "sim", {"_seed:=7", "_max_speed:=2"});
+  auto planner = node(SAGA_ROS_NODE, "/restart", "saga", {"_max_speed:=2", "_planner:=saga+check"});
+  ASSERT_TRUE(wait_for([&] { return commands.size() > 250; }, 60)) << flight_logs("restart");  // ~5 s flown
+  g_master.reset();  // roscore and rosout stop
+  const size_t before = commands.size();
+  std::this_thread::sleep_for(3s);
+  const size_t during = commands.size() - before;
+  g_master = std::make_unique<Child>(std::vector<std::string>{"roscore", "-p", std::to_string(g_master_port)},
+                                     kWork + "/roscore_restarted.log");
+  ASSERT_TRUE(wait_for([] { return ros::master::check(); }, 30)) << "roscore did not come back";
+  std::printf("master down for 3 s mid-flight: %zu commands arrived meanwhile\n", during);
+  EXPECT_GT(during, 100u) << "the commands stopped with the master";
+  wait_for([&] {
+    for (const auto& m : sim_status.all())
+      if (m.data != "flying") return true;
+    return false;
+  }, 120);
+  const auto s = sim_status.all();
+  ASSERT_FALSE(s.empty());
+  EXPECT_EQ(s.back().data, "success") << flight_logs("restart");
+  EXPECT_TRUE(planner->alive());
+  EXPECT_TRUE(sim->alive());
+}
+
 // Failsafes: a camera that stops makes the node brake within 0.3 s of its last frame; images of
 // the wrong size or encoding and NaN odometry are refused by name, and the node keeps running.
 TEST(SagaNode, FailsafesBrakeOnStaleDepthAndRefuseBadInput) {
