@@ -111,10 +111,25 @@ class SagaNode {
   struct Odom {
     Vec3 position, velocity;
     Mat3 R_wb;
-    ros::Time stamp;  // when it arrived
+    double stamp = 0.0;  // when it arrived (clock_s())
   };
 
-  double now_s() const { return (ros::Time::now() - t0_).toSec(); }
+  double now_s() { return clock_s() - t0_; }
+
+  // The node's clock in seconds: ROS time (simulated time where /use_sim_time is set) made
+  // monotonic. A jump back (a simulator reset, a system clock stepped back) is added to `shift_`,
+  // so the node's own time runs on without a gap and the stale-data failsafes keep their meaning.
+  double clock_s() {
+    const double t = ros::Time::now().toSec();
+    if (last_ros_s_ > 0.0 && t + 0.001 < last_ros_s_) {
+      const double back = last_ros_s_ - t;
+      shift_ += back;
+      ROS_WARN_STREAM("saga_node: the clock jumped back by " << back << " s; the node's own time runs on");
+      say("clock jumped back by " + std::to_string(back) + " s");
+    }
+    last_ros_s_ = t;
+    return t + shift_;
+  }
 
   void say(const std::string& text) {
     if (text == last_status_) return;
@@ -125,7 +140,16 @@ class SagaNode {
     ROS_INFO_STREAM("saga_node: " << text);
   }
 
+  // Simulated time (/use_sim_time) before its first /clock message is zero: nothing is stamped,
+  // timed or planned until it runs.
+  bool waiting_for_clock() {
+    if (!ros::Time::now().isZero()) return false;
+    say("waiting for /clock (use_sim_time is set)");
+    return true;
+  }
+
   void on_odom(const nav_msgs::OdometryConstPtr& msg) {
+    if (waiting_for_clock()) return;
     const auto& p = msg->pose.pose;
     const auto& tw = msg->twist.twist.linear;
     if (!finite(p.position) || !finite(p.orientation) || !finite(tw)) {
@@ -144,7 +168,7 @@ class SagaNode {
     o.position = C_ * Vec3(p.position.x, p.position.y, p.position.z);
     const Vec3 v = C_ * Vec3(tw.x, tw.y, tw.z);
     o.velocity = twist_in_body_ ? Vec3(o.R_wb * v) : v;
-    o.stamp = ros::Time::now();
+    o.stamp = clock_s();
     count_arrival(odom_arrivals_, 1.0 / episode_.odometry.rate_hz);
     if (!odom_) {
       // The flight starts here: hover at the first odometry, looking where the vehicle looks.
@@ -166,6 +190,7 @@ class SagaNode {
   }
 
   void on_depth(const sensor_msgs::ImageConstPtr& msg) {
+    if (waiting_for_clock()) return;
     const ros::WallTime arrived = ros::WallTime::now();
     try {
       const auto d = ros_bridge::depth_from_message(msg->encoding, msg->is_bigendian != 0, msg->width, msg->height,
@@ -176,7 +201,7 @@ class SagaNode {
         say("depth refused: " + d.error);
         return;
       }
-      last_depth_ = ros::Time::now();
+      last_depth_ = clock_s();
       count_arrival(depth_arrivals_, 1.0 / episode_.camera_rate_hz);
       if (!pilot_ || !odom_) return say("waiting for odometry");
       if (!goal_) return say("hovering: no goal yet");
@@ -204,7 +229,7 @@ class SagaNode {
     }
   }
 
-  bool stale(const ros::Time& stamp) const { return (ros::Time::now() - stamp).toSec() > stale_s_; }
+  bool stale(double stamp_s) { return clock_s() - stamp_s > stale_s_; }
 
   TrackingCommand reference(double t) const { return brake_ ? brake_->sample(t) : pilot_->reference(t); }
 
@@ -223,11 +248,12 @@ class SagaNode {
   }
 
   void on_tick(const ros::TimerEvent&) {
+    if (waiting_for_clock()) return;
     if (!pilot_ || !odom_) return;
     const double t = now_s();
     if (goal_ && pilot_->flying()) {
       if (stale(odom_->stamp)) brake(t, "odometry older than " + std::to_string(stale_s_) + " s");
-      else if (last_depth_.isZero() || stale(last_depth_)) brake(t, "depth older than " + std::to_string(stale_s_) + " s");
+      else if (last_depth_ < 0.0 || stale(last_depth_)) brake(t, "depth older than " + std::to_string(stale_s_) + " s");
     }
     publish_command(t, /*tick=*/true);
   }
@@ -373,7 +399,8 @@ class SagaNode {
   std::optional<Vec3> goal_;
   std::optional<double> last_yaw_;  // at the last control tick
   double yaw_dot_ = 0.0;
-  ros::Time t0_, last_depth_;
+  double t0_ = 0.0, last_depth_ = -1.0;  // clock_s() of the first odometry and the last depth (-1: none)
+  double last_ros_s_ = 0.0, shift_ = 0.0;  // clock_s()'s watch for jumps back
   WorldConvention convention_ = WorldConvention::kEnu;
   Mat3 C_ = Mat3::Identity();
   double stale_s_ = 0.2;

@@ -8,6 +8,7 @@
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <quadrotor_msgs/PositionCommand.h>
+#include <rosgraph_msgs/Clock.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <std_msgs/String.h>
@@ -227,6 +228,90 @@ TEST(SagaNode, StampsInTheFutureOrOutOfOrderDoNotDefeatTheFailsafes) {
   std::printf("odometry stamped 100 s ahead: braked %.3f s after the last odometry\n", gap);
   EXPECT_LT(gap, 0.3);
   EXPECT_GT(gap, 0.0);
+}
+
+// Simulated time (/use_sim_time, the test's /clock) that jumps back 500 s mid-flight, as a
+// simulator reset does: the node says so, moves its own times with it and flies on from the
+// fresh messages (no brake), and its stale-odometry failsafe still brakes ~0.2 s after the last
+// odometry of the new time line (one that trusted the old stamps would wait 500 s).
+TEST(SagaNode, ClockJumpingBackIsFollowedNotFlownInto) {
+  using saga::Vec3;
+  const saga::world::GeometricWorld w(saga::world::generate_pillars({}, 7));
+  const Vec3 start = w.spec().start;
+  saga::Pose pose;
+  pose.position = start;
+  sensor_msgs::Image frame = image_mm(saga::world::DepthCamera().render(w, pose));
+  ros::NodeHandle nh;
+  ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  ros::param::set("/use_sim_time", true);  // read by the node at its start only
+  Inbox<std_msgs::String> status(nh, "/jump/status");
+  Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/jump/position_cmd");
+  auto planner = node(SAGA_ROS_NODE, "/jump", "saga", {"_max_speed:=2"});
+  ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("/jump/odom", 10);
+  ros::Publisher goal_pub = nh.advertise<geometry_msgs::PoseStamped>("/jump/goal", 1, true);
+  ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>("/jump/depth", 1);
+  const bool connected = wait_for([&] {
+    return depth_pub.getNumSubscribers() > 0 && odom_pub.getNumSubscribers() > 0 && goal_pub.getNumSubscribers() > 0 &&
+           clock_pub.getNumSubscribers() > 0 && status.sub.getNumPublishers() > 0;
+  }, 30);
+  ros::param::del("/use_sim_time");
+  ASSERT_TRUE(connected) << "saga_node did not connect (" << kWork << "/jump_saga.log)";
+  geometry_msgs::PoseStamped g;
+  g.pose.position.x = start.x() + 10.0, g.pose.position.y = start.y(), g.pose.position.z = start.z();
+  goal_pub.publish(g);
+  nav_msgs::Odometry o = odometry(start);
+  double sim_t = 1000.0;
+  // One 10 ms step of simulated time: the clock, odometry, and a frame every third step.
+  const auto step = [&](int k, bool with_odom) {
+    rosgraph_msgs::Clock c;
+    c.clock = ros::Time(sim_t);
+    clock_pub.publish(c);
+    if (with_odom) {
+      o.header.stamp = c.clock;
+      odom_pub.publish(o);
+    }
+    if (k % 3 == 0) {
+      frame.header.stamp = c.clock;
+      depth_pub.publish(frame);
+    }
+    sim_t += 0.01;
+    std::this_thread::sleep_for(10ms);
+  };
+  for (int k = 0; k < 200; ++k) step(k, true);  // 2 s at t = 1000 s
+  ASSERT_TRUE(any_status_contains(status, "flying")) << "no plan in simulated time (" << kWork << "/jump_saga.log)";
+  sim_t = 500.0;  // the reset
+  const size_t statuses = status.size();
+  for (int k = 0; k < 200; ++k) step(k, true);  // 2 s at t = 500 s
+  const auto after = status.all();
+  bool said = false, braked = false, flying = false;
+  for (size_t i = statuses; i < after.size(); ++i) {
+    const auto at = after[i].data.find("clock jumped back by ");
+    if (at != std::string::npos) {  // from ~1001.99 s (the last clock the node saw) to 500 s
+      const double back = std::atof(after[i].data.c_str() + at + 21);
+      said |= back > 501.0 && back < 502.5;
+    }
+    braked |= after[i].data.find("braking") != std::string::npos;
+    flying |= after[i].data == "flying";
+  }
+  EXPECT_TRUE(said) << "the jump was not said (" << kWork << "/jump_saga.log)";
+  EXPECT_FALSE(braked) << "braked on the jump though fresh odometry and depth came";
+  EXPECT_TRUE(flying) << "no plan after the jump";
+  const auto last_odom = std::chrono::steady_clock::now();
+  for (int k = 0; k < 60; ++k) step(k, false);  // odometry stops
+  std::chrono::steady_clock::time_point brake{};
+  {
+    std::lock_guard<std::mutex> lock(status.mutex);
+    for (size_t i = statuses; i < status.messages.size(); ++i)
+      if (status.messages[i].data.find("braking: odometry") != std::string::npos) {
+        brake = status.arrivals[i];
+        break;
+      }
+  }
+  ASSERT_NE(brake, std::chrono::steady_clock::time_point{}) << "no brake after odometry stopped";
+  const double gap = std::chrono::duration<double>(brake - last_odom).count();
+  std::printf("clock jumped back 500 s: said, flew on; braked %.3f s after the last odometry\n", gap);
+  EXPECT_LT(gap, 0.3);
+  EXPECT_TRUE(planner->alive());
 }
 
 // A goal changed with every depth frame, between left, right and behind the vehicle: each is
