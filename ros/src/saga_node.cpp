@@ -14,6 +14,8 @@
 // Failsafes: no goal yet -> hover where the first odometry was; depth or odometry older than
 // ~stale_timeout (0.2 s) or a planner error -> brake to a stop along the current path; NaN in
 // odometry or the goal, wrong encodings and sizes -> refused with a throttled error naming them.
+// Time: staleness by arrival on the node's own monotonic clock (ROS time jumping back is absorbed
+// and said); under /use_sim_time nothing is done before the first /clock.
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
