@@ -511,6 +511,42 @@ TEST(SagaNode, MasterKilledAndRestartedMidFlightKeepsFlying) {
   EXPECT_TRUE(sim->alive());
 }
 
+// A goal inside a pillar (the pillar nearest the start 8-20 m ahead, the sim node's own goal not
+// published): the planner, choosing with the depth check, must not fly into it. After 25 s the
+// flight has not ended in a collision, and the vehicle is outside the pillar's collision radius.
+TEST(SagaNode, GoalInsideAPillarIsNotFlownInto) {
+  using saga::Vec3;
+  const saga::world::GeometricWorld w(saga::world::generate_pillars({}, 7));
+  const Vec3 start = w.spec().start;
+  const saga::world::Cylinder* pillar = nullptr;
+  for (const auto& o : w.spec().obstacles)
+    if (const auto* c = std::get_if<saga::world::Cylinder>(&o)) {
+      const double ahead = c->base.x() - start.x(), side = std::abs(c->base.y() - start.y());
+      if (ahead > 8.0 && ahead < 20.0 && side < 6.0 && (!pillar || ahead < pillar->base.x() - start.x())) pillar = c;
+    }
+  ASSERT_NE(pillar, nullptr) << "no pillar 8-20 m ahead of map 7's start";
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> sim_status(nh, "/inside/sim_status");
+  Inbox<nav_msgs::Odometry> odom(nh, "/inside/odom");
+  auto sim = node(SAGA_ROS_SIM_NODE, "/inside", "sim", {"_seed:=7", "_max_speed:=2", "_publish_goal:=false"});
+  auto planner = node(SAGA_ROS_NODE, "/inside", "saga", {"_max_speed:=2", "_planner:=saga+check"});
+  ros::Publisher goal_pub = nh.advertise<geometry_msgs::PoseStamped>("/inside/goal", 1, true);
+  ASSERT_TRUE(wait_for([&] { return goal_pub.getNumSubscribers() > 0 && odom.size() > 0; }, 30)) << flight_logs("inside");
+  geometry_msgs::PoseStamped g;
+  g.pose.position.x = pillar->base.x(), g.pose.position.y = pillar->base.y(), g.pose.position.z = 1.5;
+  goal_pub.publish(g);
+  std::this_thread::sleep_for(25s);
+  for (const auto& m : sim_status.all()) EXPECT_NE(m.data, "collision") << flight_logs("inside");
+  const auto o = odom.all();
+  ASSERT_FALSE(o.empty());
+  const Vec3 p(o.back().pose.pose.position.x, o.back().pose.pose.position.y, o.back().pose.pose.position.z);
+  const double clearance = w.distance(p);
+  std::printf("goal inside a pillar %.1f m ahead: after 25 s the vehicle is %.2f m from the pillar's centre, "
+              "clearance %.2f m\n", pillar->base.x() - start.x(), (p - pillar->base).head<2>().norm(), clearance);
+  EXPECT_GT(clearance, 0.25);
+  EXPECT_TRUE(planner->alive());
+}
+
 // Failsafes: a camera that stops makes the node brake within 0.3 s of its last frame; images of
 // the wrong size or encoding and NaN odometry are refused by name, and the node keeps running.
 TEST(SagaNode, FailsafesBrakeOnStaleDepthAndRefuseBadInput) {
