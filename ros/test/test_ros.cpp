@@ -456,20 +456,7 @@ std::string flight_logs(const std::string& ns) {
   return log_tail(kWork + "/" + ns + "_sim.log", 3) + log_tail(kWork + "/" + ns + "_saga.log", 3);
 }
 
-// The sim node and the planner node fly pillar map 7 at 2 m/s through topics to the goal, the
-// planner choosing with the depth check (saga+check): plain saga, which passes there offline on
-// every frame timing tried, collided over ROS once in 5 runs here at x = 25 m, t = 38.6 s, on the
-// wall clock's timing of its commands (the test is of the nodes, not of the network's margin).
-TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mps) {
-  ros::NodeHandle nh;
-  Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/loop/position_cmd");
-  EXPECT_EQ(fly_map7("/loop", {}, {"_planner:=saga+check"}), "success") << flight_logs("loop");
-  const auto c = commands.all();
-  EXPECT_GT(c.size(), 100u);
-  EXPECT_LE(yaw_excess(c), 0.02) << "the yaw turned faster than its rate limit";
-}
-
-// The same flight with the sim node's odometry a visual-inertial estimator's (sensors.profile=vio:
+// Pillar map 7 at 2 m/s (as the next test) with the sim node's odometry a visual-inertial estimator's (sensors.profile=vio:
 // noise, a drifting bias, 10 ms late, the vehicle's controller flying on it), the planner node
 // from its default start policy (reanchor), choosing with the depth check (saga+check). Plain
 // saga is not asked to: it collides on this map under VIO noise on some noise draws (offline,
@@ -480,10 +467,14 @@ TEST(SagaNode, ClosedLoopOverRosWithVioOdometryReachesTheGoal) {
   EXPECT_EQ(fly_map7("/vio", {"_set:=sensors.profile=vio"}, {"_planner:=saga+check"}), "success") << flight_logs("vio");
 }
 
-// The master killed mid-flight and started again on its port: ROS 1 topics run peer to peer once
-// connected, so the flight goes on without it (the commands keep coming while it is down) and
-// ends at the goal; the nodes keep running.
-TEST(SagaNode, MasterKilledAndRestartedMidFlightKeepsFlying) {
+// The sim node and the planner node fly pillar map 7 at 2 m/s through topics to the goal, the
+// yaw within its rate limit, the planner choosing with the depth check (saga+check): plain saga,
+// which passes there offline on every frame timing tried, collided over ROS once in 5 runs here at
+// x = 25 m, t = 38.6 s, on the wall clock's timing of its commands (the test is of the nodes, not
+// of the network's margin). On the way the master is killed and started again on its port: ROS 1
+// topics run peer to peer once connected, so the commands keep coming while it is down and the
+// flight ends at the goal.
+TEST(SagaNode, ClosedLoopOverRosReachesTheGoalAt2mpsThroughAMasterRestart) {
   ros::NodeHandle nh;
   Inbox<std_msgs::String> sim_status(nh, "/restart/sim_status");
   Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/restart/position_cmd");
@@ -507,6 +498,7 @@ TEST(SagaNode, MasterKilledAndRestartedMidFlightKeepsFlying) {
   const auto s = sim_status.all();
   ASSERT_FALSE(s.empty());
   EXPECT_EQ(s.back().data, "success") << flight_logs("restart");
+  EXPECT_LE(yaw_excess(commands.all()), 0.02) << "the yaw turned faster than its rate limit";
   EXPECT_TRUE(planner->alive());
   EXPECT_TRUE(sim->alive());
 }
