@@ -456,8 +456,9 @@ std::string flight_logs(const std::string& ns) {
   return log_tail(kWork + "/" + ns + "_sim.log", 3) + log_tail(kWork + "/" + ns + "_saga.log", 3);
 }
 
-// Pillar map 7 at 2 m/s (as the next test) with the sim node's odometry a visual-inertial estimator's (sensors.profile=vio:
-// noise, a drifting bias, 10 ms late, the vehicle's controller flying on it), the planner node
+// Pillar map 7 at 2 m/s (as the next test) with the sim node's odometry a visual-inertial
+// estimator's (sensors.profile=vio: noise, a drifting bias, 10 ms late, the vehicle's controller
+// flying on it), the planner node
 // from its default start policy (reanchor), choosing with the depth check (saga+check). Plain
 // saga is not asked to: it collides on this map under VIO noise on some noise draws (offline,
 // `saga eval --seed 7 --episodes 1 --set sensors.profile=vio`: noise seed 24 of 0-29, at
