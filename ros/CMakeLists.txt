@@ -26,7 +26,7 @@ add_custom_command(OUTPUT ${gen_dir}/quadrotor_msgs/PositionCommand.h
   COMMENT "Generating quadrotor_msgs/PositionCommand.h")
 add_custom_target(saga_ros_messages DEPENDS ${gen_dir}/quadrotor_msgs/PositionCommand.h)
 
-add_library(saga_ros_bridge STATIC src/frames.cpp)
+add_library(saga_ros_bridge STATIC src/frames.cpp src/clock.cpp)
 target_include_directories(saga_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saga_ros_bridge PUBLIC saga_world)
 
@@ -45,7 +45,7 @@ target_link_libraries(saga_sim_node PRIVATE saga_sim)
 if(SAGA_BUILD_TESTS AND SAGA_BUILD_APPS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_executable(test_ros test/test_ros.cpp)
+  add_executable(test_ros test/test_ros.cpp test/test_ros_faults.cpp)
   add_dependencies(test_ros saga_ros_messages saga_node saga_sim_node saga_cli)
   target_include_directories(test_ros PRIVATE ${gen_dir})
   target_link_libraries(test_ros PRIVATE saga_world PkgConfig::SAGA_ROS GTest::gtest nlohmann_json::nlohmann_json)

@@ -39,6 +39,7 @@
 #include "saga/plan/stack/flight_planner.hpp"
 #include "saga/sim/episode.hpp"
 #include "node_common.hpp"
+#include "saga_ros/clock.hpp"
 #include "saga_ros/frames.hpp"
 
 namespace {
@@ -118,19 +119,15 @@ class SagaNode {
 
   double now_s() { return clock_s() - t0_; }
 
-  // The node's clock in seconds: ROS time (simulated time where /use_sim_time is set) made
-  // monotonic. A jump back (a simulator reset, a system clock stepped back) is added to `shift_`,
-  // so the node's own time runs on without a gap and the stale-data failsafes keep their meaning.
+  // The node's clock in seconds (saga_ros/clock.hpp): ROS time made monotonic.
   double clock_s() {
-    const double t = ros::Time::now().toSec();
-    if (last_ros_s_ > 0.0 && t + 0.001 < last_ros_s_) {
-      const double back = last_ros_s_ - t;
-      shift_ += back;
+    double back = 0.0;
+    const double t = clock_.seconds(ros::Time::now().toSec(), &back);
+    if (back > 0.0) {
       ROS_WARN_STREAM("saga_node: the clock jumped back by " << back << " s; the node's own time runs on");
       say("clock jumped back by " + std::to_string(back) + " s");
     }
-    last_ros_s_ = t;
-    return t + shift_;
+    return t;
   }
 
   void say(const std::string& text) {
@@ -402,7 +399,7 @@ class SagaNode {
   std::optional<double> last_yaw_;  // at the last control tick
   double yaw_dot_ = 0.0;
   double t0_ = 0.0, last_depth_ = -1.0;  // clock_s() of the first odometry and the last depth (-1: none)
-  double last_ros_s_ = 0.0, shift_ = 0.0;  // clock_s()'s watch for jumps back
+  ros_bridge::MonotonicClock clock_;
   WorldConvention convention_ = WorldConvention::kEnu;
   Mat3 C_ = Mat3::Identity();
   double stale_s_ = 0.2;

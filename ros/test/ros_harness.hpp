@@ -160,7 +160,7 @@ class RosMaster : public ::testing::Environment {
 };
 
 // A node of ros/ in namespace ns with private parameters "_key:=value".
-std::unique_ptr<Child> node(const std::string& exe, const std::string& ns, const std::string& name,
+inline std::unique_ptr<Child> node(const std::string& exe, const std::string& ns, const std::string& name,
                             std::vector<std::string> params) {
   std::vector<std::string> argv{exe, "__ns:=" + ns, "__name:=" + name};
   for (auto& p : params) argv.push_back(p);
@@ -249,5 +249,82 @@ inline nav_msgs::Odometry odometry(const saga::Vec3& p) {
   o.pose.pose.orientation.w = 1.0;
   return o;
 }
+
+// The largest turn of the commands' yaw in excess of the rate limit (pi/2 rad/s) over any window
+// of up to 1 s, with one control period of slack: 0 when the yaw keeps its limit.
+inline double yaw_excess(const std::vector<quadrotor_msgs::PositionCommand>& c) {
+  double worst = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    double turned = 0.0;
+    for (size_t j = i + 1; j < c.size() && (c[j].header.stamp - c[i].header.stamp).toSec() < 1.0; ++j) {
+      turned += std::remainder(c[j].yaw - c[j - 1].yaw, 2 * M_PI);
+      worst = std::max(worst, std::abs(turned) - 0.5 * M_PI * ((c[j].header.stamp - c[i].header.stamp).toSec() + 0.02));
+    }
+  }
+  return worst;
+}
+
+// Flies the two nodes in namespace `ns` on pillar map 7 at 2 m/s (the sim node given `sim_extra`,
+// the planner node `planner_extra`) until the simulator says how it ended, or 120 s; returns that
+// ("" when it did not end).
+inline std::string fly_map7(const std::string& ns, const std::vector<std::string>& sim_extra,
+                     const std::vector<std::string>& planner_extra = {}) {
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> sim_status(nh, ns + "/sim_status");
+  std::vector<std::string> params{"_seed:=7", "_max_speed:=2"};
+  params.insert(params.end(), sim_extra.begin(), sim_extra.end());
+  std::vector<std::string> planner_params{"_max_speed:=2"};
+  planner_params.insert(planner_params.end(), planner_extra.begin(), planner_extra.end());
+  auto sim = node(SAGA_ROS_SIM_NODE, ns, "sim", params);
+  auto planner = node(SAGA_ROS_NODE, ns, "saga", planner_params);
+  wait_for([&] {
+    for (const auto& m : sim_status.all())
+      if (m.data != "flying") return true;
+    return false;
+  }, 120);
+  for (const auto& m : sim_status.all())
+    if (m.data != "flying") return sim_status.all().back().data;
+  return "";
+}
+
+// How a flight of namespace `ns` ended and what the planner measured, for a failure message.
+inline std::string flight_logs(const std::string& ns) {
+  return log_tail(kWork + "/" + ns + "_sim.log", 3) + log_tail(kWork + "/" + ns + "_saga.log", 3);
+}
+
+// A planner node in namespace `ns` that the test feeds itself: pillar map 7, its start, the depth
+// frame seen from there, and publishers of the node's odometry, goal and depth.
+struct FedPlanner {
+  FedPlanner(ros::NodeHandle& nh, const std::string& ns, const std::vector<std::string>& params)
+      : world(saga::world::generate_pillars({}, 7)),
+        start(world.spec().start),
+        planner(node(SAGA_ROS_NODE, ns, "saga", params)),
+        odom(nh.advertise<nav_msgs::Odometry>(ns + "/odom", 100)),
+        goal(nh.advertise<geometry_msgs::PoseStamped>(ns + "/goal", 10, true)),
+        depth(nh.advertise<sensor_msgs::Image>(ns + "/depth", 10)),
+        log(kWork + ns + "_saga.log") {
+    saga::Pose pose;
+    pose.position = start;
+    frame = image_mm(saga::world::DepthCamera().render(world, pose));
+  }
+  // Whether the node took every topic, and `also` held (the test's own), within 30 s.
+  bool connected(const std::function<bool()>& also) {
+    return wait_for([&] {
+      return depth.getNumSubscribers() > 0 && odom.getNumSubscribers() > 0 && goal.getNumSubscribers() > 0 && also();
+    }, 30);
+  }
+  void send_goal(const saga::Vec3& p) {
+    geometry_msgs::PoseStamped g;
+    g.pose.position.x = p.x(), g.pose.position.y = p.y(), g.pose.position.z = p.z();
+    goal.publish(g);
+  }
+
+  saga::world::GeometricWorld world;
+  saga::Vec3 start;
+  sensor_msgs::Image frame;
+  std::unique_ptr<Child> planner;
+  ros::Publisher odom, goal, depth;
+  std::string log;  // the node's
+};
 
 }  // namespace saga_ros_test

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "saga/core/error.hpp"
+#include "saga_ros/clock.hpp"
 #include "saga_ros/frames.hpp"
 
 namespace saga::ros_bridge {
@@ -93,6 +94,23 @@ TEST(Frames, NedIsItsOwnInverseAndKeepsRotationsProper) {
   EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
   const Vec3 nose = R.col(0);
   EXPECT_NEAR(std::atan2(nose.y(), nose.x()), -kPi / 2, 1e-12);
+}
+
+// The node's clock against ROS time that runs, steps back a little, and jumps back twice.
+TEST(MonotonicClock, RunsOnThroughJumpsBackAndNamesThem) {
+  MonotonicClock c;
+  double back = -1;
+  EXPECT_DOUBLE_EQ(c.seconds(1000.0, &back), 1000.0);
+  EXPECT_EQ(back, 0.0);
+  EXPECT_DOUBLE_EQ(c.seconds(1001.5, &back), 1001.5);
+  EXPECT_DOUBLE_EQ(c.seconds(1001.4995, &back), 1001.4995);  // 0.5 ms back: jitter, not a jump
+  EXPECT_EQ(back, 0.0);
+  EXPECT_DOUBLE_EQ(c.seconds(500.0, &back), 1001.4995);  // the reset: the node's time stands
+  EXPECT_DOUBLE_EQ(back, 501.4995);
+  EXPECT_DOUBLE_EQ(c.seconds(500.25, &back), 1001.7495);  // and runs on at ROS time's pace
+  EXPECT_EQ(back, 0.0);
+  EXPECT_DOUBLE_EQ(c.seconds(0.25), 1001.7495);  // a second jump adds to the first
+  EXPECT_DOUBLE_EQ(c.seconds(1.25), 1002.7495);
 }
 
 }  // namespace

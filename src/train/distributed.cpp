@@ -78,7 +78,6 @@ struct Collective::State {
   std::vector<torch::Tensor> params;
   std::vector<int> bucket_of;  // per parameter
   std::vector<Bucket> buckets;
-  std::vector<torch::Tensor> hooks_alive;
   std::mutex mutex;
   std::int64_t bytes = 0;
 

@@ -5,24 +5,19 @@
 
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <deque>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
-#include <numeric>
 #include <sstream>
-#include <thread>
 
 #include "saga/core/allocator.hpp"
 #include "saga/core/error.hpp"
+#include "saga/core/file_io.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/model/batch_norm.hpp"
 #include "saga/model/convert.hpp"
 #include "saga/model/model_file.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/optimizer.hpp"
-#include "saga/core/file_io.hpp"
 #include "training_parts.hpp"
 
 namespace saga::train {
@@ -47,12 +42,15 @@ class Trainer {
                  const std::function<void(const TrainProgress&)>& progress);
   Averages evaluate();  // the validation split (each rank its share, summed over the ranks)
   bool writer() const { return col_ == nullptr || col_->rank() == 0; }  // writes the run folder
-  void reduce(Averages& a);  // sums over the ranks (nothing in one process)
-  std::string weights_digest() const;  // of every parameter and buffer's bytes
+  void reduce(Averages& a) {  // sums over the ranks (nothing in one process)
+    if (col_) sum_over_ranks(a, *col_);
+  }
   // Ranks with their own batch-norm statistics (train.sync_batch_norm = false): the running
   // statistics averaged over the ranks, at every checkpoint and epoch end (so that the files, the
   // validation and a resumed run see one set, the same on every rank).
-  void equalize_buffers();
+  void equalize_buffers() {
+    if (col_ && !tc_.sync_batch_norm) average_buffers_over_ranks(net_, *col_);
+  }
  public:
   // Throws on every rank unless all were started with the same network, objective and run.
   void require_same_configuration() {
@@ -231,55 +229,13 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
   }
 }
 
-void Trainer::equalize_buffers() {
-  if (!col_ || tc_.sync_batch_norm) return;
-  torch::NoGradGuard no_grad;
-  for (auto& b : net_->named_buffers()) {
-    if (b.value().scalar_type() != torch::kFloat32) continue;  // num_batches_tracked: the same everywhere
-    auto sum = b.value().to(torch::kFloat64);
-    col_->all_reduce_sum(sum);
-    b.value().copy_(sum / col_->world_size());
-  }
-}
-
 Averages Trainer::evaluate() {
   Averages a = data_->validate(net_, mc_, tc_, job_.weights, job_.augment, share_);
   reduce(a);
   return a;
 }
 
-void Trainer::reduce(Averages& a) {
-  if (!col_) return;
-  RankingCounts& r = a.ranking;
-  auto t = torch::tensor({a.loss, a.traj, a.score, a.smooth, a.safe, a.goal, a.acc, static_cast<double>(a.n),
-                          static_cast<double>(r.samples), static_cast<double>(r.top1), static_cast<double>(r.top3),
-                          r.regret_sum, static_cast<double>(r.checked), static_cast<double>(r.safe_available),
-                          static_cast<double>(r.safe_choice), static_cast<double>(r.collision_choice),
-                          static_cast<double>(r.best_j_unsafe)},
-                         torch::kFloat64);
-  col_->all_reduce_sum(t);
-  const auto v = t.accessor<double, 1>();
-  const auto count = [&](int i) { return static_cast<std::int64_t>(std::llround(v[i])); };
-  a.loss = v[0], a.traj = v[1], a.score = v[2], a.smooth = v[3], a.safe = v[4], a.goal = v[5], a.acc = v[6];
-  a.n = count(7);
-  r.samples = count(8), r.top1 = count(9), r.top3 = count(10), r.regret_sum = v[11], r.checked = count(12);
-  r.safe_available = count(13), r.safe_choice = count(14), r.collision_choice = count(15), r.best_j_unsafe = count(16);
-}
 
-std::string Trainer::weights_digest() const {
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes
-  const auto eat = [&h](const torch::Tensor& t) {
-    const auto c = t.contiguous();
-    const auto* p = static_cast<const unsigned char*>(c.data_ptr());
-    for (std::int64_t i = 0, n = c.numel() * static_cast<std::int64_t>(c.element_size()); i < n; ++i)
-      h = (h ^ p[i]) * 1099511628211ull;
-  };
-  for (const auto& p : net_->parameters()) eat(p);
-  for (const auto& b : net_->buffers()) eat(b);
-  char text[24];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
 
 void Trainer::closed_loop_round(int epoch, bool fly) {
   const std::string dir = job_.run_dir + "/closed-loop";
@@ -287,11 +243,9 @@ void Trainer::closed_loop_round(int epoch, bool fly) {
   std::snprintf(name, sizeof name, "/epoch-%03d.states", epoch);
   const std::string path = dir + name;
   ClosedLoopRound round;
-  if (!writer()) {  // rank 0 flies the round; the others read its file
-    char key[40];
-    std::snprintf(key, sizeof key, "closed-loop round %d", epoch);
-    if (fly) col_->await(key, 24 * 3600.0);
-  }
+  // Rank 0 flies the round (or finds its file) and says so; the others read the file then.
+  const std::string ready = "closed-loop round " + std::to_string(epoch);
+  if (!writer() && fly) col_->await(ready, 24 * 3600.0);
   if (fs::exists(path)) {
     round = load_round(path);
     if (round.epoch != epoch) throw error("closed-loop states '", path, "' are of epoch ", round.epoch, ", not ", epoch);
@@ -307,12 +261,8 @@ void Trainer::closed_loop_round(int epoch, bool fly) {
     fs::create_directories(dir);
     save_round(round, path);
     record_round_outcomes(round, dir + "/rounds.csv");
-    if (col_) {
-      char key[40];
-      std::snprintf(key, sizeof key, "closed-loop round %d", epoch);
-      col_->announce(key);
-    }
   }
+  if (col_ && writer() && fly) col_->announce(ready);
   data_->add_round(std::move(round), job_.closed_loop);
 }
 
@@ -339,7 +289,7 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
     equalize_buffers();
     val = evaluate();
     // Every rank took the same steps: a rank whose weights differ is a defect, not noise.
-    if (col_) col_->require_same("weights after epoch " + std::to_string(epoch + 1), weights_digest());
+    if (col_) col_->require_same("weights after epoch " + std::to_string(epoch + 1), weights_digest(net_));
     if (!writer()) continue;
     log << epoch << "," << at_.global_step << ",val," << val.csv() << ",0," << elapsed() + at_.elapsed_s << "\n";
     log.flush();
@@ -445,62 +395,6 @@ TrainSummary train(const TrainJob& job, const std::function<void(const TrainProg
   job.collective->agree("setting up the run", failure);
   trainer->require_same_configuration();
   return trainer->run(progress);
-}
-
-void score_models(const std::vector<std::string>& model_paths, const ScoreJob& job,
-                  const std::function<void(const std::string& path, const ScoreReport&)>& each) {
-  std::unique_ptr<detail::TrainingData> data;
-  std::unique_ptr<Dataset> ds;  // for --all
-  std::shared_ptr<const EsdfBank> esdf;
-  if (job.data_dir.empty()) {
-    data = detail::open_bank_data(job.bank, job.bank_geometry, job.camera, job.train, /*training=*/false);
-  } else if (job.all_samples) {
-    ds = std::make_unique<Dataset>(Dataset::open(job.data_dir));
-    esdf = std::make_shared<const EsdfBank>(ds->esdfs(), job.train.fused);
-  } else {
-    data = detail::open_dataset_data(job.data_dir, job.train);
-  }
-  detail::use_threads(job.train);
-  for (const std::string& path : model_paths) {
-    model::LoadedModel loaded = model::load_model(path);
-    model::PlannerNet& net = loaded.net;
-    const model::ModelConfig& mc = net->config();
-    const int width = data ? data->width() : ds->width(), height = data ? data->height() : ds->height();
-    if (width != mc.input_width || height != mc.input_height)
-      throw error(job.data_dir.empty() ? std::string("the map bank's camera") : "dataset '" + job.data_dir + "'",
-                  " gives ", width, "x", height, " depth images, model '", path, "' expects ", mc.input_width, "x",
-                  mc.input_height);
-    detail::Averages a;
-    if (data) {
-      a = data->validate(net, mc, job.train, job.weights, job.augment);
-    } else {
-      std::vector<std::int64_t> samples(static_cast<size_t>(detail::usable_samples(*ds, job.train)));
-      std::iota(samples.begin(), samples.end(), 0);
-      a = detail::evaluate_on(net, *ds, samples, esdf, mc, job.train, job.weights, job.augment);
-    }
-    ScoreReport r;
-    const double k = 1.0 / std::max<std::int64_t>(1, a.n);
-    r.samples = a.n;
-    r.loss = a.loss * k;
-    r.score_loss = a.score * k;
-    r.mean_cost = a.traj * k;
-    r.ranking = a.ranking;
-    each(path, r);
-  }
-}
-
-ScoreReport score_model(const std::string& model_path, const std::string& data_dir, const TrainConfig& tc,
-                        const CostWeights& weights, const AugmentConfig& aug, bool all_samples) {
-  if (data_dir.empty()) throw error("score_model needs a dataset folder (score_models measures on the map bank)");
-  ScoreJob job;
-  job.data_dir = data_dir;
-  job.all_samples = all_samples;
-  job.train = tc;
-  job.weights = weights;
-  job.augment = aug;
-  ScoreReport out;
-  score_models({model_path}, job, [&](const std::string&, const ScoreReport& r) { out = r; });
-  return out;
 }
 
 }  // namespace saga::train

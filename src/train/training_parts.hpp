@@ -180,4 +180,11 @@ void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const Run
 RunPosition load_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const std::string& objective,
                             const std::string& path);
 
+// Data-parallel runs (saga/train/distributed.hpp): `a`'s sums over every rank, in place; a digest
+// of every parameter's and buffer's bytes (ranks compare it); the float buffers (the batch-norm
+// running statistics) replaced by their mean over the ranks.
+void sum_over_ranks(Averages& a, Collective& col);
+std::string weights_digest(const model::PlannerNet& net);
+void average_buffers_over_ranks(model::PlannerNet& net, Collective& col);
+
 }  // namespace saga::train::detail
