@@ -44,7 +44,8 @@ TEST(SagaNode, StampsInTheFutureOrOutOfOrderDoNotDefeatTheFailsafes) {
   ros::NodeHandle nh;
   Inbox<std_msgs::String> status(nh, "/stamps/status");
   FedPlanner fed(nh, "/stamps", {"_max_speed:=2"});
-  ASSERT_TRUE(fed.connected([&] { return status.sub.getNumPublishers() > 0; })) << "saga_node did not connect (" << fed.log << ")";
+  ASSERT_TRUE(fed.connected([&] { return status.sub.getNumPublishers() > 0; }))
+      << "saga_node did not connect (" << fed.log << ")";
   const Vec3 start = fed.start;
   sensor_msgs::Image& frame = fed.frame;
   ros::Publisher &odom_pub = fed.odom, &depth_pub = fed.depth;
@@ -169,7 +170,8 @@ TEST(SagaNode, GoalChangedEveryFrameKeepsCommandsFiniteAndTheYawLimit) {
   Inbox<std_msgs::String> status(nh, "/goals/status");
   Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/goals/position_cmd");
   FedPlanner fed(nh, "/goals", {"_max_speed:=2"});
-  ASSERT_TRUE(fed.connected([&] { return commands.sub.getNumPublishers() > 0; })) << "saga_node did not connect (" << fed.log << ")";
+  ASSERT_TRUE(fed.connected([&] { return commands.sub.getNumPublishers() > 0; }))
+      << "saga_node did not connect (" << fed.log << ")";
   const Vec3 start = fed.start;
   ros::Publisher& odom_pub = fed.odom;
   auto& planner = fed.planner;
@@ -210,7 +212,8 @@ TEST(SagaNode, StormOfDepthAndOdometryKeepsLatencyAndMemoryBounded) {
   Inbox<std_msgs::String> status(nh, "/storm/status");
   Inbox<quadrotor_msgs::PositionCommand> commands(nh, "/storm/position_cmd");
   FedPlanner fed(nh, "/storm", {"_max_speed:=2"});
-  ASSERT_TRUE(fed.connected([&] { return commands.sub.getNumPublishers() > 0; })) << "saga_node did not connect (" << fed.log << ")";
+  ASSERT_TRUE(fed.connected([&] { return commands.sub.getNumPublishers() > 0; }))
+      << "saga_node did not connect (" << fed.log << ")";
   const Vec3 start = fed.start;
   sensor_msgs::Image& frame = fed.frame;
   ros::Publisher &odom_pub = fed.odom, &depth_pub = fed.depth;
