@@ -19,7 +19,13 @@ packages=(
   pybind11-dev python3-dev
   # bench/pytorch/: the PyTorch twin of the networks (the twin_agreement test, bench/compare.sh)
   python3-torch python3-yaml python3-numpy
+  # the replay page's browser test (tests/cli/replay_browser_test.sh): headless Chromium
+  chromium
 )
+# web/: the replay page's three.js and esbuild come from npm (package-lock.json); Debian's nodejs
+# and npm where the machine has no node and npm of its own.
+command -v node > /dev/null 2>&1 || packages+=(nodejs)
+command -v npm > /dev/null 2>&1 || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -208,8 +208,41 @@ saga_module(bench
   bench/evaluation.cpp
   bench/figures.cpp
   bench/journal.cpp
+  bench/replay.cpp
+  bench/replay_page.cpp
   bench/tables.cpp
 )
+# The replay page's template (saga/bench/replay.hpp, docs/replay.md): web/'s three.js (pinned in
+# package-lock.json, installed by npm ci into the build folder) and the page's script, bundled by
+# esbuild into one HTML file that replay_page.cpp carries (.incbin). Without node and npm there is
+# no page, and saga says so when asked for one.
+find_program(SAGA_NODE node)
+find_program(SAGA_NPM npm)
+set(SAGA_WEB ${PROJECT_SOURCE_DIR}/web)
+if(SAGA_NODE AND SAGA_NPM)
+  set(web_build ${PROJECT_BINARY_DIR}/web)
+  add_custom_command(OUTPUT ${web_build}/node_modules/.package-lock.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${web_build}
+    COMMAND ${CMAKE_COMMAND} -E copy ${SAGA_WEB}/package.json ${SAGA_WEB}/package-lock.json ${web_build}
+    COMMAND ${SAGA_NPM} ci --prefix ${web_build} --no-audit --no-fund --loglevel=error
+    DEPENDS ${SAGA_WEB}/package.json ${SAGA_WEB}/package-lock.json
+    COMMENT "npm ci: three.js and esbuild for the replay page"
+    VERBATIM)
+  add_custom_command(OUTPUT ${web_build}/replay.html
+    COMMAND ${CMAKE_COMMAND} -E copy ${SAGA_WEB}/build.mjs ${web_build}/build.mjs
+    COMMAND ${SAGA_NODE} ${web_build}/build.mjs ${web_build}/replay.html ${SAGA_WEB}
+    DEPENDS ${web_build}/node_modules/.package-lock.json ${SAGA_WEB}/build.mjs ${SAGA_WEB}/src/replay.js
+            ${SAGA_WEB}/src/replay.html
+    COMMENT "Bundling the replay page (web/)"
+    VERBATIM)
+  add_custom_target(saga_replay_page DEPENDS ${web_build}/replay.html)
+  add_dependencies(saga_bench saga_replay_page)
+  set_source_files_properties(bench/replay_page.cpp PROPERTIES
+    OBJECT_DEPENDS ${web_build}/replay.html
+    COMPILE_DEFINITIONS "SAGA_REPLAY_TEMPLATE=\"${web_build}/replay.html\"")
+else()
+  message(STATUS "saga: node or npm not found: this build writes no replay page (scripts/install_deps.sh)")
+endif()
 target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE saga_plan_stack Threads::Threads nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
 # The layering, checked on every build (cmake/SagaLayers.cmake, docs/architecture.md).

@@ -97,8 +97,18 @@ target_link_libraries(test_sim PRIVATE saga::sim saga::plan_stack GTest::gtest G
 target_compile_definitions(test_sim PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
 
-add_executable(test_bench bench/test_evaluation.cpp)
-target_link_libraries(test_bench PRIVATE saga::bench GTest::gtest GTest::gtest_main)
+# The replay page in headless Chromium (exit 77 = skipped: no Chromium, or no node and npm).
+add_executable(image_diff support/image_diff.cpp)
+target_link_libraries(image_diff PRIVATE opencv_core opencv_imgcodecs)
+target_include_directories(image_diff PRIVATE ${OpenCV_INCLUDE_DIRS})
+if(SAGA_BUILD_APPS)
+  add_test(NAME replay_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/replay_browser_test.sh $<TARGET_FILE:saga_cli>
+    $<TARGET_FILE:image_diff> ${CMAKE_CURRENT_SOURCE_DIR}/data/replay_ego_seed7.png ${CMAKE_CURRENT_BINARY_DIR}/replay_work)
+  set_tests_properties(replay_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
+add_executable(test_bench bench/test_evaluation.cpp bench/test_replay.cpp)
+target_link_libraries(test_bench PRIVATE saga::bench GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+target_include_directories(test_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 gtest_discover_tests(test_bench DISCOVERY_TIMEOUT 60)
 
 add_executable(test_mapping mapping/test_occupancy_map.cpp mapping/test_local_esdf.cpp)

@@ -11,6 +11,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "saga/bench/replay.hpp"
 #include "saga/core/error.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
 #include "saga/sim/episode.hpp"
@@ -37,6 +38,7 @@ struct FlyArgs {
   bool ideal = false;
   bool check = false;  // fly through the depth check (section check) whatever check.enabled says
   std::string trace;  // CSV of the flight's trace ("" = none)
+  std::string replay;  // the flight's 3D replay page ("" = none)
   ConfigOptions config;
 };
 
@@ -107,7 +109,14 @@ void run_fly(const FlyArgs& a) {
   std::vector<std::vector<Vec3>> fans;
   int plan_count = 0;
   std::vector<double> replan_ms, search_ms, optimise_ms, map_ms;  // the classical planners' parts
-  const auto observer = [&](double, const plan::PlanResult& r, const Vec3& origin, const Mat3& R) {
+  if (!a.replay.empty() && !bench::replay_available()) bench::replay_html("");  // says why, before the flight
+  bench::ReplayOptions replay_options;
+  replay_options.depth_range_m = world::read_camera(config).max_range_m;
+  bench::ReplayRecorder recorder(replay_options);
+  const sim::PlanObserver record = recorder.observer();
+  const auto observer = [&](const sim::PlanEvent& e) {
+    if (!a.replay.empty()) record(e);
+    const plan::PlanResult& r = e.result;
     if (r.parts.map_ms > 0) map_ms.push_back(r.parts.map_ms);
     if (r.best().source == plan::PlanSource::kSpline) {
       replan_ms.push_back(r.latency_ms);
@@ -118,7 +127,7 @@ void run_fly(const FlyArgs& a) {
     for (const auto& c : r.candidates) {
       if (c.source == plan::PlanSource::kKeep) continue;  // the path flown on is no new candidate
       std::vector<Vec3> line;
-      for (int k = 0; k <= 10; ++k) line.push_back(origin + R * c.trajectory.position(c.trajectory.duration() * k / 10));
+      for (int k = 0; k <= 10; ++k) line.push_back(e.origin + e.R_wb * c.trajectory.position(c.trajectory.duration() * k / 10));
       fans.push_back(line);
     }
   };
@@ -144,6 +153,17 @@ void run_fly(const FlyArgs& a) {
   world::write_depth_png_mm(start_depth, dir + "depth.png");
   world::write_depth_preview(start_depth, camera.config().max_range_m, dir + "depth_preview.png");
   if (!a.trace.empty()) write_trace(a.trace, r, world);
+  if (!a.replay.empty()) {
+    bench::ReplayInfo info;
+    info.planner = planner->name();
+    info.speed_mps = a.speed;
+    info.map_seed = a.seed;
+    info.goal_radius_m = ec.goal_radius_m;
+    std::ostringstream title;
+    title << info.planner << " at " << a.speed << " m/s, pillar map seed " << a.seed;
+    info.title = title.str();
+    bench::write_replay(a.replay, bench::replay_json(recorder, spec, world, r, info));
+  }
   const auto& m = r.metrics;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "saga demo: " << planner->name() << " at " << a.speed << " m/s through pillar map seed " << a.seed
@@ -156,6 +176,7 @@ void run_fly(const FlyArgs& a) {
             << "\n  max speed      " << m.max_speed_mps << " m/s"
             << "\n  planning       " << r.plans << " plans, mean " << m.mean_latency_ms << " ms" << parts_line(replan_ms, search_ms, optimise_ms, map_ms)
             << "\n  picture        " << png << (a.trace.empty() ? "" : "\n  trace          " + a.trace)
+            << (a.replay.empty() ? "" : "\n  replay         " + a.replay)
             << "\n  map, depth     " << dir << "map.yaml, " << dir << "depth.png (16-bit, mm), " << dir << "depth_preview.png"
             << "\n  done in " << wall << " s\n";
 }
@@ -177,6 +198,7 @@ void register_demo(CLI::App& app) {
   cmd->add_flag("--ideal", a->ideal, "follow the reference exactly instead of flying the quadrotor model");
   cmd->add_flag("--check", a->check, "choose through the depth check (section check), as saga eval NAME+check");
   cmd->add_option("--trace", a->trace, "also write the flight's trace as CSV (one row per control tick)");
+  cmd->add_option("--replay", a->replay, "also write the flight's 3D replay page (one self-contained HTML file)");
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_fly(*a); });
 }

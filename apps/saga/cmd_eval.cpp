@@ -1,5 +1,8 @@
 // saga eval: the closed-loop benchmark; saga eval merge: join shards.
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <tuple>
 #include <filesystem>
@@ -11,7 +14,9 @@
 #include "commands.hpp"
 #include "saga/bench/evaluation.hpp"
 #include "saga/bench/figures.hpp"
+#include "saga/bench/replay.hpp"
 #include "saga/core/error.hpp"
+#include "saga/core/parallel.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
@@ -33,6 +38,7 @@ struct EvalArgs {
   std::string models_dir = "models";
   std::string shard = "0/1";
   int threads = 0;
+  std::string replay;  // which episodes get a replay page ("" = none)
   ConfigOptions config;
   std::vector<std::string> merge_inputs;
   std::string merge_out;
@@ -78,8 +84,68 @@ void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::
   }
 }
 
+// A file name from a planner's name: letters, digits and "-_.+" kept, anything else "_".
+std::string file_safe(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || std::strchr("-_.+", c) ? c : '_';
+  return out;
+}
+
+// The chosen episodes flown again, each with the recorder on its plans, into OUT/replays/ (one
+// page each and index.html). The flights are deterministic: a replay that ends otherwise than its
+// record says so on its row and on stderr.
+void write_replays(const std::vector<bench::EpisodeRecord>& records, const EvalArgs& a, const Config& config,
+                   const bench::PlannerFactory& factory) {
+  const std::vector<std::size_t> picked = bench::pick_replays(records, a.replay);
+  const bench::EpisodeSetup setup(config);
+  const std::string dir = a.out + "/replays";
+  std::filesystem::create_directories(dir);
+  std::vector<bench::ReplayEntry> entries(picked.size());
+  bench::ReplayOptions options;
+  options.depth_range_m = setup.camera.max_range_m;
+  const auto fly = [&](int i, int) {
+    const bench::EpisodeRecord& rec = records[picked[static_cast<std::size_t>(i)]];
+    bench::ReplayEntry& entry = entries[static_cast<std::size_t>(i)];
+    entry.record = rec;
+    char name[160];
+    std::snprintf(name, sizeof(name), "%s_%gmps_episode%d.html", file_safe(rec.planner).c_str(), rec.speed, rec.episode);
+    entry.file = name;
+    const auto planner = factory(rec.planner, rec.speed);
+    const world::MapSpec map = setup.map(rec.map_seed);
+    bench::ReplayRecorder recorder(options);
+    const sim::EpisodeResult flight = setup.fly(*planner, rec.speed, map, recorder.observer());
+    if (flight.outcome != rec.outcome || std::abs(flight.end_time_s - rec.sim_time_s) > 1e-6)
+      entry.mismatch = "the record ends " + sim::to_string(rec.outcome) + " at " + std::to_string(rec.sim_time_s) +
+                       " s, the replay " + sim::to_string(flight.outcome) + " at " + std::to_string(flight.end_time_s) + " s";
+    bench::ReplayInfo info;
+    info.planner = rec.planner;
+    info.speed_mps = rec.speed;
+    info.map_seed = rec.map_seed;
+    info.goal_radius_m = setup.episode.goal_radius_m;
+    char title[200];
+    std::snprintf(title, sizeof(title), "%s at %g m/s, episode %d (pillar map seed %llu)", rec.planner.c_str(), rec.speed,
+                  rec.episode, static_cast<unsigned long long>(rec.map_seed));
+    info.title = title;
+    bench::write_replay(dir + "/" + entry.file, bench::replay_json(recorder, map, world::GeometricWorld(map), flight, info));
+  };
+  parallel_for(static_cast<int>(picked.size()), resolve_threads(a.threads), fly, {});
+  int mismatches = 0;
+  for (const auto& e : entries)
+    if (!e.mismatch.empty()) {
+      ++mismatches;
+      std::fprintf(stderr, "eval: replay of %s: %s\n", e.file.c_str(), e.mismatch.c_str());
+    }
+  write_file_atomically(dir + "/index.html", bench::replay_gallery_html(records, entries, "saga eval: " + a.out));
+  std::printf("%zu replay pages -> %s/index.html%s\n", entries.size(), dir.c_str(),
+              mismatches ? " (some replays differ from their records: see stderr)" : "");
+}
+
 void run_eval(const EvalArgs& a) {
   if (a.out.empty()) throw error("saga eval: --out DIR is required");
+  if (!a.replay.empty()) {
+    bench::validate_replay_spec(a.replay);
+    if (!bench::replay_available()) bench::replay_html("");  // says why, before any flight
+  }
   const Config config = load_config(a.config);
   bench::EvalConfig c;
   c.planners = split_names(a.planners);
@@ -109,21 +175,35 @@ void run_eval(const EvalArgs& a) {
   const std::string identity = "shard=" + a.shard + "\nplanners=" + a.planners + "\nspeeds=" + a.speeds +
                                "\nepisodes=" + std::to_string(a.episodes) + "\nseed=" + std::to_string(a.seed) +
                                "\nmodels-dir=" + a.models_dir + "\n" + config.dump() + "\n";
-  if (std::filesystem::exists(c.journal_path))
-    std::fprintf(stderr, "eval: resuming from %s\n", c.journal_path.c_str());
-  auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
-  const auto records = bench::run_evaluation(c, config, factory, [&last](const bench::EvalProgress& p) {
-    if (!progress_due(last, p.done >= p.total)) return;
-    const double rate = p.done / std::max(p.elapsed_s, 1e-9);
-    std::fprintf(stderr, "\reval: %d/%d episodes  %.1f s  ETA %s   ", p.done, p.total, p.elapsed_s,
-                 p.done > 0 ? (std::to_string(static_cast<int>((p.total - p.done) / rate)) + " s").c_str() : "--");
-  });
-  std::fprintf(stderr, "\n");
+  // The same benchmark finished in this folder before: its episodes are taken, none flown again
+  // (e.g. to add --replay pages to a finished run).
+  std::vector<bench::EpisodeRecord> records;
+  const std::string done_identity = a.out + "/identity.txt", done_episodes = a.out + "/episodes.jsonl";
+  if (std::filesystem::exists(done_identity) && std::filesystem::exists(done_episodes) &&
+      read_file(done_identity, "shard identity") == identity) {
+    std::istringstream in(read_file(done_episodes, "episodes"));
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty()) records.push_back(bench::from_json_line(line));
+    std::fprintf(stderr, "eval: %s holds this benchmark, finished: its %zu episodes are taken, none flown again\n",
+                 a.out.c_str(), records.size());
+  } else {
+    if (std::filesystem::exists(c.journal_path))
+      std::fprintf(stderr, "eval: resuming from %s\n", c.journal_path.c_str());
+    auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
+    records = bench::run_evaluation(c, config, factory, [&last](const bench::EvalProgress& p) {
+      if (!progress_due(last, p.done >= p.total)) return;
+      const double rate = p.done / std::max(p.elapsed_s, 1e-9);
+      std::fprintf(stderr, "\reval: %d/%d episodes  %.1f s  ETA %s   ", p.done, p.total, p.elapsed_s,
+                   p.done > 0 ? (std::to_string(static_cast<int>((p.total - p.done) / rate)) + " s").c_str() : "--");
+    });
+    std::fprintf(stderr, "\n");
+  }
   write_outputs(records, a.out, config, a.command_line);
   write_file_atomically(a.out + "/identity.txt", identity);
   std::filesystem::remove(c.journal_path);  // the results are complete
   double sim_s = 0, wall_s = 0;
   for (const auto& r : records) sim_s += r.sim_time_s, wall_s += r.wall_s;
+  if (!a.replay.empty()) write_replays(records, a, config, factory);
   std::cout << bench::results_table_markdown(records) << "\n"
             << records.size() << " episodes -> " << a.out << " (episodes.jsonl, results.csv, table.md, figures); "
             << sim_s / std::max(wall_s, 1e-9) << " simulated s per wall s per core\n";
@@ -215,6 +295,7 @@ void register_eval(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--models-dir", a->models_dir, "folder of the model files")->capture_default_str();
   cmd->add_option("--shard", a->shard, "I/N: run every N-th episode starting at I")->capture_default_str();
   cmd->add_option("--threads", a->threads, "parallel episodes (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->add_option("--replay", a->replay, "also write 3D replay pages into OUT/replays (index.html links them): failures, all, or episode numbers 3,7,12");
   add_config_options(*cmd, a->config);
   auto* merge = cmd->add_subcommand("merge", "join the episodes of several shards and write the results");
   merge->add_option("--out", a->merge_out, "output folder")->required();

@@ -52,9 +52,8 @@ std::map<std::pair<double, std::string>, Aggregate> aggregate(const std::vector<
   return m;
 }
 
-// The paper's selection first, in the paper's columns (SAGA, SAGA w/o PPE, YOPO, Ego-planner,
-// Fast-planner), then the +oracle and then the +check variants in the same order; other
-// planners after those of their group, as they first appear.
+}  // namespace
+
 std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records) {
   std::vector<std::string> names;
   for (const auto& r : records)
@@ -73,8 +72,6 @@ std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records
   std::stable_sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
   return names;
 }
-
-}  // namespace
 
 std::string results_csv(const std::vector<EpisodeRecord>& records) {
   std::ostringstream os;

@@ -168,7 +168,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
           tp.source = r->best().source;
           tp.chosen_anchor = r->best().anchor;
           tp.planning_latency_ms = r->latency_ms;
-          if (observer) observer(ready_s, *r, from.position, R_true);
+          if (observer) observer(PlanEvent{ready_s, *r, from.position, R_true, depth});
         } else {
           ++result.failed_plans;
           if (r->status == plan::PlanStatus::kPlannerError) {

@@ -86,6 +86,13 @@ mkdir -p "$work/adir.yaml"
 refused "adir.yaml" map --generator pillars --seed 1 --out "$work/adir.yaml"
 touch "$work/afile"
 refused "afile" "${eval_small[@]}" --out "$work/afile/sub"
+# Replay pages: which episodes, checked before any flight; a page where a folder is.
+for spec in fail "1,,2" -3 2x 99999999999; do
+  refused "--replay takes failures, all or episode numbers" "${eval_small[@]}" --out "$work/replay_bad" --replay "$spec"
+done
+[ ! -f "$work/replay_bad/episodes.jsonl" ] || fail "a bad --replay flew the benchmark first"
+mkdir -p "$work/apage.html"
+refused "apage.html" demo --planner ego-planner --speed 4 --out "$work/demo_replay" --replay "$work/apage.html"
 
 # --- 6. Invalid output: strict JSON, architectures named truthfully ----------------------------
 ok map --generator pillars --seed 7 --out "$work/a.yaml"

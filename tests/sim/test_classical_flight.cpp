@@ -19,7 +19,8 @@ TEST(EgoFlight, ReachesTheGoalThroughASeededPillarMapAt2mps) {
   c.max_speed_mps = 2.0;
   int splines = 0, kept = 0;
   const EpisodeResult r = run_episode(w, ego, c, {}, {}, {},
-                                      [&](double, const plan::PlanResult& p, const Vec3&, const Mat3&) {
+                                      [&](const PlanEvent& e) {
+                                        const plan::PlanResult& p = e.result;
                                         splines += p.best().source == plan::PlanSource::kSpline;
                                         kept += p.best().source == plan::PlanSource::kKeep;
                                       });
@@ -39,7 +40,8 @@ TEST(FastFlight, ReachesTheGoalThroughASeededPillarMapAt2mps) {
   c.max_speed_mps = 2.0;
   int splines = 0;
   const EpisodeResult r = run_episode(w, fast, c, {}, {}, {},
-                                      [&](double, const plan::PlanResult& p, const Vec3&, const Mat3&) {
+                                      [&](const PlanEvent& e) {
+                                        const plan::PlanResult& p = e.result;
                                         splines += p.best().source == plan::PlanSource::kSpline;
                                         EXPECT_GE(p.parts.map_ms, 0.0);
                                       });

@@ -223,7 +223,7 @@ TEST(EpisodeSensing, LateFramesAreFewerAndLaterAndTheFlightStillArrives) {
   c.latency.spike_probability = 1.0;
   std::vector<double> starts;
   const EpisodeResult spiked = run_episode(w, p, c, world::CameraConfig{}, QuadrotorParams{}, ControllerGains{},
-                                           [&](double t, const plan::PlanResult&, const Vec3&, const Mat3&) { starts.push_back(t); });
+                                           [&](const PlanEvent& e) { starts.push_back(e.time_s); });
   EXPECT_EQ(spiked.outcome, EpisodeOutcome::kSuccess);
   ASSERT_GT(starts.size(), 100u);
   for (size_t i = 1; i < starts.size(); ++i) ASSERT_GE(starts[i], starts[i - 1]) << i;

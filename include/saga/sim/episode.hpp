@@ -79,9 +79,17 @@ struct EpisodeResult {
   FlightMetrics metrics;
 };
 
-// Called after every successful plan with the result and the frame it is in (world position of
-// the body origin and R_wb), e.g. to draw candidate fans.
-using PlanObserver = std::function<void(double t, const plan::PlanResult&, const Vec3& origin, const Mat3& R_wb)>;
+// A successful plan as an observer sees it: when, the result, the frame it is in (world position
+// of the body origin and R_wb) and the depth frame it was made on (as the planner got it).
+struct PlanEvent {
+  double time_s = 0.0;
+  const plan::PlanResult& result;
+  Vec3 origin = Vec3::Zero();
+  Mat3 R_wb = Mat3::Identity();
+  const world::DepthImage& depth;
+};
+// Called after every successful plan, e.g. to draw candidate fans or record a replay.
+using PlanObserver = std::function<void(const PlanEvent&)>;
 
 EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& planner, const EpisodeConfig& config,
                           const world::CameraConfig& camera = {}, const QuadrotorParams& vehicle = {},
