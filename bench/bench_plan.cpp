@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <memory>
 #include <vector>
 #include <thread>
@@ -21,6 +22,7 @@
 #include "saga/model/model_file.hpp"
 #include "saga/model/networks.hpp"
 #include "saga/plan/learned/learned_planner.hpp"
+#include "saga/plan/onnx/onnx_planner.hpp"
 #include "saga/plan/safety/arrival_planner.hpp"
 #include "saga/plan/safety/depth_check.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
@@ -105,6 +107,41 @@ void BM_PlanningStep(benchmark::State& state) {
 BENCHMARK(BM_PlanningStep)
     ->ArgsProduct({{0, 1, 2}, {0, 1}})
     ->Unit(benchmark::kMicrosecond);
+
+// The same step through an exported network (saga export) run by OpenCV's DNN module, the ONNX
+// planner a board without LibTorch flies: $SAGA_BENCH_ONNX_DIR/NAME.onnx (bench/portable.sh
+// exports them first; skipped without). range(0) as above.
+void BM_OnnxPlanningStep(benchmark::State& state) {
+  const char* dir = std::getenv("SAGA_BENCH_ONNX_DIR");
+  const std::string arch = model::to_string(arch_of(state.range(0)));
+  if (!dir || !*dir) {
+    state.SkipWithError("set SAGA_BENCH_ONNX_DIR to a folder of exported NAME.onnx (bench/portable.sh)");
+    return;
+  }
+  std::unique_ptr<plan::OnnxPlanner> planner;
+  try {
+    planner = plan::OnnxPlanner::from_file(std::string(dir) + "/" + arch + ".onnx");
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  plan::PlanRequest r;
+  r.depth = &start_depth();
+  r.velocity_body = Vec3(3, 0, 0);
+  r.goal_body = Vec3(30, 5, 0);
+  for (int i = 0; i < 20; ++i) planner->plan(r);
+  std::vector<double> us;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(planner->plan(r).chosen);
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(us.begin(), us.end());
+  state.SetLabel(planner->name());
+  state.counters["median_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
+}
+BENCHMARK(BM_OnnxPlanningStep)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
 // The batch-1 question: per-sample forward time at batch 1 and 4 (one thread).
 // The arrival check of a frame (saga/plan/safety/arrival_planner.hpp): the stop's duration search and

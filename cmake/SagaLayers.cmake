@@ -8,13 +8,16 @@
 # an include a library does not link.
 
 # The folder of a library: saga_plan_classical -> plan/classical, saga_learned -> plan/learned,
-# saga_closed_loop -> train (its source sits beside the trainer's).
+# saga_closed_loop -> train (its source sits beside the trainer's), saga_model_config -> model
+# (the architecture without LibTorch).
 function(saga_folder_of_target target out)
   string(REGEX REPLACE "^saga_" "" n "${target}")
   if(n STREQUAL "learned")
     set(f plan/learned)
   elseif(n STREQUAL "closed_loop")
     set(f train)
+  elseif(n STREQUAL "model_config")
+    set(f model)
   elseif(n MATCHES "^plan_(.+)$")
     set(f "plan/${CMAKE_MATCH_1}")
   else()

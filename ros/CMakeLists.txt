@@ -26,9 +26,9 @@ add_custom_command(OUTPUT ${gen_dir}/quadrotor_msgs/PositionCommand.h
   COMMENT "Generating quadrotor_msgs/PositionCommand.h")
 add_custom_target(saga_ros_messages DEPENDS ${gen_dir}/quadrotor_msgs/PositionCommand.h)
 
-add_library(saga_ros_bridge STATIC src/frames.cpp src/clock.cpp)
+add_library(saga_ros_bridge STATIC src/frames.cpp src/clock.cpp src/fault_injection.cpp)
 target_include_directories(saga_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(saga_ros_bridge PUBLIC saga_world)
+target_link_libraries(saga_ros_bridge PUBLIC saga_world saga_plan)
 
 set(defaults SAGA_ROS_DEFAULT_MODELS="${PROJECT_SOURCE_DIR}/models")
 foreach(node saga_node saga_sim_node)

@@ -19,6 +19,8 @@ packages=(
   pybind11-dev python3-dev
   # bench/pytorch/: the PyTorch twin of the networks (the twin_agreement test, bench/compare.sh)
   python3-torch python3-yaml python3-numpy
+  # saga export: the ONNX file written by the twin and checked by onnx's checker
+  python3-onnx
   # the replay page's browser test (tests/cli/replay_browser_test.sh): headless Chromium
   chromium
 )

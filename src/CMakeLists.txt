@@ -52,6 +52,13 @@ saga_module(world
 target_link_libraries(saga_world PUBLIC saga_core PRIVATE nanoflann::nanoflann Threads::Threads
   opencv_core opencv_imgproc opencv_imgcodecs)
 
+# The networks' architecture (saga/model/model_config.hpp) in every build: the ONNX planner reads
+# it without LibTorch.
+saga_module(model_config
+  model/model_config.cpp
+)
+target_link_libraries(saga_model_config PUBLIC saga_core PRIVATE yaml-cpp)
+
 if(SAGA_WITH_TORCH)
   saga_module(model
     model/backbone.cpp
@@ -60,12 +67,11 @@ if(SAGA_WITH_TORCH)
     model/convert.cpp
     model/inference.cpp
     model/kernels.cpp
-    model/model_config.cpp
     model/model_file.cpp
     model/networks.cpp
   )
   find_package(ZLIB REQUIRED)  # the CRC-32 of model files and checkpoints (model_file.cpp)
-  target_link_libraries(saga_model PUBLIC saga_core ${TORCH_LIBRARIES} PRIVATE ZLIB::ZLIB)
+  target_link_libraries(saga_model PUBLIC saga_core saga_model_config ${TORCH_LIBRARIES} PRIVATE ZLIB::ZLIB)
   target_include_directories(saga_model SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 endif()
 
@@ -118,6 +124,7 @@ target_link_libraries(saga_mapping PUBLIC saga_world)
 # Only learned/ needs LibTorch: a build without it has every other planner, and the builder
 # makes them (cmake/SagaLayers.cmake checks the includes against these links).
 saga_module(plan
+  plan/lattice_answer.cpp
   plan/manoeuvres.cpp
   plan/planner.cpp
 )
@@ -171,11 +178,19 @@ if(SAGA_WITH_TORCH)
   target_link_libraries(saga_learned PUBLIC saga_plan saga_model)
 endif()
 
+# A network exported as ONNX (saga export), run by OpenCV's DNN module: no LibTorch.
+saga_module(plan_onnx
+  plan/onnx/onnx_file.cpp
+  plan/onnx/onnx_planner.cpp
+)
+target_link_libraries(saga_plan_onnx PUBLIC saga_plan saga_model_config PRIVATE opencv_core opencv_dnn)
+target_include_directories(saga_plan_onnx SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
 saga_module(plan_stack
   plan/stack/flight_planner.cpp
   plan/stack/flight_stack.cpp
 )
-target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_plan_safety saga_plan_privileged)
+target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_plan_safety saga_plan_privileged saga_plan_onnx)
 if(SAGA_WITH_TORCH)
   target_link_libraries(saga_plan_stack PUBLIC saga_learned)
   target_compile_definitions(saga_plan_stack PRIVATE SAGA_STACK_WITH_LEARNED)

@@ -81,13 +81,16 @@ if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
   add_test(NAME cli_distributed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/distributed_test.sh $<TARGET_FILE:saga_cli>
     ${CMAKE_CURRENT_BINARY_DIR}/distributed_work)
   set_tests_properties(cli_distributed PROPERTIES TIMEOUT 300)
+  add_test(NAME cli_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_test.sh $<TARGET_FILE:saga_cli>
+    ${PROJECT_SOURCE_DIR}/models ${CMAKE_CURRENT_BINARY_DIR}/export_work)
+  set_tests_properties(cli_export PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
   add_test(NAME cli_hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_test.sh $<TARGET_FILE:saga_cli>
     ${PROJECT_SOURCE_DIR}/models ${CMAKE_CURRENT_BINARY_DIR}/hostile_work)
 endif()
 
 add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_depth_frame.cpp plan/test_manoeuvres.cpp
   plan/test_depth_check.cpp plan/test_flight_stack.cpp plan/test_yaw_policy.cpp plan/test_pilot.cpp
-  plan/test_ego_planner.cpp plan/test_fast_planner.cpp plan/test_replan_fsm.cpp)
+  plan/test_ego_planner.cpp plan/test_fast_planner.cpp plan/test_replan_fsm.cpp plan/test_onnx_file.cpp)
 target_link_libraries(test_plan PRIVATE saga::plan_stack saga::plan_flight GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_plan PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(test_plan DISCOVERY_TIMEOUT 60)

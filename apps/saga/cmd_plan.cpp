@@ -1,4 +1,5 @@
-// saga plan: one planning step of a model on a depth image, the candidates as JSON.
+// saga plan: one planning step of a model (LibTorch) or an exported network (ONNX, OpenCV's DNN
+// module) on a depth image, the candidates as JSON.
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -8,7 +9,10 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saga/core/error.hpp"
+#ifdef SAGA_WITH_TORCH
 #include "saga/plan/learned/learned_planner.hpp"
+#endif
+#include "saga/plan/onnx/onnx_planner.hpp"
 #include "saga/plan/stack/flight_stack.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/world/image_io.hpp"
@@ -19,6 +23,7 @@ namespace {
 
 struct PlanArgs {
   std::string model;
+  std::string onnx;
   std::string depth;
   std::string state = "0,0,0,0,0,0";
   std::string goal;
@@ -36,13 +41,29 @@ void run_plan(const PlanArgs& a) {
   const auto s = parse_numbers(a.state, "--state VX,VY,VZ,AX,AY,AZ", 6, 6);
   const auto g = parse_numbers(a.goal, "--goal GX,GY,GZ", 3, 3);
   const Config config = load_config(a.config);
-  plan::LearnedPlannerOptions opt;
-  opt.speed_mps = a.speed;
-  auto learned = plan::LearnedPlanner::from_file(a.model, opt);
-  const plan::LearnedPlanner& net = *learned;
+  if (a.model.empty() == a.onnx.empty()) throw error("saga plan: give --model FILE.pt or --onnx FILE.onnx (one of them)");
+  std::unique_ptr<plan::Planner> planner;
+  int cols = 0;
+  double speed = 0, horizon = 0;
+  if (!a.onnx.empty()) {
+    plan::OnnxPlannerOptions opt;
+    opt.speed_mps = a.speed;
+    auto onnx = plan::OnnxPlanner::from_file(a.onnx, opt);
+    cols = onnx->model_config().lattice.cols, speed = onnx->limits().max_speed_mps, horizon = onnx->horizon();
+    planner = std::move(onnx);
+  } else {
+#ifdef SAGA_WITH_TORCH
+    plan::LearnedPlannerOptions opt;
+    opt.speed_mps = a.speed;
+    auto learned = plan::LearnedPlanner::from_file(a.model, opt);
+    cols = learned->model_config().lattice.cols, speed = learned->limits().max_speed_mps, horizon = learned->horizon();
+    planner = std::move(learned);
+#else
+    throw error("saga plan --model: this build has no LibTorch; plan with an exported network (--onnx FILE)");
+#endif
+  }
   // --as-flown: the network inside the depth check and the arrival stop, as saga eval and saga demo
   // fly it (the check's memory then holds this one frame).
-  std::unique_ptr<plan::Planner> planner = std::move(learned);
   if (a.as_flown)
     planner = plan::wrap_flight_stack(std::move(planner), /*check=*/true, plan::read_flight_stack_config(config), a.speed);
   const world::DepthImage depth = world::read_depth_png_mm(a.depth);
@@ -54,13 +75,12 @@ void run_plan(const PlanArgs& a) {
   planner->plan(req);  // warm-up: the first call allocates
   planner->reset();    // and the check forgets the warm-up's frame and turn
   const plan::PlanResult r = planner->plan(req);
-  const int cols = net.model_config().lattice.cols;
   nlohmann::ordered_json out;
   out["planner"] = planner->name();
   out["status"] = plan::to_string(r.status);
   if (!r.error.empty()) out["error"] = r.error;
-  out["speed_mps"] = net.limits().max_speed_mps;
-  out["horizon_s"] = net.horizon();
+  out["speed_mps"] = speed;
+  out["horizon_s"] = horizon;
   out["latency_ms"] = r.latency_ms;
   out["chosen"] = r.chosen;
   if (r.chosen >= 0) out["chosen_source"] = plan::to_string(r.best().source);
@@ -99,7 +119,8 @@ void run_plan(const PlanArgs& a) {
 void register_plan(CLI::App& app) {
   auto a = std::make_shared<PlanArgs>();
   auto* cmd = app.add_subcommand("plan", "one planning step on a depth image; prints the candidates as JSON");
-  cmd->add_option("--model", a->model, "model file (saga train)")->required();
+  cmd->add_option("--model", a->model, "model file (saga train)");
+  cmd->add_option("--onnx", a->onnx, "an exported network (saga export) instead, run by OpenCV's DNN module");
   cmd->add_option("--depth", a->depth, "16-bit depth PNG in millimetres (saga render)")->required();
   cmd->add_option("--state", a->state, "VX,VY,VZ,AX,AY,AZ in the body frame")->capture_default_str();
   cmd->add_option("--goal", a->goal, "GX,GY,GZ: goal relative to the vehicle, body frame (m)")->required();

@@ -19,10 +19,11 @@ int main(int argc, char** argv) {
   saga::cli::register_map(app);
   saga::cli::register_render(app);
   saga::cli::register_eval(app, argc, argv);
+  saga::cli::register_plan(app);
 #ifdef SAGA_WITH_TORCH
+  saga::cli::register_export(app);
   saga::cli::register_dataset(app);
   saga::cli::register_train(app, argc, argv);
-  saga::cli::register_plan(app);
   saga::cli::register_score(app);
 #endif
   try {

@@ -12,8 +12,9 @@
 // The flight is the one saga eval flies: plan::make_flight_planner, plan::Pilot (a plan per depth
 // frame, commands at episode.control_rate_hz, the yaw policy of section episode).
 // Failsafes: no goal yet -> hover where the first odometry was; depth or odometry older than
-// ~stale_timeout (0.2 s) or a planner error -> brake to a stop along the current path; NaN in
-// odometry or the goal, wrong encodings and sizes -> refused with a throttled error naming them.
+// ~stale_timeout (0.2 s), a planner error or a planner that throws -> brake to a stop along the
+// current path (the next good plan flies on); NaN in odometry or the goal, wrong encodings and
+// sizes -> refused with a throttled error naming them.
 // Time: staleness by arrival on the node's own monotonic clock (ROS time jumping back is absorbed
 // and said); under /use_sim_time nothing is done before the first /clock.
 #include <geometry_msgs/PoseStamped.h>
@@ -40,6 +41,7 @@
 #include "saga/sim/episode.hpp"
 #include "node_common.hpp"
 #include "saga_ros/clock.hpp"
+#include "saga_ros/fault_injection.hpp"
 #include "saga_ros/frames.hpp"
 
 namespace {
@@ -95,7 +97,9 @@ class SagaNode {
     if (spec.oracle || spec.is_expert())
       throw error("~planner '", planner_name, "' ranks by the true map, which only the simulator has: a node flies from ",
                   "depth and odometry (saga, saga+check, saga-noppe, yopo, ego-planner, fast-planner or a model file)");
-    planner_ = plan::make_flight_planner(planner_name, stack_, speed);
+    std::string inject;
+    pnh.param<std::string>("inject_planner_throw", inject, "");
+    planner_ = ros_bridge::inject_planner_throw(plan::make_flight_planner(planner_name, stack_, speed), inject);
 
     cmd_pub_ = nh.advertise<quadrotor_msgs::PositionCommand>("position_cmd", 10);
     path_pub_ = nh.advertise<nav_msgs::Path>("path", 1, /*latch=*/true);
@@ -224,7 +228,9 @@ class SagaNode {
         publish_plan(*r, from.position, odom_->R_wb);
       }
     } catch (const std::exception& e) {
+      // The planner (or the frame's way to it) failed: no new plan, so the stop along the path.
       ROS_ERROR_STREAM_THROTTLE(1.0, "saga_node: depth frame not planned: " << e.what());
+      if (pilot_ && odom_ && goal_) brake(now_s(), std::string("planner failed: ") + e.what());
     }
   }
 

@@ -1,5 +1,6 @@
 // saga_node under the faults a vehicle meets (issue 35): stamps in the future and out of order,
-// simulated time jumping back, a goal changed every frame or inside a pillar, a message storm.
+// simulated time jumping back, a goal changed every frame or inside a pillar, a message storm, a
+// planner that throws.
 // Part of test_ros: the same master (ros_harness.hpp), each case in its own namespace.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -293,6 +294,73 @@ TEST(SagaNode, GoalInsideAPillarIsNotFlownInto) {
               "clearance %.2f m\n", pillar->base.x() - start.x(), (p - pillar->base).head<2>().norm(), clearance);
   EXPECT_GT(clearance, 0.25);
   EXPECT_TRUE(planner->alive());
+}
+
+// A planner that throws on 15 frames in a row (~inject_planner_throw, 0.5 s at 30 Hz) two
+// seconds into a closed-loop flight at 2 m/s: on the first throw the node brakes along its path
+// (it keeps commanding, finite), and flies on once plans come again; no collision.
+TEST(SagaNode, PlannerThrowingOnSomeFramesBrakesThenFliesOn) {
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> status(nh, "/throws/status"), sim_status(nh, "/throws/sim_status");
+  Inbox<nav_msgs::Odometry> odom(nh, "/throws/odom");
+  Inbox<quadrotor_msgs::PositionCommand> cmd(nh, "/throws/position_cmd");
+  auto sim = node(SAGA_ROS_SIM_NODE, "/throws", "sim", {"_seed:=7", "_max_speed:=2"});
+  auto planner = node(SAGA_ROS_NODE, "/throws", "saga",
+                      {"_max_speed:=2", "_planner:=saga+check", "_inject_planner_throw:=60,15"});
+  ASSERT_TRUE(wait_for([&] { return any_status_contains(status, "flying"); }, 30)) << flight_logs("throws");
+  ASSERT_TRUE(wait_for([&] { return any_status_contains(status, "braking: planner failed: injected fault"); }, 20))
+      << "no brake on the planner's throw: " << flight_logs("throws");
+  // Back to flying after the brake: a "flying" after the first "braking: planner failed".
+  const auto flew_on = [&] {
+    bool braked = false;
+    for (const auto& m : status.all()) {
+      if (m.data.find("braking: planner failed") != std::string::npos) braked = true;
+      if (braked && m.data == "flying") return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(wait_for(flew_on, 10)) << "not flying again after the faults: " << flight_logs("throws");
+  std::this_thread::sleep_for(3s);
+  for (const auto& m : sim_status.all()) EXPECT_NE(m.data, "collision") << flight_logs("throws");
+  // Commands throughout, finite; the speed falls while the planner throws and rises after.
+  const auto c = cmd.all();
+  ASSERT_GT(c.size(), 200u);
+  for (const auto& m : c)
+    ASSERT_TRUE(std::isfinite(m.position.x) && std::isfinite(m.position.y) && std::isfinite(m.velocity.x) &&
+                std::isfinite(m.velocity.y)) << "a command is not finite";
+  const auto o = odom.all();
+  double before = 0, least = 1e9, after = 0;
+  {
+    std::lock_guard<std::mutex> lock(status.mutex);
+    // The brake's and the recovery's arrival times bound the windows.
+    std::chrono::steady_clock::time_point braked{}, resumed{};
+    for (size_t i = 0; i < status.messages.size(); ++i) {
+      if (braked == std::chrono::steady_clock::time_point{} &&
+          status.messages[i].data.find("braking: planner failed") != std::string::npos)
+        braked = status.arrivals[i];
+      else if (braked != std::chrono::steady_clock::time_point{} && status.messages[i].data == "flying") {
+        resumed = status.arrivals[i];
+        break;
+      }
+    }
+    std::lock_guard<std::mutex> lock_odom(odom.mutex);
+    for (size_t i = 0; i < odom.messages.size(); ++i) {
+      const auto& v = odom.messages[i].twist.twist.linear;
+      const double speed = std::hypot(v.x, v.y);
+      if (odom.arrivals[i] < braked) before = std::max(before, speed);
+      else if (odom.arrivals[i] <= resumed + 100ms) least = std::min(least, speed);
+      else after = std::max(after, speed);
+    }
+    std::printf("planner throwing on 15 frames: %.2f m/s before, %.2f m/s at the least while braking (%.0f ms), "
+                "%.2f m/s after\n", before, least, std::chrono::duration<double, std::milli>(resumed - braked).count(),
+                after);
+  }
+  EXPECT_GT(before, 1.0);
+  EXPECT_LT(least, before - 0.3);  // it braked
+  EXPECT_GT(after, least + 0.3);   // and flew on
+  EXPECT_TRUE(planner->alive());
+  EXPECT_TRUE(sim->alive());
+  (void)o;
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "kernels.hpp"
 
+#include <cstdlib>
+
 #include <algorithm>
 #include <array>
 #include <cstring>
@@ -41,7 +43,18 @@ bool supported(Isa isa) {
 }
 
 Isa best_isa() {
-  static const Isa best = supported(Isa::kAvx512) ? Isa::kAvx512 : supported(Isa::kAvx2) ? Isa::kAvx2 : Isa::kScalar;
+  // SAGA_MAX_ISA=scalar|avx2|avx512 caps the choice: the portable kernels measured on an x86
+  // machine as an ARM board runs them (docs/performance.md).
+  static const Isa best = [] {
+    Isa isa = supported(Isa::kAvx512) ? Isa::kAvx512 : supported(Isa::kAvx2) ? Isa::kAvx2 : Isa::kScalar;
+    if (const char* cap = std::getenv("SAGA_MAX_ISA"); cap && *cap) {
+      const std::string c = cap;
+      const Isa limit = c == "scalar" ? Isa::kScalar : c == "avx2" ? Isa::kAvx2 : c == "avx512" ? Isa::kAvx512 : Isa(-1);
+      if (limit == Isa(-1)) throw error("SAGA_MAX_ISA must be scalar, avx2 or avx512, got '", c, "'");
+      if (static_cast<int>(limit) < static_cast<int>(isa)) isa = limit;
+    }
+    return isa;
+  }();
   return best;
 }
 

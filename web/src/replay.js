@@ -131,7 +131,8 @@ function main() {
   scene.add(new THREE.Line(pathGeometry, new THREE.LineBasicMaterial({ vertexColors: true })));
 
   if (data.collision) {
-    const hit = new THREE.Mesh(new THREE.SphereGeometry(0.3, 20, 14), new THREE.MeshBasicMaterial({ color: 0xff3030 }));
+    const hit = new THREE.Mesh(new THREE.SphereGeometry(0.25, 20, 14),
+      new THREE.MeshBasicMaterial({ color: 0xff3030, transparent: true, opacity: 0.55 }));
     hit.position.set(...data.collision);
     scene.add(hit);
   }

@@ -44,4 +44,9 @@ using Observation = Eigen::Matrix<double, 9, 1>;
 Observation normalize_observation(const Vec3& velocity_body, const Vec3& accel_body, const Vec3& goal_body,
                                   const MotionLimits& limits, double goal_scale_m = 10.0);
 
+// The network's depth input: metres (row-major, +inf or NaN for no return) -> [0, 1] as
+// d / max_depth, clamped, no return -> 1 (YOPO: NaN -> 1). Throws saga::Error naming a negative
+// pixel.
+void normalize_depth(const float* depth_m, int width, int height, double max_depth_m, float* out);
+
 }  // namespace saga

@@ -6,6 +6,7 @@
 
 #include "saga/plan/classical/ego_planner.hpp"
 #include "saga/plan/classical/fast_planner.hpp"
+#include "saga/plan/onnx/onnx_planner.hpp"
 #include "saga/plan/privileged/expert_planner.hpp"
 #include "saga/plan/privileged/oracle_scored_planner.hpp"
 #ifdef SAGA_STACK_WITH_LEARNED
@@ -34,9 +35,18 @@ std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const Flight
     if (speed_mps > 0) f.max_vel_mps = speed_mps;
     return std::make_unique<FastPlanner>(f, c.map, c.camera);
   }
+  if (spec.is_onnx()) {  // an exported network through OpenCV's DNN module: in every build
+    OnnxPlannerOptions o;
+    o.speed_mps = speed_mps;
+    o.threads = c.threads;
+    auto onnx = OnnxPlanner::from_file(spec.onnx_path(), o);
+    if (!spec.oracle) return onnx;
+    const MotionLimits trained = onnx->training_limits();
+    return std::make_unique<OracleScoredPlanner>(std::move(onnx), trained, c.weights, speed_mps);
+  }
 #ifndef SAGA_STACK_WITH_LEARNED
   throw error("planner '", spec.base, "': this build of saga has no LibTorch, so it cannot fly a model file; ",
-              "it flies expert, ego-planner and fast-planner (rebuild with -DSAGA_WITH_TORCH=ON for the networks)");
+              "it flies expert, ego-planner, fast-planner and onnx:FILE (rebuild with -DSAGA_WITH_TORCH=ON for the networks)");
 #else
   LearnedPlannerOptions o;
   o.speed_mps = speed_mps;

@@ -53,7 +53,9 @@ PlannerSpec PlannerSpec::parse(const std::string& name) {
     if (!s.oracle && strip_suffix(s.base, "+oracle")) s.oracle = found = true;
   }
   if (s.base.empty() || s.base.find('+') != std::string::npos)
-    throw error("planner name '", name, "' is not BASE[+oracle][+check] (BASE: expert, a model name or a .pt file)");
+    throw error("planner name '", name, "' is not BASE[+oracle][+check] (BASE: expert, ego-planner, fast-planner, a model name, a .pt file or onnx:FILE)");
+  if (s.is_onnx() && s.onnx_path().empty())
+    throw error("planner name '", name, "': onnx:FILE needs the file (e.g. onnx:out/saga.onnx)");
   if (s.oracle && s.is_expert()) throw error("planner name '", name, "': the expert ranks on the true map already");
   if (s.oracle && s.is_classical()) throw error("planner name '", name, "': +oracle ranks a network's candidates");
   return s;

@@ -9,6 +9,7 @@
 
 #include "saga/model/inference.hpp"
 #include "saga/model/networks.hpp"
+#include "saga/plan/lattice_answer.hpp"
 #include "saga/plan/planner.hpp"
 
 namespace saga::plan {
@@ -29,19 +30,15 @@ class LearnedPlanner final : public Planner {
   std::string name() const override;
 
   const model::ModelConfig& model_config() const { return net_.config(); }
-  const MotionLimits& limits() const { return limits_; }  // at the flight speed
+  const MotionLimits& limits() const { return decoding_.limits; }  // at the flight speed
   const MotionLimits& training_limits() const { return net_.config().limits; }
-  double horizon() const { return horizon_s_; }
+  double horizon() const { return decoding_.horizon_s; }
 
  private:
   model::InferenceNet net_;
   LearnedPlannerOptions options_;
-  AnchorLattice lattice_;
-  MotionLimits limits_;
-  double horizon_s_;
-  double state_ratio_;  // flight speed / training speed, as limits_ carries it
+  LatticeDecoding decoding_;  // inputs and outputs (saga/plan/lattice_answer.hpp)
   torch::Tensor depth_buffer_;
-  std::vector<double> decoded_;  // the 15 x 9 outputs in double, kept between calls
 };
 
 }  // namespace saga::plan

@@ -52,6 +52,9 @@ struct PlannerSpec {
   static PlannerSpec parse(const std::string& name);  // throws saga::Error for an empty or malformed name
   bool is_expert() const { return base == "expert"; }
   bool is_classical() const { return base == "ego-planner" || base == "fast-planner"; }
+  // BASE is onnx:FILE, a network exported by saga export, run by OpenCV's DNN module.
+  bool is_onnx() const { return base.rfind("onnx:", 0) == 0; }
+  std::string onnx_path() const { return is_onnx() ? base.substr(5) : std::string(); }
   bool is_model_file() const;                          // BASE ends in .pt or names a folder
   std::string model_path(const std::string& models_dir) const;
 };

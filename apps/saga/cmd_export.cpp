@@ -1,0 +1,162 @@
+// saga export: a model file as ONNX (docs/deployment.md), written by the PyTorch twin from the
+// model's own weights (bench/pytorch/export_onnx.py, Debian's python3-torch and python3-onnx),
+// then checked by a second runtime: OpenCV's DNN module runs the file against this build's
+// LibTorch network on seeded and rendered inputs.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <random>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "saga/core/error.hpp"
+#include "saga/model/convert.hpp"
+#include "saga/model/inference.hpp"
+#include "saga/model/model_file.hpp"
+#include "saga/plan/onnx/onnx_planner.hpp"
+#include "saga/world/camera.hpp"
+#include "saga/world/generators.hpp"
+#include "saga/world/geometric_world.hpp"
+
+extern char** environ;
+
+namespace saga::cli {
+
+namespace {
+
+struct ExportArgs {
+  std::string model;
+  std::string onnx;
+  int opset = 13;
+  double tolerance = 1e-4;
+  ConfigOptions config;
+};
+
+// Runs argv (no shell) and returns its exit status; -1 when it could not start.
+int run_program(const std::vector<std::string>& argv, bool quiet) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (quiet) {
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  }
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+// A python3 that imports torch, yaml and onnx: $SAGA_PYTHON, python3 on PATH, Debian's.
+std::string find_python() {
+  std::vector<std::string> candidates;
+  if (const char* p = std::getenv("SAGA_PYTHON"); p && *p) candidates.emplace_back(p);
+  candidates.emplace_back("python3");
+  candidates.emplace_back("/usr/bin/python3");
+  for (const auto& py : candidates)
+    if (run_program({py, "-c", "import torch, yaml, onnx"}, /*quiet=*/true) == 0) return py;
+  throw error("saga export needs a Python 3 with torch, yaml and onnx (Debian: apt-get install python3-torch "
+              "python3-yaml python3-onnx; or name one with SAGA_PYTHON=...)");
+}
+
+std::string find_script() {
+  const std::vector<std::string> places = {
+#ifdef SAGA_SOURCE_DIR
+      std::string(SAGA_SOURCE_DIR) + "/bench/pytorch/export_onnx.py",
+#endif
+      "bench/pytorch/export_onnx.py"};
+  for (const auto& p : places)
+    if (std::filesystem::is_regular_file(p)) return p;
+  throw error("saga export: bench/pytorch/export_onnx.py is not found (it lives in saga's source tree; run saga "
+              "from there or from the build that was made from it)");
+}
+
+// The largest difference between the two runtimes' outputs over seeded inputs and frames
+// rendered in a seeded pillar map.
+double compare_runtimes(const std::string& model_path, const std::string& onnx_path, const Config& config) {
+  model::LoadedModel loaded = model::load_model(model_path);
+  loaded.net->eval();
+  model::InferenceNet torch_net(*loaded.net);
+  const model::ModelConfig& mc = torch_net.config();
+  auto onnx = plan::OnnxPlanner::from_file(onnx_path);
+  const int H = mc.input_height, W = mc.input_width, N = mc.lattice.rows * mc.lattice.cols;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f), sym(-1.0f, 1.0f);
+  const world::GeometricWorld world(world::generate_map("pillars", config, 7));
+  const world::CameraConfig cam = world::read_camera(config);
+  if (cam.intrinsics.width != W || cam.intrinsics.height != H)
+    throw error("saga export: the camera (section camera) is ", cam.intrinsics.width, "x", cam.intrinsics.height,
+                ", the model's input ", W, "x", H, ": give the model's camera with --config or --set");
+  const world::DepthCamera camera(cam);
+  double worst = 0;
+  std::vector<float> u, score;
+  for (int k = 0; k < 16; ++k) {
+    torch::Tensor depth = torch::empty({1, 1, H, W}, torch::kFloat32);
+    float* d = depth.data_ptr<float>();
+    if (k < 8) {  // seeded noise
+      for (int i = 0; i < H * W; ++i) d[i] = unit(rng);
+    } else {  // what the camera sees along the map's route
+      const world::MapSpec& spec = world.spec();
+      const double s = (k - 8) / 8.0;
+      const Vec3 p = spec.start + s * (spec.goal - spec.start) + Vec3(0, 2.0 * sym(rng), 0);
+      const double yaw = std::atan2(spec.goal.y() - p.y(), spec.goal.x() - p.x()) + 0.4 * sym(rng);
+      const world::DepthImage frame = camera.render(world, Pose{p, yaw, 0.0, 0.0});
+      model::depth_into_tensor(frame.depth.data(), W, H, mc.max_depth_m, d);
+    }
+    float obs[9];
+    for (float& o : obs) o = sym(rng);
+    const model::InferenceOutput a = torch_net.run(depth, obs);
+    onnx->forward(d, obs, u, score);
+    for (int i = 0; i < 9 * N; ++i) worst = std::max(worst, static_cast<double>(std::abs(a.u[i] - u[i])));
+    for (int i = 0; i < N; ++i) worst = std::max(worst, static_cast<double>(std::abs(a.score[i] - score[i])));
+  }
+  return worst;
+}
+
+void run_export(const ExportArgs& a) {
+  if (a.model.empty() || a.onnx.empty()) throw error("saga export: give --model FILE.pt and --onnx OUT.onnx");
+  if (a.opset < 11 || a.opset > 17) throw error("saga export: --opset ", a.opset, " is out of range [11, 17]");
+  if (!(a.tolerance > 0) || !std::isfinite(a.tolerance))
+    throw error("saga export: --tolerance must be a positive number, got ", a.tolerance);
+  const Config config = load_config(a.config);
+  model::load_model(a.model, "saga train --arch saga --out RUN (then --model RUN/model.pt)");  // refused by name first
+  if (std::filesystem::is_directory(a.onnx)) throw error("saga export: --onnx '", a.onnx, "' is a folder");
+  ensure_parent(a.onnx);
+  const std::string python = find_python(), script = find_script();
+  const int rc = run_program({python, script, a.model, a.onnx, "--opset", std::to_string(a.opset), "--check"}, false);
+  if (rc != 0) throw error("saga export: the exporter (", script, ") failed with exit status ", rc);
+  const double worst = compare_runtimes(a.model, a.onnx, config);
+  std::cout << "saga export: " << a.onnx << " checked by OpenCV's DNN module against LibTorch on 16 inputs (8 "
+            << "seeded, 8 rendered): largest difference " << worst << " (bound " << a.tolerance << ")\n";
+  if (!(worst <= a.tolerance))
+    throw error("saga export: OpenCV's DNN module differs from LibTorch by ", worst, " on ", a.onnx, " (bound ",
+                a.tolerance, "): the file is written but does not reproduce the network");
+}
+
+}  // namespace
+
+void register_export(CLI::App& app) {
+  auto a = std::make_shared<ExportArgs>();
+  auto* cmd = app.add_subcommand("export", "write a model as ONNX and check it with OpenCV's DNN module");
+  cmd->add_option("--model", a->model, "model file (saga train)")->required();
+  cmd->add_option("--onnx", a->onnx, "the ONNX file to write")->required();
+  cmd->add_option("--opset", a->opset, "ONNX opset")->capture_default_str();
+  cmd->add_option("--tolerance", a->tolerance, "largest difference allowed between LibTorch and OpenCV")
+      ->capture_default_str();
+  add_config_options(*cmd, a->config);
+  cmd->callback([a]() { run_export(*a); });
+}
+
+}  // namespace saga::cli
