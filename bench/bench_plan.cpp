@@ -68,6 +68,28 @@ void BM_Fp32PeakOneCore(benchmark::State& state) {
 }
 BENCHMARK(BM_Fp32PeakOneCore)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
 
+// The planning steps of the benchmark's loop on the pillar map's start frame (goal 30 m ahead,
+// 3 m/s), after 20 warm-up steps; sets the label and the median_us and p99_us counters and
+// returns the median (us).
+double time_steps(benchmark::State& state, plan::Planner& planner) {
+  plan::PlanRequest r;
+  r.depth = &start_depth();
+  r.velocity_body = Vec3(3, 0, 0);
+  r.goal_body = Vec3(30, 5, 0);
+  for (int i = 0; i < 20; ++i) planner.plan(r);
+  std::vector<double> us;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(planner.plan(r).chosen);
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(us.begin(), us.end());
+  state.SetLabel(planner.name());
+  state.counters["median_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
+  return us[us.size() / 2];
+}
+
 // One planning step of a shipped model (models/NAME.pt) at batch 1 on one thread, as saga eval
 // builds it (plan::make_flight_planner, configs/default.yaml). range(0): saga, saga-noppe, yopo;
 // range(1): 0 = the network alone (normalise, forward, decode, select, 15 quintics), 1 = NAME+check,
@@ -86,23 +108,9 @@ void BM_PlanningStep(benchmark::State& state) {
     state.SkipWithError(e.what());
     return;
   }
-  plan::PlanRequest r;
-  r.depth = &start_depth();
-  r.velocity_body = Vec3(3, 0, 0);
-  r.goal_body = Vec3(30, 5, 0);
-  for (int i = 0; i < 20; ++i) planner->plan(r);
-  std::vector<double> us;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(planner->plan(r).chosen);
-    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(us.begin(), us.end());
+  const double median = time_steps(state, *planner);
   const double macs = static_cast<double>(model::load_model(std::string(SAGA_BENCH_MODELS_DIR) + "/" + arch + ".pt").net->macs());
-  state.SetLabel(planner->name());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["p99_us"] = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
-  state.counters["GMACs"] = macs / us[us.size() / 2] / 1e3;
+  state.counters["GMACs"] = macs / median / 1e3;
 }
 BENCHMARK(BM_PlanningStep)
     ->ArgsProduct({{0, 1, 2}, {0, 1}})
@@ -125,21 +133,7 @@ void BM_OnnxPlanningStep(benchmark::State& state) {
     state.SkipWithError(e.what());
     return;
   }
-  plan::PlanRequest r;
-  r.depth = &start_depth();
-  r.velocity_body = Vec3(3, 0, 0);
-  r.goal_body = Vec3(30, 5, 0);
-  for (int i = 0; i < 20; ++i) planner->plan(r);
-  std::vector<double> us;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(planner->plan(r).chosen);
-    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(us.begin(), us.end());
-  state.SetLabel(planner->name());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["p99_us"] = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
+  time_steps(state, *planner);
 }
 BENCHMARK(BM_OnnxPlanningStep)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 

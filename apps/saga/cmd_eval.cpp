@@ -175,11 +175,12 @@ void run_eval(const EvalArgs& a) {
   const std::string identity = "shard=" + a.shard + "\nplanners=" + a.planners + "\nspeeds=" + a.speeds +
                                "\nepisodes=" + std::to_string(a.episodes) + "\nseed=" + std::to_string(a.seed) +
                                "\nmodels-dir=" + a.models_dir + "\n" + config.dump() + "\n";
-  // The same benchmark finished in this folder before: its episodes are taken, none flown again
-  // (e.g. to add --replay pages to a finished run).
+  // With --replay, the same benchmark finished in this folder before: its episodes are taken and
+  // only the replays flown (without --replay the same command flies the benchmark again, as a
+  // rebuilt binary's user expects).
   std::vector<bench::EpisodeRecord> records;
   const std::string done_identity = a.out + "/identity.txt", done_episodes = a.out + "/episodes.jsonl";
-  if (std::filesystem::exists(done_identity) && std::filesystem::exists(done_episodes) &&
+  if (!a.replay.empty() && std::filesystem::exists(done_identity) && std::filesystem::exists(done_episodes) &&
       read_file(done_identity, "shard identity") == identity) {
     std::istringstream in(read_file(done_episodes, "episodes"));
     for (std::string line; std::getline(in, line);)
