@@ -9,7 +9,7 @@ work=$2
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work"
 mkdir -p "$work"
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/common.sh"  # fail, refused
 small=(--set dataset.map_size_x_m=20 --set dataset.map_size_y_m=20 --set dataset.pose_margin_m=3)
 "$saga" dataset --maps 2 --samples-per-map 40 --seed 3 --out "$work/data" "${small[@]}" > /dev/null 2>&1 || fail "dataset"
 

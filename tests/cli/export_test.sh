@@ -11,7 +11,7 @@ models=$2
 work=$3
 rm -rf "$work"
 mkdir -p "$work"
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/common.sh"  # fail, refused
 py=""
 for p in "${SAGA_PYTHON:-}" python3 /usr/bin/python3; do
   [ -n "$p" ] && "$p" -c 'import torch, yaml, onnx' > /dev/null 2>&1 && { py=$p; break; }
@@ -68,14 +68,6 @@ assert abs(t - o) <= 1, (t, o)
 PY
 
 # Bad input, refused by name.
-refused() {
-  local expected=$1
-  shift
-  timeout 120 "$saga" "$@" > "$work/out" 2> "$work/err"
-  local rc=$?
-  [ $rc -ne 0 ] && [ $rc -lt 124 ] || fail "saga $* should have failed by name (exit $rc)"
-  grep -qF -- "$expected" "$work/err" || fail "saga $*: expected '$expected' in: $(tail -c 600 "$work/err")"
-}
 refused "does not exist" export --model "$work/none.pt" --onnx "$work/x.onnx"
 mkdir -p "$work/adir.onnx"
 refused "is a folder" export --model "$models/saga.pt" --onnx "$work/adir.onnx"

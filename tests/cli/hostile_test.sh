@@ -10,21 +10,7 @@ models=$2
 work=$3
 rm -rf "$work"
 mkdir -p "$work"
-fail() { echo "FAIL: $*" >&2; exit 1; }
-
-# refused EXPECTED ARGS...: a non-zero exit below 128 (no signal), EXPECTED in stderr, no backtrace.
-refused() {
-  local expected=$1
-  shift
-  timeout 60 "$saga" "$@" > "$work/out" 2> "$work/err"
-  local rc=$?
-  [ $rc -ne 0 ] || fail "saga $* should have failed; it printed: $(head -c 400 "$work/out")"
-  [ $rc -lt 124 ] || fail "saga $* ended by a signal or timeout (exit $rc): $(tail -c 400 "$work/err")"
-  grep -qF -- "$expected" "$work/err" || fail "saga $*: expected '$expected' in: $(tail -c 600 "$work/err")"
-  if grep -qE "unexpected error|Exception raised from|frame #" "$work/err"; then
-    fail "saga $*: a raw error: $(tail -c 600 "$work/err")"
-  fi
-}
+source "$(dirname "$0")/common.sh"  # fail, refused
 ok() {
   timeout 300 "$saga" "$@" > "$work/out" 2> "$work/err" || fail "saga $* failed ($?): $(tail -c 600 "$work/err")"
 }

@@ -7,7 +7,7 @@ work=$2
 rm -rf "$work"
 mkdir -p "$work"
 small=(--set dataset.map_size_x_m=20 --set dataset.map_size_y_m=20 --set dataset.pose_margin_m=3)
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/common.sh"  # fail, refused
 
 "$saga" dataset --maps 2 --samples-per-map 40 --seed 3 --out "$work/data" "${small[@]}" > "$work/ds.out" 2> "$work/ds.err"
 grep -q "80 samples" "$work/ds.out" || fail "dataset summary: $(cat "$work/ds.out")"
