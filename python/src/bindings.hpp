@@ -24,6 +24,8 @@ void bind_flight_env(py::module_& m);
 py::array_t<double, py::array::c_style> finite_doubles(const py::handle& obj, const char* what);
 // Three finite numbers.
 Vec3 vec3(const py::handle& obj, const char* what);
+// One number (a Python int or float, or a 0-d numeric array); a TypeError naming `what` otherwise.
+double number_of(const py::handle& obj, const char* what);
 py::array_t<double> to_numpy(const Vec3& v);
 // A pose from (x, y, z, yaw[, pitch, roll]), metres and radians: from Python, or from the n
 // (4 to 6) finite numbers at r.

@@ -128,6 +128,8 @@ class FlightEnv {
     gains_ = sim::read_controller_gains(c);
     speed_ = speed;
     if (!planner.is_none()) {
+      if (!py::isinstance<py::str>(planner))
+        throw py::type_error("FlightEnv: planner is a planner name (str) or None, got " + std::string(py::str(py::type::of(planner))));
       name_ = planner.cast<std::string>();
       proposer_ = plan::make_flight_planner(name_, plan::read_flight_stack_config(c, models_dir), speed);
     }
@@ -226,10 +228,14 @@ class FlightEnv {
       if (!q.proposal) throw error("FlightEnv.step: an env without a planner takes a Trajectory, not ", action.is_none() ? "None" : "an index");
       plan::PlanResult r = *q.proposal;
       if (!action.is_none()) {
-        const int i = action.cast<int>();
-        if (i < 0 || i >= static_cast<int>(r.candidates.size()))
+        long long i = -1;
+        try {
+          i = action.cast<long long>();
+        } catch (const py::cast_error&) {  // beyond 64 bits
+        }
+        if (i < 0 || i >= static_cast<long long>(r.candidates.size()))
           throw error("FlightEnv.step: candidate ", i, " of ", r.candidates.size(), " proposed");
-        r.chosen = i;
+        r.chosen = static_cast<int>(i);
         r.status = plan::PlanStatus::kOk;
       }
       return r;

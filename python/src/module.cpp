@@ -26,6 +26,19 @@ Vec3 vec3(const py::handle& obj, const char* what) {
   return Vec3(a.data()[0], a.data()[1], a.data()[2]);
 }
 
+double number_of(const py::handle& obj, const char* what) {
+  if (!py::isinstance<py::bool_>(obj) && (py::isinstance<py::int_>(obj) || py::isinstance<py::float_>(obj))) {
+    try {
+      return obj.cast<double>();
+    } catch (const py::cast_error&) {  // an int beyond a double's range
+    }
+  }
+  const auto a = py::array::ensure(obj);
+  if (a && a.ndim() == 0 && (a.dtype().kind() == 'f' || a.dtype().kind() == 'i' || a.dtype().kind() == 'u'))
+    return py::reinterpret_borrow<py::object>(obj).attr("__float__")().cast<double>();
+  throw py::type_error(std::string(what) + ": expected a number, got " + std::string(py::str(py::type::of(obj))));
+}
+
 py::array_t<double> to_numpy(const Vec3& v) {
   py::array_t<double> a(3);
   for (int i = 0; i < 3; ++i) a.mutable_data()[i] = v(i);
@@ -50,6 +63,8 @@ Pose pose_of(const py::handle& obj) {
 
 const Config& config_of(const py::object& obj, Config& storage) {
   if (obj.is_none()) return storage;
+  if (!py::isinstance<Config>(obj))
+    throw py::type_error("config: expected a saga.Config or None, got " + std::string(py::str(py::type::of(obj))));
   return obj.cast<const Config&>();
 }
 

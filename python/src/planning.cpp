@@ -148,7 +148,7 @@ void bind_planning(py::module_& m) {
             r.accel_body = vec3(acceleration, "acceleration");
             r.position_world = vec3(position, "position");
             r.R_wb = attitude_of(attitude);
-            if (!time.is_none()) r.time_s = time.cast<double>();
+            if (!time.is_none()) r.time_s = number_of(time, "time");
             if (map) r.world = map->world.get();  // the expert's privilege
             py::gil_scoped_release unlocked;
             return p.planner->plan(r);

@@ -120,8 +120,8 @@ void bind_world(py::module_& m) {
             }
             // A batch: (N, 4) or (N, 6) poses, rendered in parallel into one (N, H, W) array.
             if (a.ndim() != 2 || a.shape(1) < 4 || a.shape(1) > 6)
-              throw error("pose: expected (x, y, z, yaw[, pitch, roll]) or an (N, 4..6) array of them, got shape (",
-                          a.shape(0), ", ", a.ndim() > 1 ? a.shape(1) : 0, ")");
+              throw error("pose: expected (x, y, z, yaw[, pitch, roll]) or an (N, 4..6) array of them, got an array of ",
+                          a.ndim(), " dimensions and ", a.size(), " numbers");
             const int n = static_cast<int>(a.shape(0)), cols = static_cast<int>(a.shape(1));
             const int w = cam.config().intrinsics.width, h = cam.config().intrinsics.height;
             std::vector<Pose> poses(static_cast<size_t>(n));

@@ -283,5 +283,82 @@ class FlightEnvTest(unittest.TestCase):
             saga.FlightEnv(saga.Map.generate("pillars", seed=1), goal=(float("nan"), 0, 1))
 
 
+class BindingBoundaryFuzzTest(unittest.TestCase):
+    """Seeded random arguments at every binding that takes arrays or numbers from Python (issue
+    35): arrays of random shapes, dtypes and values (NaN, inf, huge, negative, empty), scalars,
+    None and strings. A call may return or raise saga.Error, TypeError or ValueError, nothing
+    else; the process must survive all of them."""
+
+    ALLOWED = (saga.Error, TypeError, ValueError)
+
+    @classmethod
+    def setUpClass(cls):
+        cls.rng = np.random.default_rng(35)
+        cls.map = saga.Map.generate("pillars", seed=7)
+        cls.camera = saga.Camera()
+        cls.planner = saga.Planner("ego-planner")
+
+    def value(self):
+        r = self.rng
+        kind = r.integers(0, 9)
+        if kind == 0:
+            return None
+        if kind == 1:
+            return "x" * int(r.integers(0, 4))
+        if kind == 2:
+            return float(r.choice([0.0, -1.0, 1e300, -1e300, float("nan"), float("inf"), -float("inf")]))
+        if kind == 3:
+            return tuple(float(v) for v in r.normal(0, 10, int(r.integers(0, 7))))
+        shape = tuple(int(v) for v in r.integers(0, 5, int(r.integers(0, 4))))
+        if kind == 4 and len(shape) < 3:
+            shape = (96, 160)[: max(1, len(shape))] + shape[2:]
+        dtype = r.choice([np.float32, np.float64, np.uint16, np.int32, np.int8, np.bool_, object])
+        if dtype is object:
+            return np.array([["a"] * 3], dtype=object)
+        # Magnitudes a caller might send (a finite 65,000 m/s, say, is taken and only makes Ego-planner's
+        # search slow: not what this test is about); NaN, inf and 1e30 below.
+        vals = r.normal(0, 5, shape) if shape else np.array(r.normal())
+        a = (np.abs(vals) if np.issubdtype(dtype, np.unsignedinteger) else vals).astype(dtype)
+        if a.size and np.issubdtype(a.dtype, np.floating) and r.random() < 0.5:
+            a.flat[int(r.integers(0, a.size))] = r.choice([np.nan, np.inf, -np.inf, 1e30])
+        return a
+
+    def survives(self, call):
+        try:
+            call()
+        except self.ALLOWED:
+            pass
+
+    def test_random_arguments_are_refused_by_name_or_taken(self):
+        good_depth = np.zeros((96, 160), np.uint16)  # no return anywhere: an open field, planned fast
+        for _ in range(150):
+            v = self.value()
+            self.survives(lambda: self.map.distance(v))
+            self.survives(lambda: self.camera.render(self.map, v))
+            self.survives(lambda: self.planner.plan(v, goal=(10, 0, 0)))
+            self.planner.reset()  # a random frame taken stays in Ego-planner's map: forget it
+            self.survives(lambda: self.planner.plan(good_depth, goal=v))
+            self.survives(lambda: self.planner.plan(good_depth, goal=(10, 0, 0), velocity=v))
+            self.survives(lambda: self.planner.plan(good_depth, goal=(10, 0, 0), attitude=v))
+            self.survives(lambda: self.planner.plan(good_depth, goal=(10, 0, 0), time=v))
+            if v is not None and not isinstance(v, float):  # the valid ones build a whole planner or map
+                self.survives(lambda: saga.Planner("ego-planner", speed=v))
+                self.survives(lambda: saga.Planner("ego-planner", config=v))
+                self.survives(lambda: saga.Map.generate("pillars", seed=7, config=v))
+        # FlightEnv's planner name and actions: refused by name, whatever they are.
+        env = saga.FlightEnv(saga.Map.generate("pillars", seed=1001), speed=2, planner="ego-planner")
+        env.reset()
+        for _ in range(30):
+            v = self.value()
+            self.survives(lambda: env.step(v))
+            self.survives(lambda: env.step(int(self.rng.integers(-2**62, 2**62))))
+            if v is not None:
+                self.survives(lambda: saga.FlightEnv(self.map, speed=2, planner=v))
+        self.survives(lambda: env.step(10**30))
+        env.close()
+        # And the planner still plans after all that.
+        self.assertEqual(self.planner.plan(good_depth, goal=(10, 0, 0)).status, "ok")
+
+
 if __name__ == "__main__":
     unittest.main()
