@@ -43,6 +43,7 @@
 #include "saga_ros/clock.hpp"
 #include "saga_ros/fault_injection.hpp"
 #include "saga_ros/frames.hpp"
+#include "node_figures.hpp"
 
 namespace {
 
@@ -109,7 +110,7 @@ class SagaNode {
     odom_sub_ = nh.subscribe("odom", 10, &SagaNode::on_odom, this, ros::TransportHints().tcpNoDelay());
     goal_sub_ = nh.subscribe("goal", 1, &SagaNode::on_goal, this);
     tick_ = nh.createTimer(ros::Duration(1.0 / episode_.control_rate_hz), &SagaNode::on_tick, this);
-    figures_ = nh.createWallTimer(ros::WallDuration(1.0), &SagaNode::on_figures, this);
+    figures_timer_ = nh.createWallTimer(ros::WallDuration(1.0), &SagaNode::on_figures, this);
     say("ready: " + planner_->name() + " at " + std::to_string(speed) + " m/s, world frame " +
         ros_bridge::to_string(convention_) + "; waiting for odometry and a goal");
   }
@@ -172,7 +173,7 @@ class SagaNode {
     const Vec3 v = C_ * Vec3(tw.x, tw.y, tw.z);
     o.velocity = twist_in_body_ ? Vec3(o.R_wb * v) : v;
     o.stamp = clock_s();
-    count_arrival(odom_arrivals_, 1.0 / episode_.odometry.rate_hz);
+    figures_.odometry_arrived(1.0 / episode_.odometry.rate_hz);
     if (!odom_) {
       // The flight starts here: hover at the first odometry, looking where the vehicle looks.
       t0_ = o.stamp;
@@ -205,7 +206,7 @@ class SagaNode {
         return;
       }
       last_depth_ = clock_s();
-      count_arrival(depth_arrivals_, 1.0 / episode_.camera_rate_hz);
+      figures_.depth_arrived(1.0 / episode_.camera_rate_hz);
       if (!pilot_ || !odom_) return say("waiting for odometry");
       if (!goal_) return say("hovering: no goal yet");
       if (stale(odom_->stamp)) return;  // the tick brakes
@@ -224,7 +225,7 @@ class SagaNode {
         brake_.reset();
         say("flying");
         publish_command(t, /*tick=*/false);  // the new trajectory's first command now, not at the next tick
-        record_latency((ros::WallTime::now() - arrived).toSec(), (ros::Time::now() - msg->header.stamp).toSec());
+        figures_.planned((ros::WallTime::now() - arrived).toSec(), (ros::Time::now() - msg->header.stamp).toSec());
         publish_plan(*r, from.position, odom_->R_wb);
       }
     } catch (const std::exception& e) {
@@ -340,61 +341,24 @@ class SagaNode {
     candidates_pub_.publish(markers);
   }
 
-  // Messages of a topic: how many, and how many came more than 1.5 periods after the one before.
-  struct Arrivals {
-    long count = 0, late = 0;
-    ros::WallTime last;
-  };
-  static void count_arrival(Arrivals& a, double period_s) {
-    const ros::WallTime now = ros::WallTime::now();
-    if (a.count > 0 && (now - a.last).toSec() > 1.5 * period_s) ++a.late;
-    a.last = now;
-    ++a.count;
-  }
-
-  // Depth arrival (and the message's stamp) to the command's publication, every planned frame.
-  void record_latency(double from_arrival_s, double from_stamp_s) {
-    latencies_.push_back(from_arrival_s);
-    stamp_latencies_.push_back(from_stamp_s);
-  }
-
-  static std::string median_p95(std::vector<double> v) {
-    if (v.empty()) return "-";
-    std::sort(v.begin(), v.end());
-    std::ostringstream os;
-    os.precision(3);
-    os << "median " << 1e3 * v[v.size() / 2] << " ms, p95 "
-       << 1e3 * v[std::min(v.size() - 1, static_cast<size_t>(0.95 * static_cast<double>(v.size())))] << " ms";
-    return os.str();
-  }
-
   // Once a second on status: the latency over every planned frame so far and the messages received.
   void on_figures(const ros::WallTimerEvent&) {
-    if (depth_arrivals_.count == 0 && odom_arrivals_.count == 0) return;
+    if (!figures_.any()) return;
     std_msgs::String m;
-    m.data = figures();
+    m.data = figures_.text();
     status_pub_.publish(m);
   }
 
  public:
   ~SagaNode() {
-    if (depth_arrivals_.count > 0 || odom_arrivals_.count > 0) std::printf("saga_node: %s\n", figures().c_str());
+    if (figures_.any()) std::printf("saga_node: %s\n", figures_.text().c_str());
   }
 
  private:
-  std::string figures() const {
-    std::ostringstream os;
-    os << "figures: " << latencies_.size() << " frames planned; depth arrival -> command " << median_p95(latencies_)
-       << "; depth stamp -> command " << median_p95(stamp_latencies_) << "; received " << depth_arrivals_.count
-       << " depth (" << depth_arrivals_.late << " late), " << odom_arrivals_.count << " odometry ("
-       << odom_arrivals_.late << " late)";
-    return os.str();
-  }
-
   ros::Publisher cmd_pub_, path_pub_, candidates_pub_, status_pub_;
   ros::Subscriber depth_sub_, odom_sub_, goal_sub_;
   ros::Timer tick_;
-  ros::WallTimer figures_;
+  ros::WallTimer figures_timer_;
   sim::EpisodeConfig episode_;
   plan::FlightStackConfig stack_;
   std::unique_ptr<plan::Planner> planner_;
@@ -413,8 +377,7 @@ class SagaNode {
   plan::StartPolicy start_;  // where each plan starts (~plan_from)
   std::string frame_id_, last_status_;
   std::uint32_t trajectory_id_ = 0;
-  std::vector<double> latencies_, stamp_latencies_;
-  Arrivals depth_arrivals_, odom_arrivals_;
+  ros_bridge::NodeFigures figures_;
 };
 
 }  // namespace
