@@ -85,8 +85,7 @@ std::string find_script() {
 
 // The largest difference between the two runtimes' outputs over seeded inputs and frames
 // rendered in a seeded pillar map.
-double compare_runtimes(const std::string& model_path, const std::string& onnx_path, const Config& config) {
-  model::LoadedModel loaded = model::load_model(model_path);
+double compare_runtimes(model::LoadedModel& loaded, const std::string& onnx_path, const Config& config) {
   loaded.net->eval();
   model::InferenceNet torch_net(*loaded.net);
   const model::ModelConfig& mc = torch_net.config();
@@ -131,13 +130,14 @@ void run_export(const ExportArgs& a) {
   if (!(a.tolerance > 0) || !std::isfinite(a.tolerance))
     throw error("saga export: --tolerance must be a positive number, got ", a.tolerance);
   const Config config = load_config(a.config);
-  model::load_model(a.model, "saga train --arch saga --out RUN (then --model RUN/model.pt)");  // refused by name first
+  // Refused by name before the exporter starts; the same network is then the reference.
+  model::LoadedModel loaded = model::load_model(a.model, "saga train --arch saga --out RUN (then --model RUN/model.pt)");
   if (std::filesystem::is_directory(a.onnx)) throw error("saga export: --onnx '", a.onnx, "' is a folder");
   ensure_parent(a.onnx);
   const std::string python = find_python(), script = find_script();
   const int rc = run_program({python, script, a.model, a.onnx, "--opset", std::to_string(a.opset), "--check"}, false);
   if (rc != 0) throw error("saga export: the exporter (", script, ") failed with exit status ", rc);
-  const double worst = compare_runtimes(a.model, a.onnx, config);
+  const double worst = compare_runtimes(loaded, a.onnx, config);
   std::cout << "saga export: " << a.onnx << " checked by OpenCV's DNN module against LibTorch on 16 inputs (8 "
             << "seeded, 8 rendered): largest difference " << worst << " (bound " << a.tolerance << ")\n";
   if (!(worst <= a.tolerance))
