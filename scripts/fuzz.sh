@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-all=(pcd ply map_yaml config depth_png episodes onnx model_file checkpoint dataset_manifest)
+all=(pcd ply map_yaml config depth_png episodes onnx model_file checkpoint dataset_manifest train_config)
 targets=("${@:-${all[@]}}")
 [ -x build-asan/fuzz/fuzz_pcd ] || scripts/sanitize.sh build
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1:allocator_may_return_null=1

@@ -9,6 +9,8 @@
 # output is searched for NaN and inf. The maps are the benchmark's pillar fields at half length
 # (40 m, a 34 m route). Usage:
 #   scripts/soak.sh OUT [MAPS_PER_SHARD=25] [THREADS=1]     (25 maps x 10 planners x 5 speeds x 4 = 5,000)
+# SOAK_SHARDS="real" (a space-separated subset of: ideal dense vio real) flies only those shards; an
+# interrupted shard resumes from its journal, and OUT/summary.md keeps the rows of the shards not flown.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:?usage: scripts/soak.sh OUT [MAPS_PER_SHARD] [THREADS]}
@@ -26,7 +28,13 @@ if [ "$onnx" = saga+oracle ]; then planners=saga,saga-noppe,yopo,saga-barrier,sa
 measured=(--set episode.plan_from=reanchor)
 mkdir -p "$out"
 summary="$out/summary.md"
-printf '| shard | density /m^2 | sensors | episodes | wall s | outcomes | peak RSS MB at each 250 episodes | NaN/inf in outputs |\n|---|---|---|---:|---:|---|---|---:|\n' > "$summary"
+if [ ! -s "$summary" ]; then
+  printf '| shard | density /m^2 | sensors | episodes | wall s | outcomes | peak RSS MB at each 250 episodes | NaN/inf in outputs |\n|---|---|---|---:|---:|---|---|---:|\n' > "$summary"
+fi
+shards=${SOAK_SHARDS:-ideal dense vio real}
+for s in $shards; do
+  case $s in ideal|dense|vio|real) ;; *) echo "soak: unknown shard '$s' in SOAK_SHARDS (expected some of: ideal dense vio real)" >&2; exit 2 ;; esac
+done
 
 shard() {  # NAME SEED DENSITY SENSORS [EXTRA --set ...]
   local name=$1 seed=$2 density=$3 sensors=$4 dir="$out/$1"
@@ -50,7 +58,8 @@ shard() {  # NAME SEED DENSITY SENSORS [EXTRA --set ...]
   done
   wait $pid || { echo "soak: shard $name failed: $(tail -3 "$dir/stderr.txt")"; return 1; }
   local wall=$((SECONDS - t0))
-  python3 - "$dir" "$name" "$density" "$sensors" "$wall" >> "$summary" <<'PY'
+  grep -v "^| $name |" "$summary" > "$summary.tmp" || true
+  python3 - "$dir" "$name" "$density" "$sensors" "$wall" >> "$summary.tmp" <<'PY'
 import csv, json, re, sys, collections, pathlib
 d, name, density, sensors, wall = sys.argv[1:]
 d = pathlib.Path(d)
@@ -67,10 +76,15 @@ for f in ["episodes.jsonl", "results.csv", "table.md", "stdout.txt"]:
 print(f"| {name} | {density} | {sensors} | {len(recs)} | {wall} | "
       + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items())) + f" | {'; '.join(marks)} | {bad} |")
 PY
+  mv "$summary.tmp" "$summary"
 }
 
-shard ideal 20000 0.0625 ideal
-shard dense 30000 0.125 ideal
-shard vio 40000 0.0625 vio "${measured[@]}"
-shard real 50000 0.0625 real "${measured[@]}" --set depth_filter.enabled=true
+for s in $shards; do
+  case $s in
+    ideal) shard ideal 20000 0.0625 ideal ;;
+    dense) shard dense 30000 0.125 ideal ;;
+    vio) shard vio 40000 0.0625 vio "${measured[@]}" ;;
+    real) shard real 50000 0.0625 real "${measured[@]}" --set depth_filter.enabled=true ;;
+  esac
+done
 cat "$summary"

@@ -72,6 +72,10 @@ refused "does not exist" export --model "$work/none.pt" --onnx "$work/x.onnx"
 mkdir -p "$work/adir.onnx"
 refused "is a folder" export --model "$models/saga.pt" --onnx "$work/adir.onnx"
 refused "--opset 9 is out of range" export --model "$models/saga.pt" --onnx "$work/x.onnx" --opset 9
+for t in nan -1 0 inf; do
+  refused "--tolerance must be a positive number" export --model "$models/saga.pt" --onnx "$work/x.onnx" --tolerance $t
+done
+[ ! -f "$work/x.onnx" ] || fail "a refused export wrote its file"
 refused "saga export --model" plan --onnx "$work/none.onnx" --depth "$work/depth1.png" --goal 10,0,0
 head -c 5000 "$work/saga.onnx" > "$work/cut.onnx"
 refused "cut.onnx" plan --onnx "$work/cut.onnx" --depth "$work/depth1.png" --goal 10,0,0
