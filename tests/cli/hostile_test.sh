@@ -54,6 +54,24 @@ refused "asks for" map --generator pillars --seed 1 --out "$work/m.yaml" --set p
 refused "asks for" map --generator pillars --seed 1 --out "$work/m.yaml" --set pillars.surround_m=100000
 refused "is not a finite number" map --generator pillars --seed 1 --out "$work/m.yaml" --set pillars.density_per_m2=.nan
 refused "not in range" render --map "$work/none.pcd" --pose 0,0,1,0 --out "$work/d.png" --voxel 0
+# The sensor models, the depth filter, the training bank and augmentation (issues 27, 29, 35):
+# each value out of its range refused by its key, before a flight or a map is made.
+demo_ego=(demo --planner ego-planner --speed 2 --out "$work/sensed")
+refused "sensors.profile must be ideal, d435, vio, latency or real, got 'stereo'" "${demo_ego[@]}" --set sensors.profile=stereo
+refused "sensors.depth must be profile, on or off" "${demo_ego[@]}" --set sensors.depth=maybe
+refused "sensors.vio.rate_hz must be in [1, 10000] Hz" "${demo_ego[@]}" --set sensors.vio.rate_hz=0
+refused "sensors.vio.position_sigma_m: nan is not a finite number" "${demo_ego[@]}" --set sensors.vio.position_sigma_m=.nan
+refused "sensors.latency_model.drop_probability must be in [0, 0.9]" "${demo_ego[@]}" --set sensors.latency_model.drop_probability=1.5
+refused "sensors.latency_model.exposure_to_plan_s must be in [0, 1] s" "${demo_ego[@]}" --set sensors.latency_model.exposure_to_plan_s=1e9
+refused "camera.stereo.baseline_m must be in [0.001, 1] m" "${demo_ego[@]}" --set camera.stereo.baseline_m=0
+refused "depth_filter.min_support must be in [1, 8]" "${demo_ego[@]}" --set depth_filter.min_support=9
+refused "depth_filter.tolerance must be in [0.001, 10]" "${demo_ego[@]}" --set depth_filter.tolerance=-1
+[ ! -e "$work/sensed" ] || fail "a refused demo wrote $work/sensed"
+refused "augment.stereo_share must be in [0, 1]" train --out "$work/bankrun" --epochs 1 --set augment.stereo_share=2
+refused "bank.maps_per_epoch (500) exceeds bank.train_maps (200)" train --out "$work/bankrun" --epochs 1 --set bank.maps_per_epoch=500
+refused "bank.train_maps: 0 is out of range" train --out "$work/bankrun" --epochs 1 --set bank.train_maps=0
+refused "would repeat each sample more than 4 times" train --out "$work/bankrun" --epochs 1 --set bank.samples_per_epoch=100000000
+[ ! -e "$work/bankrun" ] || fail "a refused training run wrote $work/bankrun"
 
 # --- 4. Config typos ---------------------------------------------------------------------------
 refused "unknown section 'camrea'" map --generator pillars --seed 1 --out "$work/m.yaml" --set camrea.width=3
