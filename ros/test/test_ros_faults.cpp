@@ -1,6 +1,6 @@
 // saga_node under the faults a vehicle meets (issue 35): stamps in the future and out of order,
-// simulated time jumping back, a goal changed every frame or inside a pillar, a message storm, a
-// planner that throws.
+// simulated time jumping back, a goal changed every frame, inside a pillar or behind the vehicle
+// at speed, a message storm, a planner that throws.
 // Part of test_ros: the same master (ros_harness.hpp), each case in its own namespace.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -361,6 +361,73 @@ TEST(SagaNode, PlannerThrowingOnSomeFramesBrakesThenFliesOn) {
   EXPECT_TRUE(planner->alive());
   EXPECT_TRUE(sim->alive());
   (void)o;
+}
+
+// A goal behind the vehicle at speed: a closed-loop flight at 4 m/s (saga+check, map 7) is given,
+// once it flies faster than 3 m/s, the point it started from as its goal (the sim node's own goal
+// ahead no longer published). The node must slow, turn (its yaw no faster than the limit) and fly
+// back to the new goal and stop there without a collision, its commands finite throughout.
+TEST(SagaNode, GoalBehindAtSpeedIsFlownBackToWithoutCollision) {
+  ros::NodeHandle nh;
+  Inbox<std_msgs::String> status(nh, "/behind/status"), sim_status(nh, "/behind/sim_status");
+  Inbox<nav_msgs::Odometry> odom(nh, "/behind/odom");
+  Inbox<quadrotor_msgs::PositionCommand> cmd(nh, "/behind/position_cmd");
+  const saga::world::GeometricWorld w(saga::world::generate_pillars({}, 7));
+  const saga::Vec3 start = w.spec().start;
+  auto sim = node(SAGA_ROS_SIM_NODE, "/behind", "sim", {"_seed:=7", "_max_speed:=4"});
+  auto planner = node(SAGA_ROS_NODE, "/behind", "saga", {"_max_speed:=4", "_planner:=saga+check"});
+  ros::Publisher goal_pub = nh.advertise<geometry_msgs::PoseStamped>("/behind/goal", 1, true);
+  const auto speed_of = [](const nav_msgs::Odometry& o) {
+    return std::hypot(o.twist.twist.linear.x, o.twist.twist.linear.y);
+  };
+  ASSERT_TRUE(wait_for([&] {
+    const auto o = odom.all();
+    return !o.empty() && speed_of(o.back()) > 3.0;
+  }, 40)) << "the flight never reached 3 m/s: " << flight_logs("behind");
+  const auto turned_at = std::chrono::steady_clock::now();
+  const nav_msgs::Odometry then = odom.all().back();
+  geometry_msgs::PoseStamped g;
+  g.pose.position.x = start.x(), g.pose.position.y = start.y(), g.pose.position.z = start.z();
+  goal_pub.publish(g);
+  const auto distance_to_goal = [&](const nav_msgs::Odometry& o) {
+    return std::hypot(o.pose.pose.position.x - start.x(), o.pose.pose.position.y - start.y());
+  };
+  const bool back = wait_for([&] {
+    const auto o = odom.all();
+    return distance_to_goal(o.back()) < 1.0 && speed_of(o.back()) < 0.3;
+  }, 40);
+  for (const auto& m : sim_status.all()) ASSERT_NE(m.data, "collision") << flight_logs("behind");
+  ASSERT_TRUE(back) << "not back at the start, at rest, 40 s after the goal behind: " << flight_logs("behind");
+  // The speed along the old heading after the goal changed: when it first falls below zero.
+  const double hx = then.twist.twist.linear.x / speed_of(then), hy = then.twist.twist.linear.y / speed_of(then);
+  double reversed_s = -1, farthest = 0;
+  {
+    std::lock_guard<std::mutex> lock(odom.mutex);
+    for (size_t i = 0; i < odom.messages.size(); ++i) {
+      if (odom.arrivals[i] < turned_at) continue;
+      const auto& m = odom.messages[i];
+      farthest = std::max(farthest, distance_to_goal(m));
+      if (reversed_s < 0 && m.twist.twist.linear.x * hx + m.twist.twist.linear.y * hy < 0)
+        reversed_s = std::chrono::duration<double>(odom.arrivals[i] - turned_at).count();
+    }
+  }
+  const auto c = cmd.all();
+  for (const auto& m : c)
+    ASSERT_TRUE(std::isfinite(m.position.x) && std::isfinite(m.position.y) && std::isfinite(m.velocity.x) &&
+                std::isfinite(m.yaw)) << "a command is not finite";
+  const double excess = yaw_excess(c);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - turned_at).count();
+  std::printf("goal behind at %.2f m/s, %.1f m past it: moving back after %.2f s, overshoot to %.1f m from it, "
+              "back at rest after %.1f s; yaw at most %.3f rad beyond its rate limit\n", speed_of(then),
+              distance_to_goal(then), reversed_s, farthest, took, excess);
+  EXPECT_GE(reversed_s, 0.0);
+  // The lattice fans 45 degrees either side of the heading and the yaw turns at most 90 deg/s, so
+  // the vehicle comes back along an arc in what its camera sees, not straight back into the unseen:
+  // measured 3.3 s and 5.6 m beyond the point where the goal changed (docs/ros.md).
+  EXPECT_LT(reversed_s, 6.0);
+  EXPECT_LT(farthest - distance_to_goal(then), 12.0);
+  EXPECT_LE(excess, 0.02);
+  EXPECT_TRUE(planner->alive());
 }
 
 }  // namespace
