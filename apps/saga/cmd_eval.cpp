@@ -17,6 +17,7 @@
 #include "saga/bench/replay.hpp"
 #include "saga/core/error.hpp"
 #include "saga/core/parallel.hpp"
+#include "saga/core/text.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
@@ -48,8 +49,13 @@ struct EvalArgs {
 std::vector<std::string> split_names(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) continue;
+    // A name goes into every record, table and page (JSON is UTF-8 text).
+    if (!is_printable_utf8(item))
+      throw error("--planners: planner ", out.size() + 1, " is not UTF-8 text without control characters");
+    out.push_back(item);
+  }
   if (out.empty()) throw error("--planners must name at least one planner");
   return out;
 }

@@ -111,7 +111,7 @@ void run_plan(const PlanArgs& a) {
     }
     out["trajectory"] = {{"frame", "body"}, {"duration_s", q.duration()}, {"coefficients_increasing_powers", coefficients}};
   }
-  std::cout << out.dump(2) << "\n";
+  std::cout << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
 }
 
 }  // namespace

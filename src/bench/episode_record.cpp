@@ -59,7 +59,7 @@ std::string to_json_line(const EpisodeRecord& r) {
   nlohmann::ordered_json path = nlohmann::ordered_json::array();
   for (const Vec3& p : r.path) path.push_back({number(p.x()), number(p.y()), number(p.z())});
   j["path"] = path;
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);  // a name's bytes that are not UTF-8: U+FFFD
 }
 
 EpisodeRecord from_json_line(const std::string& line) {

@@ -12,13 +12,15 @@ namespace saga::bench::detail {
 
 Journal::Journal(const std::string& path, const std::string& identity) : path_(path) {
   const nlohmann::json header = {{"saga_eval_journal", 1}, {"identity", identity}};
-  std::string kept = header.dump() + "\n";
+  // A path in the identity whose bytes are not UTF-8 is kept with U+FFFD, and compared so.
+  std::string kept = header.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  const std::string kept_identity = nlohmann::json::parse(kept).at("identity").get<std::string>();
   if (std::filesystem::exists(path)) {
     std::istringstream in(read_file(path, "evaluation journal"));
     std::string line;
     std::getline(in, line);
     const nlohmann::json found = nlohmann::json::parse(line, nullptr, false);
-    if (found.is_discarded() || !found.is_object() || found.value("identity", "") != identity)
+    if (found.is_discarded() || !found.is_object() || found.value("identity", "") != kept_identity)
       throw error("'", path, "' is the journal of another evaluation (other planners, speeds, episodes, seed, ",
                   "shard or configuration): remove it, or give the same command, or choose another --out");
     std::vector<std::string> lines;

@@ -222,7 +222,7 @@ std::string replay_json(const ReplayRecorder& recorder, const world::MapSpec& ma
       frames.push_back({{"plan", k}, {"png", base64(plans[k].depth_png.data(), plans[k].depth_png.size())}});
   j["depth"] = {{"range_m", opt.depth_range_m}, {"every", every}, {"frames", frames}};
   j["collision"] = flight.outcome == sim::EpisodeOutcome::kCollision ? xyz(flight.trace.back().position) : Json();
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);  // a name's bytes that are not UTF-8: U+FFFD
 }
 
 bool replay_available() { return !detail::replay_template().empty(); }

@@ -38,6 +38,8 @@ refused "not in range" demo --speed 0.01 --out "$work/demo"
 refused "episode.max_speed_mps (the tested speed): 0.01 is out of range [0.5, 20]" \
   eval --models-dir "$models" --planners saga --speeds 0.01 --episodes 1 --out "$work/slow"
 refused "not in range" eval --models-dir "$models" --planners saga --episodes -3 --out "$work/neg"
+# A name whose bytes are not UTF-8 (a model file so named): refused, not a raw JSON error.
+refused "planner 1 is not UTF-8 text" eval --models-dir "$models" --planners "$(printf 'a\xffb')" --episodes 1 --out "$work/utf"
 refused "train.log_every_steps: 0 is out of range" train --data "$work/none" --out "$work/run" --set train.log_every_steps=0
 refused "not in range" train --data "$work/none" --out "$work/run" --epochs -1
 refused "not in range" train --data "$work/none" --out "$work/run" --batch 0
