@@ -235,12 +235,14 @@ std::string replay_html(const std::string& json) {
   static constexpr std::string_view kMarker = "__SAGA_REPLAY_DATA__";
   const std::size_t at = page.find(kMarker);
   if (at == std::string_view::npos) throw error("the replay template of this build has no data placeholder");
-  // The JSON sits inside a script element: "</" may not appear in it ("<\/" is the same JSON).
+  // The JSON sits inside a script element, whose text ends at "</script" in any case and whose
+  // end "<!--" and "<script" inside it can move: no '<' may appear in it. JSON has '<' only inside
+  // strings, where "\u003c" is the same character.
   std::string data;
   data.reserve(json.size());
-  for (std::size_t i = 0; i < json.size(); ++i) {
-    data += json[i];
-    if (json[i] == '<' && i + 1 < json.size() && json[i + 1] == '/') data += '\\';
+  for (const char c : json) {
+    if (c == '<') data += "\\u003c";
+    else data += c;
   }
   std::string out;
   out.reserve(page.size() + data.size());

@@ -3,7 +3,10 @@
 // brute-force downsampling, the size budget, and the page's refusals.
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
+#include <random>
+#include <cctype>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -12,6 +15,7 @@
 #include "../sim/test_planners.hpp"
 #include "saga/bench/replay.hpp"
 #include "saga/core/quintic.hpp"
+#include "saga/core/text.hpp"
 #include "saga/world/geometric_world.hpp"
 #include "support/error_message.hpp"
 
@@ -259,7 +263,7 @@ TEST(Replay, ThePageEmbedsTheDataAndNothingEndsItsScriptEarly) {
   const std::string page = replay_html(json);
   EXPECT_EQ(page.find("__SAGA_REPLAY_DATA__"), std::string::npos);
   EXPECT_EQ(page.find("__SAGA_REPLAY_SCRIPT__"), std::string::npos);
-  EXPECT_NE(page.find(R"(a <\/script><script>alert(1)<\/script> title)"), std::string::npos);
+  EXPECT_NE(page.find(R"(a \u003c/script>\u003cscript>alert(1)\u003c/script> title)"), std::string::npos);
   // Exactly the page's own script elements end: the data's "</script" was escaped.
   std::size_t ends = 0;
   for (std::size_t at = page.find("</script"); at != std::string::npos; at = page.find("</script", at + 1)) ++ends;
@@ -268,6 +272,37 @@ TEST(Replay, ThePageEmbedsTheDataAndNothingEndsItsScriptEarly) {
   ASSERT_NE(data_at, std::string::npos);
   const auto open = page.find('>', data_at) + 1, close = page.find("</script", data_at);
   EXPECT_EQ(nlohmann::json::parse(page.substr(open, close - open))["title"], "a </script><script>alert(1)</script> title");
+}
+
+// Seeded titles and names made of what can end or hide a script element's text ("</script" in any
+// case, "<!--" then "<script", which in HTML moves the element's end), quotes, backslashes, bytes
+// that are not UTF-8, and control characters: the page ends exactly its own two script elements,
+// no '<' is left in the data, and the data parses back to the names (U+FFFD for the bytes).
+TEST(Replay, SeededHostileNamesNeverEndOrHideThePagesScript) {
+  if (!replay_available()) GTEST_SKIP() << "this build has no replay template";
+  const char* pieces[] = {"</script>", "</SCRIPT ", "<!--", "<script>", "-->", "\"", "\\", "<", "/", "\xff",
+                          "\xc3\xa9", "\n", "\x01", "\u2028", "saga", " ", "</", "<\\/"};
+  std::mt19937 rng(35);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string title, planner;
+    for (int k = 0, n = 1 + static_cast<int>(rng() % 12); k < n; ++k) title += pieces[rng() % std::size(pieces)];
+    for (int k = 0, n = static_cast<int>(rng() % 6); k < n; ++k) planner += pieces[rng() % std::size(pieces)];
+    const nlohmann::json j = {{"title", title}, {"planner", planner}, {"plans", nlohmann::json::array()}};
+    const std::string page = replay_html(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    std::string lower = page;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    std::size_t ends = 0;
+    for (std::size_t at = lower.find("</script"); at != std::string::npos; at = lower.find("</script", at + 1)) ++ends;
+    ASSERT_EQ(ends, 2u) << "trial " << trial;
+    const auto data_at = page.find("id=\"saga-replay-data\"");
+    ASSERT_NE(data_at, std::string::npos);
+    const auto open = page.find('>', data_at) + 1, close = lower.find("</script", data_at);
+    const std::string data = page.substr(open, close - open);
+    ASSERT_EQ(data.find('<'), std::string::npos) << "trial " << trial;
+    const nlohmann::json back = nlohmann::json::parse(data);
+    if (is_printable_utf8(title)) EXPECT_EQ(back["title"], title) << "trial " << trial;
+    EXPECT_EQ(back["title"].get<std::string>().size() > 0, !title.empty());
+  }
 }
 
 TEST(Replay, WhichEpisodesAndBadOptionsAreRefusedByName) {
