@@ -12,13 +12,8 @@
 #include "saga/world/generators.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string input(reinterpret_cast<const char*>(data), size);
-  const size_t eol = input.find('\n');
-  const std::string assignment = input.substr(0, eol);
-  const std::string yaml = eol == std::string::npos ? "" : input.substr(eol + 1);
   return saga::fuzz::expect_only_saga_errors([&] {
-    saga::Config config = saga::Config::from_string(yaml, "fuzz.yaml");
-    if (!assignment.empty()) config.set(assignment);
+    const saga::Config config = saga::fuzz::config_from_input(data, size);
     const auto readers = {
         +[](const saga::Config& c) { saga::read_lattice(c); },
         +[](const saga::Config& c) { saga::read_motion_limits(c); },

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <string>
 
+#include "saga/core/config.hpp"
 #include "saga/core/error.hpp"
 
 namespace saga::fuzz {
@@ -40,6 +41,17 @@ int expect_only_saga_errors(F&& body) {
     std::abort();
   }
   return 0;
+}
+
+// The configuration of an input as fuzz_config and fuzz_train_config take it: the first line a
+// --set assignment (may be empty), the rest the YAML file. Throws saga::Error as the CLI would.
+inline Config config_from_input(const uint8_t* data, size_t size) {
+  const std::string input(reinterpret_cast<const char*>(data), size);
+  const size_t eol = input.find('\n');
+  const std::string assignment = input.substr(0, eol);
+  Config config = Config::from_string(eol == std::string::npos ? "" : input.substr(eol + 1), "fuzz.yaml");
+  if (!assignment.empty()) config.set(assignment);
+  return config;
 }
 
 }  // namespace saga::fuzz

@@ -44,13 +44,8 @@ void lay_out_bank(const saga::Config& config) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string input(reinterpret_cast<const char*>(data), size);
-  const size_t eol = input.find('\n');
-  const std::string assignment = input.substr(0, eol);
-  const std::string yaml = eol == std::string::npos ? "" : input.substr(eol + 1);
   return saga::fuzz::expect_only_saga_errors([&] {
-    saga::Config config = saga::Config::from_string(yaml, "fuzz.yaml");
-    if (!assignment.empty()) config.set(assignment);
+    const saga::Config config = saga::fuzz::config_from_input(data, size);
     const auto readers = {
         +[](const saga::Config& c) { saga::train::read_bank_config(c); },
         +[](const saga::Config& c) { saga::train::read_dataset_config(c); },
