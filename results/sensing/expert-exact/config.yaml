@@ -1,0 +1,3 @@
+# the configuration of: /tmp/bin3/saga eval --planners expert --speeds 2,4 --episodes 50 --seed 1000 --threads 1 --set episode.plan_from=reanchor --out /tmp/s29/expert-exact
+episode:
+  plan_from: reanchor
