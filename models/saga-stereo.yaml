@@ -12,6 +12,9 @@ made_by:
     One run of the command above (as runs/aug-stereo), the map bank made first (8 min); 595 s of
     training beside evaluations. The only difference from models/saga-barrier.pt's command is
     augment.stereo_share=0.5: the ablation of the stereo augmentation is this model against that one.
+    Run again with the command above on the same machine (runs/saga-stereo, 871 s beside two
+    evaluations): all 49 weight tensors the same bit for bit (tests/cli/model_weights.py same), every
+    loss of log.csv the same; the file differs only in the command it records (its --out).
     An earlier run of the same command on the first machine (2026-12-17, not kept) gave a held-out
     collision choice of 6.65% where this one gives 6.08%: LibTorch's CPU kernels differ between the
     machines (docs/benchmark.md, "On another machine").
