@@ -126,10 +126,10 @@ evaluation:  # results/main's 50 maps a speed (seeds 1000..), flown on the secon
     success_rate: {2: 0.98, 3: 1.00, 4: 1.00, 5: 1.00, 6: 1.00}
     min_safety_m_successful: {2: 0.76, 3: 0.79, 4: 0.82, 5: 0.81, 6: 0.81}
   under_real_sensors:  # --set sensors.profile=real --set depth_filter.enabled=true --set episode.plan_from=reanchor (results/sensing/real-stereo)
-    paper_selection_success_rate: {2: 0.96, 3: 0.98, 4: 1.00}
-    with_check_success_rate: {2: 0.96, 3: 0.98, 4: 0.98}
+    paper_selection_success_rate: {2: 0.96, 3: 0.98, 4: 1.00, 5: 0.94, 6: 0.92}
+    with_check_success_rate: {2: 0.96, 3: 0.98, 4: 0.98, 5: 1.00, 6: 1.00}
     min_safety_m_successful: {2: 0.80, 3: 0.78, 4: 0.81}
   ablation:  # the same machine, maps and profile: models/saga-barrier.pt, the same recipe without the stereo share
     saga_barrier_under_real: {alone: {2: 0.92, 3: 0.88, 4: 0.88}, with_check: {2: 0.90, 3: 0.98, 4: 0.94}}  # results/sensing/real-barrier-machine2
     saga_barrier_ideal: {alone: {2: 0.94, 3: 1.00, 4: 1.00, 5: 0.90, 6: 1.00}, with_check: {2: 0.98, 3: 1.00, 4: 1.00, 5: 0.98, 6: 1.00}}  # results/main-machine2
-  tables: [results/sensing/ideal-stereo/table.md, results/sensing/ideal-stereo-56/table.md, results/sensing/real-stereo/table.md]
+  tables: [results/sensing/ideal-stereo/table.md, results/sensing/ideal-stereo-56/table.md, results/sensing/real-stereo/table.md, results/sensing/real-stereo-56/table.md]
