@@ -4,7 +4,7 @@ project(saga_consumer LANGUAGES CXX)
 find_package(saga 0.1 REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE saga::world)
-# The README's snippet, where saga was built with LibTorch (saga::learned, which saga::plan_stack then links).
+# The snippet of docs/architecture.md ("From C++"), where saga was built with LibTorch (saga::learned, which saga::plan_stack then links).
 if(TARGET saga::learned AND TARGET saga::plan_stack)
   add_executable(consumer_planner planner.cpp)
   target_link_libraries(consumer_planner PRIVATE saga::plan_stack)

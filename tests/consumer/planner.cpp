@@ -1,4 +1,4 @@
-// The README's C++ snippet, built against an installed saga: the planner stack saga eval flies,
+// The C++ snippet of docs/architecture.md ("From C++"), built against an installed saga: the planner stack saga eval flies,
 // one depth frame, one plan.
 #include <iostream>
 
