@@ -2,7 +2,8 @@
 """Whether two saga eval runs flew the same flights: every record of A matches B's for the same
 planner, speed and episode in outcome, plans, simulated time, every metric but the measured
 latency and wall time, and every point of the 5 Hz path, to 10 significant digits (what records
-written before 2026-12-16 hold).
+written before 2026-12-16 hold). A journal (an interrupted run's episodes.partial.jsonl) reads as
+its flights.
 
 usage: scripts/compare_flights.py [--subset] A/episodes.jsonl B/episodes.jsonl
   --subset: A's flights are a part of B's (a few maps flown again against a full run); only
@@ -24,6 +25,8 @@ def load(path):
                 continue
             line = re.sub(r"(:\s*|\[\s*|,\s*)(-?)(inf|nan)\b", r"\1null", line)
             r = json.loads(line)
+            if "identity" in r and "planner" not in r:
+                continue  # a journal's header (an interrupted run's episodes.partial.jsonl)
             records[(r["planner"], r["speed"], r["episode"])] = r
     return records
 

@@ -5,7 +5,8 @@
 
 Each FOLDER holds the results.csv of `saga eval`; its rows are grouped by planner, then by LABEL
 in the order given, with a column per speed (success %, and the Min. Safety in m). A planner or
-speed a folder lacks is left out of that folder's row."""
+speed a folder lacks is left out of that folder's row. Folders given the same LABEL fill one row
+per planner (a run's speeds flown in two folders); one cell found in two of them is an error."""
 import csv
 import sys
 
@@ -29,29 +30,37 @@ def main(argv):
     if keep is not None:
         parts = [(label, {p: {s: r for s, r in v.items() if s in keep} for p, v in rows.items()}) for label, rows in parts]
     planners, speeds = [], set()
-    for _, rows in parts:
+    labels, merged = [], {}  # (planner, label) -> {speed: (row, folder)}
+    for (label, rows), arg in zip(parts, argv[1:]):
+        if label not in labels:
+            labels.append(label)
         for p, by_speed in rows.items():
             if p not in planners:
                 planners.append(p)
             speeds.update(by_speed)
+            cell = merged.setdefault((p, label), {})
+            for s, r in by_speed.items():
+                if s in cell:
+                    sys.exit(f"sensing_summary: {p} at {s:g} m/s under '{label}' is in both "
+                             f"{cell[s][1]} and {arg.split('=', 1)[1]}")
+                cell[s] = (r, arg.split("=", 1)[1])
     speeds = sorted(speeds)
     head = " | ".join(f"{s:g} m/s" for s in speeds)
     print(f"| planner | sensing | {head} |")
     print("|---|---|" + "---:|" * len(speeds))
     for p in planners:
-        for label, rows in parts:
-            if p not in rows:
+        for label in labels:
+            if (p, label) not in merged:
                 continue
             cells = []
             for s in speeds:
-                r = rows[p].get(s)
+                r = merged[(p, label)].get(s, (None, None))[0]
                 if r is None:
                     cells.append("")
                     continue
                 safety = f" ({float(r['min_safety_m']):.2f})" if r["min_safety_m"] not in ("", None) else ""
                 cells.append(f"{100 * float(r['success_rate']):.0f}%{safety}")
             print(f"| {p} | {label} | " + " | ".join(cells) + " |")
-
 
 if __name__ == "__main__":
     main(sys.argv)
