@@ -5,6 +5,8 @@
 # received, late (more than 1.5 periods after the one before) or missing against what
 # saga_sim_node published. Its own roscore on a free port of 127.0.0.1.
 #   ros/measure.sh [BUILD_DIR] [SECONDS]      (BUILD_DIR default build, SECONDS 60)
+# SIM_ARGS and NODE_ARGS add ROS parameters to saga_sim_node's and saga_node's command lines, e.g.
+#   SIM_ARGS='_set:=sensors.profile=real' NODE_ARGS="_planner:=saga-stereo+check _config:=$PWD/configs/stereo.yaml" ros/measure.sh build 75
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
@@ -21,9 +23,9 @@ roscore -p "$port" > "$work/roscore.log" 2>&1 & pids+=($!)
 for _ in $(seq 100); do rostopic list > /dev/null 2>&1 && break; sleep 0.1; done
 pin_sim=() pin_node=()
 if command -v taskset > /dev/null && [ "$(nproc)" -ge 2 ]; then pin_node=(taskset -c 0) pin_sim=(taskset -c 1); fi
-"${pin_sim[@]}" "$bin/saga_sim_node" __ns:=/m __name:=sim _seed:=7 _max_speed:=2 > "$work/sim.log" 2>&1 & sim=$!
+"${pin_sim[@]}" "$bin/saga_sim_node" __ns:=/m __name:=sim _seed:=7 _max_speed:=2 ${SIM_ARGS:-} > "$work/sim.log" 2>&1 & sim=$!
 pids+=($sim)
-"${pin_node[@]}" "$bin/saga_node" __ns:=/m __name:=saga _max_speed:=2 > "$work/node.log" 2>&1 & node=$!
+"${pin_node[@]}" "$bin/saga_node" __ns:=/m __name:=saga _max_speed:=2 ${NODE_ARGS:-} > "$work/node.log" 2>&1 & node=$!
 pids+=($node)
 sleep "$seconds"
 outcome=$(rostopic echo -n 1 /m/sim_status 2>/dev/null | head -1 | sed 's/data: //')
