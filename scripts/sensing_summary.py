@@ -26,12 +26,13 @@ def main(argv):
         argv = argv[:1] + argv[3:]
     if len(argv) < 2 or any("=" not in a for a in argv[1:]):
         sys.exit(__doc__)
-    parts = [(a.split("=", 1)[0], load(a.split("=", 1)[1])) for a in argv[1:]]
+    parts = [(label, folder, load(folder)) for label, folder in (a.split("=", 1) for a in argv[1:])]
     if keep is not None:
-        parts = [(label, {p: {s: r for s, r in v.items() if s in keep} for p, v in rows.items()}) for label, rows in parts]
+        parts = [(label, folder, {p: {s: r for s, r in v.items() if s in keep} for p, v in rows.items()})
+                 for label, folder, rows in parts]
     planners, speeds = [], set()
-    labels, merged = [], {}  # (planner, label) -> {speed: (row, folder)}
-    for (label, rows), arg in zip(parts, argv[1:]):
+    labels, merged, source = [], {}, {}  # (planner, label) -> {speed: row}; (planner, label, speed) -> folder
+    for label, folder, rows in parts:
         if label not in labels:
             labels.append(label)
         for p, by_speed in rows.items():
@@ -42,8 +43,9 @@ def main(argv):
             for s, r in by_speed.items():
                 if s in cell:
                     sys.exit(f"sensing_summary: {p} at {s:g} m/s under '{label}' is in both "
-                             f"{cell[s][1]} and {arg.split('=', 1)[1]}")
-                cell[s] = (r, arg.split("=", 1)[1])
+                             f"{source[(p, label, s)]} and {folder}")
+                cell[s] = r
+                source[(p, label, s)] = folder
     speeds = sorted(speeds)
     head = " | ".join(f"{s:g} m/s" for s in speeds)
     print(f"| planner | sensing | {head} |")
@@ -54,13 +56,14 @@ def main(argv):
                 continue
             cells = []
             for s in speeds:
-                r = merged[(p, label)].get(s, (None, None))[0]
+                r = merged[(p, label)].get(s)
                 if r is None:
                     cells.append("")
                     continue
                 safety = f" ({float(r['min_safety_m']):.2f})" if r["min_safety_m"] not in ("", None) else ""
                 cells.append(f"{100 * float(r['success_rate']):.0f}%{safety}")
             print(f"| {p} | {label} | " + " | ".join(cells) + " |")
+
 
 if __name__ == "__main__":
     main(sys.argv)
