@@ -92,7 +92,8 @@ add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_de
   plan/test_depth_check.cpp plan/test_flight_stack.cpp plan/test_yaw_policy.cpp plan/test_pilot.cpp
   plan/test_ego_planner.cpp plan/test_fast_planner.cpp plan/test_replan_fsm.cpp plan/test_onnx_file.cpp)
 target_link_libraries(test_plan PRIVATE saga::plan_stack saga::plan_flight GTest::gtest GTest::gtest_main)
-target_compile_definitions(test_plan PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+target_compile_definitions(test_plan PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+  SAGA_TEST_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/fuzz/corpus")
 gtest_discover_tests(test_plan DISCOVERY_TIMEOUT 60)
 
 add_executable(test_sim sim/test_quadrotor.cpp sim/test_vehicle.cpp sim/test_episode.cpp sim/test_classical_flight.cpp sim/test_recorder.cpp sim/test_sensors.cpp)

@@ -40,6 +40,7 @@ std::unique_ptr<OnnxPlanner> OnnxPlanner::from_file(const std::string& path, con
     throw error("ONNX model '", path, "' has no saga metadata (saga_format = saga-onnx and the model's "
                 "configuration): export it with saga export, which records how to read its inputs and outputs");
   model::ModelConfig mc = model::ModelConfig::from_yaml(config->second, path + " (saga_config metadata)");
+  onnx_check_tensors(bytes, path);
   auto graph = std::make_unique<Graph>();
   graph->path = path;
   try {

@@ -13,4 +13,12 @@ namespace saga::plan {
 // the end, a field of an impossible wire type) or hold a key twice.
 std::map<std::string, std::string> onnx_metadata(const std::string& bytes, const std::string& source);
 
+// Checks every tensor of the model's graph (initializers, tensors in node attributes, and those of
+// graphs nested in attributes) before OpenCV reads it: a known element type, data in the file (no
+// external data), non-negative dims, and exactly the elements its dims call for in raw_data or in
+// the one typed field of its type. OpenCV's ONNX importer trusts the dims and copies that many
+// elements, reading past the end of a shorter field. Throws saga::Error naming `source`, the
+// tensor and what it holds against what its dims call for.
+void onnx_check_tensors(const std::string& bytes, const std::string& source);
+
 }  // namespace saga::plan
