@@ -2,7 +2,8 @@
 // What saga export writes into an ONNX file beside the graph (docs/deployment.md): the model's
 // architecture as the YAML every saga model file carries, read here without a protobuf library
 // (ModelProto's metadata_props, field 14, are read from the wire format; everything else is
-// skipped). OpenCV's DNN module, which runs the graph, has no access to them.
+// skipped). OpenCV's DNN module, which runs the graph, has no access to them. And, read the same
+// way, the check of the graph's tensors that OpenCV's importer does not make.
 #include <map>
 #include <string>
 
