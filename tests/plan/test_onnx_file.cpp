@@ -139,6 +139,9 @@ TEST(OnnxTensors, TensorsThatDoNotHoldTheirDimsAreRefusedByName) {
   has(refused(bytes_field(5, tensor("w", 1, {1}, packed_varints(7, {1})))), "a field for another element type");
   has(refused(bytes_field(5, tensor("w", 1, {1}, bytes_field(4, std::string(6, '\0'))))), "not a multiple of 4");
   has(refused(bytes_field(5, tensor("w", 7, {1}, bytes_field(7, "\x80")))), "ends inside a varint");
+  // Damage inside a nested message names the message its byte counts from.
+  has(refused(bytes_field(5, key(2, 0))), "a varint runs past the end at byte 1 of a tensor");
+  has(refused(bytes_field(1, key(4, 2) + varint(9))), "runs past the end at byte 2 of a node");
   // In a Constant node's attribute: a singular message field written twice is merged by protobuf
   // (dims 2 and 3 become 2x3 over 2 + 3 values), as OpenCV's parser sees it.
   const std::string twice = bytes_field(5, tensor("k", 1, {2}, bytes_field(4, floats(2)))) +

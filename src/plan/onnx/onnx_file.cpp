@@ -15,8 +15,10 @@ namespace {
 // wire type, then a varint, a fixed 64 or 32 bits, or a varint length and that many bytes).
 class Wire {
  public:
-  Wire(const std::string& bytes, std::size_t begin, std::size_t end, const std::string& source)
-      : b_(bytes), at_(begin), end_(end), source_(source) {}
+  // `within` names the message `bytes` is, where it is not the whole file ("" for the file).
+  Wire(const std::string& bytes, std::size_t begin, std::size_t end, const std::string& source,
+       const char* within = "")
+      : b_(bytes), at_(begin), end_(end), source_(source), within_(within) {}
   bool done() const { return at_ >= end_; }
 
   std::uint64_t varint() {
@@ -56,7 +58,8 @@ class Wire {
   std::uint64_t value() const { return value_; }
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw error("'", source_, "' is not an ONNX model (", what, " at byte ", at_, ")");
+    throw error("'", source_, "' is not an ONNX model (", what, " at byte ", at_, *within_ ? " of " : "", within_,
+                ")");
   }
 
  private:
@@ -67,6 +70,7 @@ class Wire {
   const std::string& b_;
   std::size_t at_, end_;
   const std::string& source_;
+  const char* within_;
   std::uint64_t value_ = 0;
 };
 
@@ -78,9 +82,9 @@ struct Field {
   std::uint64_t value;     // the value of a varint field
 };
 
-std::vector<Field> fields_of(const std::string& bytes, const std::string& source) {
+std::vector<Field> fields_of(const std::string& bytes, const std::string& source, const char* within) {
   std::vector<Field> out;
-  Wire wire(bytes, 0, bytes.size(), source);
+  Wire wire(bytes, 0, bytes.size(), source, within);
   while (!wire.done()) {
     Field f{0, 0, 0, 0, 0};
     wire.field(f.number, f.type, f.begin, f.end);
@@ -153,7 +157,7 @@ std::size_t repeated_count(const std::string& bytes, const std::vector<Field>& f
 // the end of a short one.
 void check_tensor(const std::string& t, const std::string& where, const std::string& source) {
   constexpr std::uint64_t kDims = 1, kDataType = 2, kName = 8, kRawData = 9, kDataLocation = 14;
-  const auto fields = fields_of(t, source);
+  const auto fields = fields_of(t, source, "a tensor");
   std::string name = "(unnamed)";
   std::uint64_t type_code = 0, location = 0;
   bool has_raw = false;
@@ -166,7 +170,7 @@ void check_tensor(const std::string& t, const std::string& where, const std::str
     if (f.number == kRawData && f.type == 2) has_raw = true, raw_bytes = f.end - f.begin;
     if (f.number == kDims && f.type == 0) dims.push_back(f.value);
     if (f.number == kDims && f.type == 2) {
-      Wire packed(t, f.begin, f.end, source);
+      Wire packed(t, f.begin, f.end, source, "a tensor");
       while (!packed.done()) dims.push_back(packed.varint());
     }
   }
@@ -224,7 +228,7 @@ void check_graph(const std::string& g, const std::string& where, const std::stri
 
 // SparseTensorProto: values (1) and indices (2), each a tensor of its own.
 void check_sparse(const std::string& s, const std::string& where, const std::string& source) {
-  const auto fields = fields_of(s, source);
+  const auto fields = fields_of(s, source, "a sparse tensor");
   for (const std::uint64_t number : {1, 2})
     if (std::any_of(fields.begin(), fields.end(), [&](const Field& f) { return f.number == number && f.type == 2; }))
       check_tensor(merged(s, fields, number), where + (number == 1 ? " (values)" : " (indices)"), source);
@@ -232,7 +236,7 @@ void check_sparse(const std::string& s, const std::string& where, const std::str
 
 // AttributeProto: t (5), g (6), tensors (10), graphs (11), sparse_tensor (22), sparse_tensors (23).
 void check_attribute(const std::string& a, const std::string& where, const std::string& source, int depth) {
-  const auto fields = fields_of(a, source);
+  const auto fields = fields_of(a, source, "a node attribute");
   std::string name;
   for (const auto& f : fields)
     if (f.number == 1 && f.type == 2) name = a.substr(f.begin, f.end - f.begin);
@@ -257,14 +261,14 @@ void check_graph(const std::string& g, const std::string& where, const std::stri
   constexpr int kMaxDepth = 16;
   if (depth > kMaxDepth)
     throw error("'", source, "': graphs nested more than ", kMaxDepth, " deep in node attributes");
-  const auto fields = fields_of(g, source);
+  const auto fields = fields_of(g, source, "a graph");
   for (const auto& f : fields) {
     if (f.type != 2) continue;
     const std::string payload = g.substr(f.begin, f.end - f.begin);
     if (f.number == 5) check_tensor(payload, where + ", initializer", source);
     if (f.number == 15) check_sparse(payload, where + ", sparse initializer", source);
     if (f.number == 1) {
-      const auto node = fields_of(payload, source);
+      const auto node = fields_of(payload, source, "a node");
       std::string name;
       for (const auto& n : node)
         if (n.number == 3 && n.type == 2) name = payload.substr(n.begin, n.end - n.begin);
@@ -307,7 +311,7 @@ std::map<std::string, std::string> onnx_metadata(const std::string& bytes, const
 }
 
 void onnx_check_tensors(const std::string& bytes, const std::string& source) {
-  const auto fields = fields_of(bytes, source);
+  const auto fields = fields_of(bytes, source, "");
   check_graph(merged(bytes, fields, 7), "the graph", source, 0);
 }
 
