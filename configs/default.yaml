@@ -313,6 +313,31 @@ check:                   # not the paper's: choose the best-scored candidate the
   keep_turning: true     # braking again and again: keep turning the first brake's way (false: each frame's open side)
   keep_previous: false   # true: no candidate clear, fly on along the last path chosen while it is clear (measured: no better)
 
+guide:                   # not the paper's: NAME+guide steers the planner along a route over the map it fuses
+                         # (saga/plan/guide/guided_planner.hpp, docs/guidance.md); the map is section map's
+  resolution_m: 0.2      # the route's 2D grid, projected from the map over the flight height's band
+  band_below_m: 0.6      # the band: this far below the flight height...
+  band_above_m: 0.6      # ...to this far above
+  unknown_cost: 0.5      # extra cost per metre through space the camera has not seen (0 = free)
+  hard_clearance_m: 0.5  # nearer than this to an obstacle: the full clearance cost
+  soft_clearance_m: 1.0  # from here out none
+  clearance_cost: 4.0    # the full clearance cost per metre
+  blocked_cost: 20.0     # nearer than the vehicle's radius (map.inflation_m): this much more per metre
+  avoid_radius_m: 1.5    # a stall's place is avoided this far around it
+  avoid_cost: 10.0       # at this cost per metre
+  max_expansions: 200000 # search cells expanded before giving up (then the planner gets the goal itself)
+  lookahead_m: 4.0       # the carrot the planner steers to: this far along the route
+  search_interval_s: 0.2 # a new route this often (5 Hz)
+  search_every_frames: 6 # frames without a clock: a new route every this many
+  steer_yaw: true        # the heading faces the carrot (false: the goal)
+  escape: true           # detect stalls and escape them (brake, turn towards the carrot, avoid the place)
+  stall_s: 5.0           # no progress for this long is a stall
+  stall_progress_m: 1.0  # progress: the route this much shorter, or the vehicle this far moved
+  reroute_m: 2.0         # a route this much longer than the best so far restarts the clock
+  escape_speed_mps: 0.3  # the escape ends once slower than this...
+  escape_heading_deg: 25 # ...and facing the carrot within this
+  escape_max_s: 3.0      # or after this long
+
 quadrotor:               # the so3 quadrotor simulator of Fast-planner's and Ego-planner's repositories
   mass_kg: 0.98
   inertia: [0.00264, 0.00264, 0.00496]

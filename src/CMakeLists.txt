@@ -132,6 +132,7 @@ target_link_libraries(saga_plan PUBLIC saga_world)
 
 saga_module(plan_search
   plan/search/grid_astar.cpp
+  plan/search/guide_search.cpp
   plan/search/kino_astar.cpp
 )
 target_link_libraries(saga_plan_search PUBLIC saga_mapping)
@@ -186,11 +187,18 @@ saga_module(plan_onnx
 target_link_libraries(saga_plan_onnx PUBLIC saga_plan saga_model_config PRIVATE opencv_core opencv_dnn)
 target_include_directories(saga_plan_onnx SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+# Guidance from memory (NAME+guide): the local map, a route over it, the carrot, the escape.
+saga_module(plan_guide
+  plan/guide/guided_planner.cpp
+)
+target_link_libraries(saga_plan_guide PUBLIC saga_plan saga_plan_search saga_mapping)
+
 saga_module(plan_stack
   plan/stack/flight_planner.cpp
   plan/stack/flight_stack.cpp
 )
-target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_plan_safety saga_plan_privileged saga_plan_onnx)
+target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_plan_safety saga_plan_privileged saga_plan_onnx
+  saga_plan_guide)
 if(SAGA_WITH_TORCH)
   target_link_libraries(saga_plan_stack PUBLIC saga_learned)
   target_compile_definitions(saga_plan_stack PRIVATE SAGA_STACK_WITH_LEARNED)

@@ -90,7 +90,8 @@ endif()
 
 add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_depth_frame.cpp plan/test_manoeuvres.cpp
   plan/test_depth_check.cpp plan/test_flight_stack.cpp plan/test_yaw_policy.cpp plan/test_pilot.cpp
-  plan/test_ego_planner.cpp plan/test_fast_planner.cpp plan/test_replan_fsm.cpp plan/test_onnx_file.cpp)
+  plan/test_ego_planner.cpp plan/test_fast_planner.cpp plan/test_replan_fsm.cpp plan/test_onnx_file.cpp
+  plan/test_guide.cpp)
 target_link_libraries(test_plan PRIVATE saga::plan_stack saga::plan_flight GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_plan PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
   SAGA_TEST_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/fuzz/corpus")

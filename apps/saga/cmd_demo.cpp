@@ -100,7 +100,7 @@ void run_fly(const FlyArgs& a) {
     name = plan::PlannerSpec::parse(a.planner);
   }
   name.check = name.check || a.check;
-  auto planner = plan::wrap_flight_stack(plan::make_base_planner(name, stack, a.speed), name.check, stack, a.speed);
+  auto planner = plan::wrap_flight_stack(plan::make_base_planner(name, stack, a.speed), name.check, stack, a.speed, name.guide);
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
   sim::EpisodeConfig ec = sim::read_episode_config(config);

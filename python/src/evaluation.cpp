@@ -18,6 +18,7 @@ void bind_evaluation(py::module_& m) {
       .def_readonly("plans", &bench::EpisodeRecord::plans)
       .def_readonly("measured_starts", &bench::EpisodeRecord::measured_starts)
       .def_readonly("dropped_frames", &bench::EpisodeRecord::dropped_frames)
+      .def_readonly("stalls", &bench::EpisodeRecord::stalls)
       .def_property_readonly("time_s", [](const bench::EpisodeRecord& r) { return r.metrics.time_s; })
       .def_property_readonly("length_m", [](const bench::EpisodeRecord& r) { return r.metrics.length_m; })
       .def_property_readonly("avg_safety_m", [](const bench::EpisodeRecord& r) { return r.metrics.avg_clearance_m; })

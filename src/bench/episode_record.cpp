@@ -54,6 +54,7 @@ std::string to_json_line(const EpisodeRecord& r) {
   j["plans"] = r.plans;
   j["measured_starts"] = r.measured_starts;
   j["dropped_frames"] = r.dropped_frames;
+  j["stalls"] = r.stalls;
   j["sim_time_s"] = number(r.sim_time_s);
   j["wall_s"] = number(r.wall_s);
   nlohmann::ordered_json path = nlohmann::ordered_json::array();
@@ -93,6 +94,8 @@ EpisodeRecord from_json_line(const std::string& line) {
     r.measured_starts = j.contains("measured_starts") ? static_cast<int>(count_at(j, "measured_starts", r.plans)) : 0;
     // Added later still: records written before it dropped no frame.
     r.dropped_frames = j.contains("dropped_frames") ? static_cast<int>(count_at(j, "dropped_frames", INT32_MAX)) : 0;
+    // Added with the guide: records written before it had none.
+    r.stalls = j.contains("stalls") ? static_cast<int>(count_at(j, "stalls", r.plans)) : 0;
     r.sim_time_s = number_at(j, "sim_time_s");
     r.wall_s = number_at(j, "wall_s");
     for (const auto& p : j.at("path")) {

@@ -23,6 +23,7 @@ void record_flight(const sim::EpisodeResult& res, const sim::EpisodeConfig& ec, 
   r.plans = res.plans;
   r.measured_starts = res.measured_starts;
   r.dropped_frames = res.dropped_frames;
+  r.stalls = res.stalls;
   const int stride = std::max(1, static_cast<int>(std::lround(ec.control_rate_hz / 5.0)));
   r.path.clear();
   for (size_t i = 0; i < res.trace.size(); i += static_cast<size_t>(stride)) r.path.push_back(res.trace[i].position);

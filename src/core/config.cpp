@@ -29,7 +29,7 @@ void merge_into(YAML::Node target, const YAML::Node& source) {
 const std::vector<std::string>& known_sections() {
   static const std::vector<std::string> names = {
       "lattice", "limits", "camera", "pillars", "forest", "rings", "walls",     "esdf",
-      "model",   "cost",   "augment", "dataset", "bank", "train", "closed_loop", "episode", "arrival", "check",
+      "model",   "cost",   "augment", "dataset", "bank", "train", "closed_loop", "episode", "arrival", "check", "guide",
       "quadrotor", "controller", "map", "ego", "fast", "sensors", "depth_filter"};
   return names;
 }

@@ -163,6 +163,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
               pilot.replan(ready_s, depth, from, R_true, map.goal, &world, command_delay)) {
         ++result.plans;
         result.measured_starts += start.measured;
+        result.stalls += r->stall ? 1 : 0;
         if (r->status == plan::PlanStatus::kOk) {
           tp.planned = true;
           tp.source = r->best().source;

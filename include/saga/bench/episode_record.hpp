@@ -20,6 +20,7 @@ struct EpisodeRecord {
   int plans = 0;
   int measured_starts = 0;  // plans started from the odometry (episode.plan_from)
   int dropped_frames = 0;   // frames that never reached the planner (sensors' latency part)
+  int stalls = 0;           // escapes from a stall the guide began (+guide)
   std::vector<Vec3> path;  // sampled at 5 Hz, for the figures
 };
 

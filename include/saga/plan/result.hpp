@@ -51,6 +51,12 @@ struct PlanResult {
   // forward camera sees nothing beside the vehicle, so a planner with no way ahead can ask to
   // look elsewhere (the depth check does when it brakes). The vehicle's yaw owner decides.
   double look_yaw_rad = std::numeric_limits<double>::quiet_NaN();
+  // The goal the plan steered towards when a wrapper replaced the request's (the guide's point
+  // ahead on its route, saga/plan/guide/guided_planner.hpp), body frame of the request; NaN when
+  // it steered towards the request's own goal. The heading faces it (saga/plan/flight/pilot.hpp).
+  Vec3 steer_goal_body = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  // This plan began an escape from a stall (the guide found no progress along its route).
+  bool stall = false;
   const Candidate& best() const { return candidates.at(static_cast<size_t>(chosen)); }
 };
 

@@ -74,6 +74,7 @@ struct EpisodeResult {
   int failed_plans = 0;
   int measured_starts = 0;        // plans started from the odometry (plan_from odometry or reanchor)
   int dropped_frames = 0;         // frames that never reached the planner (the latency part)
+  int stalls = 0;                 // plans that began an escape from a stall (PlanResult::stall)
   std::string error;              // the planner's message, for kPlannerError
   std::vector<TracePoint> trace;  // at the control rate
   FlightMetrics metrics;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "saga/core/error.hpp"
 
@@ -123,12 +124,15 @@ std::optional<PlanResult> Pilot::replan(double t, const world::DepthImage& depth
   }
   if (r.status == PlanStatus::kOk) {
     const FlownTrajectory flown{r.best().trajectory, R_wb, from.position, t};
+    const Vec3 steer = r.steer_goal_body.allFinite() ? Vec3(from.position + R_wb * r.steer_goal_body)
+                                                     : Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
     if (command_delay_s > 0.0) {
-      pending_.push_back({t + command_delay_s, flown, r.look_yaw_rad});
+      pending_.push_back({t + command_delay_s, flown, r.look_yaw_rad, steer});
     } else {
       pending_.clear();  // arrives now, after every plan still on its way
       trajectory_ = flown;
       yaw_.on_plan(r.look_yaw_rad);
+      steer_goal_world_ = steer;
     }
   }
   return r;
@@ -138,10 +142,13 @@ TrackingCommand Pilot::command(double t, const Vec3& position, const Vec3& goal,
   while (!pending_.empty() && pending_.front().arrives_s <= t + 1e-9) {
     trajectory_ = pending_.front().trajectory;
     yaw_.on_plan(pending_.front().look_yaw_rad);
+    steer_goal_world_ = pending_.front().steer_goal_world;
     pending_.pop_front();
   }
   TrackingCommand cmd = reference(t);
-  cmd.yaw_rad = yaw_.step(cmd.velocity, goal - position, dt);
+  // The heading faces the goal the flown plan steered towards (the guide's), else the goal.
+  const Vec3 to_goal = steer_goal_world_.allFinite() ? Vec3(steer_goal_world_ - position) : Vec3(goal - position);
+  cmd.yaw_rad = yaw_.step(cmd.velocity, to_goal, dt);
   return cmd;
 }
 

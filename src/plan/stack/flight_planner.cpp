@@ -67,7 +67,7 @@ std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const Flight
 
 std::unique_ptr<Planner> make_flight_planner(const std::string& name, const FlightStackConfig& c, double speed_mps) {
   const PlannerSpec spec = PlannerSpec::parse(name);
-  return wrap_flight_stack(make_base_planner(spec, c, speed_mps), spec.check, c, speed_mps);
+  return wrap_flight_stack(make_base_planner(spec, c, speed_mps), spec.check, c, speed_mps, spec.guide);
 }
 
 }  // namespace saga::plan

@@ -13,6 +13,7 @@ void FlightStackConfig::validate() const {
   ego.validate();
   fast.validate();
   map.validate();
+  guide.validate();
   if (threads < 1 || threads > 1024) throw error("planner threads must be in [1, 1024], got ", threads);
 }
 
@@ -25,6 +26,7 @@ FlightStackConfig read_flight_stack_config(const Config& config, const std::stri
   c.check = read_check_options(config);
   c.arrival = read_arrival_options(config);
   c.depth_filter = read_depth_filter_options(config);
+  c.guide = read_guide_options(config);
   c.ego = read_ego_options(config);
   c.fast = read_fast_options(config);
   c.map = mapping::read_occupancy_config(config);
@@ -51,9 +53,10 @@ PlannerSpec PlannerSpec::parse(const std::string& name) {
     found = false;
     if (!s.check && strip_suffix(s.base, "+check")) s.check = found = true;
     if (!s.oracle && strip_suffix(s.base, "+oracle")) s.oracle = found = true;
+    if (!s.guide && strip_suffix(s.base, "+guide")) s.guide = found = true;
   }
   if (s.base.empty() || s.base.find('+') != std::string::npos)
-    throw error("planner name '", name, "' is not BASE[+oracle][+check] (BASE: expert, ego-planner, fast-planner, a model name, a .pt file or onnx:FILE)");
+    throw error("planner name '", name, "' is not BASE[+oracle][+guide][+check] (BASE: expert, ego-planner, fast-planner, a model name, a .pt file or onnx:FILE)");
   if (s.is_onnx() && s.onnx_path().empty())
     throw error("planner name '", name, "': onnx:FILE needs the file (e.g. onnx:out/saga.onnx)");
   if (s.oracle && s.is_expert()) throw error("planner name '", name, "': the expert ranks on the true map already");
@@ -70,9 +73,10 @@ std::string PlannerSpec::model_path(const std::string& models_dir) const {
 }
 
 std::unique_ptr<Planner> wrap_flight_stack(std::unique_ptr<Planner> base, bool check, const FlightStackConfig& c,
-                                           double speed_mps) {
+                                           double speed_mps, bool guide) {
   const MotionLimits limits = SpeedScale::of(c.limits, speed_mps).limits;
   if (check || c.check.enabled) base = std::make_unique<CheckedPlanner>(std::move(base), c.check, c.camera, limits);
+  if (guide) base = std::make_unique<GuidedPlanner>(std::move(base), c.guide, c.map, c.camera, limits);
   if (c.arrival.enabled) base = std::make_unique<ArrivalPlanner>(std::move(base), c.arrival, limits, c.camera);
   if (c.depth_filter.enabled) base = std::make_unique<DepthFilterPlanner>(std::move(base), c.depth_filter);
   return base;

@@ -9,6 +9,7 @@
 // command(t, ...). When a plan fails the
 // vehicle keeps the current trajectory, and holds its end point at rest once that runs out.
 #include <deque>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -119,7 +120,9 @@ class Pilot {
     double arrives_s;            // its commands reach the vehicle
     FlownTrajectory trajectory;
     double look_yaw_rad;
+    Vec3 steer_goal_world;  // the plan's steer goal (world), NaN when none
   };
+  Vec3 steer_goal_world_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());  // of the plan flown
   std::deque<Pending> pending_;  // plans made but not yet arrived, oldest first
 };
 

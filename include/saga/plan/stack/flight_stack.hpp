@@ -12,6 +12,7 @@
 #include "saga/core/trajectory_cost.hpp"
 #include "saga/mapping/occupancy_map.hpp"
 #include "saga/plan/classical/options.hpp"
+#include "saga/plan/guide/guided_planner.hpp"
 #include "saga/plan/planner.hpp"
 #include "saga/plan/safety/arrival_planner.hpp"
 #include "saga/plan/safety/depth_check.hpp"
@@ -29,6 +30,7 @@ struct FlightStackConfig {
   CheckOptions check;                 // section check (check.enabled: a plain name flies it too)
   ArrivalOptions arrival;             // section arrival
   DepthFilterOptions depth_filter;    // section depth_filter (every planner plans on the filtered frame)
+  GuideOptions guide;                 // section guide (NAME+guide)
   EgoOptions ego;                     // section ego (max_vel_mps: the flight's speed replaces it)
   FastOptions fast;                   // section fast (the same)
   mapping::OccupancyConfig map;       // section map: the classical planners' local map
@@ -41,13 +43,14 @@ struct FlightStackConfig {
 // Sections limits, lattice, cost, camera, check and arrival of `config`, validated.
 FlightStackConfig read_flight_stack_config(const Config& config, const std::string& models_dir = "models");
 
-// A planner's name: BASE[+oracle][+check], the suffixes in either order. BASE is "expert",
+// A planner's name: BASE[+oracle][+guide][+check], the suffixes in any order. BASE is "expert",
 // "ego-planner", "fast-planner", a model name (models_dir/BASE.pt) or a model file (a path: ending in .pt or
 // with a folder).
 struct PlannerSpec {
   std::string base;
   bool oracle = false;  // the base's candidates ranked by the training cost on the true map
   bool check = false;   // through the depth check, whatever check.enabled says
+  bool guide = false;   // steered along a route over the map it fuses (saga/plan/guide/guided_planner.hpp)
 
   static PlannerSpec parse(const std::string& name);  // throws saga::Error for an empty or malformed name
   bool is_expert() const { return base == "expert"; }
@@ -60,10 +63,12 @@ struct PlannerSpec {
 };
 
 // `base` with the wrappers of a flight at `speed_mps` (0 = the training speed of config.limits):
-// the depth check when `check` or config.check.enabled, then the arrival stop unless
+// the depth check when `check` or config.check.enabled, then the guide when `guide` (so that the
+// check chooses among candidates for the carrot, and the arrival stop sees the true goal), then
+// the arrival stop unless
 // config.arrival is disabled (both keep to config.limits scaled to the speed), and outermost the
 // speckle filter when config.depth_filter is enabled.
 std::unique_ptr<Planner> wrap_flight_stack(std::unique_ptr<Planner> base, bool check, const FlightStackConfig& config,
-                                           double speed_mps);
+                                           double speed_mps, bool guide = false);
 
 }  // namespace saga::plan

@@ -1,0 +1,102 @@
+#pragma once
+// Guidance from memory (`NAME+guide`): a wrapper that lets a one-horizon local planner find its
+// way through clutter where the straight line to the goal runs into a dead end. Not part of the
+// paper's method (SAGA steers towards the goal it is given); docs/guidance.md gives the design
+// and what was measured.
+//
+// On every frame the depth image is fused into a local occupancy map (saga/mapping/
+// occupancy_map.hpp, the classical planners' map, placed by the request's position_world and
+// R_wb: odometry on a vehicle). At search_interval_s (on the request clock; every
+// search_every_frames frames when the frames carry none) the map is projected over the flight
+// height's band and searched for a route to the goal (saga/plan/search/guide_search.hpp): what
+// the camera saw stays in the map while it is within the box, so a pocket once seen closed is
+// routed around and not entered again. The base planner is then asked for the point `lookahead_m`
+// ahead along the route (the carrot) in place of the goal; its answer comes back with the carrot
+// as PlanResult::steer_goal_body, so that the heading faces it (steer_yaw).
+//
+// Escape: every search notes the route's length to the goal. When it has not fallen by
+// stall_progress_m within stall_s (a longer route found since restarts the clock), or the vehicle
+// moved less than stall_progress_m in stall_s, the flight is stalled: the place joins the places
+// the search avoids, the route is searched again at once, and the escape begins (PlanResult::stall
+// on that plan, counted in the episode record): the brake from the vehicle's state, asking to
+// turn towards the carrot, until the vehicle is slower than escape_speed_mps and faces the carrot
+// within escape_heading_deg (or escape_max_s has passed); then the base flies on.
+//
+// Without a route (the start walled in on the map, or the search's limit) the base gets the
+// request's own goal. Planner::reset forgets the map, the route and the avoided places.
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "saga/core/config.hpp"
+#include "saga/core/decode.hpp"
+#include "saga/mapping/occupancy_map.hpp"
+#include "saga/plan/planner.hpp"
+#include "saga/plan/search/guide_search.hpp"
+#include "saga/world/camera.hpp"
+
+namespace saga::plan {
+
+struct GuideOptions {
+  GuideSearchOptions search;       // the route's grid and costs (guide.resolution_m ... max_expansions)
+  double lookahead_m = 4.0;        // the carrot: this far along the route from the vehicle
+  double search_interval_s = 0.2;  // a new route this often (request clock)
+  int search_every_frames = 6;     // frames without a clock: a new route every this many
+  bool steer_yaw = true;           // the heading faces the carrot (false: the goal, as without the guide)
+  bool escape = true;              // detect stalls and escape them
+  double stall_s = 5.0;            // no progress for this long: a stall
+  double stall_progress_m = 1.0;   // progress: the route this much shorter, or the vehicle this far moved
+  double reroute_m = 2.0;          // a route this much longer than the best so far: the clock restarts
+  double escape_speed_mps = 0.3;   // the escape ends once slower than this...
+  double escape_heading_deg = 25;  // ...and facing the carrot within this
+  double escape_max_s = 3.0;       // or after this long
+
+  void validate() const;  // throws saga::Error naming the bad field (as guide.KEY)
+};
+
+GuideOptions read_guide_options(const Config& config);  // section `guide`, validated
+
+class GuidedPlanner : public Planner {
+ public:
+  // `map`: the local map's configuration (section map); `camera`: that of the depth frames;
+  // `flight_limits`: the flight's, for the escape's brake.
+  GuidedPlanner(std::unique_ptr<Planner> base, const GuideOptions& options, const mapping::OccupancyConfig& map,
+                const world::CameraConfig& camera, const MotionLimits& flight_limits);
+  PlanResult plan(const PlanRequest& request) override;
+  // BASE[+oracle]+guide[+check]: the grammar's order, whichever way the wrappers nest.
+  std::string name() const override;
+  void reset() override;
+
+  const mapping::OccupancyMap& map() const { return map_; }
+  // The current route (world x, y, the goal last); empty before the first search or without one.
+  const std::vector<Vec2>& route() const { return route_; }
+  const std::vector<Vec2>& avoided() const { return avoid_; }
+  bool escaping() const { return escape_since_.has_value(); }
+
+ private:
+  void search(const Vec3& position, const Vec3& goal);  // a new route_ (empty when none)
+  // The carrot from `position` (world) along route_, its height between the vehicle's and the
+  // goal's; nullopt without a route.
+  std::optional<Vec3> carrot(const Vec3& position, const Vec3& goal) const;
+  bool stalled(double t, const Vec3& position);  // the progress rules, on a search's frame
+
+  std::unique_ptr<Planner> base_;
+  GuideOptions options_;
+  mapping::OccupancyConfig map_config_;
+  world::CameraConfig camera_;
+  MotionLimits limits_;
+  mapping::OccupancyMap map_;
+  std::vector<Vec2> route_;   // world x, y
+  double route_length_m_ = 0.0;
+  std::vector<Vec2> avoid_;   // where stalls were
+  int frames_since_search_ = 0;
+  double last_search_s_ = -1e300;
+  // Progress: the best route length and when it was reached; where the vehicle was when.
+  double best_length_m_ = 0.0;
+  double best_since_s_ = 0.0;
+  bool tracking_ = false;
+  std::vector<std::pair<double, Vec3>> positions_;  // (time, position) at searches, the last stall_s
+  std::optional<double> escape_since_;
+};
+
+}  // namespace saga::plan

@@ -1,0 +1,214 @@
+#include "saga/plan/search/guide_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "saga/core/error.hpp"
+
+namespace saga::plan {
+
+void GuideSearchOptions::validate() const {
+  const auto positive = [](double v, const char* key, double hi) {
+    if (!(v > 0 && v <= hi)) throw error("guide.", key, " must be in (0, ", hi, "] m, got ", v);
+  };
+  const auto cost = [](double v, const char* key) {
+    if (!(v >= 0 && v <= 1e4)) throw error("guide.", key, " must be in [0, 10000], got ", v);
+  };
+  positive(resolution_m, "resolution_m", 2.0);
+  if (!(band_below_m >= 0 && band_below_m <= 10)) throw error("guide.band_below_m must be in [0, 10] m, got ", band_below_m);
+  if (!(band_above_m >= 0 && band_above_m <= 10)) throw error("guide.band_above_m must be in [0, 10] m, got ", band_above_m);
+  cost(unknown_cost, "unknown_cost");
+  cost(clearance_cost, "clearance_cost");
+  cost(blocked_cost, "blocked_cost");
+  cost(avoid_cost, "avoid_cost");
+  if (!(hard_clearance_m >= 0 && hard_clearance_m <= 10))
+    throw error("guide.hard_clearance_m must be in [0, 10] m, got ", hard_clearance_m);
+  if (!(soft_clearance_m > hard_clearance_m && soft_clearance_m <= 10))
+    throw error("guide.soft_clearance_m must be in (hard_clearance_m = ", hard_clearance_m, ", 10] m, got ",
+                soft_clearance_m);
+  if (!(avoid_radius_m >= 0 && avoid_radius_m <= 20)) throw error("guide.avoid_radius_m must be in [0, 20] m, got ", avoid_radius_m);
+  if (max_expansions < 1 || max_expansions > 100000000)
+    throw error("guide.max_expansions must be in [1, 1e8], got ", max_expansions);
+}
+
+Eigen::Vector2i GuideGrid::cell_of(const Vec2& p) const {
+  const Vec2 q = (p - origin) / resolution_m;
+  return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y()))};
+}
+
+GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const GuideSearchOptions& o) {
+  if (!std::isfinite(height_m)) throw error("guide: the flight height must be finite, got ", height_m);
+  const double r = map.config().resolution_m;
+  const mapping::Cell lo = map.box_min();
+  const Eigen::Vector3i n = map.dims();
+  GuideGrid g;
+  g.resolution_m = o.resolution_m;
+  g.vehicle_radius_m = map.config().inflation_m;
+  g.origin = Vec2(lo.x() * r, lo.y() * r);
+  g.nx = std::max(1, static_cast<int>(std::ceil(n.x() * r / o.resolution_m - 1e-9)));
+  g.ny = std::max(1, static_cast<int>(std::ceil(n.y() * r / o.resolution_m - 1e-9)));
+  const size_t cells = static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny);
+  // Per 2D cell: any occupied column, any known column.
+  std::vector<unsigned char> occupied(cells, 0), known(cells, 0);
+  const int z0 = std::max(lo.z(), static_cast<int>(std::floor((height_m - o.band_below_m) / r)));
+  const int z1 = std::min(lo.z() + n.z() - 1, static_cast<int>(std::floor((height_m + o.band_above_m) / r)));
+  for (int x = lo.x(); x < lo.x() + n.x(); ++x) {
+    const int ix = std::min(g.nx - 1, static_cast<int>(((x - lo.x()) + 0.5) * r / o.resolution_m));
+    for (int y = lo.y(); y < lo.y() + n.y(); ++y) {
+      const int iy = std::min(g.ny - 1, static_cast<int>(((y - lo.y()) + 0.5) * r / o.resolution_m));
+      const size_t k = g.at(ix, iy);
+      if (occupied[k]) continue;
+      for (int z = z0; z <= z1; ++z) {
+        const mapping::Cell c(x, y, z);
+        const float l = map.log_odds(c);
+        if (l == mapping::OccupancyMap::kUnknownLogOdds) continue;
+        known[k] = 1;
+        if (map.occupied(c)) {
+          occupied[k] = 1;
+          break;
+        }
+      }
+    }
+  }
+  g.kind.assign(cells, GuideGrid::Kind::kFree);
+  g.clearance_m.assign(cells, static_cast<float>(o.soft_clearance_m));
+  const int reach = static_cast<int>(std::ceil(o.soft_clearance_m / o.resolution_m)) + 1;
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix) {
+      const size_t k = g.at(ix, iy);
+      if (occupied[k]) {
+        g.kind[k] = GuideGrid::Kind::kObstacle;
+      } else if (!known[k]) {
+        g.kind[k] = GuideGrid::Kind::kUnknown;
+      }
+    }
+  // The clearance: from each obstacle cell outwards (the nearest obstacle's edge, half a cell
+  // nearer than its centre), capped at soft_clearance_m.
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix) {
+      if (g.kind[g.at(ix, iy)] != GuideGrid::Kind::kObstacle) continue;
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx) {
+          if (!g.inside(ix + dx, iy + dy)) continue;
+          const double d = std::max(0.0, o.resolution_m * (std::sqrt(double(dx * dx + dy * dy)) - 0.5));
+          float& c = g.clearance_m[g.at(ix + dx, iy + dy)];
+          if (d < c) c = static_cast<float>(d);
+        }
+    }
+  return g;
+}
+
+namespace {
+
+// The cost per metre of entering a cell.
+double cell_multiplier(const GuideGrid& g, size_t k, const GuideSearchOptions& o, double radius_m, bool avoided) {
+  double m = 1.0;
+  if (g.kind[k] == GuideGrid::Kind::kUnknown) m += o.unknown_cost;
+  const double d = g.clearance_m[k];
+  if (d < o.soft_clearance_m)
+    m += o.clearance_cost * std::min(1.0, (o.soft_clearance_m - d) / (o.soft_clearance_m - o.hard_clearance_m));
+  if (d < radius_m) m += o.blocked_cost;
+  if (avoided) m += o.avoid_cost;
+  return m;
+}
+
+}  // namespace
+
+std::optional<GuideRoute> guide_search(const GuideGrid& g, const Vec2& start, const Vec2& goal,
+                                       const GuideSearchOptions& o, const std::vector<Vec2>& avoid) {
+  if (!start.allFinite() || !goal.allFinite()) throw error("guide search: the start and the goal must be finite");
+  const Eigen::Vector2i s = g.cell_of(start);
+  if (!g.inside(s.x(), s.y())) return std::nullopt;
+  const size_t cells = g.kind.size();
+  const size_t virtual_goal = cells;  // the goal beyond the grid
+  Eigen::Vector2i t = g.cell_of(goal);
+  const bool beyond = !g.inside(t.x(), t.y());
+  if (!beyond && g.kind[g.at(t.x(), t.y())] == GuideGrid::Kind::kObstacle) {
+    // The goal's nearest cell that is no obstacle.
+    double best = std::numeric_limits<double>::infinity();
+    for (int iy = 0; iy < g.ny; ++iy)
+      for (int ix = 0; ix < g.nx; ++ix)
+        if (g.kind[g.at(ix, iy)] != GuideGrid::Kind::kObstacle) {
+          const double d = (g.centre(ix, iy) - goal).squaredNorm();
+          if (d < best) best = d, t = Eigen::Vector2i(ix, iy);
+        }
+    if (!std::isfinite(best)) return std::nullopt;
+  }
+  const size_t target = beyond ? virtual_goal : g.at(t.x(), t.y());
+  std::vector<unsigned char> avoided(cells, 0);
+  if (o.avoid_cost > 0 && o.avoid_radius_m > 0)
+    for (const Vec2& a : avoid) {
+      const int reach = static_cast<int>(std::ceil(o.avoid_radius_m / g.resolution_m));
+      const Eigen::Vector2i c = g.cell_of(a);
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx)
+          if (g.inside(c.x() + dx, c.y() + dy) && (g.centre(c.x() + dx, c.y() + dy) - a).norm() <= o.avoid_radius_m)
+            avoided[g.at(c.x() + dx, c.y() + dy)] = 1;
+    }
+
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> cost(cells + 1, inf);
+  std::vector<int> parent(cells + 1, -1);
+  std::vector<unsigned char> closed(cells + 1, 0);
+  const auto h = [&](size_t k) {
+    if (k == virtual_goal) return 0.0;
+    const int ix = static_cast<int>(k % static_cast<size_t>(g.nx)), iy = static_cast<int>(k / static_cast<size_t>(g.nx));
+    return beyond ? (g.centre(ix, iy) - goal).norm() : (g.centre(ix, iy) - g.centre(t.x(), t.y())).norm();
+  };
+  using Entry = std::pair<double, size_t>;  // f, cell
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  const size_t k0 = g.at(s.x(), s.y());
+  cost[k0] = 0.0;
+  open.emplace(h(k0), k0);
+  const double radius = g.vehicle_radius_m;
+  int expanded = 0;
+  while (!open.empty()) {
+    const auto [f, k] = open.top();
+    open.pop();
+    if (closed[k]) continue;
+    closed[k] = 1;
+    if (k == target) break;
+    if (++expanded > o.max_expansions) return std::nullopt;
+    const int ix = static_cast<int>(k % static_cast<size_t>(g.nx)), iy = static_cast<int>(k / static_cast<size_t>(g.nx));
+    const auto relax = [&](size_t m, double c) {
+      if (!closed[m] && c < cost[m]) {
+        cost[m] = c;
+        parent[m] = static_cast<int>(k);
+        open.emplace(c + h(m), m);
+      }
+    };
+    if (beyond && (ix == 0 || iy == 0 || ix == g.nx - 1 || iy == g.ny - 1))
+      relax(virtual_goal, cost[k] + (g.centre(ix, iy) - goal).norm());
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx == 0 && dy == 0) || !g.inside(ix + dx, iy + dy)) continue;
+        const size_t m = g.at(ix + dx, iy + dy);
+        if (g.kind[m] == GuideGrid::Kind::kObstacle) continue;
+        // No corner cutting between two obstacle cells.
+        if (dx != 0 && dy != 0 &&
+            (g.kind[g.at(ix + dx, iy)] == GuideGrid::Kind::kObstacle || g.kind[g.at(ix, iy + dy)] == GuideGrid::Kind::kObstacle))
+          continue;
+        const double length = g.resolution_m * ((dx != 0 && dy != 0) ? std::sqrt(2.0) : 1.0);
+        relax(m, cost[k] + length * cell_multiplier(g, m, o, radius, avoided[m] != 0));
+      }
+  }
+  if (!closed[target]) return std::nullopt;
+
+  GuideRoute route;
+  route.cost = cost[target];
+  route.through_edge = beyond;
+  std::vector<Vec2> reversed;
+  reversed.push_back(goal);
+  for (int k = parent[target]; k >= 0; k = parent[static_cast<size_t>(k)]) {
+    const size_t u = static_cast<size_t>(k);
+    reversed.push_back(g.centre(static_cast<int>(u % static_cast<size_t>(g.nx)), static_cast<int>(u / static_cast<size_t>(g.nx))));
+  }
+  if (!beyond && target == k0) reversed.push_back(g.centre(s.x(), s.y()));
+  route.points.assign(reversed.rbegin(), reversed.rend());
+  for (size_t i = 1; i < route.points.size(); ++i) route.length_m += (route.points[i] - route.points[i - 1]).norm();
+  return route;
+}
+
+}  // namespace saga::plan

@@ -1,0 +1,346 @@
+// The guide (NAME+guide): its search against brute-force Dijkstra on seeded grids, the map's
+// projection over the flight band, routes around a wall and through the box's edge, the carrot a
+// base planner is given, the stall and its escape, the names.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <queue>
+
+#include "saga/core/error.hpp"
+#include "saga/core/random.hpp"
+#include "saga/plan/guide/guided_planner.hpp"
+#include "saga/plan/search/guide_search.hpp"
+#include "saga/plan/stack/flight_stack.hpp"
+#include "support/error_message.hpp"
+#include "support/occupancy_scenes.hpp"
+#include "support/scenes.hpp"
+#include "support/stub_planners.hpp"
+
+namespace saga::plan {
+namespace {
+
+using mapping::Occupancy;
+using mapping::OccupancyConfig;
+using mapping::OccupancyMap;
+
+// The cost per metre of entering cell k, written out from guide_search.hpp's rules.
+double multiplier(const GuideGrid& g, size_t k, const GuideSearchOptions& o, bool avoided) {
+  double m = 1.0;
+  if (g.kind[k] == GuideGrid::Kind::kUnknown) m += o.unknown_cost;
+  const double d = g.clearance_m[k];
+  if (d < o.hard_clearance_m) m += o.clearance_cost;
+  else if (d < o.soft_clearance_m) m += o.clearance_cost * (o.soft_clearance_m - d) / (o.soft_clearance_m - o.hard_clearance_m);
+  if (d < g.vehicle_radius_m) m += o.blocked_cost;
+  if (avoided) m += o.avoid_cost;
+  return m;
+}
+
+// Dijkstra over every cell (no heuristic), the goal beyond the grid reached from any edge cell
+// at its straight distance: the cheapest route's cost.
+double dijkstra(const GuideGrid& g, const Vec2& start, const Vec2& goal, const GuideSearchOptions& o,
+                const std::vector<Vec2>& avoid) {
+  const size_t n = g.kind.size();
+  const Eigen::Vector2i s = g.cell_of(start), t = g.cell_of(goal);
+  const bool beyond = !g.inside(t.x(), t.y());
+  std::vector<double> d(n, std::numeric_limits<double>::infinity());
+  using E = std::pair<double, size_t>;
+  std::priority_queue<E, std::vector<E>, std::greater<>> open;
+  d[g.at(s.x(), s.y())] = 0;
+  open.push({0.0, g.at(s.x(), s.y())});
+  double best = std::numeric_limits<double>::infinity();
+  while (!open.empty()) {
+    auto [dk, k] = open.top();
+    open.pop();
+    if (dk > d[k]) continue;
+    const int ix = static_cast<int>(k % g.nx), iy = static_cast<int>(k / g.nx);
+    if (beyond && (ix == 0 || iy == 0 || ix == g.nx - 1 || iy == g.ny - 1))
+      best = std::min(best, dk + (g.centre(ix, iy) - goal).norm());
+    if (!beyond && ix == t.x() && iy == t.y()) return dk;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx == 0 && dy == 0) || !g.inside(ix + dx, iy + dy)) continue;
+        const size_t m = g.at(ix + dx, iy + dy);
+        if (g.kind[m] == GuideGrid::Kind::kObstacle) continue;
+        if (dx && dy && (g.kind[g.at(ix + dx, iy)] == GuideGrid::Kind::kObstacle ||
+                         g.kind[g.at(ix, iy + dy)] == GuideGrid::Kind::kObstacle))
+          continue;
+        bool avoided = false;
+        for (const Vec2& a : avoid) avoided = avoided || (g.centre(ix + dx, iy + dy) - a).norm() <= o.avoid_radius_m;
+        const double c = dk + g.resolution_m * std::hypot(dx, dy) * multiplier(g, m, o, avoided);
+        if (c < d[m]) d[m] = c, open.push({c, m});
+      }
+  }
+  return best;
+}
+
+TEST(GuideSearch, CostMatchesBruteForceDijkstraOnSeededGrids) {
+  Rng rng(44);
+  GuideSearchOptions o;
+  int found = 0, beyond = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    GuideGrid g;
+    g.resolution_m = 0.25;
+    g.origin = Vec2(rng.uniform(-3, 3), rng.uniform(-3, 3));
+    g.nx = 12 + static_cast<int>(rng.uniform(0, 12));
+    g.ny = 12 + static_cast<int>(rng.uniform(0, 12));
+    g.kind.resize(static_cast<size_t>(g.nx * g.ny));
+    g.clearance_m.resize(g.kind.size());
+    for (size_t k = 0; k < g.kind.size(); ++k) {
+      const double u = rng.uniform(0, 1);
+      g.kind[k] = u < 0.2 ? GuideGrid::Kind::kObstacle : u < 0.45 ? GuideGrid::Kind::kUnknown : GuideGrid::Kind::kFree;
+      g.clearance_m[k] = g.kind[k] == GuideGrid::Kind::kObstacle ? 0.0f : static_cast<float>(rng.uniform(0, 1.2));
+    }
+    const Vec2 start = g.centre(static_cast<int>(rng.uniform(0, g.nx)), static_cast<int>(rng.uniform(0, g.ny)));
+    // Half the goals inside the grid, half beyond its edge.
+    const bool out = trial % 2 == 1;
+    Vec2 goal = out ? g.origin + Vec2(rng.uniform(-10, 20), g.ny * g.resolution_m + rng.uniform(0.5, 8))
+                    : g.centre(static_cast<int>(rng.uniform(0, g.nx)), static_cast<int>(rng.uniform(0, g.ny)));
+    const Eigen::Vector2i gc = g.cell_of(goal);
+    if (!out) g.kind[g.at(gc.x(), gc.y())] = GuideGrid::Kind::kFree;  // a reachable goal cell, maybe walled in
+    std::vector<Vec2> avoid;
+    if (trial % 3 == 0) avoid.push_back(g.centre(g.nx / 2, g.ny / 2));
+    const double truth = dijkstra(g, start, goal, o, avoid);
+    const std::optional<GuideRoute> r = guide_search(g, start, goal, o, avoid);
+    ASSERT_EQ(r.has_value(), std::isfinite(truth)) << "trial " << trial;
+    if (!r) continue;
+    ++found;
+    beyond += r->through_edge;
+    EXPECT_EQ(r->through_edge, out);
+    EXPECT_NEAR(r->cost, truth, 1e-9 * (1 + truth)) << "trial " << trial;
+    EXPECT_GE(r->cost, r->length_m - 1e-9);
+    EXPECT_GE(r->length_m, (goal - start).norm() - g.resolution_m);
+    EXPECT_EQ(r->points.back(), goal);
+    for (size_t i = 1; i + 1 < r->points.size(); ++i) {  // every cell it enters is no obstacle
+      const Eigen::Vector2i c = g.cell_of(r->points[i]);
+      if (g.inside(c.x(), c.y())) {
+        EXPECT_NE(g.kind[g.at(c.x(), c.y())], GuideGrid::Kind::kObstacle) << "trial " << trial;
+      }
+    }
+  }
+  EXPECT_GE(found, 30);  // most trials have a route: the comparison is not vacuous
+  EXPECT_GE(beyond, 10);
+}
+
+OccupancyMap box_map(double inflation = 0.25) {
+  OccupancyConfig c;
+  c.size_m = Vec3(12, 12, 5);
+  c.inflation_m = inflation;
+  OccupancyMap m(c);
+  m.move_to(Vec3(0, 0, 1.5));
+  return m;
+}
+
+TEST(GuideSearch, ProjectsOnlyTheFlightBand) {
+  OccupancyMap m = box_map();
+  mapping::testing::mark_pillar(m, 3.0, 0.0, 0.3, 0.0, 3.0);  // through the band
+  m.set(m.cell_of(Vec3(-3, 2, 3.5)), Occupancy::kOccupied);   // above it (1.5 + 0.6)
+  m.set(m.cell_of(Vec3(-3, -2, 0.05)), Occupancy::kOccupied); // the ground, below it
+  m.set(m.cell_of(Vec3(1, 1, 1.5)), Occupancy::kFree);
+  GuideSearchOptions o;
+  const GuideGrid g = project_map(m, 1.5, o);
+  EXPECT_EQ(g.nx, 60);
+  EXPECT_EQ(g.ny, 60);
+  const auto kind = [&](double x, double y) {
+    const Eigen::Vector2i c = g.cell_of(Vec2(x, y));
+    return g.kind[g.at(c.x(), c.y())];
+  };
+  EXPECT_EQ(kind(3.0, 0.0), GuideGrid::Kind::kObstacle);
+  EXPECT_EQ(kind(-3.0, 2.0), GuideGrid::Kind::kUnknown);
+  EXPECT_EQ(kind(-3.0, -2.0), GuideGrid::Kind::kUnknown);
+  EXPECT_EQ(kind(1.0, 1.0), GuideGrid::Kind::kFree);
+  // The clearance falls towards the pillar (edge at 0.3 m from its axis) and is capped far off.
+  const Eigen::Vector2i near = g.cell_of(Vec2(3.0, 0.9)), far = g.cell_of(Vec2(-4, -4));
+  EXPECT_LT(g.clearance_m[g.at(near.x(), near.y())], 0.75);
+  EXPECT_GT(g.clearance_m[g.at(near.x(), near.y())], 0.25);
+  EXPECT_FLOAT_EQ(g.clearance_m[g.at(far.x(), far.y())], static_cast<float>(o.soft_clearance_m));
+  EXPECT_THROW(project_map(m, std::nan(""), o), Error);
+}
+
+TEST(GuideSearch, RoutesAroundAWallAndOnThroughTheEdge) {
+  OccupancyMap m = box_map();
+  // Known free everywhere in the band, then a wall across the way at x = 3 from y = -3 to 3.
+  for (double x = -5.9; x < 6; x += 0.1)
+    for (double y = -5.9; y < 6; y += 0.1) m.set(m.cell_of(Vec3(x, y, 1.5)), Occupancy::kFree);
+  GuideSearchOptions o;
+  const Vec2 start(0, 0), goal(30, 0);
+  std::optional<GuideRoute> open = guide_search(project_map(m, 1.5, o), start, goal, o);
+  ASSERT_TRUE(open);
+  EXPECT_TRUE(open->through_edge);
+  EXPECT_NEAR(open->length_m, 30.0, 0.3);  // straight on
+  for (double y = -3; y <= 3; y += 0.05)
+    for (double z = 0.55; z < 2.5; z += 0.1) m.set(m.cell_of(Vec3(3.0, y, z)), Occupancy::kOccupied);
+  const GuideGrid g = project_map(m, 1.5, o);
+  const std::optional<GuideRoute> r = guide_search(g, start, goal, o);
+  ASSERT_TRUE(r);
+  double widest = 0.0;
+  for (const Vec2& p : r->points) {
+    if (std::abs(p.x() - 3.0) < 0.3) widest = std::max(widest, std::abs(p.y()));
+    const Eigen::Vector2i c = g.cell_of(p);
+    if (g.inside(c.x(), c.y())) EXPECT_GE(g.clearance_m[g.at(c.x(), c.y())], 0.25f);
+  }
+  EXPECT_GT(widest, 3.2);  // past the wall's end, not through it
+  EXPECT_GT(r->length_m, open->length_m + 0.5);
+  // Avoiding the wall's upper end sends the route round the lower one.
+  const std::optional<GuideRoute> avoided =
+      guide_search(g, start, goal, o, {r->points[r->points.size() / 4]});
+  ASSERT_TRUE(avoided);
+  // A start walled in all round has no route.
+  OccupancyMap closed = box_map();
+  for (double a = 0; a < 2 * kPi; a += 0.02) closed.set(closed.cell_of(Vec3(2 * std::cos(a), 2 * std::sin(a), 1.5)), Occupancy::kOccupied);
+  EXPECT_FALSE(guide_search(project_map(closed, 1.5, o), start, goal, o));
+  GuideSearchOptions bad;
+  bad.soft_clearance_m = 0.1;
+  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.soft_clearance_m"), std::string::npos);
+}
+
+// Records the goal it was asked for; one straight candidate towards it.
+class GoalRecorder final : public Planner {
+ public:
+  PlanResult plan(const PlanRequest& r) override {
+    goals.push_back(r.goal_body);
+    PlanResult res;
+    Candidate c;
+    c.anchor = 3;
+    c.trajectory = testing::straight(2.0 * r.goal_body.normalized());
+    res.candidates.push_back(c);
+    res.chosen = 0;
+    return res;
+  }
+  std::string name() const override { return "recorder"; }
+  std::vector<Vec3> goals;
+};
+
+struct Guided {
+  GoalRecorder* recorder;
+  std::unique_ptr<GuidedPlanner> planner;
+};
+
+Guided guided(const GuideOptions& o = {}) {
+  auto base = std::make_unique<GoalRecorder>();
+  Guided g{base.get(), nullptr};
+  g.planner = std::make_unique<GuidedPlanner>(std::move(base), o, OccupancyConfig{}, world::CameraConfig{}, MotionLimits{});
+  return g;
+}
+
+PlanRequest request(const world::DepthImage& depth, const testing::Scene& scene, const Vec3& goal_world, double t) {
+  PlanRequest r;
+  r.depth = &depth;
+  r.position_world = scene.pose.position;
+  r.R_wb = Eigen::AngleAxisd(scene.pose.yaw_rad, Vec3::UnitZ()).toRotationMatrix();
+  r.goal_body = r.R_wb.transpose() * (goal_world - scene.pose.position);
+  r.time_s = t;
+  return r;
+}
+
+TEST(GuidedPlanner, SteersTheBaseAroundAWallItHasSeen) {
+  // A wall of touching pillars 3.5 m ahead from y = -2 to 2 (within the map's rays), the goal
+  // 30 m beyond it.
+  testing::Scene wall;
+  for (double y = -2; y <= 2.01; y += 0.4) wall.pillar(3.5, y, 0.25);
+  const Vec3 goal(30, 0, 1.5);
+  Guided g = guided();
+  const world::DepthImage depth = wall.depth();
+  // A cell is occupied after six hits (from map.p_min by map.p_hit to map.p_occupied): ten
+  // frames, 0.1 s apart, the route searched every second one.
+  PlanResult res;
+  for (int k = 0; k < 10; ++k) res = g.planner->plan(request(depth, wall, goal, 0.1 * k));
+  ASSERT_EQ(g.recorder->goals.size(), 10u);
+  const Vec3 first = g.recorder->goals[0], asked = g.recorder->goals[9];
+  EXPECT_LT(std::abs(std::atan2(first.y(), first.x())), deg2rad(4));  // one frame is not yet an obstacle
+  EXPECT_NEAR(asked.norm(), 4.0, 0.5);                              // the carrot, lookahead_m along the route
+  EXPECT_GT(std::abs(std::atan2(asked.y(), asked.x())), deg2rad(20));  // towards one end of the wall
+  EXPECT_TRUE(res.steer_goal_body.isApprox(asked));
+  EXPECT_FALSE(res.stall);
+  EXPECT_GT(res.latency_ms, 0.0);
+  EXPECT_FALSE(g.planner->route().empty());
+  // With nothing ahead the carrot lies on the straight line.
+  testing::Scene open;
+  Guided h = guided();
+  const world::DepthImage clear = open.depth();
+  h.planner->plan(request(clear, open, goal, 0.0));
+  EXPECT_LT(std::abs(std::atan2(h.recorder->goals[0].y(), h.recorder->goals[0].x())), deg2rad(4));
+  // reset forgets the map: the wall is gone until seen again.
+  g.planner->reset();
+  EXPECT_TRUE(g.planner->route().empty());
+  for (int k = 0; k < 5; ++k) g.planner->plan(request(clear, open, goal, 0.1 * k));
+  EXPECT_LT(std::abs(std::atan2(g.recorder->goals.back().y(), g.recorder->goals.back().x())), deg2rad(4));
+}
+
+TEST(GuidedPlanner, AStallBeginsOneEscapeThatBrakesAndTurnsTowardsTheCarrot) {
+  testing::Scene open;
+  const world::DepthImage depth = open.depth();
+  GuideOptions o;
+  Guided g = guided(o);
+  const Vec3 goal(30, 0, 1.5);
+  // The vehicle stays where it is, moving (it is stuck against something unseen), frame after
+  // frame at 30 Hz: no progress.
+  int stalls = 0;
+  double stalled_at = -1;
+  int escapes = 0;
+  for (int k = 0; k < 30 * 9; ++k) {
+    PlanRequest r = request(depth, open, goal, k / 30.0);
+    r.velocity_body = Vec3(1.0, 0, 0);
+    const PlanResult res = g.planner->plan(r);
+    ASSERT_EQ(res.status, PlanStatus::kOk);
+    if (res.stall) {
+      ++stalls;
+      if (stalled_at < 0) stalled_at = k / 30.0;
+    }
+    if (res.best().source == PlanSource::kEscape) {
+      ++escapes;
+      EXPECT_TRUE(std::isfinite(res.look_yaw_rad));
+      EXPECT_LT(res.best().trajectory.velocity(res.best().trajectory.duration()).norm(), 1e-6);  // a brake to rest
+    }
+  }
+  EXPECT_EQ(stalls, 1);
+  EXPECT_NEAR(stalled_at, o.stall_s, 0.25);
+  // Not slow enough to end it: the escape runs its full escape_max_s, then the base flies again.
+  EXPECT_NEAR(escapes, o.escape_max_s * 30, 2);
+  EXPECT_EQ(g.planner->avoided().size(), 1u);
+  EXPECT_FALSE(g.planner->escaping());
+  // A vehicle at rest that faces the carrot ends the escape at once.
+  Guided h = guided(o);
+  int escapes_at_rest = 0, stalls_at_rest = 0;
+  for (int k = 0; k < 30 * 6; ++k) {
+    const PlanResult res = h.planner->plan(request(depth, open, goal, k / 30.0));
+    escapes_at_rest += res.best().source == PlanSource::kEscape;
+    stalls_at_rest += res.stall;
+  }
+  EXPECT_EQ(stalls_at_rest, 1);
+  EXPECT_LE(escapes_at_rest, 1);
+  // escape off: no stall is ever reported.
+  o.escape = false;
+  Guided off = guided(o);
+  for (int k = 0; k < 30 * 6; ++k) EXPECT_FALSE(off.planner->plan(request(depth, open, goal, k / 30.0)).stall);
+}
+
+TEST(GuidedPlanner, NamesAndTheFlightStack) {
+  const PlannerSpec a = PlannerSpec::parse("saga+guide+check");
+  EXPECT_TRUE(a.guide);
+  EXPECT_TRUE(a.check);
+  EXPECT_EQ(a.base, "saga");
+  const PlannerSpec b = PlannerSpec::parse("saga+check+oracle+guide");
+  EXPECT_TRUE(b.guide && b.check && b.oracle);
+  EXPECT_TRUE(PlannerSpec::parse("expert+guide").is_expert());
+  EXPECT_FALSE(PlannerSpec::parse("saga+check").guide);
+  EXPECT_THROW(PlannerSpec::parse("+guide"), Error);
+  EXPECT_THROW(PlannerSpec::parse("saga+guide+guide"), Error);
+  const FlightStackConfig plain = read_flight_stack_config(Config::from_string("arrival: {enabled: false}", "t.yaml"));
+  EXPECT_EQ(wrap_flight_stack(std::make_unique<testing::ScriptedPlanner>(), true, plain, 4.0, true)->name(),
+            "scripted+guide+check");
+  EXPECT_EQ(wrap_flight_stack(std::make_unique<testing::ScriptedPlanner>(), false, plain, 4.0, true)->name(),
+            "scripted+guide");
+  EXPECT_NE(saga::testing::error_message([&] {
+              read_flight_stack_config(Config::from_string("guide: {lookahead_m: 0}", "t.yaml"));
+            }).find("guide.lookahead_m"),
+            std::string::npos);
+  EXPECT_NE(saga::testing::error_message([&] {
+              read_flight_stack_config(Config::from_string("guide: {look_ahead: 3}", "t.yaml"));
+            }).find("look_ahead"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace saga::plan
