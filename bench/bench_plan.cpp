@@ -93,17 +93,20 @@ double time_steps(benchmark::State& state, plan::Planner& planner) {
 // One planning step of a shipped model (models/NAME.pt) at batch 1 on one thread, as saga eval
 // builds it (plan::make_flight_planner, configs/default.yaml). range(0): saga, saga-noppe, yopo;
 // range(1): 0 = the network alone (normalise, forward, decode, select, 15 quintics), 1 = NAME+check,
-// the depth check as saga eval NAME+check flies it. The pillar map's start frame, goal 30 m ahead.
+// the depth check as saga eval NAME+check flies it, 2 = NAME+guide (the frame fused into the
+// local map every step, a route searched every guide.search_every_frames steps: its amortised
+// cost), 3 = NAME+guide+check. The pillar map's start frame, goal 30 m ahead.
 // Counters: the median and p99 of the single steps, and the network's effective G MAC/s.
 void BM_PlanningStep(benchmark::State& state) {
   torch::set_num_threads(1);
   const std::string arch = model::to_string(arch_of(state.range(0)));
-  const bool check = state.range(1) == 1;
+  static const char* const suffixes[] = {"", "+check", "+guide", "+guide+check"};
+  const std::string suffix = suffixes[state.range(1)];
   static const Config config = Config::load(SAGA_BENCH_CONFIG);
   const plan::FlightStackConfig fc = plan::read_flight_stack_config(config, SAGA_BENCH_MODELS_DIR);
   std::unique_ptr<plan::Planner> planner;
   try {
-    planner = plan::make_flight_planner(check ? arch + "+check" : arch, fc, 0.0);
+    planner = plan::make_flight_planner(arch + suffix, fc, 0.0);
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
     return;
@@ -113,7 +116,7 @@ void BM_PlanningStep(benchmark::State& state) {
   state.counters["GMACs"] = macs / median / 1e3;
 }
 BENCHMARK(BM_PlanningStep)
-    ->ArgsProduct({{0, 1, 2}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}})
     ->Unit(benchmark::kMicrosecond);
 
 // The same step through an exported network (saga export) run by OpenCV's DNN module, the ONNX

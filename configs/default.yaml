@@ -327,6 +327,8 @@ guide:                   # not the paper's: NAME+guide steers the planner along 
   avoid_cost: 10.0       # at this cost per metre
   max_expansions: 200000 # search cells expanded before giving up (then the planner gets the goal itself)
   lookahead_m: 4.0       # the carrot the planner steers to: this far along the route
+  goal_distance_m: 10.0  # the planner gets the carrot's direction at this distance (its training goals':
+                         # a lattice network slows down for a nearer goal), or the route's rest when shorter
   search_interval_s: 0.2 # a new route this often (5 Hz)
   search_every_frames: 6 # frames without a clock: a new route every this many
   steer_yaw: true        # the heading faces the carrot (false: the goal)

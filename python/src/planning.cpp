@@ -111,6 +111,13 @@ void bind_planning(py::module_& m) {
       .def_readonly("candidates", &plan::PlanResult::candidates)
       .def_readonly("latency_ms", &plan::PlanResult::latency_ms)
       .def_readonly("look_yaw", &plan::PlanResult::look_yaw_rad)
+      .def_property_readonly(
+          "steer_goal", [](const plan::PlanResult& r) -> py::object {
+            if (!r.steer_goal_body.allFinite()) return py::none();
+            return to_numpy(r.steer_goal_body);
+          },
+          "the goal a +guide planner steered towards (body frame, m), None for the request's own")
+      .def_readonly("stall", &plan::PlanResult::stall, "this plan began the guide's escape from a stall")
       .def_property_readonly("best", [](const plan::PlanResult& r) -> py::object {
         if (r.chosen < 0) return py::none();
         return py::cast(r.best());
@@ -121,7 +128,7 @@ void bind_planning(py::module_& m) {
         return s + ", candidates=" + std::to_string(r.candidates.size()) + ", latency_ms=" + std::to_string(r.latency_ms) + ")";
       });
 
-  py::class_<PyPlanner>(m, "Planner", "a planner by the names saga eval takes (saga, yopo+check, ego-planner, expert, "
+  py::class_<PyPlanner>(m, "Planner", "a planner by the names saga eval takes (saga, yopo+check, saga+guide, ego-planner, expert, "
                                       "a .pt file...), wrapped as it flies: the depth check, the arrival stop, the filter")
       .def(py::init([](const std::string& name, double speed, const py::object& config, const std::string& models_dir) {
              Config defaults;

@@ -167,6 +167,20 @@ class PlanningTest(unittest.TestCase):
                 self.assertEqual(r.best.trajectory.position(t).shape, (7, 3))
                 np.testing.assert_allclose(r.best.trajectory.position(0.0), 0.0, atol=1e-12)
 
+    @unittest.skipUnless(WITH_TORCH, "a build without LibTorch flies no network")
+    def test_the_guide_steers_the_network_and_says_where(self):
+        guided = saga.Planner("saga+guide", models_dir=MODELS)
+        plain = saga.Planner("saga", models_dir=MODELS)
+        self.assertEqual(guided.name, "saga+guide")
+        for k in range(3):  # frames 0.1 s apart at the map's start: the route, searched on the first
+            r = guided.plan(self.depth, goal=self.goal, velocity=(2, 0, 0), position=tuple(self.map.start), time=0.1 * k)
+        self.assertEqual(r.status, "ok")
+        self.assertFalse(r.stall)
+        self.assertAlmostEqual(float(np.linalg.norm(r.steer_goal)), 10.0, places=6)  # guide.goal_distance_m
+        self.assertIsNone(plain.plan(self.depth, goal=self.goal, velocity=(2, 0, 0)).steer_goal)
+        with self.assertRaisesRegex(saga.Error, "own map"):
+            saga.Planner("ego-planner+guide")
+
     def test_the_cost_is_the_experts_ranking(self):
         # The expert's score of each candidate is the training cost J on the true map: saga.cost of
         # the same trajectories from the same pose gives it again.

@@ -26,7 +26,7 @@ std::string num(double v) {
 std::string csv_num(double v) { return std::isfinite(v) ? num(v) : std::string(); }
 
 struct Aggregate {
-  int episodes = 0, successes = 0;
+  int episodes = 0, successes = 0, collisions = 0, timeouts = 0, stalls = 0;
   double time = 0, length = 0, avg_safety = 0, min_safety = 0, smoothness = 0, latency = 0;
 };
 
@@ -36,6 +36,9 @@ std::map<std::pair<double, std::string>, Aggregate> aggregate(const std::vector<
     Aggregate& a = m[{r.speed, r.planner}];
     ++a.episodes;
     a.latency += r.metrics.mean_latency_ms;
+    a.collisions += r.outcome == sim::EpisodeOutcome::kCollision;
+    a.timeouts += r.outcome == sim::EpisodeOutcome::kTimeout;
+    a.stalls += r.stalls;
     if (r.outcome != sim::EpisodeOutcome::kSuccess) continue;
     ++a.successes;
     a.time += r.metrics.time_s;
@@ -67,7 +70,9 @@ std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records
       return std::pair<int, int>(3, static_cast<int>(paper.size()));
     }
     const auto at = std::find(paper.begin(), paper.end(), spec.base);
-    return std::pair<int, int>(spec.check ? 2 : spec.oracle ? 1 : 0, static_cast<int>(at - paper.begin()));
+    // Each selection after its unguided twin: NAME, NAME+guide, ...; +oracle, then +check.
+    return std::pair<int, int>(2 * (spec.check ? 2 : spec.oracle ? 1 : 0) + (spec.guide ? 1 : 0),
+                               static_cast<int>(at - paper.begin()));
   };
   std::stable_sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
   return names;
@@ -76,12 +81,12 @@ std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records
 std::string results_csv(const std::vector<EpisodeRecord>& records) {
   std::ostringstream os;
   os << "speed_mps,planner,episodes,successes,success_rate,time_s,length_m,avg_safety_m,min_safety_m,smoothness,"
-        "latency_ms\n";
+        "latency_ms,collisions,timeouts,stalls\n";
   for (const auto& [key, a] : aggregate(records)) {
     os << num(key.first) << "," << key.second << "," << a.episodes << "," << a.successes << ","
        << csv_num(static_cast<double>(a.successes) / a.episodes) << "," << csv_num(a.time) << "," << csv_num(a.length)
        << "," << csv_num(a.avg_safety) << "," << csv_num(a.min_safety) << "," << csv_num(a.smoothness) << ","
-       << csv_num(a.latency) << "\n";
+       << csv_num(a.latency) << "," << a.collisions << "," << a.timeouts << "," << a.stalls << "\n";
   }
   return os.str();
 }
@@ -106,6 +111,7 @@ std::string results_table_markdown(const std::vector<EpisodeRecord>& records) {
       {"Smoothness (m²/s⁵) ↓", false, [](const Aggregate& a) { return a.smoothness; }, false},
       {"Planning latency (ms) ↓", false, [](const Aggregate& a) { return a.latency; }, false},
       {"Success Rate ↑", true, [](const Aggregate& a) { return static_cast<double>(a.successes) / a.episodes; }, true},
+      {"Collisions / Timeouts", false, nullptr, false},
   };
   std::ostringstream os;
   if (records.empty()) return "No episodes (an empty shard).\n";
@@ -117,6 +123,21 @@ std::string results_table_markdown(const std::vector<EpisodeRecord>& records) {
   for (double v : speeds) {
     for (size_t ri = 0; ri < rows.size(); ++ri) {
       const Row& row = rows[ri];
+      if (!row.value) {  // the failures, as counts of flights (and the guide's escapes)
+        os << "| | " << row.label << " |";
+        for (const auto& n : names) {
+          const auto it = agg.find({v, n});
+          if (it == agg.end()) {
+            os << " – |";
+            continue;
+          }
+          os << " " << it->second.collisions << " / " << it->second.timeouts;
+          if (it->second.stalls > 0) os << " (" << it->second.stalls << " stalls)";
+          os << " |";
+        }
+        os << "\n";
+        continue;
+      }
       std::vector<double> vals;
       for (const auto& n : names) {
         const auto it = agg.find({v, n});
@@ -144,7 +165,8 @@ std::string results_table_markdown(const std::vector<EpisodeRecord>& records) {
   os << "\nSuccess Rate over all flights, the other rows over the successful ones (best in bold). Avg. and "
         "Min. Safety are the distances to the nearest obstacle other than the ground (collisions count the "
         "ground). A plain planner name flies the paper's selection (the lowest predicted score as it is); "
-        "NAME+check chooses through this project's depth check.\n";
+        "NAME+check chooses through this project's depth check, NAME+guide steers along a route over the map it "
+        "fuses (docs/guidance.md). Collisions / Timeouts count flights; stalls are the guide's escapes.\n";
   // A planner that failed (NaN or inf out of a network) is not a timeout: say where it happened.
   std::map<std::pair<std::string, double>, int> errors;
   for (const auto& r : records)

@@ -284,6 +284,25 @@ void OccupancyMap::set(const Cell& c, Occupancy o) {
 
 float OccupancyMap::log_odds(const Cell& c) const { return in_box(c) ? log_odds_[index(c)] : kUnknownLogOdds; }
 
+OccupancyMap::Column OccupancyMap::column(int x, int y, int z0, int z1) const {
+  Column col;
+  z0 = std::max(z0, lo_.z());
+  z1 = std::min(z1, lo_.z() + n_.z() - 1);
+  if (z0 > z1 || !in_box(Cell(x, y, z0))) return col;
+  // z is the ring's innermost axis: one column is one run of the buffer, wrapped once at most.
+  const size_t base = (static_cast<size_t>(wrap(x, n_.x())) * n_.y() + wrap(y, n_.y())) * n_.z();
+  for (int z = z0, w = wrap(z0, n_.z()); z <= z1; ++z, w = w + 1 == n_.z() ? 0 : w + 1) {
+    const float l = log_odds_[base + static_cast<size_t>(w)];
+    if (l == kUnknownLogOdds) continue;
+    col.known = true;
+    if (l >= l_occ_) {
+      col.occupied = true;
+      return col;
+    }
+  }
+  return col;
+}
+
 bool OccupancyMap::occupied(const Cell& c) const { return in_box(c) && log_odds_[index(c)] >= l_occ_; }
 
 bool OccupancyMap::blocked(const Cell& c) const { return in_box(c) && inflated_[index(c)] != 0; }

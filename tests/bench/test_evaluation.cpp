@@ -206,6 +206,21 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
   EXPECT_NE(table.find("other than the ground"), std::string::npos) << table;  // the caption
   const std::string csv = results_csv(records);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);  // header + 2 planners x 2 speeds
+  // The guide's stalls round-trip, count into the CSV and the failures row; a record written
+  // before them has none, and more stalls than plans are refused.
+  std::vector<EpisodeRecord> three(3, records.front());
+  three[0].outcome = sim::EpisodeOutcome::kCollision;
+  three[1].outcome = sim::EpisodeOutcome::kTimeout;
+  three[1].stalls = 2;
+  three[2].outcome = sim::EpisodeOutcome::kTimeout;
+  EXPECT_EQ(from_json_line(to_json_line(three[1])).stalls, 2);
+  EXPECT_EQ(o.stalls, 0);
+  std::string stalls = to_json_line(three[1]);
+  stalls.replace(stalls.find("\"stalls\":2"), 10, "\"stalls\":99999999");
+  EXPECT_THROW(from_json_line(stalls), Error);
+  EXPECT_NE(results_csv(three).find(",1,2,2\n"), std::string::npos) << results_csv(three);
+  EXPECT_NE(results_table_markdown(three).find("| | Collisions / Timeouts | 1 / 2 (2 stalls) |"), std::string::npos)
+      << results_table_markdown(three);
 }
 
 }  // namespace

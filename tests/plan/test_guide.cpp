@@ -249,7 +249,7 @@ TEST(GuidedPlanner, SteersTheBaseAroundAWallItHasSeen) {
   ASSERT_EQ(g.recorder->goals.size(), 10u);
   const Vec3 first = g.recorder->goals[0], asked = g.recorder->goals[9];
   EXPECT_LT(std::abs(std::atan2(first.y(), first.x())), deg2rad(4));  // one frame is not yet an obstacle
-  EXPECT_NEAR(asked.norm(), 4.0, 0.5);                              // the carrot, lookahead_m along the route
+  EXPECT_NEAR(asked.norm(), 10.0, 1e-6);  // the carrot's direction (lookahead_m along the route) at goal_distance_m
   EXPECT_GT(std::abs(std::atan2(asked.y(), asked.x())), deg2rad(20));  // towards one end of the wall
   EXPECT_TRUE(res.steer_goal_body.isApprox(asked));
   EXPECT_FALSE(res.stall);
@@ -327,6 +327,8 @@ TEST(GuidedPlanner, NamesAndTheFlightStack) {
   EXPECT_FALSE(PlannerSpec::parse("saga+check").guide);
   EXPECT_THROW(PlannerSpec::parse("+guide"), Error);
   EXPECT_THROW(PlannerSpec::parse("saga+guide+guide"), Error);
+  EXPECT_NE(saga::testing::error_message([] { PlannerSpec::parse("fast-planner+guide"); }).find("own map"),
+            std::string::npos);
   const FlightStackConfig plain = read_flight_stack_config(Config::from_string("arrival: {enabled: false}", "t.yaml"));
   EXPECT_EQ(wrap_flight_stack(std::make_unique<testing::ScriptedPlanner>(), true, plain, 4.0, true)->name(),
             "scripted+guide+check");

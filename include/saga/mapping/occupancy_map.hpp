@@ -72,6 +72,14 @@ class OccupancyMap {
   bool occupied(const Cell& c) const;  // before inflation
   float log_odds(const Cell& c) const;  // kUnknownLogOdds when unknown or outside
 
+  // The column of cells (x, y, z0..z1) clipped to the box: whether any is occupied (before
+  // inflation) and whether any is known; both false for a column outside the box.
+  struct Column {
+    bool occupied = false;
+    bool known = false;
+  };
+  Column column(int x, int y, int z0, int z1) const;
+
   Cell cell_of(const Vec3& p) const;
   Vec3 centre_of(const Cell& c) const;
   bool in_box(const Cell& c) const;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
@@ -14,6 +16,8 @@ namespace saga::plan {
 void GuideOptions::validate() const {
   search.validate();
   if (!(lookahead_m >= 0.5 && lookahead_m <= 50)) throw error("guide.lookahead_m must be in [0.5, 50] m, got ", lookahead_m);
+  if (!(goal_distance_m >= 0 && goal_distance_m <= 1000))
+    throw error("guide.goal_distance_m must be in [0, 1000] m, got ", goal_distance_m);
   if (!(search_interval_s >= 0 && search_interval_s <= 10))
     throw error("guide.search_interval_s must be in [0, 10] s, got ", search_interval_s);
   if (search_every_frames < 1 || search_every_frames > 1000)
@@ -45,6 +49,7 @@ GuideOptions read_guide_options(const Config& config) {
       .field("avoid_cost", s.avoid_cost)
       .field("max_expansions", s.max_expansions)
       .field("lookahead_m", o.lookahead_m)
+      .field("goal_distance_m", o.goal_distance_m)
       .field("search_interval_s", o.search_interval_s)
       .field("search_every_frames", o.search_every_frames)
       .field("steer_yaw", o.steer_yaw)
@@ -103,7 +108,7 @@ void GuidedPlanner::search(const Vec3& position, const Vec3& goal) {
   route_length_m_ = r->length_m;
 }
 
-std::optional<Vec3> GuidedPlanner::carrot(const Vec3& position, const Vec3& goal) const {
+std::optional<GuidedPlanner::Carrot> GuidedPlanner::carrot(const Vec3& position, const Vec3& goal) const {
   if (route_.size() < 2) return std::nullopt;
   const Vec2 p = position.head<2>();
   // The nearest point of the route to the vehicle.
@@ -134,9 +139,9 @@ std::optional<Vec3> GuidedPlanner::carrot(const Vec3& position, const Vec3& goal
     left -= l;
     at = b;
   }
-  if (left > 0.0) return goal;  // the goal is nearer than the look-ahead along the route
+  if (left > 0.0) return Carrot{goal, remaining};  // the goal is nearer than the look-ahead along the route
   const double share = remaining > 0 ? std::min(1.0, options_.lookahead_m / remaining) : 1.0;
-  return Vec3(c.x(), c.y(), position.z() + share * (goal.z() - position.z()));
+  return Carrot{Vec3(c.x(), c.y(), position.z() + share * (goal.z() - position.z())), remaining};
 }
 
 bool GuidedPlanner::stalled(double t, const Vec3& position) {
@@ -192,9 +197,13 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
     search_ms = ms_since(ts);
   }
 
-  const std::optional<Vec3> c = carrot(p, goal);
-  const Vec3 carrot_body = c ? Vec3(r.R_wb.transpose() * (*c - p)) : r.goal_body;
+  const std::optional<Carrot> c = carrot(p, goal);
+  Vec3 carrot_body = c ? Vec3(r.R_wb.transpose() * (c->point - p)) : r.goal_body;
   const bool steer = c && carrot_body.norm() > 1e-3;
+  if (steer) {  // at the networks' goal distance, unless the route ends nearer
+    const double d = carrot_body.norm();
+    carrot_body *= std::max(d, std::min(options_.goal_distance_m, c->remaining_m)) / d;
+  }
 
   if (escape_since_) {
     const double bearing = std::atan2(carrot_body.y(), carrot_body.x());
@@ -219,6 +228,10 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
     }
   }
 
+  if (std::getenv("SAGA_GUIDE_DEBUG"))
+    std::fprintf(stderr, "t %.2f p %.2f %.2f v %.2f goal %.1f %.1f carrot %s %.2f %.2f %.2f route %zu len %.1f search %.2f ms map %.2f\n", r.time_s,
+                 p.x(), p.y(), r.velocity_body.norm(), goal.x(), goal.y(), c ? "y" : "n", carrot_body.x(), carrot_body.y(),
+                 carrot_body.z(), route_.size(), route_length_m_, search_ms, map_ms);
   PlanRequest guided = r;
   if (steer) guided.goal_body = carrot_body;
   PlanResult result = base_->plan(guided);

@@ -60,16 +60,9 @@ GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const G
       const int iy = std::min(g.ny - 1, static_cast<int>(((y - lo.y()) + 0.5) * r / o.resolution_m));
       const size_t k = g.at(ix, iy);
       if (occupied[k]) continue;
-      for (int z = z0; z <= z1; ++z) {
-        const mapping::Cell c(x, y, z);
-        const float l = map.log_odds(c);
-        if (l == mapping::OccupancyMap::kUnknownLogOdds) continue;
-        known[k] = 1;
-        if (map.occupied(c)) {
-          occupied[k] = 1;
-          break;
-        }
-      }
+      const mapping::OccupancyMap::Column col = map.column(x, y, z0, z1);
+      known[k] |= col.known ? 1 : 0;
+      occupied[k] |= col.occupied ? 1 : 0;
     }
   }
   g.kind.assign(cells, GuideGrid::Kind::kFree);
@@ -85,17 +78,30 @@ GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const G
       }
     }
   // The clearance: from each obstacle cell outwards (the nearest obstacle's edge, half a cell
-  // nearer than its centre), capped at soft_clearance_m.
+  // nearer than its centre), capped at soft_clearance_m. An obstacle cell whose four neighbours
+  // are obstacles too is nearer to nothing than they are, and is skipped.
+  struct Offset {
+    int dx, dy;
+    float d;
+  };
+  std::vector<Offset> offsets;
+  for (int dy = -reach; dy <= reach; ++dy)
+    for (int dx = -reach; dx <= reach; ++dx) {
+      const double d = std::max(0.0, o.resolution_m * (std::sqrt(double(dx * dx + dy * dy)) - 0.5));
+      if (d < o.soft_clearance_m) offsets.push_back({dx, dy, static_cast<float>(d)});
+    }
+  const auto obstacle = [&](int ix, int iy) { return !g.inside(ix, iy) || g.kind[g.at(ix, iy)] == GuideGrid::Kind::kObstacle; };
   for (int iy = 0; iy < g.ny; ++iy)
     for (int ix = 0; ix < g.nx; ++ix) {
       if (g.kind[g.at(ix, iy)] != GuideGrid::Kind::kObstacle) continue;
-      for (int dy = -reach; dy <= reach; ++dy)
-        for (int dx = -reach; dx <= reach; ++dx) {
-          if (!g.inside(ix + dx, iy + dy)) continue;
-          const double d = std::max(0.0, o.resolution_m * (std::sqrt(double(dx * dx + dy * dy)) - 0.5));
-          float& c = g.clearance_m[g.at(ix + dx, iy + dy)];
-          if (d < c) c = static_cast<float>(d);
-        }
+      g.clearance_m[g.at(ix, iy)] = 0.0f;
+      if (obstacle(ix - 1, iy) && obstacle(ix + 1, iy) && obstacle(ix, iy - 1) && obstacle(ix, iy + 1)) continue;
+      for (const Offset& f : offsets) {
+        const int x = ix + f.dx, y = iy + f.dy;
+        if (!g.inside(x, y)) continue;
+        float& c = g.clearance_m[g.at(x, y)];
+        if (f.d < c) c = f.d;
+      }
     }
   return g;
 }

@@ -61,6 +61,8 @@ PlannerSpec PlannerSpec::parse(const std::string& name) {
     throw error("planner name '", name, "': onnx:FILE needs the file (e.g. onnx:out/saga.onnx)");
   if (s.oracle && s.is_expert()) throw error("planner name '", name, "': the expert ranks on the true map already");
   if (s.oracle && s.is_classical()) throw error("planner name '", name, "': +oracle ranks a network's candidates");
+  if (s.guide && s.is_classical())
+    throw error("planner name '", name, "': +guide steers a lattice planner; the classical planners search their own map");
   return s;
 }
 

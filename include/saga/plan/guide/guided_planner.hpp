@@ -11,7 +11,8 @@
 // height's band and searched for a route to the goal (saga/plan/search/guide_search.hpp): what
 // the camera saw stays in the map while it is within the box, so a pocket once seen closed is
 // routed around and not entered again. The base planner is then asked for the point `lookahead_m`
-// ahead along the route (the carrot) in place of the goal; its answer comes back with the carrot
+// ahead along the route (the carrot) in place of the goal, in the carrot's direction at
+// goal_distance_m (the distance the networks were trained at); its answer comes back with that
 // as PlanResult::steer_goal_body, so that the heading faces it (steer_yaw).
 //
 // Escape: every search notes the route's length to the goal. When it has not fallen by
@@ -40,6 +41,10 @@ namespace saga::plan {
 struct GuideOptions {
   GuideSearchOptions search;       // the route's grid and costs (guide.resolution_m ... max_expansions)
   double lookahead_m = 4.0;        // the carrot: this far along the route from the vehicle
+  // The base is asked for the carrot's direction at this distance (or the route's remaining
+  // length, when shorter): a lattice network trained on goals about this far off slows down
+  // for a nearer one (its goal input is g / max(|g|, model.goal_scale_m)).
+  double goal_distance_m = 10.0;
   double search_interval_s = 0.2;  // a new route this often (request clock)
   int search_every_frames = 6;     // frames without a clock: a new route every this many
   bool steer_yaw = true;           // the heading faces the carrot (false: the goal, as without the guide)
@@ -76,8 +81,12 @@ class GuidedPlanner : public Planner {
  private:
   void search(const Vec3& position, const Vec3& goal);  // a new route_ (empty when none)
   // The carrot from `position` (world) along route_, its height between the vehicle's and the
-  // goal's; nullopt without a route.
-  std::optional<Vec3> carrot(const Vec3& position, const Vec3& goal) const;
+  // goal's, and the route's length from the vehicle to the goal; nullopt without a route.
+  struct Carrot {
+    Vec3 point;
+    double remaining_m;
+  };
+  std::optional<Carrot> carrot(const Vec3& position, const Vec3& goal) const;
   bool stalled(double t, const Vec3& position);  // the progress rules, on a search's frame
 
   std::unique_ptr<Planner> base_;
