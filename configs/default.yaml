@@ -325,6 +325,8 @@ guide:                   # not the paper's: NAME+guide steers the planner along 
   blocked_cost: 20.0     # nearer than the vehicle's radius (map.inflation_m): this much more per metre
   avoid_radius_m: 1.5    # a stall's place is avoided this far around it
   avoid_cost: 10.0       # at this cost per metre
+  switch_cost: 0.5       # off the route flown so far: this much more per metre (two near-equal ways do not take turns)
+  fence: []              # [x_min, y_min, x_max, y_max] (m, world): the route keeps inside (a geofence); [] = none
   max_expansions: 200000 # search cells expanded before giving up (then the planner gets the goal itself)
   lookahead_m: 4.0       # the carrot the planner steers to: this far along the route
   goal_distance_m: 10.0  # the planner gets the carrot's direction at this distance (its training goals':

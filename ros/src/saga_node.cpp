@@ -97,7 +97,7 @@ class SagaNode {
     const plan::PlannerSpec spec = plan::PlannerSpec::parse(planner_name);
     if (spec.oracle || spec.is_expert())
       throw error("~planner '", planner_name, "' ranks by the true map, which only the simulator has: a node flies from ",
-                  "depth and odometry (saga, saga+check, saga-noppe, yopo, ego-planner, fast-planner or a model file)");
+                  "depth and odometry (saga, saga+check, saga+guide, saga-noppe, yopo, ego-planner, fast-planner or a model file)");
     std::string inject;
     pnh.param<std::string>("inject_planner_throw", inject, "");
     planner_ = ros_bridge::inject_planner_throw(plan::make_flight_planner(planner_name, stack_, speed), inject);

@@ -169,6 +169,12 @@ TEST(SagaNode, ClosedLoopOverRosWithVioOdometryReachesTheGoal) {
   EXPECT_EQ(fly_map7("/vio", {"_set:=sensors.profile=vio"}, {"_planner:=saga+check"}), "success") << flight_logs("vio");
 }
 
+// The guide on a vehicle: the node fuses its frames into the guide's map by the odometry and flies
+// towards the carrot (saga+guide+check), to the goal of pillar map 7.
+TEST(SagaNode, ClosedLoopOverRosWithTheGuideReachesTheGoal) {
+  EXPECT_EQ(fly_map7("/guide", {}, {"_planner:=saga+guide+check"}), "success") << flight_logs("guide");
+}
+
 // The sim node and the planner node fly pillar map 7 at 2 m/s through topics to the goal, the
 // yaw within its rate limit, the planner choosing with the depth check (saga+check): plain saga,
 // which passes there offline on every frame timing tried, collided over ROS once in 5 runs here at

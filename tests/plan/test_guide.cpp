@@ -3,6 +3,7 @@
 // base planner is given, the stall and its escape, the names.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -26,7 +27,7 @@ using mapping::OccupancyConfig;
 using mapping::OccupancyMap;
 
 // The cost per metre of entering cell k, written out from guide_search.hpp's rules.
-double multiplier(const GuideGrid& g, size_t k, const GuideSearchOptions& o, bool avoided) {
+double multiplier(const GuideGrid& g, size_t k, const GuideSearchOptions& o, bool avoided, bool switched) {
   double m = 1.0;
   if (g.kind[k] == GuideGrid::Kind::kUnknown) m += o.unknown_cost;
   const double d = g.clearance_m[k];
@@ -34,13 +35,24 @@ double multiplier(const GuideGrid& g, size_t k, const GuideSearchOptions& o, boo
   else if (d < o.soft_clearance_m) m += o.clearance_cost * (o.soft_clearance_m - d) / (o.soft_clearance_m - o.hard_clearance_m);
   if (d < g.vehicle_radius_m) m += o.blocked_cost;
   if (avoided) m += o.avoid_cost;
+  if (switched) m += o.switch_cost;
   return m;
+}
+
+// Within 1.5 cells of the polyline, by every segment's distance.
+bool near_route(const GuideGrid& g, const Vec2& p, const std::vector<Vec2>& route) {
+  for (size_t i = 0; i + 1 < route.size(); ++i) {
+    const Vec2 a = route[i], d = route[i + 1] - a;
+    const double u = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    if ((a + u * d - p).norm() <= 1.5 * g.resolution_m) return true;
+  }
+  return false;
 }
 
 // Dijkstra over every cell (no heuristic), the goal beyond the grid reached from any edge cell
 // at its straight distance: the cheapest route's cost.
 double dijkstra(const GuideGrid& g, const Vec2& start, const Vec2& goal, const GuideSearchOptions& o,
-                const std::vector<Vec2>& avoid) {
+                const std::vector<Vec2>& avoid, const std::vector<Vec2>& prefer) {
   const size_t n = g.kind.size();
   const Eigen::Vector2i s = g.cell_of(start), t = g.cell_of(goal);
   const bool beyond = !g.inside(t.x(), t.y());
@@ -68,7 +80,8 @@ double dijkstra(const GuideGrid& g, const Vec2& start, const Vec2& goal, const G
           continue;
         bool avoided = false;
         for (const Vec2& a : avoid) avoided = avoided || (g.centre(ix + dx, iy + dy) - a).norm() <= o.avoid_radius_m;
-        const double c = dk + g.resolution_m * std::hypot(dx, dy) * multiplier(g, m, o, avoided);
+        const bool off = !prefer.empty() && !near_route(g, g.centre(ix + dx, iy + dy), prefer);
+        const double c = dk + g.resolution_m * std::hypot(dx, dy) * multiplier(g, m, o, avoided, off);
         if (c < d[m]) d[m] = c, open.push({c, m});
       }
   }
@@ -101,8 +114,11 @@ TEST(GuideSearch, CostMatchesBruteForceDijkstraOnSeededGrids) {
     if (!out) g.kind[g.at(gc.x(), gc.y())] = GuideGrid::Kind::kFree;  // a reachable goal cell, maybe walled in
     std::vector<Vec2> avoid;
     if (trial % 3 == 0) avoid.push_back(g.centre(g.nx / 2, g.ny / 2));
-    const double truth = dijkstra(g, start, goal, o, avoid);
-    const std::optional<GuideRoute> r = guide_search(g, start, goal, o, avoid);
+    std::vector<Vec2> prefer;  // a route flown so far: a random polyline across the grid
+    if (trial % 4 >= 2)
+      for (int i = 0; i < 4; ++i) prefer.push_back(g.origin + Vec2(rng.uniform(0, g.nx * 0.25), rng.uniform(0, g.ny * 0.25)));
+    const double truth = dijkstra(g, start, goal, o, avoid, prefer);
+    const std::optional<GuideRoute> r = guide_search(g, start, goal, o, avoid, prefer);
     ASSERT_EQ(r.has_value(), std::isfinite(truth)) << "trial " << trial;
     if (!r) continue;
     ++found;
@@ -156,6 +172,17 @@ TEST(GuideSearch, ProjectsOnlyTheFlightBand) {
   EXPECT_GT(g.clearance_m[g.at(near.x(), near.y())], 0.25);
   EXPECT_FLOAT_EQ(g.clearance_m[g.at(far.x(), far.y())], static_cast<float>(o.soft_clearance_m));
   EXPECT_THROW(project_map(m, std::nan(""), o), Error);
+  // A fence: what lies outside it is an obstacle.
+  GuideSearchOptions fenced = o;
+  fenced.fence = {-2.0, -6.0, 6.0, 6.0};
+  const GuideGrid f = project_map(m, 1.5, fenced);
+  const Eigen::Vector2i out = f.cell_of(Vec2(-3.0, -2.0)), in = f.cell_of(Vec2(1.0, 1.0));
+  EXPECT_EQ(f.kind[f.at(out.x(), out.y())], GuideGrid::Kind::kObstacle);
+  EXPECT_EQ(f.kind[f.at(in.x(), in.y())], GuideGrid::Kind::kFree);
+  fenced.fence = {1.0, 0.0, 0.0, 1.0};
+  EXPECT_NE(saga::testing::error_message([&] { fenced.validate(); }).find("x_min < x_max"), std::string::npos);
+  fenced.fence = {1.0, 0.0};
+  EXPECT_NE(saga::testing::error_message([&] { fenced.validate(); }).find("guide.fence"), std::string::npos);
 }
 
 TEST(GuideSearch, RoutesAroundAWallAndOnThroughTheEdge) {
@@ -186,6 +213,20 @@ TEST(GuideSearch, RoutesAroundAWallAndOnThroughTheEdge) {
   const std::optional<GuideRoute> avoided =
       guide_search(g, start, goal, o, {r->points[r->points.size() / 4]});
   ASSERT_TRUE(avoided);
+  // The way round the upper end, preferred, is kept although the lower one costs the same; without
+  // the preference the search takes whichever it takes.
+  const auto upper = [](const GuideRoute& x) {
+    double y = 0;
+    for (const Vec2& p : x.points) y += p.y();
+    return y > 0;
+  };
+  GuideRoute mirrored = *r;
+  for (Vec2& p : mirrored.points) p.y() = -p.y();
+  for (const GuideRoute* kept : {static_cast<const GuideRoute*>(&*r), static_cast<const GuideRoute*>(&mirrored)}) {
+    const std::optional<GuideRoute> again = guide_search(g, start, goal, o, {}, kept->points);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(upper(*again), upper(*kept));
+  }
   // A start walled in all round has no route.
   OccupancyMap closed = box_map();
   for (double a = 0; a < 2 * kPi; a += 0.02) closed.set(closed.cell_of(Vec3(2 * std::cos(a), 2 * std::sin(a), 1.5)), Occupancy::kOccupied);

@@ -47,6 +47,8 @@ GuideOptions read_guide_options(const Config& config) {
       .field("blocked_cost", s.blocked_cost)
       .field("avoid_radius_m", s.avoid_radius_m)
       .field("avoid_cost", s.avoid_cost)
+      .field("switch_cost", s.switch_cost)
+      .field("fence", s.fence)
       .field("max_expansions", s.max_expansions)
       .field("lookahead_m", o.lookahead_m)
       .field("goal_distance_m", o.goal_distance_m)
@@ -97,10 +99,10 @@ void GuidedPlanner::reset() {
   escape_since_.reset();
 }
 
-void GuidedPlanner::search(const Vec3& position, const Vec3& goal) {
+void GuidedPlanner::search(const Vec3& position, const Vec3& goal, bool keep_to_route) {
   const GuideGrid grid = project_map(map_, position.z(), options_.search);
-  const std::optional<GuideRoute> r =
-      guide_search(grid, position.head<2>(), goal.head<2>(), options_.search, avoid_);
+  const std::optional<GuideRoute> r = guide_search(grid, position.head<2>(), goal.head<2>(), options_.search, avoid_,
+                                                   keep_to_route ? route_ : std::vector<Vec2>());
   route_.clear();
   route_length_m_ = 0.0;
   if (!r) return;
@@ -184,13 +186,13 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
                          : frames_since_search_ >= options_.search_every_frames || route_.empty();
   if (due) {
     const auto ts = std::chrono::steady_clock::now();
-    search(p, goal);
+    search(p, goal, /*keep_to_route=*/true);
     frames_since_search_ = 0;
     if (timed) last_search_s_ = r.time_s;
     if (timed && options_.escape && !escape_since_ && stalled(r.time_s, p)) {
       stall = true;
       avoid_.push_back(p.head<2>());
-      search(p, goal);  // around the place just avoided
+      search(p, goal, /*keep_to_route=*/false);  // around the place just avoided, any way
       escape_since_ = r.time_s;
       tracking_ = false;  // the progress clock restarts after the escape
     }
@@ -198,11 +200,20 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
   }
 
   const std::optional<Carrot> c = carrot(p, goal);
-  Vec3 carrot_body = c ? Vec3(r.R_wb.transpose() * (c->point - p)) : r.goal_body;
-  const bool steer = c && carrot_body.norm() > 1e-3;
-  if (steer) {  // at the networks' goal distance, unless the route ends nearer
-    const double d = carrot_body.norm();
-    carrot_body *= std::max(d, std::min(options_.goal_distance_m, c->remaining_m)) / d;
+  Vec3 carrot_body = r.goal_body;
+  bool steer = false;
+  if (c) {
+    // The carrot's bearing at the networks' goal distance (unless the route ends nearer), its
+    // height on the straight climb to the goal's over the route's remaining length.
+    const Vec2 to = c->point.head<2>() - p.head<2>();
+    const double d = to.norm();
+    if (d > 1e-3) {
+      const double reach = std::max(d, std::min(options_.goal_distance_m, c->remaining_m));
+      const double climb = c->remaining_m > 0 ? std::min(1.0, reach / c->remaining_m) * (goal.z() - p.z()) : 0.0;
+      const Vec2 ahead = to * (reach / d);
+      carrot_body = r.R_wb.transpose() * Vec3(ahead.x(), ahead.y(), climb);
+      steer = true;
+    }
   }
 
   if (escape_since_) {

@@ -23,12 +23,21 @@ void GuideSearchOptions::validate() const {
   cost(clearance_cost, "clearance_cost");
   cost(blocked_cost, "blocked_cost");
   cost(avoid_cost, "avoid_cost");
+  cost(switch_cost, "switch_cost");
   if (!(hard_clearance_m >= 0 && hard_clearance_m <= 10))
     throw error("guide.hard_clearance_m must be in [0, 10] m, got ", hard_clearance_m);
   if (!(soft_clearance_m > hard_clearance_m && soft_clearance_m <= 10))
     throw error("guide.soft_clearance_m must be in (hard_clearance_m = ", hard_clearance_m, ", 10] m, got ",
                 soft_clearance_m);
   if (!(avoid_radius_m >= 0 && avoid_radius_m <= 20)) throw error("guide.avoid_radius_m must be in [0, 20] m, got ", avoid_radius_m);
+  if (!fence.empty()) {
+    if (fence.size() != 4) throw error("guide.fence must be [x_min, y_min, x_max, y_max] (m, world) or [], got ", fence.size(), " numbers");
+    for (double v : fence)
+      if (!std::isfinite(v)) throw error("guide.fence: ", v, " is not a finite number");
+    if (!(fence[0] < fence[2] && fence[1] < fence[3]))
+      throw error("guide.fence: x_min < x_max and y_min < y_max are needed, got [", fence[0], ", ", fence[1], ", ",
+                  fence[2], ", ", fence[3], "]");
+  }
   if (max_expansions < 1 || max_expansions > 100000000)
     throw error("guide.max_expansions must be in [1, 1e8], got ", max_expansions);
 }
@@ -71,7 +80,10 @@ GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const G
   for (int iy = 0; iy < g.ny; ++iy)
     for (int ix = 0; ix < g.nx; ++ix) {
       const size_t k = g.at(ix, iy);
-      if (occupied[k]) {
+      const Vec2 c = g.centre(ix, iy);
+      const bool fenced_out =
+          !o.fence.empty() && (c.x() < o.fence[0] || c.y() < o.fence[1] || c.x() > o.fence[2] || c.y() > o.fence[3]);
+      if (occupied[k] || fenced_out) {
         g.kind[k] = GuideGrid::Kind::kObstacle;
       } else if (!known[k]) {
         g.kind[k] = GuideGrid::Kind::kUnknown;
@@ -106,10 +118,30 @@ GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const G
   return g;
 }
 
+std::vector<unsigned char> corridor_cells(const GuideGrid& g, const std::vector<Vec2>& route, double radius_m) {
+  std::vector<unsigned char> in(g.kind.size(), 0);
+  for (size_t i = 0; i + 1 < route.size() || (i == 0 && route.size() == 1); ++i) {
+    const Vec2 a = route[i], b = route.size() == 1 ? route[0] : route[i + 1];
+    const Vec2 lo = a.cwiseMin(b) - Vec2::Constant(radius_m), hi = a.cwiseMax(b) + Vec2::Constant(radius_m);
+    const Eigen::Vector2i c0 = g.cell_of(lo).cwiseMax(Eigen::Vector2i(0, 0));
+    const Eigen::Vector2i c1 = g.cell_of(hi).cwiseMin(Eigen::Vector2i(g.nx - 1, g.ny - 1));
+    const Vec2 d = b - a;
+    const double len2 = d.squaredNorm();
+    for (int iy = c0.y(); iy <= c1.y(); ++iy)
+      for (int ix = c0.x(); ix <= c1.x(); ++ix) {
+        const Vec2 p = g.centre(ix, iy);
+        const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+        if ((a + u * d - p).norm() <= radius_m) in[g.at(ix, iy)] = 1;
+      }
+  }
+  return in;
+}
+
 namespace {
 
 // The cost per metre of entering a cell.
-double cell_multiplier(const GuideGrid& g, size_t k, const GuideSearchOptions& o, double radius_m, bool avoided) {
+double cell_multiplier(const GuideGrid& g, size_t k, const GuideSearchOptions& o, double radius_m, bool avoided,
+                       bool switched) {
   double m = 1.0;
   if (g.kind[k] == GuideGrid::Kind::kUnknown) m += o.unknown_cost;
   const double d = g.clearance_m[k];
@@ -117,13 +149,15 @@ double cell_multiplier(const GuideGrid& g, size_t k, const GuideSearchOptions& o
     m += o.clearance_cost * std::min(1.0, (o.soft_clearance_m - d) / (o.soft_clearance_m - o.hard_clearance_m));
   if (d < radius_m) m += o.blocked_cost;
   if (avoided) m += o.avoid_cost;
+  if (switched) m += o.switch_cost;
   return m;
 }
 
 }  // namespace
 
 std::optional<GuideRoute> guide_search(const GuideGrid& g, const Vec2& start, const Vec2& goal,
-                                       const GuideSearchOptions& o, const std::vector<Vec2>& avoid) {
+                                       const GuideSearchOptions& o, const std::vector<Vec2>& avoid,
+                                       const std::vector<Vec2>& prefer) {
   if (!start.allFinite() || !goal.allFinite()) throw error("guide search: the start and the goal must be finite");
   const Eigen::Vector2i s = g.cell_of(start);
   if (!g.inside(s.x(), s.y())) return std::nullopt;
@@ -153,6 +187,10 @@ std::optional<GuideRoute> guide_search(const GuideGrid& g, const Vec2& start, co
           if (g.inside(c.x() + dx, c.y() + dy) && (g.centre(c.x() + dx, c.y() + dy) - a).norm() <= o.avoid_radius_m)
             avoided[g.at(c.x() + dx, c.y() + dy)] = 1;
     }
+
+  const bool preferring = !prefer.empty() && o.switch_cost > 0;
+  const std::vector<unsigned char> preferred =
+      preferring ? corridor_cells(g, prefer, 1.5 * g.resolution_m) : std::vector<unsigned char>();
 
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> cost(cells + 1, inf);
@@ -197,7 +235,7 @@ std::optional<GuideRoute> guide_search(const GuideGrid& g, const Vec2& start, co
             (g.kind[g.at(ix + dx, iy)] == GuideGrid::Kind::kObstacle || g.kind[g.at(ix, iy + dy)] == GuideGrid::Kind::kObstacle))
           continue;
         const double length = g.resolution_m * ((dx != 0 && dy != 0) ? std::sqrt(2.0) : 1.0);
-        relax(m, cost[k] + length * cell_multiplier(g, m, o, radius, avoided[m] != 0));
+        relax(m, cost[k] + length * cell_multiplier(g, m, o, radius, avoided[m] != 0, preferring && !preferred[m]));
       }
   }
   if (!closed[target]) return std::nullopt;

@@ -79,7 +79,8 @@ class GuidedPlanner : public Planner {
   bool escaping() const { return escape_since_.has_value(); }
 
  private:
-  void search(const Vec3& position, const Vec3& goal);  // a new route_ (empty when none)
+  // A new route_ (empty when none), preferring the current one when `keep_to_route`.
+  void search(const Vec3& position, const Vec3& goal, bool keep_to_route);
   // The carrot from `position` (world) along route_, its height between the vehicle's and the
   // goal's, and the route's length from the vehicle to the goal; nullopt without a route.
   struct Carrot {

@@ -17,9 +17,14 @@
 // soft_clearance_m; cells nearer than the vehicle's radius (the map's inflation) than an obstacle
 // cost another blocked_cost. Every cost is finite but the obstacle's, so a vehicle that finds
 // itself near an obstacle still gets a route out. Places given as `avoid` (the dead ends a stall
-// was detected in) add avoid_cost within avoid_radius_m.
+// was detected in) add avoid_cost within avoid_radius_m. A route given as `prefer` (the one flown
+// so far) makes every cell whose centre lies farther than 1.5 cells from it cost switch_cost more,
+// so that a new route replaces it only when it is cheaper by that much: without this, two ways
+// round a pillar of nearly equal cost take turns frame after frame and the vehicle, steered left
+// and right, stops between them.
 #include <optional>
 #include <vector>
+
 
 #include "saga/core/types.hpp"
 #include "saga/mapping/occupancy_map.hpp"
@@ -39,6 +44,10 @@ struct GuideSearchOptions {
   double blocked_cost = 20.0;      // nearer than the vehicle's radius: this much more per metre
   double avoid_radius_m = 1.5;     // an avoided place's reach
   double avoid_cost = 10.0;        // and its cost per metre
+  double switch_cost = 0.5;        // off the preferred route: this much more per metre
+  // The area the vehicle may fly in (a geofence), world [x_min, y_min, x_max, y_max]: cells
+  // outside it are obstacles. Empty: no fence.
+  std::vector<double> fence;
   int max_expansions = 200000;     // cells expanded before giving up
 
   void validate() const;  // throws saga::Error naming the bad field (as guide.KEY)
@@ -61,7 +70,8 @@ struct GuideGrid {
   Eigen::Vector2i cell_of(const Vec2& p) const;
 };
 
-// The map's box projected over [height - band_below_m, height + band_above_m].
+// The map's box projected over [height - band_below_m, height + band_above_m]; cells whose centres
+// lie outside the fence are obstacles.
 GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const GuideSearchOptions& options);
 
 struct GuideRoute {
@@ -76,6 +86,10 @@ struct GuideRoute {
 // reached first. The start's own cell is left whatever it holds. A goal on an obstacle cell inside the grid is reached at its
 // nearest free neighbour.
 std::optional<GuideRoute> guide_search(const GuideGrid& grid, const Vec2& start, const Vec2& goal,
-                                       const GuideSearchOptions& options, const std::vector<Vec2>& avoid = {});
+                                       const GuideSearchOptions& options, const std::vector<Vec2>& avoid = {},
+                                       const std::vector<Vec2>& prefer = {});
+
+// The cells of `grid` whose centres lie within `radius_m` of the polyline `route` (1 = within).
+std::vector<unsigned char> corridor_cells(const GuideGrid& grid, const std::vector<Vec2>& route, double radius_m);
 
 }  // namespace saga::plan
