@@ -313,48 +313,54 @@ TEST(GuidedPlanner, AStallBeginsOneEscapeThatBrakesAndTurnsTowardsTheCarrot) {
   testing::Scene open;
   const world::DepthImage depth = open.depth();
   GuideOptions o;
-  Guided g = guided(o);
   const Vec3 goal(30, 0, 1.5);
-  // The vehicle stays where it is, moving (it is stuck against something unseen), frame after
-  // frame at 30 Hz: no progress.
-  int stalls = 0;
-  double stalled_at = -1;
-  int escapes = 0;
-  for (int k = 0; k < 30 * 9; ++k) {
-    PlanRequest r = request(depth, open, goal, k / 30.0);
-    r.velocity_body = Vec3(1.0, 0, 0);
-    const PlanResult res = g.planner->plan(r);
-    ASSERT_EQ(res.status, PlanStatus::kOk);
-    if (res.stall) {
-      ++stalls;
-      if (stalled_at < 0) stalled_at = k / 30.0;
+  // The vehicle stays where it is, moving (stuck against something unseen), frame after frame at
+  // 30 Hz: no progress. `yaw`: where it faces (0: the goal, pi: away from it).
+  struct Flown {
+    int stalls = 0, escapes = 0;
+    double stalled_at = -1;
+    size_t avoided = 0;
+    bool escaping = false;
+  };
+  const auto fly = [&](const GuideOptions& opts, double yaw, double speed, int frames) {
+    Guided g = guided(opts);
+    testing::Scene facing = open;
+    facing.pose.yaw_rad = yaw;
+    Flown f;
+    for (int k = 0; k < frames; ++k) {
+      PlanRequest r = request(depth, facing, goal, k / 30.0);
+      r.velocity_body = Vec3(speed, 0, 0);
+      const PlanResult res = g.planner->plan(r);
+      EXPECT_EQ(res.status, PlanStatus::kOk);
+      if (res.stall && f.stalls++ == 0) f.stalled_at = k / 30.0;
+      if (res.best().source == PlanSource::kEscape) {
+        ++f.escapes;
+        EXPECT_GT(std::abs(res.look_yaw_rad), deg2rad(140));  // towards the carrot behind (round the avoided place)
+        EXPECT_LT(res.best().trajectory.velocity(res.best().trajectory.duration()).norm(), 1e-6);  // a brake to rest
+      }
     }
-    if (res.best().source == PlanSource::kEscape) {
-      ++escapes;
-      EXPECT_TRUE(std::isfinite(res.look_yaw_rad));
-      EXPECT_LT(res.best().trajectory.velocity(res.best().trajectory.duration()).norm(), 1e-6);  // a brake to rest
-    }
-  }
-  EXPECT_EQ(stalls, 1);
-  EXPECT_NEAR(stalled_at, o.stall_s, 0.25);
-  // Not slow enough to end it: the escape runs its full escape_max_s, then the base flies again.
-  EXPECT_NEAR(escapes, o.escape_max_s * 30, 2);
-  EXPECT_EQ(g.planner->avoided().size(), 1u);
-  EXPECT_FALSE(g.planner->escaping());
-  // A vehicle at rest that faces the carrot ends the escape at once.
-  Guided h = guided(o);
-  int escapes_at_rest = 0, stalls_at_rest = 0;
-  for (int k = 0; k < 30 * 6; ++k) {
-    const PlanResult res = h.planner->plan(request(depth, open, goal, k / 30.0));
-    escapes_at_rest += res.best().source == PlanSource::kEscape;
-    stalls_at_rest += res.stall;
-  }
-  EXPECT_EQ(stalls_at_rest, 1);
-  EXPECT_LE(escapes_at_rest, 1);
+    f.avoided = g.planner->avoided().size();
+    f.escaping = g.planner->escaping();
+    return f;
+  };
+  // Facing away, moving: one stall at stall_s, then the brake and the turn for escape_max_s (the
+  // request's speed never falls), then the base again.
+  const Flown away = fly(o, kPi, 1.0, 30 * 9);
+  EXPECT_EQ(away.stalls, 1);
+  EXPECT_NEAR(away.stalled_at, o.stall_s, 0.25);
+  EXPECT_NEAR(away.escapes, o.escape_max_s * 30, 2);
+  EXPECT_EQ(away.avoided, 1u);
+  EXPECT_FALSE(away.escaping);
+  // Facing the carrot: the new route is flown at once, no manoeuvre.
+  const Flown ahead = fly(o, 0.0, 1.0, 30 * 6);
+  EXPECT_EQ(ahead.stalls, 1);
+  EXPECT_EQ(ahead.escapes, 0);
+  EXPECT_EQ(ahead.avoided, 1u);
   // escape off: no stall is ever reported.
   o.escape = false;
-  Guided off = guided(o);
-  for (int k = 0; k < 30 * 6; ++k) EXPECT_FALSE(off.planner->plan(request(depth, open, goal, k / 30.0)).stall);
+  const Flown off = fly(o, kPi, 1.0, 30 * 6);
+  EXPECT_EQ(off.stalls, 0);
+  EXPECT_EQ(off.escapes, 0);
 }
 
 TEST(GuidedPlanner, NamesAndTheFlightStack) {

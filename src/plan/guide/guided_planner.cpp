@@ -157,8 +157,10 @@ bool GuidedPlanner::stalled(double t, const Vec3& position) {
   while (positions_.size() > 1 && positions_[1].first <= t - options_.stall_s) positions_.erase(positions_.begin());
   if (!route_.empty()) {
     if (route_length_m_ < best_length_m_ - options_.stall_progress_m || route_length_m_ > best_length_m_ + options_.reroute_m) {
-      best_length_m_ = route_length_m_;  // progress, or a longer way found: the clock restarts
+      best_length_m_ = route_length_m_;  // progress, or a much longer way found: the clock restarts
       best_since_s_ = t;
+    } else if (route_length_m_ > best_length_m_) {
+      best_length_m_ = route_length_m_;  // the way grew as the camera saw more: progress counts from here
     }
   }
   const bool no_progress = t - best_since_s_ >= options_.stall_s;
@@ -217,10 +219,11 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
   }
 
   if (escape_since_) {
+    // A new route the camera faces needs no manoeuvre; else brake, turning, until slow and facing it.
     const double bearing = std::atan2(carrot_body.y(), carrot_body.x());
     const bool slow = r.velocity_body.norm() < options_.escape_speed_mps;
     const bool facing = std::abs(bearing) <= options_.escape_heading_deg * kPi / 180.0;
-    if ((slow && facing) || !timed || r.time_s - *escape_since_ >= options_.escape_max_s) {
+    if ((facing && (slow || stall)) || !timed || r.time_s - *escape_since_ >= options_.escape_max_s) {
       escape_since_.reset();
     } else {
       State start;

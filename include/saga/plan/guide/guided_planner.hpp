@@ -16,12 +16,14 @@
 // as PlanResult::steer_goal_body, so that the heading faces it (steer_yaw).
 //
 // Escape: every search notes the route's length to the goal. When it has not fallen by
-// stall_progress_m within stall_s (a longer route found since restarts the clock), or the vehicle
-// moved less than stall_progress_m in stall_s, the flight is stalled: the place joins the places
-// the search avoids, the route is searched again at once, and the escape begins (PlanResult::stall
-// on that plan, counted in the episode record): the brake from the vehicle's state, asking to
-// turn towards the carrot, until the vehicle is slower than escape_speed_mps and faces the carrot
-// within escape_heading_deg (or escape_max_s has passed); then the base flies on.
+// stall_progress_m below the best so far within stall_s (a route that grew as the camera saw more
+// raises the best; one longer by reroute_m restarts the clock), or the vehicle moved less than
+// stall_progress_m in stall_s, the flight is stalled (PlanResult::stall on that plan, counted in
+// the episode record): the place joins the places the search avoids and the route is searched
+// again at once, without preferring the old one. When the new carrot lies within
+// escape_heading_deg of the camera's axis the base flies on to it; else the escape: the brake from
+// the vehicle's state, asking to turn towards the carrot, until the vehicle is slower than
+// escape_speed_mps and faces the carrot (or escape_max_s has passed).
 //
 // Without a route (the start walled in on the map, or the search's limit) the base gets the
 // request's own goal. Planner::reset forgets the map, the route and the avoided places.
