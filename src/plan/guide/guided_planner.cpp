@@ -15,6 +15,7 @@ namespace saga::plan {
 
 void GuideOptions::validate() const {
   search.validate();
+  if (pixel_stride < 0 || pixel_stride > 64) throw error("guide.pixel_stride must be in [0, 64], got ", pixel_stride);
   if (!(lookahead_m >= 0.5 && lookahead_m <= 50)) throw error("guide.lookahead_m must be in [0.5, 50] m, got ", lookahead_m);
   if (!(goal_distance_m >= 0 && goal_distance_m <= 1000))
     throw error("guide.goal_distance_m must be in [0, 1000] m, got ", goal_distance_m);
@@ -50,6 +51,7 @@ GuideOptions read_guide_options(const Config& config) {
       .field("switch_cost", s.switch_cost)
       .field("fence", s.fence)
       .field("max_expansions", s.max_expansions)
+      .field("pixel_stride", o.pixel_stride)
       .field("lookahead_m", o.lookahead_m)
       .field("goal_distance_m", o.goal_distance_m)
       .field("search_interval_s", o.search_interval_s)
@@ -70,10 +72,12 @@ GuideOptions read_guide_options(const Config& config) {
 GuidedPlanner::GuidedPlanner(std::unique_ptr<Planner> base, const GuideOptions& options,
                              const mapping::OccupancyConfig& map, const world::CameraConfig& camera,
                              const MotionLimits& flight_limits)
-    : base_(std::move(base)), options_(options), map_config_(map), camera_(camera), limits_(flight_limits),
-      map_(map) {
+    : base_(std::move(base)), options_(options), map_config_(map), camera_(camera), limits_(flight_limits) {
   if (!base_) throw error("the guide needs a base planner");
   options_.validate();
+  if (options_.pixel_stride > 0) map_config_.pixel_stride = options_.pixel_stride;
+  map_config_.validate();
+  map_ = mapping::OccupancyMap(map_config_);
   camera_.validate();
   limits_.validate();
 }

@@ -42,6 +42,10 @@ namespace saga::plan {
 
 struct GuideOptions {
   GuideSearchOptions search;       // the route's grid and costs (guide.resolution_m ... max_expansions)
+  // The guide's map is section map's but for this: every pixel_stride-th pixel of every
+  // pixel_stride-th row is fused (0: map.pixel_stride). The route's 0.2 m grid needs fewer rays
+  // than the classical planners' collision checks, and fusion is most of the guide's time.
+  int pixel_stride = 4;
   double lookahead_m = 4.0;        // the carrot: this far along the route from the vehicle
   // The base is asked for the carrot's direction at this distance (or the route's remaining
   // length, when shorter): a lattice network trained on goals about this far off slows down
@@ -65,7 +69,8 @@ GuideOptions read_guide_options(const Config& config);  // section `guide`, vali
 
 class GuidedPlanner : public Planner {
  public:
-  // `map`: the local map's configuration (section map); `camera`: that of the depth frames;
+  // `map`: the local map's configuration (section map; guide.pixel_stride replaces its stride);
+  // `camera`: that of the depth frames;
   // `flight_limits`: the flight's, for the escape's brake.
   GuidedPlanner(std::unique_ptr<Planner> base, const GuideOptions& options, const mapping::OccupancyConfig& map,
                 const world::CameraConfig& camera, const MotionLimits& flight_limits);
