@@ -37,14 +37,7 @@ TEST(DoubleIntegrator, ClosedFormMinimumEqualsANumericalOneOverT) {
   EXPECT_NEAR(double_integrator_cost(Vec3::Zero(), Vec3::Zero(), Vec3(4, 0, 0), Vec3::Zero(), 2.0, 0.0), 24.0, 1e-12);
 }
 
-OccupancyMap open_map(double inflation = 0.1) {
-  OccupancyConfig c;
-  c.size_m = Vec3(16, 16, 4);
-  c.inflation_m = inflation;
-  OccupancyMap m(c);
-  m.move_to(Vec3(0, 0, 1.5));
-  return m;
-}
+OccupancyMap open_map(double inflation = 0.1) { return mapping::testing::centred_map(Vec3(16, 16, 4), inflation); }
 
 KinoSearchOptions search_options() {
   KinoSearchOptions o;

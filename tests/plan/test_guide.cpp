@@ -139,14 +139,7 @@ TEST(GuideSearch, CostMatchesBruteForceDijkstraOnSeededGrids) {
   EXPECT_GE(beyond, 10);
 }
 
-OccupancyMap box_map(double inflation = 0.25) {
-  OccupancyConfig c;
-  c.size_m = Vec3(12, 12, 5);
-  c.inflation_m = inflation;
-  OccupancyMap m(c);
-  m.move_to(Vec3(0, 0, 1.5));
-  return m;
-}
+OccupancyMap box_map() { return mapping::testing::centred_map(Vec3(12, 12, 5), 0.25); }
 
 TEST(GuideSearch, ProjectsOnlyTheFlightBand) {
   OccupancyMap m = box_map();

@@ -5,6 +5,17 @@
 
 namespace saga::mapping::testing {
 
+// An empty map whose box of `size` is centred on (0, 0, centre_z), occupied cells inflated by
+// `inflation`.
+inline OccupancyMap centred_map(const Vec3& size, double inflation, double centre_z = 1.5) {
+  OccupancyConfig c;
+  c.size_m = size;
+  c.inflation_m = inflation;
+  OccupancyMap m(c);
+  m.move_to(Vec3(0, 0, centre_z));
+  return m;
+}
+
 // A pillar of `radius` around the vertical line through (x, y): the cells of the points 5 cm
 // apart across it, from z_from up to z_to in 0.1 m steps, marked occupied.
 inline void mark_pillar(OccupancyMap& m, double x, double y, double radius, double z_from = 0.0, double z_to = 3.0) {
