@@ -52,7 +52,14 @@ void write_success_rate_png(const std::vector<EpisodeRecord>& records, const std
     if (std::find(speeds.begin(), speeds.end(), r.speed) == speeds.end()) speeds.push_back(r.speed);
   }
   std::sort(speeds.begin(), speeds.end());
-  const int W = 760, H = 480, L = 70, R = 210, T = 40, B = 60;
+  // The legend as wide as its longest name and as tall as its rows need (the plot keeps 480 x 550).
+  int widest = 0;
+  for (const auto& n : names) {
+    int baseline = 0;
+    widest = std::max(widest, cv::getTextSize(n, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline).width);
+  }
+  const int R = std::max(210, 56 + widest), L = 70, T = 40, B = 60;
+  const int W = 550 + R, H = std::max(480, T + 40 + 22 * static_cast<int>(names.size()));
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   // An empty shard is valid: its chart has the axes and says that it holds no episodes.
   const double vmin = speeds.empty() ? 0.0 : speeds.front();
