@@ -220,7 +220,8 @@ void run_eval(const EvalArgs& a) {
 // models folder, the whole configuration), which every shard of one benchmark shares.
 struct ShardIdentity {
   int index = 0, count = 1;
-  std::string rest;
+  std::string planners;  // the planners= line
+  std::string rest;      // the other lines
 };
 
 ShardIdentity read_identity(const std::string& dir) {
@@ -233,7 +234,15 @@ ShardIdentity read_identity(const std::string& dir) {
   const auto nl = text.find('\n');
   if (nl == std::string::npos || std::sscanf(text.c_str(), "shard=%d/%d", &id.index, &id.count) != 2)
     throw error("'", path, "' does not begin with a shard=I/N line");
-  id.rest = text.substr(nl + 1);
+  // The planners line apart: planner sets flown apart on the same maps join (run_merge).
+  std::istringstream lines(text.substr(nl + 1));
+  for (std::string line; std::getline(lines, line);) {
+    if (id.planners.empty() && line.rfind("planners=", 0) == 0) {
+      id.planners = line;
+    } else {
+      id.rest += line + "\n";
+    }
+  }
   return id;
 }
 
@@ -252,24 +261,33 @@ std::string first_difference(const std::string& a, const std::string& b) {
 
 void run_merge(const EvalArgs& a) {
   if (a.merge_out.empty() || a.merge_inputs.empty()) throw error("saga eval merge: give --out DIR and shard folders");
-  // Every shard of the same benchmark (planners, speeds, maps, seeds, configuration), each index once.
+  // Every shard of the same benchmark (speeds, maps, seeds, models, configuration). Shards of one
+  // planner set: each index once. Planner sets flown apart on those maps join; a planner in two
+  // of them is refused below, by its episodes.
   const ShardIdentity first = read_identity(a.merge_inputs.front());
-  std::vector<int> indices;
+  std::vector<std::pair<std::string, int>> indices;  // (planners, index)
+  std::vector<std::pair<std::string, int>> counts;   // (planners, shard count)
   for (const auto& dir : a.merge_inputs) {
     const ShardIdentity id = read_identity(dir);
     if (id.rest != first.rest)
       throw error("shard '", dir, "' is of another benchmark than '", a.merge_inputs.front(), "': ",
-                  first_difference(id.rest, first.rest), " (planners, speeds, episodes, seed, models and "
+                  first_difference(id.rest, first.rest), " (speeds, episodes, seed, models and "
                   "configuration must be the same in every shard)");
-    if (id.count != first.count)
-      throw error("shard '", dir, "' is one of ", id.count, " shards, '", a.merge_inputs.front(), "' one of ", first.count);
-    if (std::find(indices.begin(), indices.end(), id.index) != indices.end())
+    for (const auto& [planners, count] : counts)
+      if (planners == id.planners && count != id.count)
+        throw error("shard '", dir, "' is one of ", id.count, " shards, another of its planners one of ", count);
+    if (std::find(indices.begin(), indices.end(), std::make_pair(id.planners, id.index)) != indices.end())
       throw error("shard ", id.index, "/", id.count, " is given twice ('", dir, "')");
-    indices.push_back(id.index);
+    indices.emplace_back(id.planners, id.index);
+    if (std::none_of(counts.begin(), counts.end(), [&](const auto& c) { return c.first == id.planners; }))
+      counts.emplace_back(id.planners, id.count);
   }
-  if (static_cast<int>(indices.size()) != first.count)
-    std::fprintf(stderr, "eval merge: %zu of %d shards given: the results cover only their episodes\n", indices.size(),
-                 first.count);
+  for (const auto& [planners, count] : counts) {
+    const auto given = std::count_if(indices.begin(), indices.end(), [&](const auto& i) { return i.first == planners; });
+    if (given != count)
+      std::fprintf(stderr, "eval merge: %d of %d shards of %s given: the results cover only their episodes\n",
+                   static_cast<int>(given), count, planners.c_str());
+  }
   std::vector<bench::EpisodeRecord> records;
   for (const auto& dir : a.merge_inputs) {
     std::istringstream in(read_file(dir + "/episodes.jsonl", "shard episodes"));

@@ -172,6 +172,18 @@ if "$saga" eval merge --out "$work/merged3" "$work/shard0" "$work/shard1_other" 
   fail "merging shards of two benchmarks was accepted"
 fi
 grep -q "seed=2000" "$work/err" || fail "merge refusal does not name the seed: $(cat "$work/err")"
+# Planner sets flown apart on the same maps join: the same results as one run of both; a planner
+# in two of the sets is refused.
+one=(--speeds 2,4 --episodes 2 --seed 1000 --models-dir "$work/models" --set episode.ideal_tracking=true)
+"$saga" eval --planners saga "${one[@]}" --out "$work/only_saga" > /dev/null 2>&1 || fail "eval saga alone"
+"$saga" eval --planners yopo "${one[@]}" --out "$work/only_yopo" > /dev/null 2>&1 || fail "eval yopo alone"
+"$saga" eval merge --out "$work/joined" "$work/only_saga" "$work/only_yopo" > /dev/null 2> "$work/err" \
+  || fail "joining planner sets: $(cat "$work/err")"
+cmp -s <(cut -d, -f1-10 "$work/eval/results.csv") <(cut -d, -f1-10 "$work/joined/results.csv") || fail "joined sets differ from the whole run"
+if "$saga" eval merge --out "$work/joined2" "$work/only_saga" "$work/eval" > /dev/null 2> "$work/err"; then
+  fail "a planner in two joined sets was accepted"
+fi
+grep -q "appears in two shards" "$work/err" || fail "join refusal: $(cat "$work/err")"
 # The diagnostic planners: the expert and a model's candidates ranked on the true map.
 "$saga" eval --planners expert,saga+oracle --speeds 4 --episodes 1 --seed 1000 --models-dir "$work/models" \
   --set episode.ideal_tracking=true --set episode.timeout_factor=0.2 --out "$work/diag" > /dev/null 2>&1 || fail "expert/oracle eval"
