@@ -329,6 +329,7 @@ guide:                   # not the paper's: NAME+guide steers the planner along 
   fence: []              # [x_min, y_min, x_max, y_max] (m, world): the route keeps inside (a geofence); [] = none
   max_expansions: 200000 # search cells expanded before giving up (then the planner gets the goal itself)
   pixel_stride: 4        # the guide's map fuses every 4th pixel of every 4th row (0 = map.pixel_stride)
+  fuse_every_frames: 1   # and every frame (2: every second one, half its fusion time)
   lookahead_m: 4.0       # the carrot the planner steers to: this far along the route
   goal_distance_m: 10.0  # the planner gets the carrot's direction at this distance (its training goals':
                          # a lattice network slows down for a nearer goal), or the route's rest when shorter

@@ -289,6 +289,14 @@ TEST(GuidedPlanner, SteersTheBaseAroundAWallItHasSeen) {
   EXPECT_FALSE(res.stall);
   EXPECT_GT(res.latency_ms, 0.0);
   EXPECT_FALSE(g.planner->route().empty());
+  // Fusing every second frame, the same ten frames are five hits: the wall is not yet occupied.
+  GuideOptions sparse;
+  sparse.fuse_every_frames = 2;
+  Guided s = guided(sparse);
+  for (int k = 0; k < 10; ++k) s.planner->plan(request(depth, wall, goal, 0.1 * k));
+  EXPECT_LT(std::abs(std::atan2(s.recorder->goals.back().y(), s.recorder->goals.back().x())), deg2rad(4));
+  for (int k = 10; k < 14; ++k) s.planner->plan(request(depth, wall, goal, 0.1 * k));
+  EXPECT_GT(std::abs(std::atan2(s.recorder->goals.back().y(), s.recorder->goals.back().x())), deg2rad(20));
   // With nothing ahead the carrot lies on the straight line.
   testing::Scene open;
   Guided h = guided();

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
@@ -15,6 +13,8 @@ namespace saga::plan {
 
 void GuideOptions::validate() const {
   search.validate();
+  if (fuse_every_frames < 1 || fuse_every_frames > 1000)
+    throw error("guide.fuse_every_frames must be in [1, 1000], got ", fuse_every_frames);
   if (pixel_stride < 0 || pixel_stride > 64) throw error("guide.pixel_stride must be in [0, 64], got ", pixel_stride);
   if (!(lookahead_m >= 0.5 && lookahead_m <= 50)) throw error("guide.lookahead_m must be in [0.5, 50] m, got ", lookahead_m);
   if (!(goal_distance_m >= 0 && goal_distance_m <= 1000))
@@ -52,6 +52,7 @@ GuideOptions read_guide_options(const Config& config) {
       .field("fence", s.fence)
       .field("max_expansions", s.max_expansions)
       .field("pixel_stride", o.pixel_stride)
+      .field("fuse_every_frames", o.fuse_every_frames)
       .field("lookahead_m", o.lookahead_m)
       .field("goal_distance_m", o.goal_distance_m)
       .field("search_interval_s", o.search_interval_s)
@@ -97,6 +98,7 @@ void GuidedPlanner::reset() {
   route_length_m_ = 0.0;
   avoid_.clear();
   frames_since_search_ = 0;
+  frames_ = 0;
   last_search_s_ = -1e300;
   tracking_ = false;
   positions_.clear();
@@ -178,8 +180,10 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   validate(r, camera_.intrinsics.width, camera_.intrinsics.height);
   const auto tm = std::chrono::steady_clock::now();
-  map_.move_to(r.position_world);
-  map_.fuse(*r.depth, camera_, pose_of(r.position_world, r.R_wb));
+  if (frames_++ % options_.fuse_every_frames == 0) {
+    map_.move_to(r.position_world);
+    map_.fuse(*r.depth, camera_, pose_of(r.position_world, r.R_wb));
+  }
   const double map_ms = ms_since(tm);
 
   const Vec3 p = r.position_world;
@@ -246,10 +250,6 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
     }
   }
 
-  if (std::getenv("SAGA_GUIDE_DEBUG"))
-    std::fprintf(stderr, "t %.2f p %.2f %.2f v %.2f goal %.1f %.1f carrot %s %.2f %.2f %.2f route %zu len %.1f search %.2f ms map %.2f\n", r.time_s,
-                 p.x(), p.y(), r.velocity_body.norm(), goal.x(), goal.y(), c ? "y" : "n", carrot_body.x(), carrot_body.y(),
-                 carrot_body.z(), route_.size(), route_length_m_, search_ms, map_ms);
   PlanRequest guided = r;
   if (steer) guided.goal_body = carrot_body;
   PlanResult result = base_->plan(guided);

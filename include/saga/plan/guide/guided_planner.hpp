@@ -46,6 +46,7 @@ struct GuideOptions {
   // pixel_stride-th row is fused (0: map.pixel_stride). The route's 0.2 m grid needs fewer rays
   // than the classical planners' collision checks, and fusion is most of the guide's time.
   int pixel_stride = 4;
+  int fuse_every_frames = 1;       // fuse every this-many-th frame only (1: every frame)
   double lookahead_m = 4.0;        // the carrot: this far along the route from the vehicle
   // The base is asked for the carrot's direction at this distance (or the route's remaining
   // length, when shorter): a lattice network trained on goals about this far off slows down
@@ -107,6 +108,7 @@ class GuidedPlanner : public Planner {
   double route_length_m_ = 0.0;
   std::vector<Vec2> avoid_;   // where stalls were
   int frames_since_search_ = 0;
+  long frames_ = 0;  // since the start or the last reset
   double last_search_s_ = -1e300;
   // Progress: the best route length and when it was reached; where the vehicle was when.
   double best_length_m_ = 0.0;
