@@ -49,8 +49,8 @@ bool near_route(const GuideGrid& g, const Vec2& p, const std::vector<Vec2>& rout
   return false;
 }
 
-// Dijkstra over every cell (no heuristic), the goal beyond the grid reached from any edge cell
-// at its straight distance: the cheapest route's cost.
+// Dijkstra over every cell (no heuristic), the goal beyond the grid reached at its straight
+// distance from any cell of an edge it lies beyond: the cheapest route's cost.
 double dijkstra(const GuideGrid& g, const Vec2& start, const Vec2& goal, const GuideSearchOptions& o,
                 const std::vector<Vec2>& avoid, const std::vector<Vec2>& prefer) {
   const size_t n = g.kind.size();
@@ -67,7 +67,9 @@ double dijkstra(const GuideGrid& g, const Vec2& start, const Vec2& goal, const G
     open.pop();
     if (dk > d[k]) continue;
     const int ix = static_cast<int>(k % g.nx), iy = static_cast<int>(k / g.nx);
-    if (beyond && (ix == 0 || iy == 0 || ix == g.nx - 1 || iy == g.ny - 1))
+    const Vec2 hi = g.origin + g.resolution_m * Vec2(g.nx, g.ny);
+    if (beyond && ((ix == 0 && goal.x() < g.origin.x()) || (iy == 0 && goal.y() < g.origin.y()) ||
+                   (ix == g.nx - 1 && goal.x() > hi.x()) || (iy == g.ny - 1 && goal.y() > hi.y())))
       best = std::min(best, dk + (g.centre(ix, iy) - goal).norm());
     if (!beyond && ix == t.x() && iy == t.y()) return dk;
     for (int dy = -1; dy <= 1; ++dy)
@@ -127,7 +129,7 @@ TEST(GuideSearch, CostMatchesBruteForceDijkstraOnSeededGrids) {
     EXPECT_NEAR(r->cost, truth, 1e-9 * (1 + truth)) << "trial " << trial;
     EXPECT_GE(r->cost, r->length_m - 1e-9);
     EXPECT_GE(r->length_m, (goal - start).norm() - g.resolution_m);
-    EXPECT_EQ(r->points.back(), goal);
+    if (out || g.kind[g.at(gc.x(), gc.y())] != GuideGrid::Kind::kObstacle) EXPECT_EQ(r->points.back(), goal);
     for (size_t i = 1; i + 1 < r->points.size(); ++i) {  // every cell it enters is no obstacle
       const Eigen::Vector2i c = g.cell_of(r->points[i]);
       if (g.inside(c.x(), c.y())) {
@@ -220,6 +222,26 @@ TEST(GuideSearch, RoutesAroundAWallAndOnThroughTheEdge) {
     ASSERT_TRUE(again);
     EXPECT_EQ(upper(*again), upper(*kept));
   }
+  // Walled off from the side the goal lies beyond, there is no route: the straight run from
+  // another edge would cross the grid (and the wall) again.
+  OccupancyMap walled = box_map();
+  for (double y = -5.95; y < 6; y += 0.05)
+    for (double z = 0.55; z < 2.5; z += 0.1) walled.set(walled.cell_of(Vec3(2.0, y, z)), Occupancy::kOccupied);
+  EXPECT_FALSE(guide_search(project_map(walled, 1.5, o), start, goal, o));
+  // A goal inside an obstacle in the box: the route ends at its nearest free cell.
+  OccupancyMap blocked = box_map();
+  mapping::testing::mark_pillar(blocked, 4.0, 0.0, 1.0, 0.0, 3.0);
+  const GuideGrid bg = project_map(blocked, 1.5, o);
+  const std::optional<GuideRoute> to_pillar = guide_search(bg, start, Vec2(4.0, 0.0), o);
+  ASSERT_TRUE(to_pillar);
+  const Eigen::Vector2i end = bg.cell_of(to_pillar->points.back());
+  EXPECT_NE(bg.kind[bg.at(end.x(), end.y())], GuideGrid::Kind::kObstacle);
+  EXPECT_LT((to_pillar->points.back() - Vec2(4.0, 0.0)).norm(), 1.3);
+  // A grid finer than the map's cells is refused (its cells between the map's would stay unknown).
+  GuideSearchOptions fine = o;
+  fine.resolution_m = 0.05;
+  EXPECT_NE(saga::testing::error_message([&] { project_map(blocked, 1.5, fine); }).find("map.resolution_m"),
+            std::string::npos);
   // A start walled in all round has no route.
   OccupancyMap closed = box_map();
   for (double a = 0; a < 2 * kPi; a += 0.02) closed.set(closed.cell_of(Vec3(2 * std::cos(a), 2 * std::sin(a), 1.5)), Occupancy::kOccupied);

@@ -241,7 +241,7 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
       result.candidates.push_back(manoeuvre(PlanSource::kEscape, brake_trajectory(start, limits_.max_accel_mps2)));
       result.chosen = 0;
       result.look_yaw_rad = bearing;
-      if (steer) result.steer_goal_body = carrot_body;
+      if (steer && options_.steer_yaw) result.steer_goal_body = carrot_body;
       result.stall = stall;
       result.parts.map_ms = map_ms;
       result.parts.search_ms = search_ms;

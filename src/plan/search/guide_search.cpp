@@ -43,13 +43,17 @@ void GuideSearchOptions::validate() const {
 }
 
 Eigen::Vector2i GuideGrid::cell_of(const Vec2& p) const {
-  const Vec2 q = (p - origin) / resolution_m;
+  // Clamped far outside any grid first: a cast of a huge coordinate to int is undefined.
+  const Vec2 q = ((p - origin) / resolution_m).cwiseMax(Vec2::Constant(-1e9)).cwiseMin(Vec2::Constant(1e9));
   return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y()))};
 }
 
 GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const GuideSearchOptions& o) {
   if (!std::isfinite(height_m)) throw error("guide: the flight height must be finite, got ", height_m);
   const double r = map.config().resolution_m;
+  // Each map column fills one grid cell: a finer grid would leave cells unfilled (unknown) in a wall.
+  if (o.resolution_m < r - 1e-9)
+    throw error("guide.resolution_m (", o.resolution_m, " m) must be at least map.resolution_m (", r, " m)");
   const mapping::Cell lo = map.box_min();
   const Eigen::Vector3i n = map.dims();
   GuideGrid g;
@@ -165,7 +169,9 @@ std::optional<GuideRoute> guide_search(const GuideGrid& g, const Vec2& start, co
   const size_t virtual_goal = cells;  // the goal beyond the grid
   Eigen::Vector2i t = g.cell_of(goal);
   const bool beyond = !g.inside(t.x(), t.y());
+  bool redirected = false;
   if (!beyond && g.kind[g.at(t.x(), t.y())] == GuideGrid::Kind::kObstacle) {
+    redirected = true;
     // The goal's nearest cell that is no obstacle.
     double best = std::numeric_limits<double>::infinity();
     for (int iy = 0; iy < g.ny; ++iy)
@@ -223,7 +229,11 @@ std::optional<GuideRoute> guide_search(const GuideGrid& g, const Vec2& start, co
         open.emplace(c + h(m), m);
       }
     };
-    if (beyond && (ix == 0 || iy == 0 || ix == g.nx - 1 || iy == g.ny - 1))
+    // Off the grid through an edge the goal lies beyond (across that edge's line), so that the
+    // straight run from there never crosses the grid again.
+    if (beyond && ((ix == 0 && goal.x() < g.origin.x()) || (iy == 0 && goal.y() < g.origin.y()) ||
+                   (ix == g.nx - 1 && goal.x() > g.origin.x() + g.nx * g.resolution_m) ||
+                   (iy == g.ny - 1 && goal.y() > g.origin.y() + g.ny * g.resolution_m)))
       relax(virtual_goal, cost[k] + (g.centre(ix, iy) - goal).norm());
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -244,12 +254,12 @@ std::optional<GuideRoute> guide_search(const GuideGrid& g, const Vec2& start, co
   route.cost = cost[target];
   route.through_edge = beyond;
   std::vector<Vec2> reversed;
-  reversed.push_back(goal);
+  reversed.push_back(redirected ? g.centre(t.x(), t.y()) : goal);  // a goal on an obstacle: its nearest free cell
   for (int k = parent[target]; k >= 0; k = parent[static_cast<size_t>(k)]) {
     const size_t u = static_cast<size_t>(k);
     reversed.push_back(g.centre(static_cast<int>(u % static_cast<size_t>(g.nx)), static_cast<int>(u / static_cast<size_t>(g.nx))));
   }
-  if (!beyond && target == k0) reversed.push_back(g.centre(s.x(), s.y()));
+  if (!beyond && target == k0 && !redirected) reversed.push_back(g.centre(s.x(), s.y()));
   route.points.assign(reversed.rbegin(), reversed.rend());
   for (size_t i = 1; i < route.points.size(); ++i) route.length_m += (route.points[i] - route.points[i - 1]).norm();
   return route;

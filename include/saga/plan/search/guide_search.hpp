@@ -3,8 +3,9 @@
 // whose one horizon cannot see around a wall of obstacles. The occupancy map
 // (saga/mapping/occupancy_map.hpp) is projected onto a 2D grid over a height band around the
 // flight height; 8-connected A* finds the cheapest route through it to the goal, or, when the
-// goal lies beyond the map's box, to the box's edge and on in a straight line (the edge cell's
-// cost-to-go is its distance to the goal, so the straight-line heuristic stays consistent).
+// goal lies beyond the map's box, to an edge the goal lies beyond and on in a straight line that
+// never crosses the grid again (the edge cell's cost-to-go is its distance to the goal, so the
+// straight-line heuristic stays consistent).
 //
 // A cell of the grid is
 //  - an obstacle when any map cell of its column in the band is occupied (before the map's own
@@ -34,7 +35,7 @@ namespace saga::plan {
 using Vec2 = Eigen::Vector2d;  // world x, y
 
 struct GuideSearchOptions {
-  double resolution_m = 0.2;       // the 2D grid's cell (a multiple of the map's is not needed)
+  double resolution_m = 0.2;       // the 2D grid's cell, at least the map's (a multiple is not needed)
   double band_below_m = 0.6;       // the band: from this below the flight height...
   double band_above_m = 0.6;       // ...to this above it
   double unknown_cost = 0.5;       // an unknown cell's extra cost per metre
@@ -84,7 +85,7 @@ struct GuideRoute {
 // The cheapest route from `start` to `goal` (world x, y) on `grid`; nullopt when the start lies
 // outside the grid, when no route exists (the start walled in), or when max_expansions is
 // reached first. The start's own cell is left whatever it holds. A goal on an obstacle cell inside the grid is reached at its
-// nearest free neighbour.
+// nearest free cell (the route ends there).
 std::optional<GuideRoute> guide_search(const GuideGrid& grid, const Vec2& start, const Vec2& goal,
                                        const GuideSearchOptions& options, const std::vector<Vec2>& avoid = {},
                                        const std::vector<Vec2>& prefer = {});
