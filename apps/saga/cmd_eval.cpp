@@ -282,7 +282,9 @@ void run_merge(const EvalArgs& a) {
     if (std::none_of(counts.begin(), counts.end(), [&](const auto& c) { return c.first == id.planners; }))
       counts.emplace_back(id.planners, id.count);
   }
-  for (const auto& [planners, count] : counts) {
+  for (const auto& entry : counts) {
+    const std::string& planners = entry.first;
+    const int count = entry.second;
     const auto given = std::count_if(indices.begin(), indices.end(), [&](const auto& i) { return i.first == planners; });
     if (given != count)
       std::fprintf(stderr, "eval merge: %d of %d shards of %s given: the results cover only their episodes\n",

@@ -215,7 +215,7 @@ std::optional<GuideRoute> guide_search(const GuideGrid& g, const Vec2& start, co
   const double radius = g.vehicle_radius_m;
   int expanded = 0;
   while (!open.empty()) {
-    const auto [f, k] = open.top();
+    const size_t k = open.top().second;  // a plain variable: a lambda below captures it
     open.pop();
     if (closed[k]) continue;
     closed[k] = 1;
