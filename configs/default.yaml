@@ -327,10 +327,14 @@ guide:                   # not the paper's: NAME+guide steers the planner along 
   avoid_cost: 10.0       # at this cost per metre
   switch_cost: 0.5       # off the route flown so far: this much more per metre (two near-equal ways do not take turns)
   fence: []              # [x_min, y_min, x_max, y_max] (m, world): the route keeps inside (a geofence); [] = none
+  fence_inset_m: -1.0    # with fence [], a flight that has a region to keep to (saga eval, demo, Python) fences the route this far inside it (< 0: not)
   max_expansions: 200000 # search cells expanded before giving up (then the planner gets the goal itself)
   pixel_stride: 4        # the guide's map fuses every 4th pixel of every 4th row (0 = map.pixel_stride)
+  map_height_m: 0.0      # and its box this tall about the vehicle (0 = map.size_m's)
   fuse_every_frames: 1   # and every frame (2: every second one, half its fusion time)
   lookahead_m: 4.0       # the carrot the planner steers to: this far along the route
+  sight_clearance_m: 0.0 # ...or nearer: the farthest point the straight line reaches this clear of obstacles (0: off)
+  sight_min_m: 1.0       # ...but not nearer than this along the route
   goal_distance_m: 10.0  # the planner gets the carrot's direction at this distance (its training goals':
                          # a lattice network slows down for a nearer goal), or the route's rest when shorter
   search_interval_s: 0.2 # a new route this often (5 Hz)
@@ -343,6 +347,10 @@ guide:                   # not the paper's: NAME+guide steers the planner along 
   escape_speed_mps: 0.3  # the escape ends once slower than this...
   escape_heading_deg: 25 # ...and facing the carrot within this
   escape_max_s: 3.0      # or after this long
+  escape_follow_m: 0.0   # then follow the route itself this far (0: no following)...
+  escape_follow_speed_mps: 1.0 # ...arriving along it at this speed...
+  escape_follow_max_s: 6.0     # ...for at most this long...
+  escape_clearance_m: 0.4      # ...where every sample keeps this clear of the map's obstacles
 
 quadrotor:               # the so3 quadrotor simulator of Fast-planner's and Ego-planner's repositories
   mass_kg: 0.98

@@ -92,7 +92,7 @@ void run_fly(const FlyArgs& a) {
   const Config config = load_config(a.config);
   // As saga eval flies NAME (or NAME+check with --check): the paper's selection or the depth check,
   // then the shared stop at the goal.
-  const plan::FlightStackConfig stack = plan::read_flight_stack_config(config, find_model("models"));
+  plan::FlightStackConfig stack = plan::read_flight_stack_config(config, find_model("models"));
   plan::PlannerSpec name;
   if (a.planner.empty()) {
     name.base = find_model(a.model);
@@ -100,10 +100,11 @@ void run_fly(const FlyArgs& a) {
     name = plan::PlannerSpec::parse(a.planner);
   }
   name.check = name.check || a.check;
-  auto planner = plan::wrap_flight_stack(plan::make_base_planner(name, stack, a.speed), name.check, stack, a.speed, name.guide);
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
   sim::EpisodeConfig ec = sim::read_episode_config(config);
+  stack.guide.fence_to_region(sim::flight_region(spec, ec));  // as saga eval
+  auto planner = plan::wrap_flight_stack(plan::make_base_planner(name, stack, a.speed), name.check, stack, a.speed, name.guide);
   ec.max_speed_mps = a.speed;
   if (a.ideal) ec.ideal_tracking = true;
   std::vector<std::vector<Vec3>> fans;

@@ -163,7 +163,13 @@ void run_eval(const EvalArgs& a) {
     throw error("--shard must look like I/N, got '", a.shard, "'");
   // Every planner by its name's grammar (saga/plan/stack/flight_stack.hpp), with the terminal phase of
   // section `arrival`.
-  const plan::FlightStackConfig stack = plan::read_flight_stack_config(config, a.models_dir);
+  plan::FlightStackConfig stack = plan::read_flight_stack_config(config, a.models_dir);
+  {
+    // Every pillar map has the bounds of section pillars: the guide's route keeps inside the
+    // region a flight must not leave (guide.fence_inset_m).
+    const bench::EpisodeSetup setup(config);
+    stack.guide.fence_to_region(sim::flight_region(setup.map(c.seed), setup.episode));
+  }
   const auto factory = [&stack](const std::string& name, double speed) {
     return plan::make_flight_planner(name, stack, speed);
   };

@@ -50,7 +50,11 @@ void bind_evaluation(py::module_& m) {
         e.episodes = episodes;
         e.seed = seed;
         e.threads = threads;
-        const plan::FlightStackConfig stack = plan::read_flight_stack_config(c, models_dir);
+        plan::FlightStackConfig stack = plan::read_flight_stack_config(c, models_dir);
+        {
+          const bench::EpisodeSetup setup(c);  // as saga eval: the guide keeps inside the flight region
+          stack.guide.fence_to_region(sim::flight_region(setup.map(seed), setup.episode));
+        }
         const auto factory = [&stack](const std::string& name, double speed) {
           return plan::make_flight_planner(name, stack, speed);
         };

@@ -131,7 +131,9 @@ class FlightEnv {
       if (!py::isinstance<py::str>(planner))
         throw py::type_error("FlightEnv: planner is a planner name (str) or None, got " + std::string(py::str(py::type::of(planner))));
       name_ = planner.cast<std::string>();
-      proposer_ = plan::make_flight_planner(name_, plan::read_flight_stack_config(c, models_dir), speed);
+      plan::FlightStackConfig stack = plan::read_flight_stack_config(c, models_dir);
+      stack.guide.fence_to_region(sim::flight_region(spec, episode_));  // as saga eval
+      proposer_ = plan::make_flight_planner(name_, stack, speed);
     }
   }
   ~FlightEnv() { stop(); }

@@ -284,23 +284,37 @@ void OccupancyMap::set(const Cell& c, Occupancy o) {
 
 float OccupancyMap::log_odds(const Cell& c) const { return in_box(c) ? log_odds_[index(c)] : kUnknownLogOdds; }
 
-OccupancyMap::Column OccupancyMap::column(int x, int y, int z0, int z1) const {
-  Column col;
+void OccupancyMap::project_band(int z0, int z1, std::vector<unsigned char>& occupied,
+                                std::vector<unsigned char>& known) const {
+  const size_t columns = static_cast<size_t>(n_.x()) * static_cast<size_t>(n_.y());
+  occupied.assign(columns, 0);
+  known.assign(columns, 0);
   z0 = std::max(z0, lo_.z());
   z1 = std::min(z1, lo_.z() + n_.z() - 1);
-  if (z0 > z1 || !in_box(Cell(x, y, z0))) return col;
-  // z is the ring's innermost axis: one column is one run of the buffer, wrapped once at most.
-  const size_t base = (static_cast<size_t>(wrap(x, n_.x())) * n_.y() + wrap(y, n_.y())) * n_.z();
-  for (int z = z0, w = wrap(z0, n_.z()); z <= z1; ++z, w = w + 1 == n_.z() ? 0 : w + 1) {
-    const float l = log_odds_[base + static_cast<size_t>(w)];
-    if (l == kUnknownLogOdds) continue;
-    col.known = true;
-    if (l >= l_occ_) {
-      col.occupied = true;
-      return col;
+  if (z0 > z1) return;
+  // z is the ring's innermost axis: a column's band is one run of the buffer, or two where it wraps.
+  const int wz = wrap(z0, n_.z()), len = z1 - z0 + 1;
+  const int first = std::min(len, n_.z() - wz), second = len - first;
+  const float l_occ = l_occ_;
+  const auto scan = [&](const float* l, int count, unsigned char& occ, unsigned char& kn) {
+    bool o = false, k = false;
+    for (int i = 0; i < count; ++i) {
+      o |= l[i] >= l_occ;
+      k |= l[i] != kUnknownLogOdds;
+    }
+    occ = static_cast<unsigned char>(occ | o);
+    kn = static_cast<unsigned char>(kn | k);
+  };
+  int wx = wrap(lo_.x(), n_.x());
+  for (int x = 0; x < n_.x(); ++x, wx = wx + 1 == n_.x() ? 0 : wx + 1) {
+    int wy = wrap(lo_.y(), n_.y());
+    for (int y = 0; y < n_.y(); ++y, wy = wy + 1 == n_.y() ? 0 : wy + 1) {
+      const float* base = log_odds_.data() + (static_cast<size_t>(wx) * n_.y() + wy) * n_.z();
+      const size_t k = static_cast<size_t>(x) * n_.y() + y;
+      scan(base + wz, first, occupied[k], known[k]);
+      if (second > 0) scan(base, second, occupied[k], known[k]);
     }
   }
-  return col;
 }
 
 bool OccupancyMap::occupied(const Cell& c) const { return in_box(c) && log_odds_[index(c)] >= l_occ_; }

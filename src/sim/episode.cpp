@@ -98,8 +98,11 @@ EpisodeConfig read_episode_config(const Config& config) {
   return c;
 }
 
-namespace {
+world::Aabb flight_region(const world::MapSpec& map, const EpisodeConfig& config) {
+  return map.bounds.expanded(config.map_margin_m);
+}
 
+namespace {
 
 // The outcome at a control tick, if the flight ends there (collisions are the vehicle's).
 std::optional<EpisodeOutcome> outcome_at(const Vec3& p, double t, const Vec3& goal, double goal_radius_m,
@@ -133,7 +136,7 @@ EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& pla
   plan::ReplanClock clock(cfg.camera_rate_hz);
   const double dt = 1.0 / cfg.control_rate_hz;
   const double timeout = cfg.timeout_factor * route.norm() / cfg.max_speed_mps + cfg.timeout_extra_s;
-  const world::Aabb region = map.bounds.expanded(cfg.map_margin_m);
+  const world::Aabb region = flight_region(map, cfg);
   const auto reference = [&pilot](double t) { return pilot.reference(t); };
 
   EpisodeResult result;

@@ -145,6 +145,47 @@ TEST(OccupancyMap, TheRingBufferForgetsWhatLeavesTheBox) {
   EXPECT_THROW(map.move_to(Vec3(std::nan(""), 0, 0)), Error);
 }
 
+TEST(OccupancyMap, ABandsProjectionMatchesItsCellsOnAShiftedRing) {
+  // Cells set at random (occupied, free, left unknown) on a small box moved so that the ring
+  // wraps in every axis; every column's projection over random bands against its cells one by one.
+  OccupancyConfig c = dense_config();
+  c.size_m = Vec3(3.0, 2.0, 1.5);
+  Rng rng(4402);
+  for (int trial = 0; trial < 6; ++trial) {
+    OccupancyMap map(c);
+    map.move_to(Vec3(0.37 * trial - 1.1, 0.53 * trial, 0.21 * trial + 0.4));
+    const Cell lo = map.box_min();
+    const Eigen::Vector3i n = map.dims();
+    for (int x = 0; x < n.x(); ++x)
+      for (int y = 0; y < n.y(); ++y)
+        for (int z = 0; z < n.z(); ++z) {
+          const int v = static_cast<int>(rng.below(6));
+          if (v == 0) map.set(lo + Cell(x, y, z), Occupancy::kOccupied);
+          if (v == 1 || v == 2) map.set(lo + Cell(x, y, z), Occupancy::kFree);
+        }
+    for (int b = 0; b < 8; ++b) {
+      const auto z = [&] { return lo.z() - 3 + static_cast<int>(rng.below(static_cast<std::uint64_t>(n.z() + 6))); };
+      int z0 = z(), z1 = z();
+      if (b == 0) z0 = lo.z(), z1 = lo.z() + n.z() - 1;  // the whole height once
+      std::vector<unsigned char> occupied, known;
+      map.project_band(z0, z1, occupied, known);
+      ASSERT_EQ(occupied.size(), static_cast<size_t>(n.x() * n.y()));
+      for (int x = 0; x < n.x(); ++x)
+        for (int y = 0; y < n.y(); ++y) {
+          bool occ = false, kn = false;
+          for (int zz = std::max(z0, lo.z()); zz <= std::min(z1, lo.z() + n.z() - 1); ++zz) {
+            const Cell cell = lo + Cell(x, y, zz - lo.z());
+            occ = occ || map.occupied(cell);
+            kn = kn || map.log_odds(cell) != map.log_odds(lo - Cell(1, 1, 1));  // unknown: outside's value
+          }
+          const size_t k = static_cast<size_t>(x) * n.y() + y;
+          EXPECT_EQ(occupied[k] != 0, occ) << x << " " << y << " [" << z0 << ", " << z1 << "]";
+          EXPECT_EQ(known[k] != 0, kn) << x << " " << y;
+        }
+    }
+  }
+}
+
 TEST(OccupancyMap, InflationGrowsOccupiedCellsByACubeOfVoxels) {
   OccupancyConfig cfg = dense_config();
   cfg.inflation_m = 0.2;  // two voxels

@@ -332,15 +332,111 @@ TEST(GuidedPlanner, SteersTheBaseAroundAWallItHasSeen) {
   EXPECT_LT(std::abs(std::atan2(g.recorder->goals.back().y(), g.recorder->goals.back().x())), deg2rad(4));
 }
 
-TEST(GuidedPlanner, AStallBeginsOneEscapeThatBrakesAndTurnsTowardsTheCarrot) {
+// The smallest clearance a world-frame path keeps from the obstacle cells of `g` (brute force
+// over every obstacle cell, to its square's nearest point), and whether it enters one.
+double path_clearance(const GuideGrid& g, const std::vector<Vec2>& path) {
+  double least = std::numeric_limits<double>::infinity();
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix) {
+      if (g.kind[g.at(ix, iy)] != GuideGrid::Kind::kObstacle) continue;
+      const Vec2 lo = g.origin + g.resolution_m * Vec2(ix, iy), hi = lo + Vec2::Constant(g.resolution_m);
+      for (const Vec2& p : path) least = std::min(least, (p - p.cwiseMax(lo).cwiseMin(hi)).norm());
+    }
+  return least;
+}
+
+std::vector<Vec2> segment(const Vec2& a, const Vec2& b, int samples = 200) {
+  std::vector<Vec2> s;
+  for (int i = 0; i <= samples; ++i) s.push_back(a + (b - a) * (static_cast<double>(i) / samples));
+  return s;
+}
+
+TEST(GuideSearch, LeastClearanceAlongAPathMatchesBruteForceOnSeededMaps) {
+  // Seeded pillar maps projected at 0.2 m; random segments. The cells' clearance along a path
+  // is the points' true distance from the obstacle cells (brute force) within a cell's
+  // half-diagonal and the projection's rounding, where that is below the cap.
+  const GuideSearchOptions o;
+  Rng rng(4401);
+  for (int trial = 0; trial < 20; ++trial) {
+    OccupancyMap map = mapping::testing::centred_map(Vec3(16, 16, 5), 0.25);
+    for (int k = 0; k < 12; ++k) {
+      const Vec3 d = testing::uniform3(rng, -6, 6, -6, 6, 0.1, 0.6);
+      mapping::testing::mark_pillar(map, d.x(), d.y(), d.z(), 0.0, 3.0);
+    }
+    const GuideGrid g = project_map(map, 1.5, o);
+    for (int s = 0; s < 10; ++s) {
+      const Vec3 a = testing::uniform3(rng, -7, 7, -7, 7, 0, 1), b = testing::uniform3(rng, -7, 7, -7, 7, 0, 1);
+      const std::vector<Vec2> path = segment(a.head<2>(), b.head<2>(), 400);
+      const double cells = least_clearance(g, path), truth = std::min(path_clearance(g, path), o.soft_clearance_m);
+      EXPECT_NEAR(cells, truth, 0.2) << trial << " " << s;
+      if (truth == 0.0) EXPECT_EQ(cells, 0.0);  // through an obstacle cell
+    }
+  }
+  // Off the grid nothing counts; an empty grid is clear.
+  EXPECT_EQ(least_clearance(GuideGrid(), {Vec2(0, 0)}), std::numeric_limits<double>::infinity());
+}
+
+TEST(GuidedPlanner, TheCarrotIsWhereTheStraightLineFromTheVehicleStaysClear) {
+  // A pillar 1.6 m ahead, a little to the left: the route bends round its right side and comes
+  // back towards the goal's line, so the point 4 m along it lies behind the pillar as seen from
+  // the vehicle. Seeded variations of the pillar's place and size.
+  Rng rng(44);
+  const Vec3 goal(30, 0, 1.5);
+  int pulled_in = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    testing::Scene scene;
+    const double y = 0.1 + 0.3 * (trial % 4) / 3.0, r = 0.25 + 0.05 * (trial % 3);
+    scene.pillar(1.6 + 0.1 * (trial % 2), y, r);
+    const world::DepthImage depth = scene.depth();
+    GuideOptions on, off;
+    on.sight_clearance_m = 0.5;
+    off.sight_clearance_m = 0.0;
+    Guided with = guided(on), without = guided(off);
+    for (int k = 0; k < 10; ++k) {
+      with.planner->plan(request(depth, scene, goal, 0.1 * k));
+      without.planner->plan(request(depth, scene, goal, 0.1 * k));
+    }
+    ASSERT_TRUE(with.planner->carrot_world() && without.planner->carrot_world());
+    const Vec2 p = scene.pose.position.head<2>();
+    const Vec2 near = with.planner->carrot_world()->head<2>(), far = without.planner->carrot_world()->head<2>();
+    const GuideOptions& o = on;
+    const GuideGrid g = project_map(with.planner->map(), 1.5, o.search);
+    // The carrot lies on the route, no nearer than sight_min_m along it, and its line keeps the bar
+    // (the vehicle starts clear of the pillar by more than sight_clearance_m), up to a cell's
+    // half-diagonal: the guide tests the clearance of the cells the line's samples fall in.
+    EXPECT_GE((near - p).norm(), o.sight_min_m - 0.25);
+    EXPECT_LE((near - p).norm(), o.lookahead_m + 1e-6);
+    EXPECT_TRUE(near_route(g, near, with.planner->route()));
+    EXPECT_GE(path_clearance(g, segment(p, near)), o.sight_clearance_m - 0.15) << trial;
+    if ((near - far).norm() > 0.05) {
+      ++pulled_in;
+      // Pulled in only because the far point's line runs nearer than the bar.
+      EXPECT_LT(path_clearance(g, segment(p, far)), o.sight_clearance_m + 0.15) << trial;
+      EXPECT_LT((near - p).norm(), (far - p).norm());
+    }
+    // The base is asked for the carrot's bearing.
+    const Vec3 asked = with.recorder->goals.back();
+    EXPECT_NEAR(std::atan2(asked.y(), asked.x()), std::atan2(near.y() - p.y(), near.x() - p.x()), 1e-6);
+  }
+  EXPECT_GE(pulled_in, 6);  // most of these pillars hide the far point
+  GuideOptions bad;
+  bad.sight_clearance_m = 2.0;
+  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.sight_clearance_m"), std::string::npos);
+  bad = GuideOptions();
+  bad.sight_min_m = 5.0;
+  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.sight_min_m"), std::string::npos);
+}
+
+TEST(GuidedPlanner, AStallBeginsOneEscapeThatBrakesTurnsAndFollowsTheRoute) {
   testing::Scene open;
   const world::DepthImage depth = open.depth();
   GuideOptions o;
+  o.escape_follow_m = 3.0;
   const Vec3 goal(30, 0, 1.5);
   // The vehicle stays where it is, moving (stuck against something unseen), frame after frame at
   // 30 Hz: no progress. `yaw`: where it faces (0: the goal, pi: away from it).
   struct Flown {
-    int stalls = 0, escapes = 0;
+    int stalls = 0, brakes = 0, follows = 0;
     double stalled_at = -1;
     size_t avoided = 0;
     bool escaping = false;
@@ -356,34 +452,120 @@ TEST(GuidedPlanner, AStallBeginsOneEscapeThatBrakesAndTurnsTowardsTheCarrot) {
       const PlanResult res = g.planner->plan(r);
       EXPECT_EQ(res.status, PlanStatus::kOk);
       if (res.stall && f.stalls++ == 0) f.stalled_at = k / 30.0;
-      if (res.best().source == PlanSource::kEscape) {
-        ++f.escapes;
-        EXPECT_GT(std::abs(res.look_yaw_rad), deg2rad(140));  // towards the carrot behind (round the avoided place)
-        EXPECT_LT(res.best().trajectory.velocity(res.best().trajectory.duration()).norm(), 1e-6);  // a brake to rest
+      if (res.best().source != PlanSource::kEscape) continue;
+      const Trajectory& tr = res.best().trajectory;
+      const Vec3 end_v = tr.velocity(tr.duration());
+      if (end_v.norm() < 1e-6) {
+        ++f.brakes;  // the brake to rest, towards the carrot behind (round the avoided place)
+        EXPECT_GT(std::abs(res.look_yaw_rad), deg2rad(140));
+      } else {
+        ++f.follows;  // along the route (its first stretch runs to the goal, off the avoided place's side)
+        const Vec3 along = r.R_wb * end_v;
+        EXPECT_NEAR(along.head<2>().norm(), opts.escape_follow_speed_mps, 1e-6);
+        EXPECT_GT(along.x(), 0.5 * opts.escape_follow_speed_mps);
+        EXPECT_LE(testing::sampled_max(tr.quintic(), false), std::max(MotionLimits{}.max_speed_mps, speed) + 1e-6);
+        const Vec3 end = r.R_wb * tr.position(tr.duration());
+        EXPECT_NEAR(end.head<2>().norm(), 2.0, 0.3);  // the route's point 2 m on
       }
     }
     f.avoided = g.planner->avoided().size();
     f.escaping = g.planner->escaping();
     return f;
   };
-  // Facing away, moving: one stall at stall_s, then the brake and the turn for escape_max_s (the
-  // request's speed never falls), then the base again.
-  const Flown away = fly(o, kPi, 1.0, 30 * 9);
+  // Facing away, moving: one stall at stall_s, the brake and the turn for escape_max_s (the
+  // request's speed never falls), then the route followed (the vehicle never gets on along it)
+  // for escape_follow_max_s, then the base again.
+  const Flown away = fly(o, kPi, 1.0, 30 * 16);
   EXPECT_EQ(away.stalls, 1);
   EXPECT_NEAR(away.stalled_at, o.stall_s, 0.25);
-  EXPECT_NEAR(away.escapes, o.escape_max_s * 30, 2);
+  EXPECT_NEAR(away.brakes, o.escape_max_s * 30, 2);
+  EXPECT_NEAR(away.follows, o.escape_follow_max_s * 30, 2);
   EXPECT_EQ(away.avoided, 1u);
   EXPECT_FALSE(away.escaping);
-  // Facing the carrot: the new route is flown at once, no manoeuvre.
-  const Flown ahead = fly(o, 0.0, 1.0, 30 * 6);
+  // Facing the carrot: no brake, the route followed at once.
+  const Flown ahead = fly(o, 0.0, 1.0, 30 * 8);
   EXPECT_EQ(ahead.stalls, 1);
-  EXPECT_EQ(ahead.escapes, 0);
+  EXPECT_EQ(ahead.brakes, 0);
+  EXPECT_GT(ahead.follows, 30);
   EXPECT_EQ(ahead.avoided, 1u);
+  // No following: the brake alone, then the base.
+  GuideOptions brake_only = o;
+  brake_only.escape_follow_m = 0.0;
+  const Flown brake = fly(brake_only, kPi, 1.0, 30 * 9);
+  EXPECT_NEAR(brake.brakes, o.escape_max_s * 30, 2);
+  EXPECT_EQ(brake.follows, 0);
+  EXPECT_FALSE(brake.escaping);
   // escape off: no stall is ever reported.
   o.escape = false;
   const Flown off = fly(o, kPi, 1.0, 30 * 6);
   EXPECT_EQ(off.stalls, 0);
-  EXPECT_EQ(off.escapes, 0);
+  EXPECT_EQ(off.brakes + off.follows, 0);
+}
+
+TEST(GuidedPlanner, TheRouteIsFollowedOnlyWhereTheMapShowsItClear) {
+  // Stuck in front of a wall of touching pillars (x = 3.5, y from -2 to 2) with the goal beyond:
+  // the route leads round an end of the wall, and every stretch the escape flies keeps
+  // escape_clearance_m from what the map holds (brute force over its obstacle cells).
+  testing::Scene wall;
+  for (double y = -2; y <= 2.01; y += 0.4) wall.pillar(3.5, y, 0.25);
+  const world::DepthImage depth = wall.depth();
+  const Vec3 goal(30, 0, 1.5);
+  for (const double clearance : {0.2, 0.4}) {
+    GuideOptions o;
+    o.escape_follow_m = 3.0;
+    o.escape_clearance_m = clearance;
+    o.escape_heading_deg = 180;  // no brake: the route followed at once
+    Guided g = guided(o);
+    int follows = 0;
+    for (int k = 0; k < 30 * 8; ++k) {
+      const PlanResult res = g.planner->plan(request(depth, wall, goal, k / 30.0));
+      if (res.best().source != PlanSource::kEscape) continue;
+      ++follows;
+      const GuideGrid grid = project_map(g.planner->map(), 1.5, o.search);
+      const Trajectory& tr = res.best().trajectory;
+      std::vector<Vec2> samples;
+      for (double t = 0; t <= tr.duration(); t += 0.01) samples.push_back((wall.pose.position + tr.position(t)).head<2>());
+      // Up to a cell's diagonal: the escape tests the cells its samples fall in.
+      EXPECT_GE(path_clearance(grid, samples), clearance - 0.15) << k;
+    }
+    EXPECT_GT(follows, 30) << clearance;
+  }
+  GuideOptions bad;
+  bad.escape_clearance_m = 5.0;
+  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.escape_clearance_m"), std::string::npos);
+  bad = GuideOptions();
+  bad.escape_follow_speed_mps = 0.0;
+  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.escape_follow_speed_mps"), std::string::npos);
+}
+
+TEST(GuidedPlanner, TheFlightRegionFencesTheRouteUnlessAFenceIsGiven) {
+  const world::Aabb region{Vec3(-45, -25, -5), Vec3(45, 25, 11)};
+  GuideOptions o;
+  o.fence_to_region(region);
+  EXPECT_TRUE(o.search.fence.empty());  // off by default
+  o.fence_inset_m = 1.0;
+  o.fence_to_region(region);
+  EXPECT_EQ(o.search.fence, (std::vector<double>{-44, -24, 44, 24}));
+  GuideOptions given;
+  given.fence_inset_m = 1.0;
+  given.search.fence = {0, 0, 5, 5};
+  given.fence_to_region(region);
+  EXPECT_EQ(given.search.fence, (std::vector<double>{0, 0, 5, 5}));
+  GuideOptions off;
+  off.fence_inset_m = -1;
+  off.fence_to_region(region);
+  EXPECT_TRUE(off.search.fence.empty());
+  GuideOptions wide;
+  wide.fence_inset_m = 30;  // more than half the region's width
+  EXPECT_NE(saga::testing::error_message([&] { wide.fence_to_region(region); }).find("guide.fence_inset_m"),
+            std::string::npos);
+  // Fenced, the route to a goal beyond the fence's edge ends inside it: the fence is an obstacle.
+  OccupancyMap map = mapping::testing::centred_map(Vec3(12, 12, 5), 0.25);
+  GuideSearchOptions fenced;
+  fenced.fence = {-6, -6, 3, 6};
+  const std::optional<GuideRoute> r = guide_search(project_map(map, 1.5, fenced), Vec2(0, 0), Vec2(4, 0), fenced);
+  ASSERT_TRUE(r);
+  for (const Vec2& p : r->points) EXPECT_LE(p.x(), 3.0 + 1e-9);
 }
 
 TEST(GuidedPlanner, NamesAndTheFlightStack) {

@@ -72,13 +72,11 @@ class OccupancyMap {
   bool occupied(const Cell& c) const;  // before inflation
   float log_odds(const Cell& c) const;  // kUnknownLogOdds when unknown or outside
 
-  // The column of cells (x, y, z0..z1) clipped to the box: whether any is occupied (before
-  // inflation) and whether any is known; both false for a column outside the box.
-  struct Column {
-    bool occupied = false;
-    bool known = false;
-  };
-  Column column(int x, int y, int z0, int z1) const;
+  // Every column (x, y) of the box over the cells z0..z1 (clipped to the box): whether any of its
+  // cells is occupied (before inflation), and whether any is known. Entry
+  // (x - box_min().x()) * dims().y() + (y - box_min().y()) of `occupied` and `known` (resized to
+  // dims().x() * dims().y()); all 0 when the band misses the box. One pass in the ring's order.
+  void project_band(int z0, int z1, std::vector<unsigned char>& occupied, std::vector<unsigned char>& known) const;
 
   Cell cell_of(const Vec3& p) const;
   Vec3 centre_of(const Cell& c) const;

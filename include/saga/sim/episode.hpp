@@ -92,6 +92,10 @@ struct PlanEvent {
 // Called after every successful plan, e.g. to draw candidate fans or record a replay.
 using PlanObserver = std::function<void(const PlanEvent&)>;
 
+// The region a flight through `map` must keep to: the map's bounds grown by map_margin_m; a
+// flight that leaves it ends as kLeftMap.
+world::Aabb flight_region(const world::MapSpec& map, const EpisodeConfig& config);
+
 EpisodeResult run_episode(const world::GeometricWorld& world, plan::Planner& planner, const EpisodeConfig& config,
                           const world::CameraConfig& camera = {}, const QuadrotorParams& vehicle = {},
                           const ControllerGains& gains = {}, const PlanObserver& observer = {});

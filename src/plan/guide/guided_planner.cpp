@@ -1,3 +1,5 @@
+#include <cstdio>
+#include <cstdlib>
 #include "saga/plan/guide/guided_planner.hpp"
 
 #include <algorithm>
@@ -16,7 +18,17 @@ void GuideOptions::validate() const {
   if (fuse_every_frames < 1 || fuse_every_frames > 1000)
     throw error("guide.fuse_every_frames must be in [1, 1000], got ", fuse_every_frames);
   if (pixel_stride < 0 || pixel_stride > 64) throw error("guide.pixel_stride must be in [0, 64], got ", pixel_stride);
+  if (!(fence_inset_m <= 1000) || std::isnan(fence_inset_m))
+    throw error("guide.fence_inset_m must be at most 1000 m (< 0: no fence from the flight region), got ", fence_inset_m);
+  if (!(map_height_m == 0 || (map_height_m >= search.band_below_m + search.band_above_m && map_height_m <= 100)))
+    throw error("guide.map_height_m must be 0 (map.size_m's) or in [guide.band_below_m + guide.band_above_m = ",
+                search.band_below_m + search.band_above_m, ", 100] m, got ", map_height_m);
   if (!(lookahead_m >= 0.5 && lookahead_m <= 50)) throw error("guide.lookahead_m must be in [0.5, 50] m, got ", lookahead_m);
+  if (!(sight_clearance_m >= 0 && sight_clearance_m <= search.soft_clearance_m))
+    throw error("guide.sight_clearance_m must be in [0, guide.soft_clearance_m = ", search.soft_clearance_m,
+                "] m (the grid's clearance is known up to that), got ", sight_clearance_m);
+  if (!(sight_min_m > 0 && sight_min_m <= lookahead_m))
+    throw error("guide.sight_min_m must be in (0, guide.lookahead_m = ", lookahead_m, "] m, got ", sight_min_m);
   if (!(goal_distance_m >= 0 && goal_distance_m <= 1000))
     throw error("guide.goal_distance_m must be in [0, 1000] m, got ", goal_distance_m);
   if (!(search_interval_s >= 0 && search_interval_s <= 10))
@@ -32,6 +44,25 @@ void GuideOptions::validate() const {
   if (!(escape_heading_deg > 0 && escape_heading_deg <= 180))
     throw error("guide.escape_heading_deg must be in (0, 180] deg, got ", escape_heading_deg);
   if (!(escape_max_s > 0 && escape_max_s <= 60)) throw error("guide.escape_max_s must be in (0, 60] s, got ", escape_max_s);
+  if (!(escape_follow_m >= 0 && escape_follow_m <= 100))
+    throw error("guide.escape_follow_m must be in [0, 100] m, got ", escape_follow_m);
+  if (!(escape_follow_speed_mps > 0 && escape_follow_speed_mps <= 20))
+    throw error("guide.escape_follow_speed_mps must be in (0, 20] m/s, got ", escape_follow_speed_mps);
+  if (!(escape_follow_max_s > 0 && escape_follow_max_s <= 600))
+    throw error("guide.escape_follow_max_s must be in (0, 600] s, got ", escape_follow_max_s);
+  if (!(escape_clearance_m >= 0 && escape_clearance_m <= search.soft_clearance_m))
+    throw error("guide.escape_clearance_m must be in [0, guide.soft_clearance_m = ", search.soft_clearance_m,
+                "] m, got ", escape_clearance_m);
+}
+
+void GuideOptions::fence_to_region(const world::Aabb& region) {
+  if (!search.fence.empty() || fence_inset_m < 0) return;
+  const double d = fence_inset_m;
+  if (!(region.max.x() - region.min.x() > 2 * d && region.max.y() - region.min.y() > 2 * d))
+    throw error("guide.fence_inset_m (", d, " m) leaves nothing of the flight region [", region.min.x(), ", ",
+                region.min.y(), "] - [", region.max.x(), ", ", region.max.y(), "]");
+  search.fence = {region.min.x() + d, region.min.y() + d, region.max.x() - d, region.max.y() - d};
+  search.validate();
 }
 
 GuideOptions read_guide_options(const Config& config) {
@@ -52,8 +83,12 @@ GuideOptions read_guide_options(const Config& config) {
       .field("fence", s.fence)
       .field("max_expansions", s.max_expansions)
       .field("pixel_stride", o.pixel_stride)
+      .field("map_height_m", o.map_height_m)
+      .field("fence_inset_m", o.fence_inset_m)
       .field("fuse_every_frames", o.fuse_every_frames)
       .field("lookahead_m", o.lookahead_m)
+      .field("sight_clearance_m", o.sight_clearance_m)
+      .field("sight_min_m", o.sight_min_m)
       .field("goal_distance_m", o.goal_distance_m)
       .field("search_interval_s", o.search_interval_s)
       .field("search_every_frames", o.search_every_frames)
@@ -65,6 +100,10 @@ GuideOptions read_guide_options(const Config& config) {
       .field("escape_speed_mps", o.escape_speed_mps)
       .field("escape_heading_deg", o.escape_heading_deg)
       .field("escape_max_s", o.escape_max_s)
+      .field("escape_follow_m", o.escape_follow_m)
+      .field("escape_follow_speed_mps", o.escape_follow_speed_mps)
+      .field("escape_follow_max_s", o.escape_follow_max_s)
+      .field("escape_clearance_m", o.escape_clearance_m)
       .finish();
   o.validate();
   return o;
@@ -77,6 +116,7 @@ GuidedPlanner::GuidedPlanner(std::unique_ptr<Planner> base, const GuideOptions& 
   if (!base_) throw error("the guide needs a base planner");
   options_.validate();
   if (options_.pixel_stride > 0) map_config_.pixel_stride = options_.pixel_stride;
+  if (options_.map_height_m > 0) map_config_.size_m.z() = options_.map_height_m;
   map_config_.validate();
   map_ = mapping::OccupancyMap(map_config_);
   camera_.validate();
@@ -95,6 +135,8 @@ void GuidedPlanner::reset() {
   base_->reset();
   map_ = mapping::OccupancyMap(map_config_);
   route_.clear();
+  grid_ = GuideGrid();
+  carrot_world_.reset();
   route_length_m_ = 0.0;
   avoid_.clear();
   frames_since_search_ = 0;
@@ -103,11 +145,12 @@ void GuidedPlanner::reset() {
   tracking_ = false;
   positions_.clear();
   escape_since_.reset();
+  follow_since_.reset();
 }
 
 void GuidedPlanner::search(const Vec3& position, const Vec3& goal, bool keep_to_route) {
-  const GuideGrid grid = project_map(map_, position.z(), options_.search);
-  const std::optional<GuideRoute> r = guide_search(grid, position.head<2>(), goal.head<2>(), options_.search, avoid_,
+  grid_ = project_map(map_, position.z(), options_.search);
+  const std::optional<GuideRoute> r = guide_search(grid_, position.head<2>(), goal.head<2>(), options_.search, avoid_,
                                                    keep_to_route ? route_ : std::vector<Vec2>());
   route_.clear();
   route_length_m_ = 0.0;
@@ -116,40 +159,100 @@ void GuidedPlanner::search(const Vec3& position, const Vec3& goal, bool keep_to_
   route_length_m_ = r->length_m;
 }
 
-std::optional<GuidedPlanner::Carrot> GuidedPlanner::carrot(const Vec3& position, const Vec3& goal) const {
-  if (route_.size() < 2) return std::nullopt;
-  const Vec2 p = position.head<2>();
-  // The nearest point of the route to the vehicle.
-  size_t seg = 0;
-  double along = 0.0, best = std::numeric_limits<double>::infinity();
+GuidedPlanner::RoutePlace GuidedPlanner::nearest_on_route(const Vec2& p) const {
+  RoutePlace place;
+  double best = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i + 1 < route_.size(); ++i) {
     const Vec2 a = route_[i], d = route_[i + 1] - route_[i];
     const double len2 = d.squaredNorm();
     const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
     const double dist = (a + u * d - p).squaredNorm();
-    if (dist < best) best = dist, seg = i, along = u;
+    if (dist < best) best = dist, place = {i, u};
   }
-  // lookahead_m on from there.
-  double left = options_.lookahead_m;
-  Vec2 at = route_[seg] + along * (route_[seg + 1] - route_[seg]);
-  double remaining = 0.0;  // the route's length from the nearest point to the goal
-  for (size_t i = seg; i + 1 < route_.size(); ++i)
-    remaining += (i == seg ? (1.0 - along) : 1.0) * (route_[i + 1] - route_[i]).norm();
-  Vec2 c = route_.back();
+  return place;
+}
+
+std::optional<GuidedPlanner::RoutePoint> GuidedPlanner::point_ahead(const RoutePlace& place, double ahead) const {
+  const size_t seg = place.segment;
+  double left = ahead;
+  Vec2 at = route_[seg] + place.along * (route_[seg + 1] - route_[seg]);
   for (size_t i = seg; i + 1 < route_.size(); ++i) {
     const Vec2 b = route_[i + 1];
     const double l = (b - at).norm();
-    if (l >= left) {
-      c = at + (b - at) * (left / l);
-      left = 0.0;
-      break;
-    }
+    if (l >= left && l > 0) return RoutePoint{at + (b - at) * (left / l), (b - at) / l};
     left -= l;
     at = b;
   }
-  if (left > 0.0) return Carrot{goal, remaining};  // the goal is nearer than the look-ahead along the route
+  return std::nullopt;
+}
+
+std::optional<GuidedPlanner::Carrot> GuidedPlanner::carrot(const Vec3& position, const Vec3& goal) const {
+  if (route_.size() < 2) return std::nullopt;
+  const Vec2 p = position.head<2>();
+  const RoutePlace place = nearest_on_route(p);
+  // The route's length from the nearest point to the goal.
+  double remaining = 0.0;
+  for (size_t i = place.segment; i + 1 < route_.size(); ++i)
+    remaining += (i == place.segment ? (1.0 - place.along) : 1.0) * (route_[i + 1] - route_[i]).norm();
+  const std::optional<RoutePoint> far = point_ahead(place, options_.lookahead_m);
+  if (!far) return Carrot{goal, remaining};  // the goal is nearer than the look-ahead along the route
+  Vec2 c = far->point;
+  if (options_.sight_clearance_m > 0 && grid_.nx > 0) {
+    // The vehicle's own clearance, when less, is the bar: a vehicle near a pillar still gets a carrot.
+    const Eigen::Vector2i at = grid_.cell_of(p);
+    const double own = grid_.inside(at.x(), at.y()) ? grid_.clearance_m[grid_.at(at.x(), at.y())] : options_.sight_clearance_m;
+    const double bar = std::min(options_.sight_clearance_m, own);
+    for (double ahead = options_.lookahead_m; ahead >= options_.sight_min_m - 1e-9; ahead -= grid_.resolution_m) {
+      c = point_ahead(place, ahead).value_or(*far).point;
+      if (in_sight(p, c, bar)) break;
+    }
+  }
   const double share = remaining > 0 ? std::min(1.0, options_.lookahead_m / remaining) : 1.0;
   return Carrot{Vec3(c.x(), c.y(), position.z() + share * (goal.z() - position.z())), remaining};
+}
+
+std::optional<Quintic> GuidedPlanner::follow_route(const PlanRequest& r) const {
+  if (route_.size() < 2 || grid_.nx == 0) return std::nullopt;
+  const Vec3 p = r.position_world;
+  const RoutePlace place = nearest_on_route(p.head<2>());
+  const Eigen::Vector2i at = grid_.cell_of(p.head<2>());
+  const double own = grid_.inside(at.x(), at.y()) ? grid_.clearance_m[grid_.at(at.x(), at.y())] : 0.0;
+  const double bar = std::min(options_.escape_clearance_m, own);
+  State start;
+  start.velocity = r.velocity_body;
+  start.acceleration = r.accel_body;
+  const double v_end = std::min(options_.escape_follow_speed_mps, limits_.max_speed_mps);
+  for (const double step : {2.0, 1.0}) {
+    const std::optional<RoutePoint> q = point_ahead(place, step);
+    if (!q) continue;
+    State end;
+    end.position = r.R_wb.transpose() * Vec3(q->point.x() - p.x(), q->point.y() - p.y(), 0.0);
+    end.velocity = r.R_wb.transpose() * Vec3(q->tangent.x() * v_end, q->tangent.y() * v_end, 0.0);
+    const double duration = std::clamp(2.0 * end.position.norm() / (start.velocity.norm() + v_end), 0.5, 10.0);
+    const Quintic path(start, end, duration);
+    std::vector<Vec2> samples;
+    bool feasible = true;
+    for (double t = 0.0; feasible && t <= duration + 1e-9; t += 0.05) {
+      samples.push_back((p + r.R_wb * path.position(t)).head<2>());
+      feasible = path.velocity(t).norm() <= std::max(limits_.max_speed_mps, start.velocity.norm()) + 1e-6 &&
+                 path.acceleration(t).norm() <= std::max(limits_.max_accel_mps2, start.acceleration.norm()) + 1e-6;
+    }
+    // Every sample on the grid (off it nothing is known) and clear by the bar.
+    const bool on_grid = std::all_of(samples.begin(), samples.end(), [&](const Vec2& w) {
+      const Eigen::Vector2i k = grid_.cell_of(w);
+      return grid_.inside(k.x(), k.y());
+    });
+    const bool clear = feasible && on_grid && least_clearance(grid_, samples) >= bar - 1e-6;
+    if (clear) return path;
+  }
+  return std::nullopt;
+}
+
+bool GuidedPlanner::in_sight(const Vec2& a, const Vec2& b, double clearance) const {
+  const int samples = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.5 * grid_.resolution_m))));
+  std::vector<Vec2> line;
+  for (int i = 1; i <= samples; ++i) line.push_back(a + (b - a) * (static_cast<double>(i) / samples));
+  return least_clearance(grid_, line) >= clearance - 1e-6;
 }
 
 bool GuidedPlanner::stalled(double t, const Vec3& position) {
@@ -199,7 +302,7 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
     search(p, goal, /*keep_to_route=*/true);
     frames_since_search_ = 0;
     if (timed) last_search_s_ = r.time_s;
-    if (timed && options_.escape && !escape_since_ && stalled(r.time_s, p)) {
+    if (timed && options_.escape && !escape_since_ && !follow_since_ && stalled(r.time_s, p)) {
       stall = true;
       avoid_.push_back(p.head<2>());
       search(p, goal, /*keep_to_route=*/false);  // around the place just avoided, any way
@@ -210,6 +313,8 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
   }
 
   const std::optional<Carrot> c = carrot(p, goal);
+  carrot_world_.reset();
+  if (c) carrot_world_ = c->point;
   Vec3 carrot_body = r.goal_body;
   bool steer = false;
   if (c) {
@@ -226,6 +331,19 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
     }
   }
 
+  // The escape's result: a manoeuvre of the guide's own, looking at `look_yaw`.
+  const auto manoeuvre_result = [&](const Quintic& q, double look_yaw) {
+    PlanResult result;
+    result.candidates.push_back(manoeuvre(PlanSource::kEscape, q));
+    result.chosen = 0;
+    result.look_yaw_rad = look_yaw;
+    if (steer && options_.steer_yaw) result.steer_goal_body = carrot_body;
+    result.stall = stall;
+    result.parts.map_ms = map_ms;
+    result.parts.search_ms = search_ms;
+    result.latency_ms = ms_since(t0);
+    return result;
+  };
   if (escape_since_) {
     // A new route the camera faces needs no manoeuvre; else brake, turning, until slow and facing it.
     const double bearing = std::atan2(carrot_body.y(), carrot_body.x());
@@ -233,26 +351,35 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
     const bool facing = std::abs(bearing) <= options_.escape_heading_deg * kPi / 180.0;
     if ((facing && (slow || stall)) || !timed || r.time_s - *escape_since_ >= options_.escape_max_s) {
       escape_since_.reset();
+      if (timed && options_.escape_follow_m > 0) {
+        follow_since_ = r.time_s;
+        follow_travel_m_ = 0.0;
+        follow_last_ = p;
+      }
     } else {
       State start;
       start.velocity = r.velocity_body;
       start.acceleration = r.accel_body;
-      PlanResult result;
-      result.candidates.push_back(manoeuvre(PlanSource::kEscape, brake_trajectory(start, limits_.max_accel_mps2)));
-      result.chosen = 0;
-      result.look_yaw_rad = bearing;
-      if (steer && options_.steer_yaw) result.steer_goal_body = carrot_body;
-      result.stall = stall;
-      result.parts.map_ms = map_ms;
-      result.parts.search_ms = search_ms;
-      result.latency_ms = ms_since(t0);
-      return result;
+      return manoeuvre_result(brake_trajectory(start, limits_.max_accel_mps2), bearing);
+    }
+  }
+  if (follow_since_) {
+    follow_travel_m_ += (p - follow_last_).head<2>().norm();
+    follow_last_ = p;
+    if (!timed || follow_travel_m_ >= options_.escape_follow_m || r.time_s - *follow_since_ >= options_.escape_follow_max_s) {
+      follow_since_.reset();
+    } else if (const std::optional<Quintic> q = follow_route(r)) {
+      const Vec3 end = q->position(q->duration());
+      return manoeuvre_result(*q, std::atan2(end.y(), end.x()));
+    } else {
+      follow_since_.reset();  // nothing clear along the route: the base flies on (its check brakes)
     }
   }
 
   PlanRequest guided = r;
   if (steer) guided.goal_body = carrot_body;
   PlanResult result = base_->plan(guided);
+  if (std::getenv("SAGA_GUIDE_DEBUG")) std::fprintf(stderr, "DBG t=%.2f p=%.2f,%.2f,%.2f route=%zu len=%.1f carrot_b=%.2f,%.2f,%.2f steer=%d chosen=%d src=%d stall=%d\n", r.time_s, p.x(), p.y(), p.z(), route_.size(), route_length_m_, carrot_body.x(), carrot_body.y(), carrot_body.z(), steer, result.chosen, result.chosen >= 0 ? static_cast<int>(result.candidates[result.chosen].source) : -1, stall);
   if (steer && options_.steer_yaw) result.steer_goal_body = carrot_body;
   result.stall = result.stall || stall;
   result.parts.map_ms += map_ms;

@@ -67,15 +67,17 @@ GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const G
   std::vector<unsigned char> occupied(cells, 0), known(cells, 0);
   const int z0 = std::max(lo.z(), static_cast<int>(std::floor((height_m - o.band_below_m) / r)));
   const int z1 = std::min(lo.z() + n.z() - 1, static_cast<int>(std::floor((height_m + o.band_above_m) / r)));
-  for (int x = lo.x(); x < lo.x() + n.x(); ++x) {
-    const int ix = std::min(g.nx - 1, static_cast<int>(((x - lo.x()) + 0.5) * r / o.resolution_m));
-    for (int y = lo.y(); y < lo.y() + n.y(); ++y) {
-      const int iy = std::min(g.ny - 1, static_cast<int>(((y - lo.y()) + 0.5) * r / o.resolution_m));
-      const size_t k = g.at(ix, iy);
-      if (occupied[k]) continue;
-      const mapping::OccupancyMap::Column col = map.column(x, y, z0, z1);
-      known[k] |= col.known ? 1 : 0;
-      occupied[k] |= col.occupied ? 1 : 0;
+  std::vector<unsigned char> column_occupied, column_known;
+  map.project_band(z0, z1, column_occupied, column_known);
+  std::vector<int> iys(static_cast<size_t>(n.y()));
+  for (int y = 0; y < n.y(); ++y) iys[static_cast<size_t>(y)] = std::min(g.ny - 1, static_cast<int>((y + 0.5) * r / o.resolution_m));
+  for (int x = 0; x < n.x(); ++x) {
+    const int ix = std::min(g.nx - 1, static_cast<int>((x + 0.5) * r / o.resolution_m));
+    for (int y = 0; y < n.y(); ++y) {
+      const size_t c = static_cast<size_t>(x) * static_cast<size_t>(n.y()) + static_cast<size_t>(y);
+      const size_t k = g.at(ix, iys[static_cast<size_t>(y)]);
+      occupied[k] |= column_occupied[c];
+      known[k] |= column_known[c];
     }
   }
   g.kind.assign(cells, GuideGrid::Kind::kFree);
@@ -120,6 +122,17 @@ GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const G
       }
     }
   return g;
+}
+
+double least_clearance(const GuideGrid& g, const std::vector<Vec2>& points) {
+  double least = std::numeric_limits<double>::infinity();
+  for (const Vec2& p : points) {
+    const Eigen::Vector2i k = g.cell_of(p);
+    if (!g.inside(k.x(), k.y())) continue;
+    const size_t i = g.at(k.x(), k.y());
+    least = std::min(least, g.kind[i] == GuideGrid::Kind::kObstacle ? 0.0 : static_cast<double>(g.clearance_m[i]));
+  }
+  return least;
 }
 
 std::vector<unsigned char> corridor_cells(const GuideGrid& g, const std::vector<Vec2>& route, double radius_m) {

@@ -33,10 +33,12 @@
 
 #include "saga/core/config.hpp"
 #include "saga/core/decode.hpp"
+#include "saga/core/quintic.hpp"
 #include "saga/mapping/occupancy_map.hpp"
 #include "saga/plan/planner.hpp"
 #include "saga/plan/search/guide_search.hpp"
 #include "saga/world/camera.hpp"
+#include "saga/world/obstacles.hpp"
 
 namespace saga::plan {
 
@@ -46,8 +48,17 @@ struct GuideOptions {
   // pixel_stride-th row is fused (0: map.pixel_stride). The route's 0.2 m grid needs fewer rays
   // than the classical planners' collision checks, and fusion is most of the guide's time.
   int pixel_stride = 4;
+  // ...and its box this tall around the vehicle (0: map.size_m's height): the route needs only the
+  // flight band, and a shorter box casts fewer cells and projects faster.
+  double map_height_m = 0.0;
   int fuse_every_frames = 1;       // fuse every this-many-th frame only (1: every frame)
-  double lookahead_m = 4.0;        // the carrot: this far along the route from the vehicle
+  double lookahead_m = 4.0;        // the carrot: this far along the route from the vehicle...
+  // ...or nearer, the farthest point along it (down to sight_min_m) that the straight line from the
+  // vehicle reaches keeping sight_clearance_m from every obstacle cell of the last search's grid
+  // (or the vehicle's own clearance, when less): the bearing then leads round a near pillar the
+  // route bends about, not through it to the route's far side. 0: the carrot at lookahead_m always.
+  double sight_clearance_m = 0.0;
+  double sight_min_m = 1.0;
   // The base is asked for the carrot's direction at this distance (or the route's remaining
   // length, when shorter): a lattice network trained on goals about this far off slows down
   // for a nearer one (its goal input is g / max(|g|, model.goal_scale_m)).
@@ -62,8 +73,28 @@ struct GuideOptions {
   double escape_speed_mps = 0.3;   // the escape ends once slower than this...
   double escape_heading_deg = 25;  // ...and facing the carrot within this
   double escape_max_s = 3.0;       // or after this long
+  // Then the vehicle follows the route itself for escape_follow_m (or escape_follow_max_s): each
+  // frame a quintic to the route's point 2 m on (1 m when that one is not clear), arriving along
+  // it at escape_follow_speed_mps, flown only where every sample keeps escape_clearance_m from the
+  // obstacles of the map (or the vehicle's own clearance, when less); else the base flies on.
+  // A lattice whose every clear candidate is a short one (a wall of pillars across the carrot's
+  // bearing with a gap narrower than its anchors) hovers at a stall; the route leads through.
+  // 0: no following.
+  double escape_follow_m = 0.0;
+  double escape_follow_speed_mps = 1.0;
+  double escape_follow_max_s = 6.0;
+  double escape_clearance_m = 0.4;
+
+  // Where the flight has a region it must keep to (saga eval, saga demo and the Python package's
+  // evaluate and FlightEnv: the map's bounds and episode.map_margin_m, beyond which a flight ends
+  // as left_map) and no fence is given, the route keeps this far inside that region (< 0: it is
+  // not fenced). See fence_to_region.
+  double fence_inset_m = -1.0;
 
   void validate() const;  // throws saga::Error naming the bad field (as guide.KEY)
+  // The fence `region` (world, metres) gives: its x, y shrunk by fence_inset_m, when search.fence
+  // is empty and fence_inset_m >= 0; else unchanged.
+  void fence_to_region(const world::Aabb& region);
 };
 
 GuideOptions read_guide_options(const Config& config);  // section `guide`, validated
@@ -84,7 +115,9 @@ class GuidedPlanner : public Planner {
   // The current route (world x, y, the goal last); empty before the first search or without one.
   const std::vector<Vec2>& route() const { return route_; }
   const std::vector<Vec2>& avoided() const { return avoid_; }
-  bool escaping() const { return escape_since_.has_value(); }
+  // The last frame's carrot (world), nullopt without a route.
+  const std::optional<Vec3>& carrot_world() const { return carrot_world_; }
+  bool escaping() const { return escape_since_.has_value() || follow_since_.has_value(); }
 
  private:
   // A new route_ (empty when none), preferring the current one when `keep_to_route`.
@@ -95,7 +128,24 @@ class GuidedPlanner : public Planner {
     Vec3 point;
     double remaining_m;
   };
+  // Where on route_ the vehicle is nearest (segment, fraction along it).
+  struct RoutePlace {
+    size_t segment = 0;
+    double along = 0.0;
+  };
+  RoutePlace nearest_on_route(const Vec2& p) const;
+  // The point `ahead` metres on along route_ from `place`, and the route's direction there;
+  // nullopt when the route ends first.
+  struct RoutePoint {
+    Vec2 point, tangent;
+  };
+  std::optional<RoutePoint> point_ahead(const RoutePlace& place, double ahead) const;
+  // The escape's next stretch along the route (body frame), or nullopt when no stretch is clear.
+  std::optional<Quintic> follow_route(const PlanRequest& r) const;
   std::optional<Carrot> carrot(const Vec3& position, const Vec3& goal) const;
+  // Whether the straight line from a to b keeps `clearance` from the obstacles of grid_ (cells
+  // off the grid count as free).
+  bool in_sight(const Vec2& a, const Vec2& b, double clearance) const;
   bool stalled(double t, const Vec3& position);  // the progress rules, on a search's frame
 
   std::unique_ptr<Planner> base_;
@@ -105,6 +155,8 @@ class GuidedPlanner : public Planner {
   MotionLimits limits_;
   mapping::OccupancyMap map_;
   std::vector<Vec2> route_;   // world x, y
+  GuideGrid grid_;            // the last search's
+  std::optional<Vec3> carrot_world_;
   double route_length_m_ = 0.0;
   std::vector<Vec2> avoid_;   // where stalls were
   int frames_since_search_ = 0;
@@ -116,6 +168,9 @@ class GuidedPlanner : public Planner {
   bool tracking_ = false;
   std::vector<std::pair<double, Vec3>> positions_;  // (time, position) at searches, the last stall_s
   std::optional<double> escape_since_;
+  std::optional<double> follow_since_;  // following the route after an escape, since then
+  double follow_travel_m_ = 0.0;
+  Vec3 follow_last_ = Vec3::Zero();
 };
 
 }  // namespace saga::plan

@@ -75,6 +75,12 @@ struct GuideGrid {
 // lie outside the fence are obstacles.
 GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const GuideSearchOptions& options);
 
+// The least clearance_m of the cells that `points` (world x, y) fall in, 0 where one is an
+// obstacle cell; points off the grid are skipped (soft_clearance_m's cap when none is on it, or
+// infinity for an empty grid). Within a cell's half-diagonal and the projection's rounding (about
+// 0.2 m at 0.2 m cells) of the points' true distance from the obstacle cells, below the cap.
+double least_clearance(const GuideGrid& grid, const std::vector<Vec2>& points);
+
 struct GuideRoute {
   std::vector<Vec2> points;  // world x, y from the start cell's centre to the goal (the goal last)
   double length_m = 0.0;     // the polyline's length (the straight run beyond the box included)
