@@ -1,5 +1,3 @@
-#include <cstdio>
-#include <cstdlib>
 #include "saga/plan/guide/guided_planner.hpp"
 
 #include <algorithm>
@@ -379,7 +377,6 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
   PlanRequest guided = r;
   if (steer) guided.goal_body = carrot_body;
   PlanResult result = base_->plan(guided);
-  if (std::getenv("SAGA_GUIDE_DEBUG")) std::fprintf(stderr, "DBG t=%.2f p=%.2f,%.2f,%.2f route=%zu len=%.1f carrot_b=%.2f,%.2f,%.2f steer=%d chosen=%d src=%d stall=%d\n", r.time_s, p.x(), p.y(), p.z(), route_.size(), route_length_m_, carrot_body.x(), carrot_body.y(), carrot_body.z(), steer, result.chosen, result.chosen >= 0 ? static_cast<int>(result.candidates[result.chosen].source) : -1, stall);
   if (steer && options_.steer_yaw) result.steer_goal_body = carrot_body;
   result.stall = result.stall || stall;
   result.parts.map_ms += map_ms;
