@@ -13,6 +13,11 @@
 
 namespace saga::cli {
 
+// Thrown when a command stopped by its budget with its work resumable (saga train --max-minutes):
+// main() exits with kExitStoppedEarly (75, EX_TEMPFAIL: try again) after the message it printed.
+struct StoppedEarly {};
+inline constexpr int kExitStoppedEarly = 75;
+
 struct ConfigOptions {
   std::vector<std::string> files;      // --config, merged in order
   std::vector<std::string> overrides;  // --set section.key=value

@@ -107,6 +107,8 @@ struct TrainArgs {
   std::vector<std::string> argv;
   train::DistributedConfig dist;
   int nproc = 0;
+  double max_minutes = 0.0;
+  std::int64_t max_steps = 0;
 };
 
 void run_train(const TrainArgs& a) {
@@ -151,6 +153,8 @@ void run_train(const TrainArgs& a) {
   job.closed_loop = train::read_closed_loop_config(config);
   if (job.closed_loop.enabled()) job.collect = train::make_closed_loop_collector(train::read_closed_loop_flights(config));
   job.collective = collective.get();
+  job.max_minutes = a.max_minutes;
+  job.max_steps = a.max_steps;
   if (a.data.empty()) {  // the map bank: made first (once; resumable); by rank 0 in a data-parallel run
     if (rank0) prepare_bank(config, tc.seed);
     if (collective && rank0) collective->announce("the map bank");
@@ -167,8 +171,20 @@ void run_train(const TrainArgs& a) {
                  static_cast<long long>(p.step), static_cast<long long>(p.steps_total), p.samples_per_s, p.loss,
                  eta(p.eta_s).c_str());
   });
-  if (!rank0) return;
+  if (!rank0) {
+    if (summary.stopped) throw StoppedEarly();
+    return;
+  }
   std::fprintf(stderr, "\n");
+  if (summary.stopped) {
+    // The same command with --resume continues it (exactly: the weights of a run in one go).
+    std::string again = a.command_line;
+    if (!a.resume) again += " --resume";
+    std::cout << "train: stopped at a checkpoint by the budget (--max-minutes / --max-steps) at step " << summary.steps
+              << " of " << summary.steps_total << ", after " << summary.seconds << " s; " << a.out
+              << "/checkpoint.pt holds the run. Continue it with:\n  " << again << "\n";
+    throw StoppedEarly();
+  }
   std::cout << "train: " << a.arch << " (" << a.backbone << "), " << summary.steps << " steps, "
             << summary.samples_per_s << " samples/s, " << summary.seconds << " s\n"
             << "  final train loss " << summary.final_train_loss << ", validation loss " << summary.final_val_loss
@@ -264,6 +280,11 @@ void register_train(CLI::App& app, int argc, char** argv) {
       ->capture_default_str();
   cmd->add_option("--nproc", a->nproc, "data-parallel on this machine: start N ranks (127.0.0.1, a free port)")
       ->check(CLI::Range(1, 256));
+  cmd->add_option("--max-minutes", a->max_minutes,
+                  "stop at a checkpoint before this many minutes (then --resume; exit code 75)")
+      ->check(CLI::Range(0.0, 1e7));
+  cmd->add_option("--max-steps", a->max_steps, "stop at a checkpoint after this many steps of this invocation (then --resume; exit code 75)")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_train(*a); });
 }

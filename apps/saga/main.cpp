@@ -6,6 +6,7 @@
 #include <iostream>
 #include <new>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
 #include "saga/core/allocator.hpp"
 #include "saga/core/error.hpp"
@@ -30,6 +31,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const saga::cli::StoppedEarly&) {
+    return saga::cli::kExitStoppedEarly;
   } catch (const saga::Error& e) {
     std::cerr << "saga: error: " << e.what() << "\n";
     return 2;

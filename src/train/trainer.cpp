@@ -87,7 +87,27 @@ class Trainer {
   double final_train_loss_ = 0.0;  // of the last train row
   Averages window_;                // the train rows' running sums
   double comm_wait_s_ = 0.0;       // waited for the gradients' all-reduce, this run
+  // The job's budget: whether to stop before step `s` of `epoch` (one of steps_per_epoch_), from
+  // this run's timings; the seconds the last validation and checkpoint took (-1: none yet).
+  bool out_of_budget(std::int64_t s) const;
+  bool stopped_ = false;
+  double validation_s_ = -1.0, checkpoint_s_ = -1.0;
 };
+
+bool Trainer::out_of_budget(std::int64_t s) const {
+  const std::int64_t done = at_.global_step - first_global_;
+  if (job_.max_steps > 0 && done >= job_.max_steps) return true;
+  if (!(job_.max_minutes > 0)) return false;
+  const double el = elapsed();
+  // The next step as long as the slowest likely one (twice the mean; the first step's own time
+  // unknown, one second), the validation when the step ends the epoch (measured, or a step's time
+  // for every batch of the validation split), and the checkpoint's write (measured, or 2 s).
+  const double step_s = done > 0 ? 2.0 * el / static_cast<double>(done) : 1.0;
+  double need = step_s + (checkpoint_s_ >= 0 ? 2.0 * checkpoint_s_ : 2.0);
+  if (s + 1 == steps_per_epoch_)
+    need += validation_s_ >= 0 ? 1.5 * validation_s_ : step_s * std::max(1.0, tc_.val_fraction * steps_per_epoch_);
+  return el + need >= 60.0 * job_.max_minutes;
+}
 
 std::unique_ptr<TrainingData> open_data(const TrainJob& job) {
   if (job.closed_loop.enabled() && !job.data_dir.empty())
@@ -122,6 +142,12 @@ Trainer::Trainer(const TrainJob& job)
       net_(model::make_network(mc_)) {
   if (job_.closed_loop.enabled() && !job_.collect)
     throw error("closed_loop.share is ", job_.closed_loop.share, " but this trainer was given no flights to collect");
+  if (!(job_.max_minutes >= 0 && job_.max_minutes <= 1e7))
+    throw error("--max-minutes must be in [0, 1e7] (0: no limit), got ", job_.max_minutes);
+  if (job_.max_steps < 0) throw error("--max-steps must be >= 0 (0: no limit), got ", job_.max_steps);
+  if (col_ && job_.max_minutes > 0)
+    throw error("--max-minutes is not for a data-parallel run (its ranks' clocks would disagree where to stop); "
+                "give --max-steps, which every rank counts alike");
   if (steps_per_epoch_ < 1)
     throw error(job_.data_dir.empty() ? std::string("the map bank") : "dataset '" + job_.data_dir + "'", " has ",
                 data_->train_samples(), " training samples an epoch, fewer than one batch of ", tc_.batch_size);
@@ -189,6 +215,12 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
   const std::int64_t steps_total = steps_per_epoch_ * tc_.epochs;
   net_->train();
   for (std::int64_t s = first; s < steps_per_epoch_; ++s) {
+    if (out_of_budget(s)) {  // a checkpoint here, and the run ends; --resume continues from step s
+      equalize_buffers();
+      if (writer()) save_checkpoint(net_, *opt_, {epoch, s, at_.global_step, elapsed() + at_.elapsed_s}, objective_, ckpt_);
+      stopped_ = true;
+      return;
+    }
     const Batch b = loader.next();
     const model::NetOutput out = net_->forward(b.depth, b.obs);
     const LossTerms l = planner_loss(out.u, out.score, b.in, *b.esdf, mc_.lattice, mc_.limits, job_.weights);
@@ -224,8 +256,11 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
                 (steps_total - at_.global_step) * tc_.batch_size / std::max(rate, 1e-9), l.loss.item<double>()});
     const bool checkpoint = tc_.checkpoint_every_steps > 0 && at_.global_step % tc_.checkpoint_every_steps == 0;
     if (checkpoint) equalize_buffers();
-    if (writer() && checkpoint)
+    if (writer() && checkpoint) {
+      const auto tc = std::chrono::steady_clock::now();
       save_checkpoint(net_, *opt_, {epoch, s + 1, at_.global_step, el + at_.elapsed_s}, objective_, ckpt_);
+      checkpoint_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
+    }
   }
 }
 
@@ -286,8 +321,11 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
     // resumed inside the epoch finds the file).
     if (job_.closed_loop.round_before(epoch)) closed_loop_round(epoch, /*fly=*/at_.step_in_epoch == 0 || epoch != at_.epoch);
     run_epoch(epoch, epoch == at_.epoch ? at_.step_in_epoch : 0, log, progress);
+    if (stopped_) break;
     equalize_buffers();
+    const auto tv = std::chrono::steady_clock::now();
     val = evaluate();
+    validation_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - tv).count();
     // Every rank took the same steps: a rank whose weights differ is a defect, not noise.
     if (col_) col_->require_same("weights after epoch " + std::to_string(epoch + 1), weights_digest(net_));
     if (!writer()) continue;
@@ -302,6 +340,12 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
       net_->train();
     }
   }
+  if (stopped_) {  // the checkpoint is written; the model file waits for the run's end
+    TrainSummary s = summary(val);
+    s.stopped = true;
+    if (col_) col_->barrier("the checkpoint");
+    return s;
+  }
   if (val.n == 0) val = evaluate();
   TrainSummary s = summary(val);
   if (writer()) write_model(s, val);
@@ -312,6 +356,7 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
 TrainSummary Trainer::summary(const Averages& val) const {
   TrainSummary s;
   s.steps = at_.global_step;
+  s.steps_total = steps_per_epoch_ * tc_.epochs;
   s.seconds = elapsed();
   s.samples_per_s = (at_.global_step - first_global_) * tc_.batch_size / std::max(s.seconds, 1e-9);
   s.final_train_loss = final_train_loss_;

@@ -109,6 +109,23 @@ cmp -s "$work/full.val" "$work/killed.val" || fail "resumed run differs: $(cat "
 if "$saga" "${train[@]}" --epochs 12 --out "$work/killed" > /dev/null 2> "$work/err"; then fail "retrain over a run folder"; fi
 grep -q -- "--resume" "$work/err" || fail "unexpected message: $(cat "$work/err")"
 
+# A budget: --max-steps stops at a checkpoint with exit code 75 and the command to continue;
+# that command, run until it exits 0, ends on the uninterrupted run's validation.
+rc=0
+"$saga" "${train[@]}" --epochs 12 --out "$work/budget" --max-steps 40 > "$work/budget.out" 2> "$work/err" || rc=$?
+[ "$rc" -eq 75 ] || fail "--max-steps: exit code $rc, expected 75: $(cat "$work/err")"
+grep -q "stopped at a checkpoint" "$work/budget.out" || fail "--max-steps output: $(cat "$work/budget.out")"
+grep -q -- "--max-steps 40 --resume" "$work/budget.out" || fail "no command to continue: $(cat "$work/budget.out")"
+[ -f "$work/budget/model.pt" ] && fail "a stopped run wrote its model file"
+for _ in $(seq 1 10); do
+  rc=0
+  "$saga" "${train[@]}" --epochs 12 --out "$work/budget" --max-steps 40 --resume > /dev/null 2> "$work/err" || rc=$?
+  [ "$rc" -eq 0 ] && break
+  [ "$rc" -eq 75 ] || fail "--resume under a budget: exit code $rc: $(cat "$work/err")"
+done
+grep -A7 "final_val" "$work/budget/manifest.yaml" > "$work/budget.val"
+cmp -s "$work/full.val" "$work/budget.val" || fail "budgeted run differs: $(cat "$work/full.val") vs $(cat "$work/budget.val")"
+
 # One planning step on a rendered depth image.
 "$saga" map --seed 7 --out "$work/map.yaml" > /dev/null
 "$saga" render --map "$work/map.yaml" --pose -35,0,1.5,0 --out "$work/depth.png" > /dev/null

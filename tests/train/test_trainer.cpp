@@ -13,6 +13,7 @@
 #include "saga/model/model_file.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/trainer.hpp"
+#include "support/error_message.hpp"
 
 namespace saga::train {
 namespace {
@@ -114,6 +115,46 @@ TEST(Trainer, SameSeedSameModelAndResumeContinuesExactly) {
   train({}, tiny(), {}, {}, dataset(), c, true, "test");
   const auto wc = weights_of(c + "/model.pt");
   for (size_t i = 0; i < wa.size(); ++i) ASSERT_TRUE(torch::equal(wa[i], wc[i])) << "parameter " << i;
+}
+
+TEST(Trainer, ABudgetStopsAtACheckpointAndResumingEndsOnTheWeightsOfOneRun) {
+  const std::string whole = temp_dir("budget-whole"), steps = temp_dir("budget-steps"), minutes = temp_dir("budget-min");
+  train({}, tiny(), {}, {}, dataset(), whole, false, "test");
+  const auto w = weights_of(whole + "/model.pt");
+  // Four steps an invocation (9 steps an epoch, 18 in all): stopped inside the first epoch, across
+  // the epoch's end and inside the second, each time at a checkpoint and without a model file.
+  std::vector<std::int64_t> stops;
+  for (int run = 0; run < 10; ++run) {
+    TrainJob job{{}, tiny(), {}, {}, dataset(), steps, run > 0, "test"};
+    job.max_steps = 4;
+    const TrainSummary s = saga::train::train(job);
+    EXPECT_EQ(s.steps_total, 18);
+    if (!s.stopped) break;
+    stops.push_back(s.steps);
+    EXPECT_TRUE(fs::exists(steps + "/checkpoint.pt"));
+    EXPECT_FALSE(fs::exists(steps + "/model.pt"));
+  }
+  EXPECT_EQ(stops, (std::vector<std::int64_t>{4, 8, 12, 16}));
+  const auto ws = weights_of(steps + "/model.pt");
+  ASSERT_EQ(ws.size(), w.size());
+  for (size_t i = 0; i < w.size(); ++i) ASSERT_TRUE(torch::equal(w[i], ws[i])) << "parameter " << i;
+  // A time budget too short for one step: stopped before it, then resumed without one.
+  TrainJob brief{{}, tiny(), {}, {}, dataset(), minutes, false, "test"};
+  brief.max_minutes = 1e-6;
+  const TrainSummary first = saga::train::train(brief);
+  EXPECT_TRUE(first.stopped);
+  EXPECT_EQ(first.steps, 0);
+  EXPECT_LT(first.seconds, 60.0);
+  train({}, tiny(), {}, {}, dataset(), minutes, true, "test");
+  const auto wm = weights_of(minutes + "/model.pt");
+  for (size_t i = 0; i < w.size(); ++i) ASSERT_TRUE(torch::equal(w[i], wm[i])) << "parameter " << i;
+  // Bad budgets are named.
+  TrainJob bad{{}, tiny(), {}, {}, dataset(), temp_dir("budget-bad"), false, "test"};
+  bad.max_minutes = -1;
+  EXPECT_NE(saga::testing::error_message([&] { saga::train::train(bad); }).find("--max-minutes"), std::string::npos);
+  bad.max_minutes = 0;
+  bad.max_steps = -2;
+  EXPECT_NE(saga::testing::error_message([&] { saga::train::train(bad); }).find("--max-steps"), std::string::npos);
 }
 
 TEST(Trainer, ManifestRecordsTheObjectiveAndResumeRefusesAnother) {

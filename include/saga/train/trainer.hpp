@@ -64,6 +64,10 @@ struct TrainProgress {
 };
 
 struct TrainSummary {
+  // Stopped by the job's budget at a checkpoint before the last epoch's end: no model file yet;
+  // the run folder resumes (TrainJob::resume, saga train --resume).
+  bool stopped = false;
+  std::int64_t steps_total = 0;  // of the whole run
   std::int64_t steps = 0;
   double seconds = 0.0;             // wall time of this run (not counting earlier interrupted runs)
   double samples_per_s = 0.0;
@@ -104,6 +108,13 @@ struct TrainJob {
   // rank trains its share of every batch, rank 0 alone writes the run folder (which every rank
   // reads: a folder all ranks share), and the weights are the same on every rank after each step.
   Collective* collective = nullptr;
+  // This invocation's budget (0 = none): stop at a checkpoint after `max_steps` steps, or before
+  // `max_minutes` of wall time (the next step, an epoch's validation and the checkpoint's write
+  // predicted from this run's own timings), so that `resume` continues it exactly: the weights
+  // at the end are those of a run in one go. Not in a data-parallel run (the ranks' clocks would
+  // disagree where to stop); max_steps is.
+  double max_minutes = 0.0;
+  std::int64_t max_steps = 0;
 };
 
 // Trains job.model on job.data_dir or the map bank, writing into job.run_dir: log.csv, checkpoint.pt, model.pt
