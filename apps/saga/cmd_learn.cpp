@@ -109,6 +109,7 @@ struct TrainArgs {
   int nproc = 0;
   double max_minutes = 0.0;
   std::int64_t max_steps = 0;
+  std::string park;
 };
 
 void run_train(const TrainArgs& a) {
@@ -155,6 +156,7 @@ void run_train(const TrainArgs& a) {
   job.collective = collective.get();
   job.max_minutes = a.max_minutes;
   job.max_steps = a.max_steps;
+  job.park_path = a.park;
   if (a.data.empty()) {  // the map bank: made first (once; resumable); by rank 0 in a data-parallel run
     if (rank0) prepare_bank(config, tc.seed);
     if (collective && rank0) collective->announce("the map bank");
@@ -182,7 +184,8 @@ void run_train(const TrainArgs& a) {
     if (!a.resume) again += " --resume";
     std::cout << "train: stopped at a checkpoint by the budget (--max-minutes / --max-steps) at step " << summary.steps
               << " of " << summary.steps_total << ", after " << summary.seconds << " s; " << a.out
-              << "/checkpoint.pt holds the run. Continue it with:\n  " << again << "\n";
+              << "/checkpoint.pt holds the run" << (a.park.empty() ? "" : " (and " + a.park + ", to commit)")
+              << ". Continue it with:\n  " << again << "\n";
     throw StoppedEarly();
   }
   std::cout << "train: " << a.arch << " (" << a.backbone << "), " << summary.steps << " steps, "
@@ -285,6 +288,9 @@ void register_train(CLI::App& app, int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_option("--max-steps", a->max_steps, "stop at a checkpoint after this many steps of this invocation (then --resume; exit code 75)")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40));
+  cmd->add_option("--park", a->park,
+                  "also keep every checkpoint, with the log, in this one file (at most 8 MB: commit it; a fresh clone "
+                  "continues with --resume; deleted when the run ends)");
   add_config_options(*cmd, a->config);
   cmd->callback([a]() { run_train(*a); });
 }

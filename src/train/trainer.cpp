@@ -90,9 +90,30 @@ class Trainer {
   // The job's budget: whether to stop before step `s` of `epoch` (one of steps_per_epoch_), from
   // this run's timings; the seconds the last validation and checkpoint took (-1: none yet).
   bool out_of_budget(std::int64_t s) const;
+  // The checkpoint at `at`, into the run folder and the park file (writer only).
+  void checkpoint(const RunPosition& at);
   bool stopped_ = false;
   double validation_s_ = -1.0, checkpoint_s_ = -1.0;
 };
+
+void Trainer::checkpoint(const RunPosition& at) {
+  if (!writer()) return;
+  const auto t = std::chrono::steady_clock::now();
+  save_checkpoint(net_, *opt_, at, objective_, ckpt_);
+  if (!job_.park_path.empty()) {
+    const fs::path park(job_.park_path);
+    if (park.has_parent_path()) fs::create_directories(park.parent_path());
+    save_checkpoint(net_, *opt_, at, objective_, job_.park_path, read_file(log_path_, "the run's log"));
+    const auto bytes = static_cast<std::int64_t>(fs::file_size(park));
+    if (bytes > kMaxParkBytes) {
+      fs::remove(park);
+      throw error("the park file '", job_.park_path, "' would be ", bytes / 1e6, " MB, more than the ", kMaxParkBytes / 1e6,
+                  " MB a run in progress may keep in a repository (a smaller backbone, or train without --park; "
+                  "the run folder's checkpoint is written and resumes)");
+    }
+  }
+  checkpoint_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
 
 bool Trainer::out_of_budget(std::int64_t s) const {
   const std::int64_t done = at_.global_step - first_global_;
@@ -161,6 +182,16 @@ Trainer::Trainer(const TrainJob& job)
   try {
     opt_ = std::make_unique<torch::optim::AdamW>(
         net_->parameters(), torch::optim::AdamWOptions(tc_.learning_rate).weight_decay(tc_.weight_decay));
+    const bool parked = !job_.park_path.empty() && fs::exists(job_.park_path);
+    if (parked && !job_.resume)
+      throw error("the park file '", job_.park_path, "' holds a run in progress: pass --resume to continue it");
+    if (job_.resume && !fs::exists(ckpt_) && parked && writer()) {
+      // A fresh clone: the run folder from the park file, the log from inside it.
+      fs::copy_file(job_.park_path, ckpt_, fs::copy_options::overwrite_existing);
+      const std::string log = checkpoint_log(ckpt_);
+      if (!log.empty() && !fs::exists(log_path_)) write_file_atomically(log_path_, log);
+    }
+    if (col_ && parked) col_->barrier("the parked checkpoint");
     if (job_.resume && fs::exists(ckpt_))
       resume();
     else
@@ -217,7 +248,7 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
   for (std::int64_t s = first; s < steps_per_epoch_; ++s) {
     if (out_of_budget(s)) {  // a checkpoint here, and the run ends; --resume continues from step s
       equalize_buffers();
-      if (writer()) save_checkpoint(net_, *opt_, {epoch, s, at_.global_step, elapsed() + at_.elapsed_s}, objective_, ckpt_);
+      checkpoint({epoch, s, at_.global_step, elapsed() + at_.elapsed_s});
       stopped_ = true;
       return;
     }
@@ -256,11 +287,7 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
                 (steps_total - at_.global_step) * tc_.batch_size / std::max(rate, 1e-9), l.loss.item<double>()});
     const bool checkpoint = tc_.checkpoint_every_steps > 0 && at_.global_step % tc_.checkpoint_every_steps == 0;
     if (checkpoint) equalize_buffers();
-    if (writer() && checkpoint) {
-      const auto tc = std::chrono::steady_clock::now();
-      save_checkpoint(net_, *opt_, {epoch, s + 1, at_.global_step, el + at_.elapsed_s}, objective_, ckpt_);
-      checkpoint_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
-    }
+    if (checkpoint) this->checkpoint({epoch, s + 1, at_.global_step, el + at_.elapsed_s});
   }
 }
 
@@ -331,7 +358,7 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
     if (!writer()) continue;
     log << epoch << "," << at_.global_step << ",val," << val.csv() << ",0," << elapsed() + at_.elapsed_s << "\n";
     log.flush();
-    save_checkpoint(net_, *opt_, {epoch + 1, 0, at_.global_step, elapsed() + at_.elapsed_s}, objective_, ckpt_);
+    checkpoint({epoch + 1, 0, at_.global_step, elapsed() + at_.elapsed_s});
     if (tc_.keep_epoch_models) {
       char name[32];
       std::snprintf(name, sizeof name, "/epoch-%03d.pt", epoch + 1);
@@ -349,6 +376,10 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
   if (val.n == 0) val = evaluate();
   TrainSummary s = summary(val);
   if (writer()) write_model(s, val);
+  if (writer() && !job_.park_path.empty()) {  // the run has ended: nothing of it stays parked
+    std::error_code ec;
+    fs::remove(job_.park_path, ec);
+  }
   if (col_) col_->barrier("the model file");  // no rank leaves before rank 0 has written it
   return s;
 }

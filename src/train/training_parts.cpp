@@ -225,7 +225,7 @@ void init_weights(model::PlannerNet& net, const std::string& path) {
 }
 
 void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const RunPosition& at,
-                     const std::string& objective, const std::string& path) {
+                     const std::string& objective, const std::string& path, const std::string& log) {
   torch::serialize::OutputArchive a;
   torch::serialize::OutputArchive w, o;
   net->save(w);
@@ -238,6 +238,7 @@ void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const Run
   a.write("elapsed_s", c10::IValue(at.elapsed_s));
   a.write("config", c10::IValue(net->config().to_yaml()));
   a.write("objective", c10::IValue(objective));
+  if (!log.empty()) a.write("log", c10::IValue(log));
   const std::string tmp = path + ".tmp";
   a.save_to(tmp);
   std::filesystem::rename(tmp, path);
@@ -317,6 +318,23 @@ RunPosition load_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, co
   } catch (const std::exception& e) {
     const std::string what = e.what();
     throw error("checkpoint '", path, "' is damaged: ", what.substr(0, what.find('\n')));
+  }
+}
+
+std::string checkpoint_log(const std::string& path) {
+  model::check_archive_integrity(path, "checkpoint");
+  try {
+    torch::serialize::InputArchive a;
+    a.load_from(path);
+    c10::IValue v;
+    if (!a.try_read("log", v)) return "";
+    if (!v.isString()) throw error("checkpoint '", path, "': its log is not text");
+    return v.toStringRef();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    throw error("checkpoint '", path, "' cannot be read (corrupt?): ", what.substr(0, what.find('\n')));
   }
 }
 

@@ -173,8 +173,13 @@ struct RunPosition {
   double elapsed_s = 0.0;          // training time so far
 };
 
+// Written atomically (a temporary file renamed). `log`: the run's log.csv so far, kept inside
+// (a parked run's one file, saga train --park); "" = none.
 void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const RunPosition& at,
-                     const std::string& objective, const std::string& path);
+                     const std::string& objective, const std::string& path, const std::string& log = "");
+// The log.csv a checkpoint keeps inside ("" when it keeps none); throws saga::Error naming the
+// file when it cannot be read.
+std::string checkpoint_log(const std::string& path);
 // Loads a checkpoint into `net` and `opt`; throws saga::Error when it is unreadable or was made
 // with another model configuration or `objective`.
 RunPosition load_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const std::string& objective,

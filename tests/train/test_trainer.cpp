@@ -148,6 +148,31 @@ TEST(Trainer, ABudgetStopsAtACheckpointAndResumingEndsOnTheWeightsOfOneRun) {
   train({}, tiny(), {}, {}, dataset(), minutes, true, "test");
   const auto wm = weights_of(minutes + "/model.pt");
   for (size_t i = 0; i < w.size(); ++i) ASSERT_TRUE(torch::equal(w[i], wm[i])) << "parameter " << i;
+  // Parked: each checkpoint also in one file with the log inside, small enough to commit; the run
+  // folder lost (a fresh clone), --resume starts from the file alone and ends on the same weights;
+  // the file is gone once the run has ended.
+  const std::string parked = temp_dir("budget-parked"), park = temp_dir("budget-park") + "/runs/saga.ckpt";
+  TrainJob p1{{}, tiny(), {}, {}, dataset(), parked, false, "test"};
+  p1.max_steps = 11;
+  p1.park_path = park;
+  ASSERT_TRUE(saga::train::train(p1).stopped);
+  ASSERT_TRUE(fs::exists(park));
+  EXPECT_LE(static_cast<std::int64_t>(fs::file_size(park)), kMaxParkBytes);
+  TrainJob again = p1;  // over the park file without --resume: refused by name
+  again.run_dir = temp_dir("budget-other");
+  EXPECT_NE(saga::testing::error_message([&] { saga::train::train(again); }).find("--resume"), std::string::npos);
+  fs::remove_all(parked);
+  TrainJob p2{{}, tiny(), {}, {}, dataset(), parked, true, "test"};
+  p2.park_path = park;
+  EXPECT_FALSE(saga::train::train(p2).stopped);
+  EXPECT_FALSE(fs::exists(park));
+  const auto wp = weights_of(parked + "/model.pt");
+  for (size_t i = 0; i < w.size(); ++i) ASSERT_TRUE(torch::equal(w[i], wp[i])) << "parameter " << i;
+  std::ifstream log(parked + "/log.csv");
+  std::string first_row;
+  std::getline(log, first_row);
+  std::getline(log, first_row);
+  EXPECT_EQ(first_row.rfind("0,2,train", 0), 0u) << first_row;  // the rows before the park, from the file
   // Bad budgets are named.
   TrainJob bad{{}, tiny(), {}, {}, dataset(), temp_dir("budget-bad"), false, "test"};
   bad.max_minutes = -1;
