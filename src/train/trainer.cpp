@@ -185,17 +185,27 @@ Trainer::Trainer(const TrainJob& job)
     const bool parked = !job_.park_path.empty() && fs::exists(job_.park_path);
     if (parked && !job_.resume)
       throw error("the park file '", job_.park_path, "' holds a run in progress: pass --resume to continue it");
+    bool from_park = false;
     if (job_.resume && !fs::exists(ckpt_) && parked && writer()) {
       // A fresh clone: the run folder from the park file, the log from inside it.
+      const std::string log = checkpoint_log(job_.park_path);
       fs::copy_file(job_.park_path, ckpt_, fs::copy_options::overwrite_existing);
-      const std::string log = checkpoint_log(ckpt_);
       if (!log.empty() && !fs::exists(log_path_)) write_file_atomically(log_path_, log);
+      from_park = true;
     }
     if (col_ && parked) col_->barrier("the parked checkpoint");
-    if (job_.resume && fs::exists(ckpt_))
-      resume();
-    else
+    if (job_.resume && fs::exists(ckpt_)) {
+      try {
+        resume();
+      } catch (const Error& e) {
+        if (!from_park) throw;
+        std::error_code ec;
+        fs::remove(ckpt_, ec);  // the copy goes again: the park file alone stays what it was
+        throw error("park file '", job_.park_path, "': ", e.what());
+      }
+    } else {
       start();
+    }
   } catch (...) {
     std::error_code ec;
     if (!existed && writer()) fs::remove_all(job_.run_dir, ec);

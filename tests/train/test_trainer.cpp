@@ -161,6 +161,15 @@ TEST(Trainer, ABudgetStopsAtACheckpointAndResumingEndsOnTheWeightsOfOneRun) {
   TrainJob again = p1;  // over the park file without --resume: refused by name
   again.run_dir = temp_dir("budget-other");
   EXPECT_NE(saga::testing::error_message([&] { saga::train::train(again); }).find("--resume"), std::string::npos);
+  {  // a damaged park file is named, and left as it was
+    const std::string damaged = temp_dir("budget-damaged") + ".ckpt";
+    fs::create_directories(fs::path(damaged).parent_path());
+    std::ofstream(damaged) << "not a checkpoint";
+    TrainJob d{{}, tiny(), {}, {}, dataset(), temp_dir("budget-from-damaged"), true, "test"};
+    d.park_path = damaged;
+    EXPECT_NE(saga::testing::error_message([&] { saga::train::train(d); }).find(damaged), std::string::npos);
+    EXPECT_TRUE(fs::exists(damaged));
+  }
   fs::remove_all(parked);
   TrainJob p2{{}, tiny(), {}, {}, dataset(), parked, true, "test"};
   p2.park_path = park;
