@@ -568,6 +568,47 @@ TEST(GuidedPlanner, TheFlightRegionFencesTheRouteUnlessAFenceIsGiven) {
   for (const Vec2& p : r->points) EXPECT_LE(p.x(), 3.0 + 1e-9);
 }
 
+TEST(GuidedPlanner, TheDefaultFileHoldsTheBuiltInOptions) {
+  // A command flies the built-in options unless given --config: configs/default.yaml must say them.
+  const GuideOptions f = read_guide_options(Config::load(std::string(SAGA_TEST_CONFIG_DIR) + "/default.yaml")), b;
+  const GuideSearchOptions &fs = f.search, &bs = b.search;
+  EXPECT_EQ(fs.resolution_m, bs.resolution_m);
+  EXPECT_EQ(fs.band_below_m, bs.band_below_m);
+  EXPECT_EQ(fs.band_above_m, bs.band_above_m);
+  EXPECT_EQ(fs.unknown_cost, bs.unknown_cost);
+  EXPECT_EQ(fs.hard_clearance_m, bs.hard_clearance_m);
+  EXPECT_EQ(fs.soft_clearance_m, bs.soft_clearance_m);
+  EXPECT_EQ(fs.clearance_cost, bs.clearance_cost);
+  EXPECT_EQ(fs.blocked_cost, bs.blocked_cost);
+  EXPECT_EQ(fs.avoid_radius_m, bs.avoid_radius_m);
+  EXPECT_EQ(fs.avoid_cost, bs.avoid_cost);
+  EXPECT_EQ(fs.switch_cost, bs.switch_cost);
+  EXPECT_EQ(fs.fence, bs.fence);
+  EXPECT_EQ(fs.max_expansions, bs.max_expansions);
+  EXPECT_EQ(f.pixel_stride, b.pixel_stride);
+  EXPECT_EQ(f.map_height_m, b.map_height_m);
+  EXPECT_EQ(f.fuse_every_frames, b.fuse_every_frames);
+  EXPECT_EQ(f.lookahead_m, b.lookahead_m);
+  EXPECT_EQ(f.sight_clearance_m, b.sight_clearance_m);
+  EXPECT_EQ(f.sight_min_m, b.sight_min_m);
+  EXPECT_EQ(f.goal_distance_m, b.goal_distance_m);
+  EXPECT_EQ(f.search_interval_s, b.search_interval_s);
+  EXPECT_EQ(f.search_every_frames, b.search_every_frames);
+  EXPECT_EQ(f.steer_yaw, b.steer_yaw);
+  EXPECT_EQ(f.escape, b.escape);
+  EXPECT_EQ(f.stall_s, b.stall_s);
+  EXPECT_EQ(f.stall_progress_m, b.stall_progress_m);
+  EXPECT_EQ(f.reroute_m, b.reroute_m);
+  EXPECT_EQ(f.escape_speed_mps, b.escape_speed_mps);
+  EXPECT_EQ(f.escape_heading_deg, b.escape_heading_deg);
+  EXPECT_EQ(f.escape_max_s, b.escape_max_s);
+  EXPECT_EQ(f.escape_follow_m, b.escape_follow_m);
+  EXPECT_EQ(f.escape_follow_speed_mps, b.escape_follow_speed_mps);
+  EXPECT_EQ(f.escape_follow_max_s, b.escape_follow_max_s);
+  EXPECT_EQ(f.escape_clearance_m, b.escape_clearance_m);
+  EXPECT_EQ(f.fence_inset_m, b.fence_inset_m);
+}
+
 TEST(GuidedPlanner, NamesAndTheFlightStack) {
   const PlannerSpec a = PlannerSpec::parse("saga+guide+check");
   EXPECT_TRUE(a.guide);
