@@ -164,7 +164,7 @@ void run_eval(const EvalArgs& a) {
   // Every planner by its name's grammar (saga/plan/stack/flight_stack.hpp), with the terminal phase of
   // section `arrival`.
   plan::FlightStackConfig stack = plan::read_flight_stack_config(config, a.models_dir);
-  {
+  if (stack.guide.fence_inset_m >= 0) {
     // Every pillar map has the bounds of section pillars: the guide's route keeps inside the
     // region a flight must not leave (guide.fence_inset_m).
     const bench::EpisodeSetup setup(config);

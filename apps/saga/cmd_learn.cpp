@@ -121,7 +121,11 @@ void run_train(const TrainArgs& a) {
     if (train::read_train_config(config).threads == 0)  // every rank its share of the cores
       extra = {"--set", "train.threads=" + std::to_string(std::max(1u, std::thread::hardware_concurrency() /
                                                                          static_cast<unsigned>(a.nproc)))};
-    launch_ranks(a.argv, a.nproc, a.dist.timeout_s, extra);
+    if (launch_ranks(a.argv, a.nproc, a.dist.timeout_s, extra) == kExitStoppedEarly) {
+      std::cout << "train: every rank stopped at the run's checkpoint by the budget (--max-steps). Continue it with:\n  "
+                << a.command_line << (a.resume ? "" : " --resume") << "\n";
+      throw StoppedEarly();
+    }
     return;
   }
   // A rank of a data-parallel run: it joins first, so that a rank missing is named before the
@@ -180,8 +184,9 @@ void run_train(const TrainArgs& a) {
   std::fprintf(stderr, "\n");
   if (summary.stopped) {
     // The same command with --resume continues it (exactly: the weights of a run in one go).
-    std::string again = a.command_line;
-    if (!a.resume) again += " --resume";
+    // (A rank of a data-parallel run prints the launching command's continuation itself.)
+    std::string again = a.dist.enabled() ? "the same command with --resume" : a.command_line;
+    if (!a.resume && !a.dist.enabled()) again += " --resume";
     std::cout << "train: stopped at a checkpoint by the budget (--max-minutes / --max-steps) at step " << summary.steps
               << " of " << summary.steps_total << ", after " << summary.seconds << " s; " << a.out
               << "/checkpoint.pt holds the run" << (a.park.empty() ? "" : " (and " + a.park + ", to commit)")

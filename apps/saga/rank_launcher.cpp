@@ -1,5 +1,7 @@
 #include "rank_launcher.hpp"
 
+#include "cli_common.hpp"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -86,7 +88,7 @@ int launch_ranks(const std::vector<std::string>& argv, int nproc, double timeout
     pids.push_back(pid);
   }
   // Wait for all; after the first failure the others have the run's timeout to end on their own.
-  int failed_rank = -1, failed_status = 0, alive = nproc;
+  int failed_rank = -1, failed_status = 0, alive = nproc, stopped = 0;
   std::chrono::steady_clock::time_point deadline{};
   while (alive > 0) {
     int status = 0;
@@ -96,7 +98,9 @@ int launch_ranks(const std::vector<std::string>& argv, int nproc, double timeout
         if (pids[static_cast<size_t>(r)] == p) {
           pids[static_cast<size_t>(r)] = -1;
           --alive;
-          const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+          const bool budget = WIFEXITED(status) && WEXITSTATUS(status) == kExitStoppedEarly;
+          stopped += budget ? 1 : 0;
+          const bool ok = WIFEXITED(status) && (WEXITSTATUS(status) == 0 || budget);
           if (!ok && failed_rank < 0) {
             failed_rank = r;
             failed_status = status;
@@ -116,6 +120,8 @@ int launch_ranks(const std::vector<std::string>& argv, int nproc, double timeout
     throw error("train --nproc ", nproc, ": rank ", failed_rank, " ", describe(failed_status),
                 WIFEXITED(failed_status) ? " (its error is above)" : "", "; the run folder keeps its last checkpoint: the same command with --resume "
                 "continues it");
+  if (stopped == nproc) return kExitStoppedEarly;
+  if (stopped > 0) throw error("train --nproc ", nproc, ": ", stopped, " of the ranks stopped by the budget, the others ended the run");
   return 0;
 }
 

@@ -9,7 +9,8 @@
 namespace saga::cli {
 
 // `argv`: this process's command line; `extra`: arguments every rank gets beside it. Returns 0
-// when every rank succeeded; throws saga::Error naming the first rank that did not.
+// when every rank succeeded, kExitStoppedEarly (75) when every rank stopped at the run's
+// checkpoint by its budget (--max-steps); throws saga::Error naming the first rank that did neither.
 int launch_ranks(const std::vector<std::string>& argv, int nproc, double timeout_s,
                  const std::vector<std::string>& extra);
 

@@ -51,7 +51,7 @@ void bind_evaluation(py::module_& m) {
         e.seed = seed;
         e.threads = threads;
         plan::FlightStackConfig stack = plan::read_flight_stack_config(c, models_dir);
-        {
+        if (stack.guide.fence_inset_m >= 0) {
           const bench::EpisodeSetup setup(c);  // as saga eval: the guide keeps inside the flight region
           stack.guide.fence_to_region(sim::flight_region(setup.map(seed), setup.episode));
         }

@@ -58,6 +58,7 @@ class Trainer {
                                             std::to_string(tc_.epochs) + "\nresume: " + (job_.resume ? "true" : "false") +
                                             "\ndata: " + job_.data_dir + "\nrun: " + job_.run_dir +
                                             "\nstart: step " + std::to_string(at_.global_step) +
+                                            "\nmax_steps: " + std::to_string(job_.max_steps) +
                                             "\nsync_batch_norm: " + (tc_.sync_batch_norm ? "true" : "false"));
   }
 
@@ -103,14 +104,18 @@ void Trainer::checkpoint(const RunPosition& at) {
   if (!job_.park_path.empty()) {
     const fs::path park(job_.park_path);
     if (park.has_parent_path()) fs::create_directories(park.parent_path());
-    save_checkpoint(net_, *opt_, at, objective_, job_.park_path, read_file(log_path_, "the run's log"));
-    const auto bytes = static_cast<std::int64_t>(fs::file_size(park));
+    // Written beside it and checked before it replaces the last park file, which an oversized one
+    // leaves as it was.
+    const std::string next = job_.park_path + ".next";
+    save_checkpoint(net_, *opt_, at, objective_, next, read_file(log_path_, "the run's log"));
+    const auto bytes = static_cast<std::int64_t>(fs::file_size(next));
     if (bytes > kMaxParkBytes) {
-      fs::remove(park);
+      fs::remove(next);
       throw error("the park file '", job_.park_path, "' would be ", bytes / 1e6, " MB, more than the ", kMaxParkBytes / 1e6,
-                  " MB a run in progress may keep in a repository (a smaller backbone, or train without --park; "
-                  "the run folder's checkpoint is written and resumes)");
+                  " MB a run in progress may keep in a repository (a smaller backbone, or train without --park); "
+                  "the run folder's checkpoint is written and resumes, the park file is the one before");
     }
+    fs::rename(next, park);
   }
   checkpoint_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -119,6 +124,7 @@ bool Trainer::out_of_budget(std::int64_t s) const {
   const std::int64_t done = at_.global_step - first_global_;
   if (job_.max_steps > 0 && done >= job_.max_steps) return true;
   if (!(job_.max_minutes > 0)) return false;
+  // (A budget that fits no step at all is refused in run_epoch, not stopped at: it would stop there again.)
   const double el = elapsed();
   // The next step as long as the slowest likely one (twice the mean; the first step's own time
   // unknown, one second), the validation when the step ends the epoch (measured, or a step's time
@@ -166,6 +172,9 @@ Trainer::Trainer(const TrainJob& job)
   if (!(job_.max_minutes >= 0 && job_.max_minutes <= 1e7))
     throw error("--max-minutes must be in [0, 1e7] (0: no limit), got ", job_.max_minutes);
   if (job_.max_steps < 0) throw error("--max-steps must be >= 0 (0: no limit), got ", job_.max_steps);
+  if (!job_.park_path.empty() && (col_ || job_.closed_loop.enabled()))
+    throw error("--park keeps one process's run without closed-loop rounds (", col_ ? "this run is data-parallel" : "closed_loop.share > 0",
+                "): its checkpoint alone must resume it");
   if (col_ && job_.max_minutes > 0)
     throw error("--max-minutes is not for a data-parallel run (its ranks' clocks would disagree where to stop); "
                 "give --max-steps, which every rank counts alike");
@@ -185,22 +194,27 @@ Trainer::Trainer(const TrainJob& job)
     const bool parked = !job_.park_path.empty() && fs::exists(job_.park_path);
     if (parked && !job_.resume)
       throw error("the park file '", job_.park_path, "' holds a run in progress: pass --resume to continue it");
+    if (!job_.park_path.empty() && job_.resume && !parked && !fs::exists(ckpt_))
+      throw error("--resume --park: neither '", ckpt_, "' nor the park file '", job_.park_path,
+                  "' exists (a run that ended deletes its park file): nothing to continue; leave out --resume to start one");
     bool from_park = false;
-    if (job_.resume && !fs::exists(ckpt_) && parked && writer()) {
-      // A fresh clone: the run folder from the park file, the log from inside it.
+    if (job_.resume && !fs::exists(ckpt_) && parked) {
+      // A fresh clone: the run folder from the park file (copied, then renamed into place), the log
+      // from inside it.
       const std::string log = checkpoint_log(job_.park_path);
-      fs::copy_file(job_.park_path, ckpt_, fs::copy_options::overwrite_existing);
-      if (!log.empty() && !fs::exists(log_path_)) write_file_atomically(log_path_, log);
+      fs::copy_file(job_.park_path, ckpt_ + ".tmp", fs::copy_options::overwrite_existing);
+      fs::rename(ckpt_ + ".tmp", ckpt_);
+      if (!log.empty()) write_file_atomically(log_path_, log);
       from_park = true;
     }
-    if (col_ && parked) col_->barrier("the parked checkpoint");
     if (job_.resume && fs::exists(ckpt_)) {
       try {
         resume();
       } catch (const Error& e) {
         if (!from_park) throw;
         std::error_code ec;
-        fs::remove(ckpt_, ec);  // the copy goes again: the park file alone stays what it was
+        fs::remove(ckpt_, ec);  // the copies go again: the park file alone stays what it was
+        fs::remove(log_path_, ec);
         throw error("park file '", job_.park_path, "': ", e.what());
       }
     } else {
@@ -257,6 +271,9 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
   net_->train();
   for (std::int64_t s = first; s < steps_per_epoch_; ++s) {
     if (out_of_budget(s)) {  // a checkpoint here, and the run ends; --resume continues from step s
+      if (at_.global_step == first_global_)  // stopped by time (a step budget is at least one step)
+        throw error("--max-minutes ", job_.max_minutes, " does not fit one step", s + 1 == steps_per_epoch_ ? " and the epoch's validation" : "",
+                    " here (about ", elapsed() < 1 ? 1.0 : elapsed(), " s and more): give it more time");
       equalize_buffers();
       checkpoint({epoch, s, at_.global_step, elapsed() + at_.elapsed_s});
       stopped_ = true;

@@ -473,17 +473,20 @@ TEST(GuidedPlanner, AStallBeginsOneEscapeThatBrakesTurnsAndFollowsTheRoute) {
     return f;
   };
   // Facing away, moving: one stall at stall_s, the brake and the turn for escape_max_s (the
-  // request's speed never falls), then the route followed (the vehicle never gets on along it)
-  // for escape_follow_max_s, then the base again.
-  const Flown away = fly(o, kPi, 1.0, 30 * 16);
+  // request's speed never falls, nor does its heading turn); the route behind the camera is
+  // unseen, so it is not followed: the base again.
+  const Flown away = fly(o, kPi, 1.0, 30 * 9);
   EXPECT_EQ(away.stalls, 1);
   EXPECT_NEAR(away.stalled_at, o.stall_s, 0.25);
   EXPECT_NEAR(away.brakes, o.escape_max_s * 30, 2);
-  EXPECT_NEAR(away.follows, o.escape_follow_max_s * 30, 2);
+  EXPECT_EQ(away.follows, 0);
   EXPECT_EQ(away.avoided, 1u);
   EXPECT_FALSE(away.escaping);
-  // Facing the carrot: no brake, the route followed at once.
-  const Flown ahead = fly(o, 0.0, 1.0, 30 * 8);
+  // Facing the carrot: no brake, the route (seen free) followed at once, for escape_follow_max_s
+  // (the vehicle never gets on along it), then the base again.
+  const Flown ahead = fly(o, 0.0, 1.0, 30 * 12);
+  EXPECT_NEAR(ahead.follows, o.escape_follow_max_s * 30, 2);
+  EXPECT_FALSE(ahead.escaping);
   EXPECT_EQ(ahead.stalls, 1);
   EXPECT_EQ(ahead.brakes, 0);
   EXPECT_GT(ahead.follows, 30);

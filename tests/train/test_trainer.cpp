@@ -121,12 +121,13 @@ TEST(Trainer, ABudgetStopsAtACheckpointAndResumingEndsOnTheWeightsOfOneRun) {
   const std::string whole = temp_dir("budget-whole"), steps = temp_dir("budget-steps"), minutes = temp_dir("budget-min");
   train({}, tiny(), {}, {}, dataset(), whole, false, "test");
   const auto w = weights_of(whole + "/model.pt");
-  // Four steps an invocation (9 steps an epoch, 18 in all): stopped inside the first epoch, across
-  // the epoch's end and inside the second, each time at a checkpoint and without a model file.
+  // Three steps an invocation (9 steps an epoch, 18 in all): stopped inside the first epoch, at
+  // its end (after the epoch's validation and checkpoint) and inside the second, each time at a
+  // checkpoint and without a model file.
   std::vector<std::int64_t> stops;
   for (int run = 0; run < 10; ++run) {
     TrainJob job{{}, tiny(), {}, {}, dataset(), steps, run > 0, "test"};
-    job.max_steps = 4;
+    job.max_steps = 3;
     const TrainSummary s = saga::train::train(job);
     EXPECT_EQ(s.steps_total, 18);
     if (!s.stopped) break;
@@ -134,17 +135,18 @@ TEST(Trainer, ABudgetStopsAtACheckpointAndResumingEndsOnTheWeightsOfOneRun) {
     EXPECT_TRUE(fs::exists(steps + "/checkpoint.pt"));
     EXPECT_FALSE(fs::exists(steps + "/model.pt"));
   }
-  EXPECT_EQ(stops, (std::vector<std::int64_t>{4, 8, 12, 16}));
+  EXPECT_EQ(stops, (std::vector<std::int64_t>{3, 6, 9, 12, 15}));
   const auto ws = weights_of(steps + "/model.pt");
   ASSERT_EQ(ws.size(), w.size());
   for (size_t i = 0; i < w.size(); ++i) ASSERT_TRUE(torch::equal(w[i], ws[i])) << "parameter " << i;
-  // A time budget too short for one step: stopped before it, then resumed without one.
+  // A time budget too short for one step is refused by name (stopping there would stop there
+  // again every time); the folder then starts the run as if new.
   TrainJob brief{{}, tiny(), {}, {}, dataset(), minutes, false, "test"};
   brief.max_minutes = 1e-6;
-  const TrainSummary first = saga::train::train(brief);
-  EXPECT_TRUE(first.stopped);
-  EXPECT_EQ(first.steps, 0);
-  EXPECT_LT(first.seconds, 60.0);
+  const std::string why = saga::testing::error_message([&] { saga::train::train(brief); });
+  EXPECT_NE(why.find("--max-minutes"), std::string::npos) << why;
+  EXPECT_NE(why.find("does not fit one step"), std::string::npos) << why;
+  EXPECT_FALSE(fs::exists(minutes + "/checkpoint.pt"));
   train({}, tiny(), {}, {}, dataset(), minutes, true, "test");
   const auto wm = weights_of(minutes + "/model.pt");
   for (size_t i = 0; i < w.size(); ++i) ASSERT_TRUE(torch::equal(w[i], wm[i])) << "parameter " << i;
@@ -169,6 +171,11 @@ TEST(Trainer, ABudgetStopsAtACheckpointAndResumingEndsOnTheWeightsOfOneRun) {
     d.park_path = damaged;
     EXPECT_NE(saga::testing::error_message([&] { saga::train::train(d); }).find(damaged), std::string::npos);
     EXPECT_TRUE(fs::exists(damaged));
+  }
+  {  // --resume --park with neither a checkpoint nor a park file: refused, not a fresh start
+    TrainJob none{{}, tiny(), {}, {}, dataset(), temp_dir("budget-none"), true, "test"};
+    none.park_path = temp_dir("budget-none-park") + ".ckpt";
+    EXPECT_NE(saga::testing::error_message([&] { saga::train::train(none); }).find("nothing to continue"), std::string::npos);
   }
   fs::remove_all(parked);
   TrainJob p2{{}, tiny(), {}, {}, dataset(), parked, true, "test"};

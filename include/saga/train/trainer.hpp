@@ -118,10 +118,11 @@ struct TrainJob {
   // A parked run (saga train --park FILE; docs/training.md): every checkpoint is also written to
   // this one file, with the log inside, at most kMaxParkBytes (a file a repository can hold, so a
   // run outlives its machine); `resume` starts from it when run_dir has no checkpoint (a fresh
-  // clone), and it is deleted when the run ends. "" = none.
+  // clone), and it is deleted when the run ends. One process only (not data-parallel), and not
+  // with closed-loop rounds (their states are files of the run folder). "" = none.
   std::string park_path;
 };
-inline constexpr std::int64_t kMaxParkBytes = 8 << 20;
+inline constexpr std::int64_t kMaxParkBytes = 8'000'000;
 
 // Trains job.model on job.data_dir or the map bank, writing into job.run_dir: log.csv, checkpoint.pt, model.pt
 // and manifest.yaml (saga/train/trainer.cpp's Trainer: resume, epochs, evaluation, manifest).

@@ -114,7 +114,14 @@ GuidedPlanner::GuidedPlanner(std::unique_ptr<Planner> base, const GuideOptions& 
   if (!base_) throw error("the guide needs a base planner");
   options_.validate();
   if (options_.pixel_stride > 0) map_config_.pixel_stride = options_.pixel_stride;
-  if (options_.map_height_m > 0) map_config_.size_m.z() = options_.map_height_m;
+  if (options_.map_height_m > 0) {
+    // The band and a cell either side: the box's cells are counted from its centre cell down.
+    const double need = options_.search.band_below_m + options_.search.band_above_m + 2 * map_config_.resolution_m;
+    if (options_.map_height_m < need - 1e-9)
+      throw error("guide.map_height_m (", options_.map_height_m, " m) must hold the flight band and a map cell either side: at least ",
+                  need, " m");
+    map_config_.size_m.z() = options_.map_height_m;
+  }
   map_config_.validate();
   map_ = mapping::OccupancyMap(map_config_);
   camera_.validate();
@@ -200,9 +207,13 @@ std::optional<GuidedPlanner::Carrot> GuidedPlanner::carrot(const Vec3& position,
     const Eigen::Vector2i at = grid_.cell_of(p);
     const double own = grid_.inside(at.x(), at.y()) ? grid_.clearance_m[grid_.at(at.x(), at.y())] : options_.sight_clearance_m;
     const double bar = std::min(options_.sight_clearance_m, own);
+    c = far->point;  // when no point down to sight_min_m is in sight: the far one, as without the option
     for (double ahead = options_.lookahead_m; ahead >= options_.sight_min_m - 1e-9; ahead -= grid_.resolution_m) {
-      c = point_ahead(place, ahead).value_or(*far).point;
-      if (in_sight(p, c, bar)) break;
+      const Vec2 q = point_ahead(place, ahead).value_or(*far).point;
+      if (in_sight(p, q, bar)) {
+        c = q;
+        break;
+      }
     }
   }
   const double share = remaining > 0 ? std::min(1.0, options_.lookahead_m / remaining) : 1.0;
@@ -235,12 +246,16 @@ std::optional<Quintic> GuidedPlanner::follow_route(const PlanRequest& r) const {
       feasible = path.velocity(t).norm() <= std::max(limits_.max_speed_mps, start.velocity.norm()) + 1e-6 &&
                  path.acceleration(t).norm() <= std::max(limits_.max_accel_mps2, start.acceleration.norm()) + 1e-6;
     }
-    // Every sample on the grid (off it nothing is known) and clear by the bar.
-    const bool on_grid = std::all_of(samples.begin(), samples.end(), [&](const Vec2& w) {
+    // Every sample on the grid, never on an obstacle cell (even from a vehicle already inside
+    // one's reach), and on a cell the map knows free beyond the first metre (beside the vehicle
+    // the camera's field of view leaves cells unseen), clear by the bar.
+    const bool seen_free = std::all_of(samples.begin(), samples.end(), [&](const Vec2& w) {
       const Eigen::Vector2i k = grid_.cell_of(w);
-      return grid_.inside(k.x(), k.y());
+      if (!grid_.inside(k.x(), k.y())) return false;
+      const GuideGrid::Kind kind = grid_.kind[grid_.at(k.x(), k.y())];
+      return kind == GuideGrid::Kind::kFree || (kind == GuideGrid::Kind::kUnknown && (w - p.head<2>()).norm() <= 1.0);
     });
-    const bool clear = feasible && on_grid && least_clearance(grid_, samples) >= bar - 1e-6;
+    const bool clear = feasible && seen_free && least_clearance(grid_, samples) >= bar - 1e-6;
     if (clear) return path;
   }
   return std::nullopt;

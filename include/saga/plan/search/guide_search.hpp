@@ -76,8 +76,7 @@ struct GuideGrid {
 GuideGrid project_map(const mapping::OccupancyMap& map, double height_m, const GuideSearchOptions& options);
 
 // The least clearance_m of the cells that `points` (world x, y) fall in, 0 where one is an
-// obstacle cell; points off the grid are skipped (soft_clearance_m's cap when none is on it, or
-// infinity for an empty grid). Within a cell's half-diagonal and the projection's rounding (about
+// obstacle cell; points off the grid are skipped (infinity when none is on it). Within a cell's half-diagonal and the projection's rounding (about
 // 0.2 m at 0.2 m cells) of the points' true distance from the obstacle cells, below the cap.
 double least_clearance(const GuideGrid& grid, const std::vector<Vec2>& points);
 
