@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <queue>
@@ -332,6 +333,13 @@ TEST(GuidedPlanner, SteersTheBaseAroundAWallItHasSeen) {
   EXPECT_LT(std::abs(std::atan2(g.recorder->goals.back().y(), g.recorder->goals.back().x())), deg2rad(4));
 }
 
+// Whether the default options changed by `change` are refused with a message naming `key`.
+bool refused(const std::function<void(GuideOptions&)>& change, const char* key) {
+  GuideOptions o;
+  change(o);
+  return saga::testing::error_message([&] { o.validate(); }).find(key) != std::string::npos;
+}
+
 // The smallest clearance a world-frame path keeps from the obstacle cells of `g` (brute force
 // over every obstacle cell, to its square's nearest point), and whether it enters one.
 double path_clearance(const GuideGrid& g, const std::vector<Vec2>& path) {
@@ -419,12 +427,8 @@ TEST(GuidedPlanner, TheCarrotIsWhereTheStraightLineFromTheVehicleStaysClear) {
     EXPECT_NEAR(std::atan2(asked.y(), asked.x()), std::atan2(near.y() - p.y(), near.x() - p.x()), 1e-6);
   }
   EXPECT_GE(pulled_in, 6);  // most of these pillars hide the far point
-  GuideOptions bad;
-  bad.sight_clearance_m = 2.0;
-  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.sight_clearance_m"), std::string::npos);
-  bad = GuideOptions();
-  bad.sight_min_m = 5.0;
-  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.sight_min_m"), std::string::npos);
+  EXPECT_TRUE(refused([](GuideOptions& o) { o.sight_clearance_m = 2.0; }, "guide.sight_clearance_m"));
+  EXPECT_TRUE(refused([](GuideOptions& o) { o.sight_min_m = 5.0; }, "guide.sight_min_m"));
 }
 
 TEST(GuidedPlanner, AStallBeginsOneEscapeThatBrakesTurnsAndFollowsTheRoute) {
@@ -533,12 +537,8 @@ TEST(GuidedPlanner, TheRouteIsFollowedOnlyWhereTheMapShowsItClear) {
     }
     EXPECT_GT(follows, 30) << clearance;
   }
-  GuideOptions bad;
-  bad.escape_clearance_m = 5.0;
-  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.escape_clearance_m"), std::string::npos);
-  bad = GuideOptions();
-  bad.escape_follow_speed_mps = 0.0;
-  EXPECT_NE(saga::testing::error_message([&] { bad.validate(); }).find("guide.escape_follow_speed_mps"), std::string::npos);
+  EXPECT_TRUE(refused([](GuideOptions& o) { o.escape_clearance_m = 5.0; }, "guide.escape_clearance_m"));
+  EXPECT_TRUE(refused([](GuideOptions& o) { o.escape_follow_speed_mps = 0.0; }, "guide.escape_follow_speed_mps"));
 }
 
 TEST(GuidedPlanner, TheFlightRegionFencesTheRouteUnlessAFenceIsGiven) {
