@@ -75,6 +75,22 @@ grep -q "rank 0 of 2: .* failed" "$work/cut.err" || fail "rank 0 did not end wit
 "$saga" "${long[@]}" --nproc 2 --out "$work/cut" --resume > /dev/null 2> "$work/resume.err" || fail "resume: $(cat "$work/resume.err")"
 python3 "$here/model_weights.py" same "$work/full/model.pt" "$work/cut/model.pt" || fail "the resumed run differs from the whole one"
 
+# A step budget on 2 ranks: every rank stops at the same checkpoint, the launcher exits 75 with the
+# user's own command to continue; run until it exits 0, the weights of the uninterrupted run.
+rc=0
+"$saga" "${long[@]}" --nproc 2 --out "$work/budget" --max-steps 20 > "$work/budget.out" 2> "$work/err" || rc=$?
+[ "$rc" -eq 75 ] || fail "--nproc --max-steps: exit code $rc, expected 75: $(cat "$work/err")"
+grep -q -- "--nproc 2 --out $work/budget --max-steps 20 --resume" "$work/budget.out" || fail "the command to continue: $(cat "$work/budget.out")"
+for _ in $(seq 1 10); do
+  rc=0
+  "$saga" "${long[@]}" --nproc 2 --out "$work/budget" --max-steps 20 --resume > /dev/null 2> "$work/err" || rc=$?
+  [ "$rc" -eq 0 ] && break
+  [ "$rc" -eq 75 ] || fail "--nproc --max-steps --resume: exit code $rc: $(cat "$work/err")"
+done
+python3 "$here/model_weights.py" same "$work/full/model.pt" "$work/budget/model.pt" || fail "the budgeted run differs from the whole one"
+if "$saga" "${long[@]}" --nproc 2 --out "$work/timed" --max-minutes 5 > /dev/null 2> "$work/err"; then fail "--max-minutes on 2 ranks"; fi
+grep -q -- "--max-minutes is not for a data-parallel run" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+
 # Refusals, by name.
 if "$saga" train --arch saga --data "$work/data" --batch 7 --nproc 2 --out "$work/odd" > /dev/null 2> "$work/err"; then fail "batch 7 on 2 ranks"; fi
 grep -q "must be a multiple of --world-size (2)" "$work/err" || fail "unexpected message: $(cat "$work/err")"
