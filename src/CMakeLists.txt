@@ -91,7 +91,7 @@ if(SAGA_WITH_TORCH)
     train/trainer.cpp
     train/training_parts.cpp
   )
-  target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads)
+  target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads ZLIB::ZLIB)  # ZLIB: the log a park file packs
   # Data-parallel training (saga/train/distributed.hpp) on LibTorch's c10d with Gloo, where this
   # LibTorch has it (Debian's and PyTorch's do); without it --world-size and --nproc say so.
   set(saga_c10d 0)

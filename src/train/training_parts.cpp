@@ -5,6 +5,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 #endif
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -238,7 +239,16 @@ void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const Run
   a.write("elapsed_s", c10::IValue(at.elapsed_s));
   a.write("config", c10::IValue(net->config().to_yaml()));
   a.write("objective", c10::IValue(objective));
-  if (!log.empty()) a.write("log", c10::IValue(log));
+  if (!log.empty()) {  // deflated: a 50-epoch run's log is a megabyte of text, a tenth of that packed
+    uLongf packed_size = compressBound(static_cast<uLong>(log.size()));
+    std::string packed(packed_size, '\0');
+    if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size, reinterpret_cast<const Bytef*>(log.data()),
+                  static_cast<uLong>(log.size()), Z_BEST_COMPRESSION) != Z_OK)
+      throw error("checkpoint '", path, "': the log could not be packed");
+    packed.resize(packed_size);
+    a.write("log_deflated", c10::IValue(packed));
+    a.write("log_bytes", c10::IValue(static_cast<int64_t>(log.size())));
+  }
   const std::string tmp = path + ".tmp";
   a.save_to(tmp);
   std::filesystem::rename(tmp, path);
@@ -326,8 +336,20 @@ std::string checkpoint_log(const std::string& path) {
   try {
     torch::serialize::InputArchive a;
     a.load_from(path);
-    c10::IValue v;
-    if (!a.try_read("log", v)) return "";
+    c10::IValue v, n;
+    if (a.try_read("log_deflated", v) && a.try_read("log_bytes", n)) {
+      if (!v.isString() || !n.isInt() || n.toInt() < 0 || n.toInt() > (int64_t{1} << 32))
+        throw error("checkpoint '", path, "': its log is damaged");
+      std::string log(static_cast<size_t>(n.toInt()), '\0');
+      uLongf size = static_cast<uLongf>(log.size());
+      const std::string& packed = v.toStringRef();
+      if (uncompress(reinterpret_cast<Bytef*>(log.data()), &size, reinterpret_cast<const Bytef*>(packed.data()),
+                     static_cast<uLong>(packed.size())) != Z_OK ||
+          size != log.size())
+        throw error("checkpoint '", path, "': its log is damaged (it does not unpack)");
+      return log;
+    }
+    if (!a.try_read("log", v)) return "";  // the first park files kept it as text
     if (!v.isString()) throw error("checkpoint '", path, "': its log is not text");
     return v.toStringRef();
   } catch (const Error&) {

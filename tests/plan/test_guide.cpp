@@ -537,6 +537,50 @@ TEST(GuidedPlanner, TheRouteIsFollowedOnlyWhereTheMapShowsItClear) {
     }
     EXPECT_GT(follows, 30) << clearance;
   }
+  // A wall across the way at x = 3 with a gap 0.8 m wide on the route's line (its edges 0.4 m
+  // either side), seen whole from x = -1, then the vehicle stuck at x = 1.5: the route runs
+  // through the gap. With escape_clearance_m 0.4 no stretch through it is clear and none is flown;
+  // with 0.2 they are, each keeping 0.2 m (up to a cell's half-diagonal).
+  testing::Scene far_off, near;
+  for (testing::Scene* sc : {&far_off, &near})
+    for (double y = 0.6; y < 4.5; y += 0.4) {
+      sc->pillar(3.0, y, 0.2);
+      sc->pillar(3.0, -y, 0.2);
+    }
+  far_off.pose.position.x() = -1.0;
+  near.pose.position.x() = 1.5;
+  const world::DepthImage far_depth = far_off.depth(), near_depth = near.depth();
+  for (const double clearance : {0.4, 0.2}) {
+    GuideOptions o;
+    o.search.clearance_cost = 1.0;  // a gap this narrow worth taking over the way round the wall
+    o.escape_follow_m = 3.0;
+    o.escape_clearance_m = clearance;
+    o.escape_heading_deg = 180;
+    Guided g = guided(o);
+    for (int k = 0; k < 10; ++k) g.planner->plan(request(far_depth, far_off, goal, k / 30.0));
+    int flown = 0;
+    double least = std::numeric_limits<double>::infinity();
+    for (int k = 10; k < 30 * 8; ++k) {
+      const PlanResult res = g.planner->plan(request(near_depth, near, goal, k / 30.0));
+      if (res.best().source != PlanSource::kEscape) continue;
+      ++flown;
+      const GuideGrid grid = project_map(g.planner->map(), 1.5, o.search);
+      const Trajectory& tr = res.best().trajectory;
+      std::vector<Vec2> samples;
+      for (double t = 0; t <= tr.duration(); t += 0.01) samples.push_back((near.pose.position + tr.position(t)).head<2>());
+      least = std::min(least, path_clearance(grid, samples));
+    }
+    ASSERT_FALSE(g.planner->route().empty());
+    for (const Vec2& q : g.planner->route())
+      if (q.x() < 3) EXPECT_LT(std::abs(q.y()), 0.3);  // through the gap, not round the wall
+    if (clearance > 0.3) {
+      EXPECT_EQ(flown, 0) << least;
+    } else {
+      EXPECT_GT(flown, 30);
+      EXPECT_GE(least, clearance - 0.15);
+      EXPECT_LT(least, 0.4);  // nearer than the other bar: that one refused these stretches
+    }
+  }
   EXPECT_TRUE(refused([](GuideOptions& o) { o.escape_clearance_m = 5.0; }, "guide.escape_clearance_m"));
   EXPECT_TRUE(refused([](GuideOptions& o) { o.escape_follow_speed_mps = 0.0; }, "guide.escape_follow_speed_mps"));
 }
