@@ -16,3 +16,16 @@ refused() {
     fail "saga $*: a raw error: $(tail -c 600 "$work/err")"
   fi
 }
+
+# resume_until_done ARGS...: saga ARGS (a run under a budget, with --resume) again and again until
+# it exits 0, at most 10 times; an exit code other than 0 and 75 (stopped by the budget) fails.
+resume_until_done() {
+  local rc
+  for _ in $(seq 1 10); do
+    rc=0
+    "$saga" "$@" > /dev/null 2> "$work/err" || rc=$?
+    [ "$rc" -eq 0 ] && return 0
+    [ "$rc" -eq 75 ] || fail "saga $*: exit code $rc: $(cat "$work/err")"
+  done
+  fail "saga $*: not done after 10 runs"
+}

@@ -81,12 +81,7 @@ rc=0
 "$saga" "${long[@]}" --nproc 2 --out "$work/budget" --max-steps 20 > "$work/budget.out" 2> "$work/err" || rc=$?
 [ "$rc" -eq 75 ] || fail "--nproc --max-steps: exit code $rc, expected 75: $(cat "$work/err")"
 grep -q -- "--nproc 2 --out $work/budget --max-steps 20 --resume" "$work/budget.out" || fail "the command to continue: $(cat "$work/budget.out")"
-for _ in $(seq 1 10); do
-  rc=0
-  "$saga" "${long[@]}" --nproc 2 --out "$work/budget" --max-steps 20 --resume > /dev/null 2> "$work/err" || rc=$?
-  [ "$rc" -eq 0 ] && break
-  [ "$rc" -eq 75 ] || fail "--nproc --max-steps --resume: exit code $rc: $(cat "$work/err")"
-done
+resume_until_done "${long[@]}" --nproc 2 --out "$work/budget" --max-steps 20 --resume
 python3 "$here/model_weights.py" same "$work/full/model.pt" "$work/budget/model.pt" || fail "the budgeted run differs from the whole one"
 if "$saga" "${long[@]}" --nproc 2 --out "$work/timed" --max-minutes 5 > /dev/null 2> "$work/err"; then fail "--max-minutes on 2 ranks"; fi
 grep -q -- "--max-minutes is not for a data-parallel run" "$work/err" || fail "unexpected message: $(cat "$work/err")"

@@ -117,12 +117,7 @@ rc=0
 grep -q "stopped at a checkpoint" "$work/budget.out" || fail "--max-steps output: $(cat "$work/budget.out")"
 grep -q -- "--max-steps 40 --resume" "$work/budget.out" || fail "no command to continue: $(cat "$work/budget.out")"
 [ -f "$work/budget/model.pt" ] && fail "a stopped run wrote its model file"
-for _ in $(seq 1 10); do
-  rc=0
-  "$saga" "${train[@]}" --epochs 12 --out "$work/budget" --max-steps 40 --resume > /dev/null 2> "$work/err" || rc=$?
-  [ "$rc" -eq 0 ] && break
-  [ "$rc" -eq 75 ] || fail "--resume under a budget: exit code $rc: $(cat "$work/err")"
-done
+resume_until_done "${train[@]}" --epochs 12 --out "$work/budget" --max-steps 40 --resume
 grep -A7 "final_val" "$work/budget/manifest.yaml" > "$work/budget.val"
 cmp -s "$work/full.val" "$work/budget.val" || fail "budgeted run differs: $(cat "$work/full.val") vs $(cat "$work/budget.val")"
 
