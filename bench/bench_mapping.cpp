@@ -45,7 +45,7 @@ void BM_FuseDepthFrame(benchmark::State& state) {
   state.SetLabel(std::to_string(rays) + " rays a frame");
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
-BENCHMARK(BM_FuseDepthFrame)->Arg(2)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FuseDepthFrame)->Arg(4)->Arg(2)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // The ESDF of an 8 x 8 x 4 m region around the vehicle (320,000 cells at 0.1 m) after the first
 // 30 frames of the flight above; Fast-planner updates its ESDF over such a local range.

@@ -79,8 +79,22 @@ OccupancyMap::OccupancyMap(const OccupancyConfig& config) : config_(config) {
   const size_t cells = static_cast<size_t>(n_.x()) * n_.y() * n_.z();
   log_odds_.assign(cells, kUnknownLogOdds);
   inflated_.assign(cells, 0);
-  counts_.assign(cells, 0);
+  hit_bits_.assign((cells + 63) / 64, 0);
+  miss_bits_.assign((cells + 63) / 64, 0);
+  words_ = (n_.z() + 63) / 64;
+  const size_t columns = static_cast<size_t>(n_.x()) * n_.y();
+  known_bits_.assign(columns * words_, 0);
+  occupied_bits_.assign(columns * words_, 0);
   lo_ = -n_ / 2;
+}
+
+void OccupancyMap::mark(size_t i, float l) {
+  const size_t column = i / static_cast<size_t>(n_.z());
+  const int z = static_cast<int>(i - column * static_cast<size_t>(n_.z()));
+  const size_t word = column * words_ + static_cast<size_t>(z / 64);
+  const std::uint64_t bit = std::uint64_t{1} << (z % 64);
+  known_bits_[word] = l != kUnknownLogOdds ? known_bits_[word] | bit : known_bits_[word] & ~bit;
+  occupied_bits_[word] = l >= l_occ_ ? occupied_bits_[word] | bit : occupied_bits_[word] & ~bit;
 }
 
 Cell OccupancyMap::cell_of(const Vec3& p) const {
@@ -147,6 +161,13 @@ void OccupancyMap::move_to(const Vec3& position) {
             log_odds_[k] = kUnknownLogOdds;
             inflated_[k] = 0;
           }
+          // The column's bits of the cells just forgotten.
+          const size_t column = static_cast<size_t>(w.x()) * n_.y() + w.y();
+          for (int z = lo_w.z(); z < hi_w.z(); ++z) {
+            const std::uint64_t bit = std::uint64_t{1} << (z % 64);
+            known_bits_[column * words_ + z / 64] &= ~bit;
+            occupied_bits_[column * words_ + z / 64] &= ~bit;
+          }
         }
     }
     lo_(axis) = target(axis);
@@ -154,16 +175,14 @@ void OccupancyMap::move_to(const Vec3& position) {
 }
 
 void OccupancyMap::visit(const Cell& c, size_t i, bool hit) {
-  std::uint32_t& n = counts_[i];
-  if (n == 0) {
+  const std::uint64_t bit = std::uint64_t{1} << (i % 64);
+  std::uint64_t& h = hit_bits_[i / 64];
+  std::uint64_t& m = miss_bits_[i / 64];
+  if (((h | m) & bit) == 0) {
     touched_.push_back(static_cast<std::uint32_t>(i));
     touched_cells_.push_back(c);
   }
-  if (hit) {
-    if ((n & 0xFFFFu) != 0xFFFFu) ++n;
-  } else if ((n >> 16) != 0xFFFFu) {
-    n += 1u << 16;
-  }
+  (hit ? h : m) |= bit;
 }
 
 void OccupancyMap::cast(const Vec3& camera, const Cell& camera_cell, const world::Aabb& b, const Vec3& point,
@@ -211,7 +230,7 @@ void OccupancyMap::cast(const Vec3& camera, const Cell& camera_cell, const world
     if (first && surface && t0 == 0.0) {
       visit(c, i, true);
     } else {
-      if ((counts_[i] >> 16) != 0) break;  // walked through already this frame
+      if (miss_bits_[i / 64] & (std::uint64_t{1} << (i % 64))) break;  // walked through already this frame
       visit(c, i, false);
     }
     first = false;
@@ -255,17 +274,21 @@ int OccupancyMap::fuse(const world::DepthImage& depth, const world::PinholeView&
       cast(o, camera_cell, box_m, p, surface);
       ++rays;
     }
-  // One update per touched cell: a hit when it had at least as many hits as misses. A cell that
+  // One update per touched cell: a hit when it had at least as many hits as misses (any hit: it
+  // took one miss at most). A cell that
   // becomes occupied (or stops being) adds (or takes) one to the inflation count of its cube.
   for (size_t t = 0; t < touched_.size(); ++t) {
     const size_t i = touched_[t];
     float& l = log_odds_[i];
-    const bool was = l >= l_occ_;
-    const float base = l == kUnknownLogOdds ? l_min_ : l;
-    const std::uint32_t hits = counts_[i] & 0xFFFFu, misses = counts_[i] >> 16;
-    l = std::clamp(base + (hits >= misses ? l_hit_ : l_miss_), l_min_, l_max_);
-    counts_[i] = 0;
+    const bool was = l >= l_occ_, was_known = l != kUnknownLogOdds;
+    const float base = was_known ? l : l_min_;
+    const std::uint64_t bit = std::uint64_t{1} << (i % 64);
+    const bool hit = (hit_bits_[i / 64] & bit) != 0;
+    l = std::clamp(base + (hit ? l_hit_ : l_miss_), l_min_, l_max_);
+    hit_bits_[i / 64] &= ~bit;
+    miss_bits_[i / 64] &= ~bit;
     const bool is = l >= l_occ_;
+    if (is != was || !was_known) mark(i, l);
     if (is != was) inflate(touched_cells_[t], is ? 1 : -1);
   }
   touched_.clear();
@@ -278,6 +301,7 @@ void OccupancyMap::set(const Cell& c, Occupancy o) {
   float& l = log_odds_[index(c)];
   const bool was = l >= l_occ_;
   l = o == Occupancy::kOccupied ? l_max_ : o == Occupancy::kFree ? l_min_ : kUnknownLogOdds;
+  mark(index(c), l);
   const bool is = l >= l_occ_;
   if (is != was) inflate(c, is ? 1 : -1);
 }
@@ -292,27 +316,28 @@ void OccupancyMap::project_band(int z0, int z1, std::vector<unsigned char>& occu
   z0 = std::max(z0, lo_.z());
   z1 = std::min(z1, lo_.z() + n_.z() - 1);
   if (z0 > z1) return;
-  // z is the ring's innermost axis: a column's band is one run of the buffer, or two where it wraps.
+  // The band's ring z bits (one run, or two where it wraps), tested per column against the
+  // column's known and occupied bits: a few words a column, not its floats.
   const int wz = wrap(z0, n_.z()), len = z1 - z0 + 1;
-  const int first = std::min(len, n_.z() - wz), second = len - first;
-  const float l_occ = l_occ_;
-  const auto scan = [&](const float* l, int count, unsigned char& occ, unsigned char& kn) {
-    bool o = false, k = false;
-    for (int i = 0; i < count; ++i) {
-      o |= l[i] >= l_occ;
-      k |= l[i] != kUnknownLogOdds;
-    }
-    occ = static_cast<unsigned char>(occ | o);
-    kn = static_cast<unsigned char>(kn | k);
-  };
+  std::vector<std::uint64_t> band(static_cast<size_t>(words_), 0);
+  for (int j = 0; j < len; ++j) {
+    const int z = wz + j < n_.z() ? wz + j : wz + j - n_.z();
+    band[static_cast<size_t>(z / 64)] |= std::uint64_t{1} << (z % 64);
+  }
+  const size_t words = static_cast<size_t>(words_);
   int wx = wrap(lo_.x(), n_.x());
   for (int x = 0; x < n_.x(); ++x, wx = wx + 1 == n_.x() ? 0 : wx + 1) {
     int wy = wrap(lo_.y(), n_.y());
     for (int y = 0; y < n_.y(); ++y, wy = wy + 1 == n_.y() ? 0 : wy + 1) {
-      const float* base = log_odds_.data() + (static_cast<size_t>(wx) * n_.y() + wy) * n_.z();
-      const size_t k = static_cast<size_t>(x) * n_.y() + y;
-      scan(base + wz, first, occupied[k], known[k]);
-      if (second > 0) scan(base, second, occupied[k], known[k]);
+      const size_t column = (static_cast<size_t>(wx) * n_.y() + wy) * words;
+      std::uint64_t o = 0, k = 0;
+      for (size_t j = 0; j < words; ++j) {
+        o |= occupied_bits_[column + j] & band[j];
+        k |= known_bits_[column + j] & band[j];
+      }
+      const size_t i = static_cast<size_t>(x) * n_.y() + y;
+      occupied[i] = o != 0;
+      known[i] = k != 0;
     }
   }
 }

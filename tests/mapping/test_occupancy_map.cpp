@@ -186,6 +186,57 @@ TEST(OccupancyMap, ABandsProjectionMatchesItsCellsOnAShiftedRing) {
   }
 }
 
+TEST(OccupancyMap, ABandsProjectionFollowsFusingAndMovingTheBox) {
+  // The projection keeps its own bits per column: after random frames fused from random poses
+  // and random moves of the box (cells forgotten), and on a box taller than one 64-bit word, every
+  // column against its cells one by one.
+  Rng rng(4411);
+  for (const double height : {1.5, 7.3}) {
+    OccupancyConfig c = dense_config();
+    c.size_m = Vec3(3.0, 2.6, height);
+    c.inflation_m = 0.2;
+    OccupancyMap map(c);
+    world::PinholeView v = small_view(13, 7);
+    int occupied_columns = 0;
+    for (int step = 0; step < 40; ++step) {
+      const Vec3 at(rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(0.5, 2.5));
+      if (step % 3 == 0) map.move_to(at);
+      v.origin = at;
+      const double yaw = rng.uniform(-kPi, kPi), pitch = rng.uniform(-0.6, 0.6);
+      const Mat3 R_wb = (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch, Vec3::UnitY())).toRotationMatrix();
+      v.R_wo = R_wb * small_view().R_wo;
+      world::DepthImage img = flat(v, 0.0f);
+      for (float& d : img.depth) {
+        const auto kind = rng.below(10);
+        d = kind == 0 ? std::nanf("") : kind == 1 ? world::DepthImage::kNoHit : static_cast<float>(rng.uniform(0.1, 3.0));
+      }
+      for (int f = 0, frames = step % 2 == 0 ? 7 : 1; f < frames; ++f) map.fuse(img, v);  // 6 hits: occupied
+      if (step % 4 == 3) map.set(map.box_min() + Cell(1, 2, 3), Occupancy::kUnknown);
+      const Cell lo = map.box_min();
+      const Eigen::Vector3i n = map.dims();
+      const int z0 = lo.z() + static_cast<int>(rng.below(static_cast<std::uint64_t>(n.z())));
+      const int z1 = step % 5 == 0 ? lo.z() + n.z() - 1 : z0 + static_cast<int>(rng.below(20));
+      std::vector<unsigned char> occupied, known;
+      map.project_band(z0, z1, occupied, known);
+      int wrong = 0;
+      for (int x = 0; x < n.x(); ++x)
+        for (int y = 0; y < n.y(); ++y) {
+          bool occ = false, kn = false;
+          for (int z = z0; z <= std::min(z1, lo.z() + n.z() - 1); ++z) {
+            const Cell cell(lo.x() + x, lo.y() + y, z);
+            occ = occ || map.occupied(cell);
+            kn = kn || map.log_odds(cell) != OccupancyMap::kUnknownLogOdds;
+          }
+          const size_t k = static_cast<size_t>(x) * n.y() + y;
+          wrong += (occupied[k] != 0) != occ || (known[k] != 0) != kn;
+          occupied_columns += occ;
+        }
+      ASSERT_EQ(wrong, 0) << "height " << height << " step " << step;
+    }
+    EXPECT_GT(occupied_columns, 100) << "the frames marked little occupied: the test tests little";
+  }
+}
+
 TEST(OccupancyMap, InflationGrowsOccupiedCellsByACubeOfVoxels) {
   OccupancyConfig cfg = dense_config();
   cfg.inflation_m = 0.2;  // two voxels

@@ -90,10 +90,13 @@ class OccupancyMap {
 
  private:
   size_t index(const Cell& c) const;  // ring-buffer index of a cell in the box
-  void visit(const Cell& c, size_t i, bool hit);  // a ray's count for this frame (i: c's ring index)
+  void visit(const Cell& c, size_t i, bool hit);  // a ray's mark for this frame (i: c's ring index)
   // One ray of a frame: `camera_cell` and `box` are the camera's cell and box() of the frame.
   void cast(const Vec3& camera, const Cell& camera_cell, const world::Aabb& box, const Vec3& point, bool surface);
   void inflate(const Cell& centre, int change);  // +-1 on the inflation count of the cube around centre
+  // Keeps the column bits of ring index i (known, occupied) equal to log-odds l.
+  void mark(size_t i, float l);
+
 
   OccupancyConfig config_;
   Eigen::Vector3i n_;        // box size in cells
@@ -102,9 +105,17 @@ class OccupancyMap {
   std::vector<float> log_odds_;
   int inflation_cells_ = 0;                 // the inflation cube's half size
   std::vector<std::uint16_t> inflated_;    // occupied cells whose inflation cube holds this cell
-  std::vector<std::uint32_t> counts_;         // this frame's hits (low 16 bits) and misses (high 16 bits)
+  // This frame's rays, one bit per ring index: ended in the cell (a hit), walked through it (a
+  // miss). A ray stops at a cell another walked through, so a cell takes one miss a frame at
+  // most: the update's rule, a hit when hits >= misses, is a hit when it has any.
+  std::vector<std::uint64_t> hit_bits_, miss_bits_;
   std::vector<std::uint32_t> touched_;        // ring indices this frame touched (once each)
   std::vector<Cell> touched_cells_;
+  // Per ring column (x, y), one bit per ring z in words_ words: known (log-odds not unknown) and
+  // occupied (before inflation), kept with log_odds_: a band's projection reads these, not the
+  // column's floats.
+  int words_ = 1;
+  std::vector<std::uint64_t> known_bits_, occupied_bits_;
 };
 
 }  // namespace saga::mapping
