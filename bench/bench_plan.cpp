@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <numeric>
 #include <chrono>
 #include <cstdlib>
 #include <memory>
@@ -29,6 +30,7 @@
 #include "saga/train/cost.hpp"
 #include "saga/train/map_bank.hpp"
 #include "saga/train/optimizer.hpp"
+#include "saga/train/precision.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
@@ -69,8 +71,9 @@ void BM_Fp32PeakOneCore(benchmark::State& state) {
 BENCHMARK(BM_Fp32PeakOneCore)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
 
 // The planning steps of the benchmark's loop on the pillar map's start frame (goal 30 m ahead,
-// 3 m/s), after 20 warm-up steps; sets the label and the median_us and p99_us counters and
-// returns the median (us).
+// 3 m/s), after 20 warm-up steps; sets the label and the median_us, p99_us and mean_us counters
+// (the mean holds a guide's search, run every few steps: its amortised cost), map_us and search_us
+// (the means of the steps' map and search parts, PlanResult::parts) and returns the median (us).
 double time_steps(benchmark::State& state, plan::Planner& planner) {
   plan::PlanRequest r;
   r.depth = &start_depth();
@@ -78,11 +81,19 @@ double time_steps(benchmark::State& state, plan::Planner& planner) {
   r.goal_body = Vec3(30, 5, 0);
   for (int i = 0; i < 20; ++i) planner.plan(r);
   std::vector<double> us;
+  double map_ms = 0.0, search_ms = 0.0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(planner.plan(r).chosen);
+    const plan::PlanResult result = planner.plan(r);
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    benchmark::DoNotOptimize(result.chosen);
+    map_ms += result.parts.map_ms;
+    search_ms += result.parts.search_ms;
   }
+  const double steps = static_cast<double>(us.size());
+  state.counters["mean_us"] = std::accumulate(us.begin(), us.end(), 0.0) / steps;
+  state.counters["map_us"] = 1e3 * map_ms / steps;
+  state.counters["search_us"] = 1e3 * search_ms / steps;
   std::sort(us.begin(), us.end());
   state.SetLabel(planner.name());
   state.counters["median_us"] = us[us.size() / 2];
@@ -315,8 +326,14 @@ BENCHMARK(BM_BankMapEsdf)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterati
 
 // The training step of saga train: forward, the cost, backward, gradient clipping and AdamW.
 // Args: architecture, allocator (1: tuned), optimiser (1: fused, saga/train/optimizer.hpp;
-// 0: LibTorch's clip_grad_norm_ and AdamW::step, the step before 2026-12-16).
+// 0: LibTorch's clip_grad_norm_ and AdamW::step, the step before 2026-12-16), precision (0: fp32,
+// 1: bf16, train.precision: skipped on a CPU without bfloat16 instructions).
 void BM_TrainStep(benchmark::State& state) {
+  const auto precision = state.range(3) == 1 ? train::Precision::kBf16 : train::Precision::kFp32;
+  if (precision == train::Precision::kBf16 && train::cpu_bf16_instructions().empty()) {
+    state.SkipWithError("bf16: this CPU has no AVX512_BF16 or AMX-BF16");
+    return;
+  }
   if (state.range(1) == 1) keep_freed_memory();
   const bool fused = state.range(2) == 1;
   torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
@@ -325,6 +342,8 @@ void BM_TrainStep(benchmark::State& state) {
   auto net = model::make_network(c);
   net->train();
   torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1.5e-4));
+  std::unique_ptr<train::Bf16Step> low;  // bf16: the trainer's bfloat16 copy of the network
+  if (precision == train::Precision::kBf16) low = std::make_unique<train::Bf16Step>(net, c);
   static const std::vector<world::EsdfGrid> grids = [] {
     world::PillarsConfig pc;
     pc.x_min = -10, pc.x_max = 10, pc.y_min = -10, pc.y_max = 10, pc.start_x = -8, pc.goal_x = 8;
@@ -349,12 +368,13 @@ void BM_TrainStep(benchmark::State& state) {
   const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    const auto out = net->forward(depth, obs);
+    const model::NetOutput out = low ? low->forward(depth, obs) : net->forward(depth, obs);
     const auto t1 = Clock::now();
     const auto l = train::planner_loss(out.u, out.score, in, bank, c.lattice, c.limits, {});
     const auto t2 = Clock::now();
     opt.zero_grad();
     l.loss.backward();
+    if (low) low->to_master();
     const auto t3 = Clock::now();
     if (fused) {
       train::fused_adamw_step(opt, 5.0);
@@ -374,14 +394,15 @@ void BM_TrainStep(benchmark::State& state) {
   state.counters["backward_ms"] = t_backward / n;
   state.counters["adamw_ms"] = t_step / n;
   state.SetLabel(model::to_string(c.arch) + (state.range(1) ? " tuned allocator" : " glibc defaults") +
-                 (fused ? ", fused AdamW" : ", LibTorch AdamW"));
+                 (fused ? ", fused AdamW" : ", LibTorch AdamW") + ", " + train::to_string(precision));
   state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * B,
                                                        benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrainStep)
-    ->Args({0, 0, 0})->Args({1, 0, 0})->Args({2, 0, 0})
-    ->Args({0, 1, 0})->Args({1, 1, 0})->Args({2, 1, 0})
-    ->Args({0, 1, 1})->Args({1, 1, 1})->Args({2, 1, 1})
+    ->Args({0, 0, 0, 0})->Args({1, 0, 0, 0})->Args({2, 0, 0, 0})
+    ->Args({0, 1, 0, 0})->Args({1, 1, 0, 0})->Args({2, 1, 0, 0})
+    ->Args({0, 1, 1, 0})->Args({1, 1, 1, 0})->Args({2, 1, 1, 0})
+    ->Args({0, 1, 1, 1})->Args({1, 1, 1, 1})->Args({2, 1, 1, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

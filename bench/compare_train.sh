@@ -3,7 +3,9 @@
 # SAGA compact, batch 16, the tuned allocator, fused AdamW), optionally the same benchmark of
 # another build (OLD=path/to/bench_plan: e.g. the binary of an earlier commit, whose benchmark
 # name has no optimiser argument), and the PyTorch twin's eager step (bench/pytorch/time_train_twin.py:
-# the same network in training mode, saga's cost ported, clipping, AdamW), all with THREADS threads.
+# the same network in training mode, saga's cost ported, clipping, AdamW), all with THREADS threads;
+# where the CPU has bfloat16 instructions, also the C++ step with train.precision: bf16
+# (BM_TrainStep/0/1/1/1) and the twin under torch.autocast's bfloat16.
 #
 #   bench/compare_train.sh [BUILD_DIR]      (env: ROUNDS=3 THREADS=2 OLD=)
 #
@@ -25,20 +27,33 @@ trap 'rm -rf "$work"' EXIT
 "$dump" models/saga.pt "$work/dump" > /dev/null   # the ESDF, anchors and weights the twin's cost uses
 
 ms() { sed -n 's/.*real_time *\([0-9.]*\) ms.*/\1/p' | head -1; }
-cpp=() olds=() pys=()
+bf16=$(grep -qw 'avx512_bf16\|amx_bf16' /proc/cpuinfo 2>/dev/null && echo 1 || echo)
+cpp=() olds=() pys=() cbs=() pbs=()
 for round in $(seq "$rounds"); do
-  c=$(OMP_NUM_THREADS=$threads "$bench" --benchmark_filter='BM_TrainStep/0/1/1/' --benchmark_min_time=4 2>/dev/null | ms)
+  c=$(OMP_NUM_THREADS=$threads "$bench" --benchmark_filter='BM_TrainStep/0/1/1/0/' --benchmark_min_time=4 2>/dev/null | ms)
   cpp+=("$c")
   line="round $round: C++ ${c} ms"
-  if [ -n "$old" ]; then
-    o=$(OMP_NUM_THREADS=$threads "$old" --benchmark_filter='BM_TrainStep/0/1/real_time' --benchmark_min_time=4 2>/dev/null | ms)
+  if [ -n "$bf16" ]; then
+    cb=$(OMP_NUM_THREADS=$threads "$bench" --benchmark_filter='BM_TrainStep/0/1/1/1/' --benchmark_min_time=4 2>/dev/null | ms)
+    cbs+=("$cb")
+    line="$line, C++ bf16 ${cb} ms"
+  fi
+  if [ -n "$old" ]; then  # an earlier build's name has no precision (or no optimiser) argument
+    o=$(OMP_NUM_THREADS=$threads "$old" --benchmark_filter='BM_TrainStep/0/1/(1/|1/0/)?real_time' --benchmark_min_time=4 2>/dev/null | ms)
     olds+=("$o")
     line="$line, earlier C++ ${o} ms"
   fi
   p=$("$py" bench/pytorch/time_train_twin.py --model models/saga.pt --esdf "$work/dump/default" --batch 16 \
         --threads "$threads" --iters 60 | sed -n 's/.*median_ms=\([0-9.]*\).*/\1/p')
   pys+=("$p")
-  echo "$line, PyTorch eager ${p} ms" >&2
+  line="$line, PyTorch eager ${p} ms"
+  if [ -n "$bf16" ]; then
+    pb=$("$py" bench/pytorch/time_train_twin.py --model models/saga.pt --esdf "$work/dump/default" --batch 16 \
+          --threads "$threads" --iters 60 --bf16 | sed -n 's/.*median_ms=\([0-9.]*\).*/\1/p')
+    pbs+=("$pb")
+    line="$line, PyTorch eager bf16 ${pb} ms"
+  fi
+  echo "$line" >&2
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 mc=$(median "${cpp[@]}") mp=$(median "${pys[@]}")
@@ -49,3 +64,8 @@ if [ -n "$old" ]; then
   echo "  earlier C++       $mo ms   $(awk -v m="$mo" 'BEGIN {printf "%.0f samples/s", 16000 / m}')   now / earlier: $(awk -v a="$mc" -v b="$mo" 'BEGIN {printf "%.2f", a / b}')x time"
 fi
 echo "  PyTorch eager     $mp ms   $(awk -v m="$mp" 'BEGIN {printf "%.0f samples/s", 16000 / m}')   C++ / PyTorch: $(awk -v a="$mc" -v b="$mp" 'BEGIN {printf "%.2f", a / b}')x time"
+if [ -n "$bf16" ]; then
+  mcb=$(median "${cbs[@]}") mpb=$(median "${pbs[@]}")
+  echo "  C++ (fused) bf16  $mcb ms   $(awk -v m="$mcb" 'BEGIN {printf "%.0f samples/s", 16000 / m}')   bf16 / fp32: $(awk -v a="$mcb" -v b="$mc" 'BEGIN {printf "%.2f", a / b}')x time"
+  echo "  PyTorch eager bf16 $mpb ms   $(awk -v m="$mpb" 'BEGIN {printf "%.0f samples/s", 16000 / m}')   C++ bf16 / PyTorch bf16: $(awk -v a="$mcb" -v b="$mpb" 'BEGIN {printf "%.2f", a / b}')x time"
+fi

@@ -221,6 +221,8 @@ train:
   fused: true            # the ESDF lookup and clipping + AdamW in one loop each; false: LibTorch ops (the shipped models bit for bit)
   keep_epoch_models: false  # also RUN/epoch-NNN.pt after each epoch (to fly every checkpoint of a run)
   sync_batch_norm: true  # data-parallel runs: batch-norm statistics over all ranks (one process's weights); false: each rank's own
+  depth_store: true      # read depth from a raw store made once beside the samples (2 bytes a pixel) rather than decoding PNGs a step
+  precision: fp32        # or bf16: forward and backward on a bfloat16 copy (CPUs with AVX512_BF16 or AMX only), weights and optimiser fp32
 
 closed_loop:             # closed-loop states in training (DAgger, the cost as teacher; saga/train/closed_loop.hpp)
   share: 0.0             # of each batch drawn from states the network flew into; 0 = off (the paper's)

@@ -86,6 +86,7 @@ if(SAGA_WITH_TORCH)
     train/training_data.cpp
     train/training_maps.cpp
     train/optimizer.cpp
+    train/precision.cpp
     train/scoring.cpp
     train/train_config.cpp
     train/trainer.cpp

@@ -20,6 +20,7 @@
 #include "saga/train/dataset.hpp"
 #include "saga/train/distributed.hpp"
 #include "saga/train/map_bank.hpp"
+#include "saga/train/precision.hpp"
 #include "saga/train/trainer.hpp"
 #include "saga/world/camera.hpp"
 
@@ -161,6 +162,8 @@ void run_train(const TrainArgs& a) {
   job.max_minutes = a.max_minutes;
   job.max_steps = a.max_steps;
   job.park_path = a.park;
+  // A CPU without bfloat16 instructions refuses train.precision: bf16 before the bank is made.
+  train::require_precision(train::parse_precision(tc.precision), train::cpu_bf16_instructions());
   if (a.data.empty()) {  // the map bank: made first (once; resumable); by rank 0 in a data-parallel run
     if (rank0) prepare_bank(config, tc.seed);
     if (collective && rank0) collective->announce("the map bank");

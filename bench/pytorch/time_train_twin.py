@@ -30,6 +30,7 @@ def main():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--iters", type=int, default=100)
     p.add_argument("--profile", action="store_true")
+    p.add_argument("--bf16", action="store_true", help="the forward under torch.autocast's CPU bfloat16 (train.precision: bf16)")
     a = p.parse_args()
     if a.batch < 1 or a.iters < 1 or a.threads < 1:
         sys.exit("time_train_twin: --batch, --iters and --threads must be >= 1")
@@ -51,7 +52,9 @@ def main():
     opt = torch.optim.AdamW(net.parameters(), lr=1.5e-4, weight_decay=1e-2)
 
     def step():
-        u, score = net(depth, obs)
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=a.bf16):
+            u, score = net(depth, obs)
+        u, score = u.float(), score.float()
         loss = saga_cost.planner_loss(u, score, inputs, esdf, anchors, w)[0]
         opt.zero_grad()
         loss.backward()
@@ -73,7 +76,7 @@ def main():
         times.append((time.perf_counter_ns() - t0) / 1e6)
     times.sort()
     med = times[len(times) // 2]
-    print(f"mode=py-train arch={net.arch} batch={B} threads={a.threads} iters={a.iters} median_ms={med:.2f} "
+    print(f"mode=py-train{'-bf16' if a.bf16 else ''} arch={net.arch} batch={B} threads={a.threads} iters={a.iters} median_ms={med:.2f} "
           f"samples_per_s={B / med * 1e3:.1f}")
 
 

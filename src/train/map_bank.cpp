@@ -55,13 +55,14 @@ DatasetConfig bank_maps(DatasetConfig d, const BankConfig& bank, int maps, int s
 }  // namespace
 
 MapBank::MapBank(const BankConfig& bank, const DatasetConfig& geometry, const world::CameraConfig& camera,
-                 std::uint64_t train_seed, bool fused)
+                 std::uint64_t train_seed, bool fused, DepthSource depth)
     : bank_(bank),
       train_(bank_maps(geometry, bank, bank.train_maps, bank.samples_per_map, derive_seed(train_seed, kTrainMapStream))),
       val_(bank_maps(geometry, bank, bank.val_maps, bank.val_samples_per_map, derive_seed(bank.val_seed, kValMapStream))),
       camera_(camera),
       seed_(train_seed),
-      fused_(fused) {
+      fused_(fused),
+      depth_(depth) {
   if (bank_.maps_per_epoch > bank_.train_maps)
     throw error("bank.maps_per_epoch (", bank_.maps_per_epoch, ") exceeds bank.train_maps (", bank_.train_maps, ")");
   camera_.validate();
@@ -130,7 +131,7 @@ std::shared_ptr<const MapGroup> MapBank::load_group(int epoch, int g) const {
   const size_t last = std::min(maps.size(), first + static_cast<size_t>(bank_.maps_resident));
   auto group = std::make_shared<MapGroup>();
   group->maps.assign(maps.begin() + static_cast<std::ptrdiff_t>(first), maps.begin() + static_cast<std::ptrdiff_t>(last));
-  group->data = std::make_unique<Dataset>(Dataset::open(train_dir(), group->maps));
+  group->data = std::make_unique<Dataset>(Dataset::open(train_dir(), group->maps, depth_));
   group->esdf = std::make_shared<const EsdfBank>(group->data->esdfs(), fused_);
   // This visit's order of the group's samples.
   const std::int64_t n = group->data->size();
@@ -167,7 +168,7 @@ std::shared_ptr<const MapGroup> MapBank::group(int epoch, int g) {
 std::shared_ptr<const Dataset> MapBank::validation() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!validation_) {
-    validation_ = std::make_shared<const Dataset>(Dataset::open(val_dir()));
+    validation_ = std::make_shared<const Dataset>(Dataset::open(val_dir(), {}, depth_));
     validation_esdf_ = std::make_shared<const EsdfBank>(validation_->esdfs(), fused_);
   }
   return validation_;

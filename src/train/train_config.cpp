@@ -6,6 +6,7 @@
 
 #include "saga/core/error.hpp"
 #include "saga/core/types.hpp"
+#include "saga/train/precision.hpp"
 #include "saga/train/trainer.hpp"
 #include "training_parts.hpp"
 
@@ -32,7 +33,10 @@ TrainConfig read_train_config(const Config& config) {
       .field("fused", c.fused)
       .field("keep_epoch_models", c.keep_epoch_models)
       .field("sync_batch_norm", c.sync_batch_norm)
+      .field("precision", c.precision)
+      .field("depth_store", c.depth_store)
       .finish();
+  parse_precision(c.precision);  // fp32 or bf16; whether this CPU has bf16 is the run's check
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
     throw error(config.source(), ": train.val_fraction must be in (0, 1), got ", c.val_fraction);
   if (!(c.learning_rate > 0.0)) throw error(config.source(), ": train.learning_rate must be > 0");
@@ -119,6 +123,7 @@ std::string objective_yaml(const CostWeights& w, const AugmentConfig& g, const T
   put(e, "seed", t.seed);
   put(e, "max_samples", t.max_samples);
   if (!t.init_from.empty()) put(e, "init_from", t.init_from);  // only when set, as the barrier
+  if (t.precision != "fp32") put(e, "precision", t.precision);  // only when not fp32, as the barrier
   e << YAML::EndMap;
   if (!data.empty()) e << YAML::Key << "data" << YAML::Value << YAML::Load(data);  // the map bank's
   if (loop.enabled()) {  // only when on, as the barrier

@@ -18,6 +18,7 @@
 #include "saga/model/model_file.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/train/optimizer.hpp"
+#include "saga/train/precision.hpp"
 #include "training_parts.hpp"
 
 namespace saga::train {
@@ -74,6 +75,7 @@ class Trainer {
   const TrainConfig& tc_;          // job_.train
   Collective* col_;                // job_.collective
   Share share_;                    // this rank's part of every batch
+  Precision precision_;            // tc_.precision, checked against the CPU before the data is opened
   std::unique_ptr<TrainingData> data_;  // the samples: a dataset or the map bank
   model::ModelConfig mc_;          // job_.model with the data's depth range and the run's seed
   std::int64_t steps_per_epoch_;   // whole batches of an epoch's training samples
@@ -82,6 +84,7 @@ class Trainer {
   std::string ckpt_, log_path_;    // in the run folder
   model::PlannerNet net_;          // being trained
   std::unique_ptr<torch::optim::AdamW> opt_;
+  std::unique_ptr<Bf16Step> low_;  // train.precision: bf16's copy of net_
   RunPosition at_;                 // where the run continues from
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   std::int64_t first_global_ = 0;  // the global step this run started at
@@ -159,6 +162,11 @@ Trainer::Trainer(const TrainJob& job)
       tc_(job_.train),
       col_(job_.collective),
       share_(col_ ? Share{col_->rank(), col_->world_size()} : Share{}),
+      precision_([&] {
+        const Precision p = parse_precision(tc_.precision);
+        require_precision(p, cpu_bf16_instructions());
+        return p;
+      }()),
       data_(open_data(job_)),
       mc_(run_model(job_, *data_)),
       steps_per_epoch_(data_->train_samples() / tc_.batch_size),
@@ -172,6 +180,9 @@ Trainer::Trainer(const TrainJob& job)
   if (!(job_.max_minutes >= 0 && job_.max_minutes <= 1e7))
     throw error("--max-minutes must be in [0, 1e7] (0: no limit), got ", job_.max_minutes);
   if (job_.max_steps < 0) throw error("--max-steps must be >= 0 (0: no limit), got ", job_.max_steps);
+  if (col_ && precision_ == Precision::kBf16)
+    throw error("train.precision: bf16 is for a run of one process (a data-parallel run all-reduces fp32 gradients); "
+                "use train.precision: fp32 with --world-size / --nproc");
   if (!job_.park_path.empty() && (col_ || job_.closed_loop.enabled()))
     throw error("--park keeps one process's run without closed-loop rounds (", col_ ? "this run is data-parallel" : "closed_loop.share > 0",
                 "): its checkpoint alone must resume it");
@@ -227,6 +238,7 @@ Trainer::Trainer(const TrainJob& job)
   }
   if (col_) col_->watch_gradients(net_->parameters());
   net_->set_legacy_tokens(!tc_.fused);  // train.fused = false: every float rounding as before
+  if (precision_ == Precision::kBf16) low_ = std::make_unique<Bf16Step>(net_, mc_, !tc_.fused);
   first_global_ = at_.global_step;
 }
 
@@ -280,7 +292,8 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
       return;
     }
     const Batch b = loader.next();
-    const model::NetOutput out = net_->forward(b.depth, b.obs);
+    // bf16: the network's bfloat16 copy, loaded from net_ (its outputs, and the cost, in fp32).
+    const model::NetOutput out = low_ ? low_->forward(b.depth, b.obs) : net_->forward(b.depth, b.obs);
     const LossTerms l = planner_loss(out.u, out.score, b.in, *b.esdf, mc_.lattice, mc_.limits, job_.weights);
     if (!std::isfinite(l.loss.item<double>()))
       throw error("training diverged at step ", at_.global_step, " (loss is not finite); lower train.learning_rate");
@@ -288,6 +301,7 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
     for (auto& group : opt_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
     opt_->zero_grad();
     l.loss.backward();
+    if (low_) low_->to_master();  // the copy's gradients and batch-norm statistics, in fp32
     if (col_) comm_wait_s_ += col_->finish_gradients();  // every rank's mean gradient
     if (tc_.fused) {
       fused_adamw_step(*opt_, tc_.grad_clip_norm);  // saga/train/optimizer.hpp: the same step in one pass
@@ -447,6 +461,7 @@ std::string Trainer::meta_yaml(const TrainSummary& summary, const Averages& val,
   meta << YAML::Key << "steps" << YAML::Value << at_.global_step;
   meta << YAML::Key << "training_seconds" << YAML::Value << summary.seconds + at_.elapsed_s;
   meta << YAML::Key << "threads" << YAML::Value << threads_;
+  meta << YAML::Key << "precision" << YAML::Value << tc_.precision;
   if (col_) meta << YAML::Key << "world_size" << YAML::Value << col_->world_size();
   if (col_) meta << YAML::Key << "sync_batch_norm" << YAML::Value << tc_.sync_batch_norm;
   meta << YAML::Key << "final_train_loss" << YAML::Value << summary.final_train_loss;

@@ -28,7 +28,7 @@ namespace {
 class DatasetData final : public TrainingData {
  public:
   DatasetData(const std::string& dir, const TrainConfig& tc)
-      : ds_(Dataset::open(dir)),
+      : ds_(Dataset::open(dir, {}, tc.depth_store ? DepthSource::kStore : DepthSource::kPng)),
         split_(split_samples(usable_samples(ds_, tc), tc)),
         bank_(std::make_shared<const EsdfBank>(ds_.esdfs(), tc.fused)),
         dir_(dir) {}
@@ -79,7 +79,9 @@ class BankData final : public TrainingData {
  public:
   BankData(const BankConfig& bank, const DatasetConfig& geometry, const world::CameraConfig& camera,
            const TrainConfig& tc, bool training)
-      : bank_(bank, geometry, camera, tc.seed, tc.fused), camera_(camera), tc_(tc) {
+      : bank_(bank, geometry, camera, tc.seed, tc.fused, tc.depth_store ? DepthSource::kStore : DepthSource::kPng),
+        camera_(camera),
+        tc_(tc) {
     if (tc.max_samples > 0)
       throw error("train.max_samples (", tc.max_samples, ") limits a dataset (--data); the map bank's epoch is "
                   "bank.samples_per_epoch");

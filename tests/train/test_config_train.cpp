@@ -68,6 +68,8 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ta.lr_schedule, tb.lr_schedule);
   EXPECT_EQ(ta.checkpoint_every_steps, tb.checkpoint_every_steps);
   EXPECT_EQ(ta.init_from, tb.init_from);
+  EXPECT_EQ(ta.precision, tb.precision);
+  EXPECT_EQ(ta.depth_store, tb.depth_store);
   EXPECT_THROW(model::read_model_config(Config::from_string("model: {arch: transformer}", "t")), Error);
   EXPECT_THROW(read_train_config(Config::from_string("train: {val_fraction: 1.5}", "t")), Error);
 }

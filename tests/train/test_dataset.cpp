@@ -13,6 +13,7 @@
 #include "saga/train/augment.hpp"
 #include "saga/train/dataset.hpp"
 #include "saga/world/geometric_world.hpp"
+#include "saga/world/image_io.hpp"
 #include "saga/world/map_io.hpp"
 
 namespace saga::train {
@@ -159,6 +160,75 @@ TEST(Dataset, CorruptSamplesAndManifestsAreNamedAndResumeVerifiesEverySample) {
   EXPECT_NE(open_error().find("is not a saga dataset manifest"), std::string::npos) << open_error();
   write(a + "/manifest.yaml", manifest);
   EXPECT_EQ(open_error(), "");
+}
+
+// Every 16-bit millimetre value survives the store's conversion: metres and back.
+TEST(DepthStore, MillimetresRoundTripThroughMetresExactly) {
+  for (std::uint32_t mm = 0; mm <= 65535; ++mm)
+    ASSERT_EQ(world::depth_to_millimetres(world::depth_from_millimetres(static_cast<std::uint16_t>(mm))), mm) << mm;
+}
+
+// The store gives the PNGs' floats, bit for bit; is made once, atomically; and a store that is
+// foreign, damaged, truncated or of another sample file is refused by name.
+TEST(DepthStore, GivesThePngsDepthAndRefusesADamagedOrForeignStoreByName) {
+  const std::string a = temp_dir("store");
+  const DatasetConfig c = small();
+  generate_dataset(c, {}, a);
+  const Dataset png = Dataset::open(a);
+  EXPECT_EQ(png.depth_source(), DepthSource::kPng);
+  EXPECT_FALSE(fs::exists(a + "/depth")) << "the PNG source writes no store";
+  const Dataset store = Dataset::open(a, {}, DepthSource::kStore);
+  EXPECT_EQ(store.depth_source(), DepthSource::kStore);
+  ASSERT_EQ(store.size(), png.size());
+  int inf = 0;
+  for (std::int64_t i = 0; i < png.size(); ++i) {
+    const Sample p = png.sample(i), s = store.sample(i);
+    ASSERT_EQ(p.map, s.map);
+    ASSERT_EQ(p.pose.position, s.pose.position);
+    ASSERT_EQ(p.depth.size(), s.depth.size());
+    ASSERT_EQ(std::memcmp(p.depth.data(), s.depth.data(), p.depth.size() * sizeof(float)), 0) << "sample " << i;
+    for (float d : s.depth) inf += std::isinf(d);
+  }
+  EXPECT_GT(inf, 0) << "the maps' sky: no-return pixels are in the test";
+  const std::string path = a + "/depth/map_0001.u16";
+  const std::string bytes = read(path);
+  EXPECT_EQ(bytes.size(), 48u + 30u * 160u * 96u * 2u);
+  for (const auto& e : fs::directory_iterator(a + "/depth"))
+    EXPECT_EQ(e.path().extension(), ".u16") << "no temporary file left: " << e.path();
+  // Opened again, the store is read, not made again (its bytes and time unchanged).
+  const auto made = fs::last_write_time(path);
+  Dataset::open(a, {1}, DepthSource::kStore);
+  EXPECT_EQ(fs::last_write_time(path), made);
+  const auto write = [](const std::string& p, const std::string& b) { std::ofstream(p, std::ios::binary | std::ios::trunc) << b; };
+  const auto open_error = [&] { return saga::testing::error_message([&] { Dataset::open(a, {}, DepthSource::kStore); }); };
+  const auto expect = [&](const std::string& what) {
+    const std::string m = open_error();
+    EXPECT_NE(m.find(what), std::string::npos) << m;
+    EXPECT_NE(m.find("map_0001.u16"), std::string::npos) << m;
+    EXPECT_NE(m.find("delete it"), std::string::npos) << m;
+  };
+  std::string damaged = bytes;
+  damaged[48 + 1000] ^= 0x01;
+  write(path, damaged);
+  expect("is damaged");
+  write(path, bytes.substr(0, bytes.size() - 2));
+  expect("truncated");
+  write(path, "PNG? no, just text of some length, longer than a header would be ...");
+  expect("is not a saga depth store");
+  write(path, "short");
+  expect("is not a saga depth store");
+  std::string other = bytes;
+  other[32] ^= 0x01;  // the sample file's CRC in the header
+  write(path, other);
+  expect("was made from another sample file");
+  std::string count = bytes;
+  count[12] ^= 0x01;
+  write(path, count);
+  expect("holds 31 images");
+  // Deleted, it is made again, the same bytes.
+  fs::remove(path);
+  EXPECT_EQ(open_error(), "");
+  EXPECT_EQ(read(path), bytes);
 }
 
 TEST(Augment, DistributionsFollowTheReference) {

@@ -6,10 +6,13 @@
 //   manifest.yaml            what was generated and how (written last)
 //   maps/map_NNNN.yaml       the exact map        maps/map_NNNN.esdf   its ESDF
 //   samples/map_NNNN.bin     the map's samples: poses + 16-bit PNG depth (mm), written atomically
+//   depth/map_NNNN.u16       its depth store (opened with DepthSource::kStore): every sample's
+//                            millimetres uncompressed, made once from the sample file
 // Generation is deterministic for a seed (maps are seeded independently and may be built in
 // parallel) and resumable: maps whose sample file exists are kept.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -93,11 +96,21 @@ struct Sample {
   std::vector<float> depth;  // metres, +inf for no return
 };
 
+// Where Dataset::sample reads a sample's depth: its PNG, decoded at every call (the sample files
+// alone), or the map's depth store (depth/NAME.u16: the same millimetres uncompressed, 2 bytes a
+// pixel, memory-mapped), made from the sample file where it is missing. Both give the same
+// floats; the store spends disk (2 bytes a pixel: 13.8 GB for the map bank) to spend no CPU on
+// decoding while training.
+enum class DepthSource { kPng, kStore };
+
 class Dataset {
  public:
   // Reads the manifest, every map's ESDF and the compressed samples into memory; with `maps`,
   // only those maps (by their index in the manifest), which then count from 0 in that order.
-  static Dataset open(const std::string& dir, const std::vector<int>& maps = {});
+  // With DepthSource::kStore, a store that is not one, is damaged or belongs to another sample
+  // file is refused by name (delete it to have it made again); a missing one is written
+  // atomically.
+  static Dataset open(const std::string& dir, const std::vector<int>& maps = {}, DepthSource depth = DepthSource::kPng);
 
   std::int64_t size() const { return static_cast<std::int64_t>(index_.size()); }
   int map_count() const { return static_cast<int>(esdfs_.size()); }
@@ -106,18 +119,21 @@ class Dataset {
   double max_range_m() const { return max_range_m_; }
   const std::vector<world::EsdfGrid>& esdfs() const { return esdfs_; }
   std::vector<std::uint64_t> map_seeds() const { return map_seeds_; }
-  // Decodes sample i (thread-safe).
+  // Sample i's pose and depth: decoded, or read from the depth store (thread-safe).
   Sample sample(std::int64_t i) const;
+  DepthSource depth_source() const { return stores_.empty() ? DepthSource::kPng : DepthSource::kStore; }
   const std::string& manifest_yaml() const { return manifest_; }
 
  private:
   struct Entry {
     int map;
     Pose pose;
-    std::size_t offset, size;  // into blob_[map]
+    std::size_t offset, size;  // into blob_[map] (a PNG), or stores_[map] (sample k of the map: offset k)
   };
+  class Store;  // a map's depth store, memory-mapped
   std::vector<world::EsdfGrid> esdfs_;
-  std::vector<std::string> blobs_;
+  std::vector<std::string> blobs_;              // DepthSource::kPng: the sample files
+  std::vector<std::shared_ptr<const Store>> stores_;  // DepthSource::kStore
   std::vector<Entry> index_;
   std::vector<std::uint64_t> map_seeds_;
   int width_ = 0, height_ = 0;

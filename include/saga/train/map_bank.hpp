@@ -69,9 +69,10 @@ struct MapGroup {
 
 class MapBank {
  public:
-  // `fused`: the groups' EsdfBanks sample by the fused loop (TrainConfig::fused).
+  // `fused`: the groups' EsdfBanks sample by the fused loop (TrainConfig::fused); `depth`: where
+  // the groups' and the validation's samples read their depth (TrainConfig::depth_store).
   MapBank(const BankConfig& bank, const DatasetConfig& geometry, const world::CameraConfig& camera,
-          std::uint64_t train_seed, bool fused = true);
+          std::uint64_t train_seed, bool fused = true, DepthSource depth = DepthSource::kPng);
   ~MapBank();
 
   const BankConfig& config() const { return bank_; }
@@ -113,6 +114,7 @@ class MapBank {
   world::CameraConfig camera_;
   std::uint64_t seed_;
   bool fused_;
+  DepthSource depth_;
   std::vector<int> order_;  // seeded permutation of the training maps
   std::mutex mutex_;
   struct Held {

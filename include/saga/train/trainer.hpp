@@ -50,6 +50,14 @@ struct TrainConfig {
   // (PyTorch's DistributedDataParallel without SyncBatchNorm: fewer synchronisations a step,
   // statistics of B / N samples). No effect in one process.
   bool sync_batch_norm = true;
+  // The step's arithmetic: "fp32", or "bf16" (forward and backward on a bfloat16 copy of the
+  // network, the weights the optimiser updates and its state in fp32; only on CPUs with
+  // AVX512_BF16 or AMX, refused elsewhere: saga/train/precision.hpp). Validation is fp32.
+  std::string precision = "fp32";
+  // Batches read each map's depth from its depth store (depth/NAME.u16 beside the samples, made
+  // once: 2 bytes a pixel, 13.8 GB for the map bank) rather than decoding PNGs at every step:
+  // the same floats, no decoding on the loader's core (saga/train/dataset.hpp's DepthSource).
+  bool depth_store = true;
 };
 
 TrainConfig read_train_config(const Config& config);
