@@ -18,6 +18,7 @@
 #include "saga/world/geometric_world.hpp"
 #include "support/error_message.hpp"
 #include "support/temp_dir.hpp"
+#include "support/weights.hpp"
 
 namespace saga::train {
 namespace {
@@ -169,6 +170,27 @@ TEST(Precision, ABf16RunSaysSoAndResumesOnlyInBf16) {
   const YAML::Node m = YAML::LoadFile(run + "/manifest.yaml");
   EXPECT_EQ(m["precision"].as<std::string>(), "bf16");
   EXPECT_EQ(m["objective"]["train"]["precision"].as<std::string>(), "bf16");
+  // Stopped by a step budget and resumed (the copy is made again from the checkpoint's fp32
+  // weights): the weights of the run in one go, bit for bit. The copy is what ran: the weights
+  // differ from an fp32 run's.
+  const std::string parts = saga::testing::temp_dir("precision-parts", /*create=*/false);
+  for (int k = 0; k < 4; ++k) {
+    TrainJob part{{}, t, {}, {}, data, parts, k > 0, "test"};
+    part.max_steps = 1;
+    if (!train(part).stopped) break;
+  }
+  const auto whole = saga::testing::weights_of(run + "/model.pt"), resumed = saga::testing::weights_of(parts + "/model.pt");
+  ASSERT_EQ(whole.size(), resumed.size());
+  for (size_t i = 0; i < whole.size(); ++i) ASSERT_TRUE(torch::equal(whole[i], resumed[i])) << "parameter " << i;
+  TrainConfig f = t;
+  f.precision = "fp32";
+  const std::string fp32 = saga::testing::temp_dir("precision-fp32", /*create=*/false);
+  train(TrainJob{{}, f, {}, {}, data, fp32, false, "test"});
+  const auto w32 = saga::testing::weights_of(fp32 + "/model.pt");
+  bool differ = false;
+  for (size_t i = 0; i < whole.size(); ++i) differ = differ || !torch::equal(whole[i], w32[i]);
+  EXPECT_TRUE(differ) << "the bf16 run's weights are the fp32 run's";
+  // Resuming it in fp32 is refused, naming the precision.
   job.train.precision = "fp32";
   job.train.epochs = 2;
   job.resume = true;
