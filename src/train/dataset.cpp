@@ -495,7 +495,14 @@ Dataset Dataset::open(const std::string& dir, const std::vector<int>& only, Dept
       }
       if (depth == DepthSource::kStore) {  // the store, made once; the sample file's PNGs not kept
         const std::string store = dir + "/depth/" + name + ".u16";
-        if (!fs::exists(store)) Store::make(store, spath, blob, records, d.width_, d.height_);
+        if (!fs::exists(store)) {
+          try {
+            Store::make(store, spath, blob, records, d.width_, d.height_);
+          } catch (const std::exception& e) {
+            throw error("cannot make the depth store '", store, "' (", e.what(), "): the dataset's folder must be "
+                        "writable for it, or set train.depth_store: false to decode the PNGs at every step instead");
+          }
+        }
         d.stores_.push_back(std::make_shared<const Store>(store, spath, blob, records.size(), d.width_, d.height_));
       } else {
         d.blobs_.push_back(std::move(blob));

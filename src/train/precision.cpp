@@ -7,7 +7,10 @@
 #include <cpuid.h>
 #endif
 
+#include <set>
+
 #include "saga/core/error.hpp"
+#include "saga/model/batch_norm.hpp"
 
 namespace saga::train {
 
@@ -52,6 +55,19 @@ void require_precision(Precision p, const std::string& instructions) {
 Bf16Step::Bf16Step(const model::PlannerNet& master, const model::ModelConfig& config, bool legacy_tokens)
     : master_(master), low_(model::make_network(config)) {
   low_->to(torch::kBFloat16);
+  // The batch norms stay fp32 in the copy (LibTorch's CPU batch norm takes a bfloat16 input
+  // beside float32 parameters and statistics): their statistics are updated in fp32, as the
+  // master's would be. Buffers that are not floating point (the batch counter) keep their type.
+  std::set<std::string> norm_buffers;
+  for (const auto& m : low_->named_modules()) {
+    auto* bn = m.value()->as<model::BatchNormImpl>();
+    if (bn == nullptr) continue;
+    for (const auto& p : bn->named_parameters(/*recurse=*/false)) p.value().set_data(p.value().to(torch::kFloat));
+    for (const auto& b : bn->named_buffers(/*recurse=*/false)) {
+      b.value().set_data(b.value().to(master_->named_buffers()[m.key() + "." + b.key()].scalar_type()));
+      norm_buffers.insert(m.key() + "." + b.key());
+    }
+  }
   low_->set_legacy_tokens(legacy_tokens);
   low_->train(master_->is_training());
   for (const auto& p : master_->named_parameters()) {
@@ -59,8 +75,13 @@ Bf16Step::Bf16Step(const model::PlannerNet& master, const model::ModelConfig& co
     low_params_.push_back(low_->named_parameters()[p.key()]);
   }
   for (const auto& b : master_->named_buffers()) {
+    torch::Tensor low = low_->named_buffers()[b.key()];
+    if (!b.value().is_floating_point()) low.set_data(b.value().clone());
     master_buffers_.push_back(b.value());
-    low_buffers_.push_back(low_->named_buffers()[b.key()]);
+    low_buffers_.push_back(low);
+    // What the forward writes (the batch norms' statistics and counters) goes back to the master;
+    // the constant tables (anchor angles, rotations) do not: their fp32 values stay the master's.
+    written_.push_back(norm_buffers.count(b.key()) > 0);
   }
 }
 
@@ -87,7 +108,8 @@ void Bf16Step::to_master() {
     if (m.defined()) m.copy_(g);
     else m = g.to(torch::kFloat);
   }
-  for (size_t i = 0; i < low_buffers_.size(); ++i) master_buffers_[i].copy_(low_buffers_[i]);
+  for (size_t i = 0; i < low_buffers_.size(); ++i)
+    if (written_[i]) master_buffers_[i].copy_(low_buffers_[i]);
 }
 
 }  // namespace saga::train

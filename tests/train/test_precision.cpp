@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <map>
 #include <iostream>
 
 #include "saga/core/config.hpp"
@@ -63,6 +64,8 @@ TEST(Precision, TheBf16CopyRunsOnTheMastersWeightsAndHandsBackFp32) {
   const auto depth = torch::rand({4, 1, c.input_height, c.input_width}) * 5, obs = torch::rand({4, 9}) - 0.5;
   std::vector<torch::Tensor> before;
   for (const auto& p : master->parameters()) before.push_back(p.detach().clone());
+  std::map<std::string, torch::Tensor> buffers_before;
+  for (const auto& b : master->named_buffers()) buffers_before[b.key()] = b.value().clone();
   model::NetOutput out = step.forward(depth, obs);
   EXPECT_EQ(out.u.scalar_type(), torch::kFloat);
   EXPECT_EQ(out.score.scalar_type(), torch::kFloat);
@@ -75,14 +78,28 @@ TEST(Precision, TheBf16CopyRunsOnTheMastersWeightsAndHandsBackFp32) {
     ASSERT_TRUE(p.grad().defined());
     EXPECT_EQ(p.grad().scalar_type(), torch::kFloat);
   }
-  // The running statistics moved, in fp32 (batch norm's first update from 0 / 1).
-  bool moved = false;
-  for (const auto& b : master->named_buffers())
-    if (b.key().find("running_mean") != std::string::npos) {
-      EXPECT_EQ(b.value().scalar_type(), torch::kFloat);
-      moved = moved || b.value().abs().sum().item<double>() > 0;
+  // The running statistics moved by fp32's own update (the copy's batch norms are fp32: two
+  // more steps keep them equal to an fp32 update of the same batch statistics, which bfloat16's
+  // 8 bits would not); the batch counter stays an integer and counts; the constant tables (the
+  // anchors' angles, the rotations) are not written back at all.
+  step.forward(depth, obs);
+  step.to_master();
+  int norms = 0, tables = 0;
+  for (const auto& b : master->named_buffers()) {
+    const torch::Tensor& was = buffers_before.at(b.key());
+    EXPECT_EQ(b.value().scalar_type(), was.scalar_type()) << b.key();
+    if (b.key().find("num_batches_tracked") != std::string::npos) {
+      EXPECT_EQ(b.value().item<std::int64_t>(), 2) << b.key();
+    } else if (b.key().find("running_") != std::string::npos) {
+      ++norms;
+      EXPECT_FALSE(torch::equal(b.value(), was)) << b.key() << " did not move";
+    } else {
+      ++tables;
+      EXPECT_TRUE(torch::equal(b.value(), was)) << b.key() << ", a constant, was written back";
     }
-  EXPECT_TRUE(moved);
+  }
+  EXPECT_GT(norms, 0);
+  EXPECT_GT(tables, 0) << "SAGA's anchor tables are in the test";
   // The master's outputs in fp32 are the copy's to bfloat16's rounding.
   master->eval();
   const auto ref = master->forward(depth, obs);

@@ -27,10 +27,12 @@ std::string cpu_bf16_instructions();
 // Throws saga::Error when `p` is bf16 and `instructions` (cpu_bf16_instructions()) is empty.
 void require_precision(Precision p, const std::string& instructions);
 
-// The bfloat16 copy of a network that a bf16 step runs. forward() first loads the master's
-// weights and batch-norm statistics (rounded to bfloat16), runs the copy on the inputs rounded
-// likewise, and returns float32 outputs; after the loss's backward pass, to_master() gives the
-// master the copy's gradients and its updated statistics in float32. The copy is a function of
+// The bfloat16 copy of a network that a bf16 step runs: every layer in bfloat16 but the batch
+// norms, which keep float32 parameters and statistics (they take the bfloat16 activations).
+// forward() first loads the master's weights and statistics, runs the copy on the inputs rounded
+// to bfloat16, and returns float32 outputs; after the loss's backward pass, to_master() gives the
+// master the copy's gradients (in float32) and the batch norms' updated statistics; the constant
+// tables (anchor angles, rotations) are never written back. The copy is a function of
 // the master, so a checkpoint of the master resumes a bf16 run exactly.
 class Bf16Step {
  public:
@@ -42,6 +44,7 @@ class Bf16Step {
  private:
   model::PlannerNet master_, low_;
   std::vector<torch::Tensor> master_params_, low_params_, master_buffers_, low_buffers_;
+  std::vector<bool> written_;  // buffer i is one the forward updates (batch norm's), copied back
 };
 
 }  // namespace saga::train
