@@ -51,6 +51,7 @@ add_subdirectory(src)
 
 if(SAGA_BUILD_APPS)
   add_subdirectory(apps/saga)
+  add_subdirectory(examples/cpp)
 endif()
 
 if(SAGA_BUILD_TESTS)

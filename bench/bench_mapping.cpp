@@ -1,5 +1,5 @@
 // The classical planners' local map: fusing one 160x96 depth frame into the 0.1 m occupancy grid
-// (ray casting with log-odds and the inflation of what changed). Target (issue 16): one frame
+// (ray casting with log-odds and the inflation of what changed). Target: one frame
 // within 1 ms on one core; and the ESDF of a local region. Run:
 //   build/bench/bench_mapping --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Arg: the pixel stride (2 = Ego-planner's skip_pixel and the default; 1 = every pixel).

@@ -326,7 +326,7 @@ BENCHMARK(BM_BankMapEsdf)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterati
 
 // The training step of saga train: forward, the cost, backward, gradient clipping and AdamW.
 // Args: architecture, allocator (1: tuned), optimiser (1: fused, saga/train/optimizer.hpp;
-// 0: LibTorch's clip_grad_norm_ and AdamW::step, the step before 2026-12-16), precision (0: fp32,
+// 0: LibTorch's clip_grad_norm_ and AdamW::step, the first form of the step), precision (0: fp32,
 // 1: bf16, train.precision: skipped on a CPU without bfloat16 instructions).
 void BM_TrainStep(benchmark::State& state) {
   const auto precision = state.range(3) == 1 ? train::Precision::kBf16 : train::Precision::kFp32;

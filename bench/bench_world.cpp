@@ -1,7 +1,7 @@
 // World performance: depth rendering, exact distance queries and ESDF construction on the
 // default pillar map (docs/benchmark.md's protocol, seed 7). Run:
 //   build/bench/bench_world --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// Targets (issue 2): >= 2,000 frames/s at 160x96 on one core; >= 2 M distance queries/s on one
+// Targets: >= 2,000 frames/s at 160x96 on one core; >= 2 M distance queries/s on one
 // core; ESDF at 0.1 m in < 5 s.
 #include <benchmark/benchmark.h>
 
@@ -73,7 +73,7 @@ void BM_RenderDepthRandomPoses(benchmark::State& state) {
 BENCHMARK(BM_RenderDepthRandomPoses)->Unit(benchmark::kMicrosecond);
 
 // The poses of a file (SAGA_BENCH_POSES: one "x,y,z,yaw,pitch,roll" line each, metres and
-// radians), each rendered once an iteration: the C++ side of python/bench_render.py's comparison.
+// radians), each rendered once an iteration: the C++ side of bench/python_render.py's comparison.
 void BM_RenderDepthPosesFromFile(benchmark::State& state) {
   const char* path = std::getenv("SAGA_BENCH_POSES");
   if (!path || !*path) {

@@ -1,4 +1,4 @@
-// The training configuration (issue 35): a configuration file plus one --set, as fuzz_config
+// The training configuration: a configuration file plus one --set, as fuzz_config
 // takes them (the first line the assignment, the rest the YAML file), read by every section
 // reader `saga train` uses: bank, dataset, augment, train, closed_loop and its flights, cost,
 // model. Where the bank section reads, the map bank is laid out (its maps' plans, the seeds kept

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The compiler-dependent geometry check (issue 35): the libraries and their unit tests built with
+# The compiler-dependent geometry check: the libraries and their unit tests built with
 # clang at -O2, no sanitizers and no LibTorch (the geometry, mapping, planning, simulator and
 # benchmark code, and the ONNX planner a board without LibTorch flies), under build-clang/, and
 # run. GCC builds the main suite (scripts/test.sh) and clang the sanitizer one; this is clang

@@ -2,7 +2,7 @@
 """Whether two saga eval runs flew the same flights: every record of A matches B's for the same
 planner, speed and episode in outcome, plans, simulated time, every metric but the measured
 latency and wall time, and every point of the 5 Hz path, to 10 significant digits (what records
-written before 2026-12-16 hold). A journal (an interrupted run's episodes.partial.jsonl) reads as
+of the first format hold). A journal (an interrupted run's episodes.partial.jsonl) reads as
 its flights.
 
 usage: scripts/compare_flights.py [--subset] A/episodes.jsonl B/episodes.jsonl

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libnanoflann-dev nlohmann-json3-dev liblbfgs-dev libnlopt-cxx-dev
+  libeigen3-dev libyaml-cpp-dev libcli11-dev libnanoflann-dev nlohmann-json3-dev liblbfgs-dev libnlopt-cxx-dev
   libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
   # scripts/sanitize.sh and scripts/fuzz.sh: ASan, UBSan and libFuzzer
   clang libclang-rt-14-dev libfuzzer-14-dev

@@ -26,6 +26,12 @@ endif()
 add_test(NAME repository_self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/self_contained.sh ${PROJECT_SOURCE_DIR})
 # No call draws two random numbers as its arguments (their order would depend on the compiler).
 add_test(NAME sequenced_draws COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/repo/sequenced_draws.py ${PROJECT_SOURCE_DIR})
+# The C++ of docs/architecture.md is examples/cpp/plan_one_frame.cpp's middle, and that program plans a frame.
+if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
+  add_test(NAME docs_snippet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/docs_snippet.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:plan_one_frame>)
+else()
+  add_test(NAME docs_snippet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/docs_snippet.sh ${PROJECT_SOURCE_DIR})
+endif()
 # The layering check itself (cmake/check_layers.cmake, run by every build) on a made-up tree.
 add_test(NAME layers_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/layers_check.sh ${PROJECT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/layers_check_work)

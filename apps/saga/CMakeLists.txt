@@ -12,7 +12,7 @@ add_executable(saga_cli
 set_target_properties(saga_cli PROPERTIES OUTPUT_NAME saga)
 target_link_libraries(saga_cli PRIVATE saga::world saga::sim saga::plan_stack saga::plan_onnx saga::bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(SAGA_WITH_TORCH)
-  target_sources(saga_cli PRIVATE cmd_export.cpp cmd_learn.cpp rank_launcher.cpp)
+  target_sources(saga_cli PRIVATE cmd_export.cpp cmd_learn.cpp cmd_select.cpp rank_launcher.cpp)
   target_link_libraries(saga_cli PRIVATE saga::train saga::closed_loop)
   target_compile_definitions(saga_cli PRIVATE SAGA_WITH_TORCH SAGA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -14,6 +14,7 @@ void register_export(CLI::App& app);
 void register_dataset(CLI::App& app);
 void register_train(CLI::App& app, int argc, char** argv);
 void register_score(CLI::App& app);
+void register_select(CLI::App& app, int argc, char** argv);  // the epoch of a run to ship
 #endif
 
 }  // namespace saga::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   saga::cli::register_dataset(app);
   saga::cli::register_train(app, argc, argv);
   saga::cli::register_score(app);
+  saga::cli::register_select(app, argc, argv);
 #endif
   try {
     app.parse(argc, argv);

@@ -1,4 +1,4 @@
-// saga_node under the faults a vehicle meets (issue 35): stamps in the future and out of order,
+// saga_node under the faults a vehicle meets: stamps in the future and out of order,
 // simulated time jumping back, a goal changed every frame, inside a pillar or behind the vehicle
 // at speed, a message storm, a planner that throws.
 // Part of test_ros: the same master (ros_harness.hpp), each case in its own namespace.

@@ -64,7 +64,7 @@ std::string to_json_line(const EpisodeRecord& r) {
 }
 
 EpisodeRecord from_json_line(const std::string& line) {
-  // Records written before 2026-12-16 print non-finite numbers bare (inf, -inf, nan): read as null.
+  // Records of the first format print non-finite numbers bare (inf, -inf, nan): read as null.
   static const std::regex bare_non_finite(R"((:\s*|\[\s*|,\s*)-?(inf|nan)\b)");
   nlohmann::json j = nlohmann::json::parse(std::regex_replace(line, bare_non_finite, "$1null"), nullptr, false);
   if (j.is_discarded() || !j.is_object()) throw error("episode record is not a JSON object: ", line.substr(0, 80));

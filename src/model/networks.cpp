@@ -63,7 +63,7 @@ torch::Tensor SagaHeadImpl::forward(const torch::Tensor& features, const torch::
   const auto tokens = features.flatten(2).transpose(1, 2);
   // Contiguous, the projection folds the batch into one GEMM; transposed, LibTorch's matmul takes
   // a batched GEMM against the weight expanded per sample, 1 ms slower forward and backward at
-  // batch 16 and what training did before 2026-12-17 (set_legacy_tokens).
+  // batch 16 and what the first trained models did (set_legacy_tokens).
   return forward_tokens(proj_(legacy_tokens_ ? tokens : tokens.contiguous()), obs);
 }
 

@@ -174,7 +174,7 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
   EXPECT_EQ(from_json_line(dropped).dropped_frames, 17);
   dropped.replace(dropped.find("\"dropped_frames\":17"), 19, "\"dropped_frames\":-1");
   EXPECT_THROW(from_json_line(dropped), Error);
-  // A record as written before 2026-12-16 (", "-separated, 10 digits, a bare inf on a map with no
+  // A record of the first format (", "-separated, 10 digits, a bare inf on a map with no
   // obstacles, no anchor_switch_rate): still read, the rate and the inf as NaN.
   const std::string old =
       "{\"planner\": \"saga\", \"speed\": 2, \"episode\": 3, \"map_seed\": 1003, \"outcome\": \"success\", "

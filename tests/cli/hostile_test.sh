@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad input as a hostile but realistic user gives it (issue 20's classes): each must end in a
+# Bad input as a hostile but realistic user gives it: each must end in a
 # clear error naming what was wrong (never a signal, a hang, a backtrace or "unexpected error"),
 # or, where the input is valid (an empty shard), in complete outputs. Then a saga eval killed by
 # kill -9 and run again must end with the results of an uninterrupted run.

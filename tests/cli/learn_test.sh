@@ -81,6 +81,33 @@ grep -q "closed_loop:" "$work/run_loop/manifest.yaml" || fail "the manifest does
 [ -s "$work/run_loop/epoch-001.pt" ] && [ -s "$work/run_loop/epoch-002.pt" ] || fail "no epoch models"
 "$saga" score --model "$work/run_loop/epoch-001.pt" "${bank[@]}" > /dev/null 2> "$work/err" \
   || fail "an epoch model does not load: $(cat "$work/err")"
+# saga select: the kept epoch of the lowest held-out collision choice in log.csv (brute force: awk
+# over the val rows), written to selection.csv; by flights, identical models tie on successes and
+# the held-out rule decides; refusals by name.
+"$saga" select --run "$work/run_loop" > "$work/select.out" 2> "$work/err" || fail "select: $(cat "$work/err")"
+want=$(awk -F, 'NR==1{for(i=1;i<=NF;i++)c[$i]=i; next} $c["split"]=="val"{v[$c["epoch"]+1]=$c["collision_choice"]" "$c["loss"]}
+  END{best=0; for(e in v){split(v[e],x," "); if(!best||x[1]<bc||(x[1]==bc&&x[2]<bl)){best=e;bc=x[1];bl=x[2]}} printf "epoch-%03d.pt", best}' \
+  "$work/run_loop/log.csv")
+grep -q "chosen (the lowest held-out collision choice): $work/run_loop/$want" "$work/select.out" \
+  || fail "select chose otherwise than the log's lowest collision choice ($want): $(cat "$work/select.out")"
+[ "$(grep -c ',1$' "$work/run_loop/selection.csv")" = 1 ] && grep -q "^2,epoch-002.pt," "$work/run_loop/selection.csv" \
+  || fail "selection.csv: $(cat "$work/run_loop/selection.csv")"
+mkdir -p "$work/same"
+printf 'epoch,step,split,samples,loss,collision_choice\n0,6,val,10,2.5,0.3\n1,12,val,10,2.4,0.1\n1,12,val,10,2.6,0.2\n2,18,val,10,2.3,0.2\n' \
+  > "$work/same/log.csv"
+for e in 001 002 003; do cp "$work/run_loop/epoch-001.pt" "$work/same/epoch-$e.pt"; done
+"$saga" select --run "$work/same" --by flights --episodes 1 --speeds 3 > "$work/select.out" 2> "$work/err" \
+  || fail "select --by flights: $(cat "$work/err")"
+grep -q "chosen (the most successes on the selection's maps): $work/same/epoch-003.pt" "$work/select.out" \
+  || fail "identical models: the tie goes to the lower collision choice of the last val row (epoch 3): $(cat "$work/select.out")"
+[ "$(grep -c '^[123],epoch-00[123].pt,[0-9.]*,[0-9.]*,1,' "$work/same/selection.csv")" = 3 ] \
+  || fail "selection.csv after flights: $(cat "$work/same/selection.csv")"
+[ -f "$work/same/select.partial.jsonl" ] && fail "the flights' journal left behind"
+printf 'epoch,step,split,samples,loss,collision_choice\n0,6,val,10,2.5,oops\n' > "$work/same/log.csv"
+if "$saga" select --run "$work/same" > /dev/null 2> "$work/err"; then fail "a log with a non-number accepted"; fi
+grep -q "log.csv' line 2's collision_choice is 'oops'" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+if "$saga" select --run "$work/run" > /dev/null 2> "$work/err"; then fail "select on a run without epoch models"; fi
+grep -q "keep_epoch_models=true" "$work/err" || fail "unexpected message: $(cat "$work/err")"
 if "$saga" "${train[@]}" --epochs 1 --out "$work/run_loop_data" --set closed_loop.share=0.5 > /dev/null 2> "$work/err"; then
   fail "closed-loop training accepted on a dataset"
 fi

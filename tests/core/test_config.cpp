@@ -86,7 +86,7 @@ TEST(Config, BadInputNamesTheProblem) {
             std::string::npos);
 }
 
-// A misspelled section was silently ignored before 2026-12-16: the readers only look up their own.
+// A misspelled section was once silently ignored: the readers only look up their own.
 TEST(Config, UnknownSectionsAreRefusedInFilesAndOverrides) {
   const auto message = [](auto f) { return saga::testing::error_message(f); };
   EXPECT_NE(message([] { Config::from_string("camrea: {width: 320}\n", "typo.yaml"); })

@@ -183,7 +183,7 @@ TEST(ArrivalOptions, ConfigReaderChecksItsFields) {
   EXPECT_NE(message("arrival: {radius_m: -1}").find("arrival.radius_m"), std::string::npos);
   EXPECT_NE(message("arrival: {clearance: 1}").find("unknown key 'clearance'"), std::string::npos);
   EXPECT_NE(message("arrival: {max_duration_s: .nan}").find("max_duration_s"), std::string::npos);
-  // A step of 1e-9 s made the duration search 2e10 tries long (a hang), before 2026-12-16.
+  // A step of 1e-9 s made the duration search 2e10 tries long (a hang), once.
   EXPECT_NE(message("arrival: {duration_step_s: 1e-9}").find("arrival.duration_step_s: 1e-09 is out of range [0.001, 1]"),
             std::string::npos);
   EXPECT_NE(message("arrival: {max_duration_s: 1e9}").find("out of range [duration_step_s, 600]"), std::string::npos);

@@ -54,7 +54,7 @@ TEST(LearnedPlanner, ReturnsEveryCandidateAndTheLowestScore) {
   }
 }
 
-// Before 2026-12-16 NaN out of the network was a plain failed plan (an episode of them a timeout)
+// NaN out of the network was once a plain failed plan (an episode of them a timeout)
 // and `saga plan` printed -nan; now it is a planner error, and model files with NaN weights or
 // tensors of another shape are refused when loaded.
 TEST(LearnedPlanner, NonFiniteOutputIsAPlannerErrorAndBadWeightsAreRefused) {

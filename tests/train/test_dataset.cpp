@@ -122,7 +122,7 @@ TEST(Dataset, ResumesAndRefusesAnotherConfig) {
   }
 }
 
-// Before 2026-12-16 a manifest of the wrong shape escaped as a raw YAML exception, a NaN pose was
+// A manifest of the wrong shape once escaped as a raw YAML exception, a NaN pose was
 // taken, and a resume kept a map whose sample file only had an intact header.
 TEST(Dataset, CorruptSamplesAndManifestsAreNamedAndResumeVerifiesEverySample) {
   const std::string a = temp_dir("corrupt");

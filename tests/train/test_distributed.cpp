@@ -146,7 +146,7 @@ TEST(BatchNorm, IsTorchsBatchNorm2dBitForBitWithoutASync) {
 // The tolerance: one process sums each channel's statistics and each weight's gradient over 8
 // samples in one order, two ranks over 4 and 4 and then across (and the synchronised batch-norm
 // takes its statistics in float64 where LibTorch's kernel keeps float32); that rounding, carried
-// through the network's 20-odd layers, measured 7.2e-6 of a tensor's largest value (2026-12-17),
+// through the network's 20-odd layers, measured 7.2e-6 of a tensor's largest value,
 // so 3e-5 is the bound. Without the synchronised statistics the same test misses it by far.
 TEST(DataParallel, TwoRanksGiveOneProcesssGradientsAndStatistics) {
   if (!train::distributed_available()) GTEST_SKIP() << "this LibTorch has no c10d with Gloo";

@@ -126,7 +126,7 @@ TEST(Generators, ImpossibleRequestsFailWithAReason) {
 namespace saga::world {
 namespace {
 
-// Before 2026-12-16: a density of 1e30 overflowed int, a wide surround band had no packing
+// Once: a density of 1e30 overflowed int, a wide surround band had no packing
 // limit (millions of pillars, a hang), a region of 1e300 m overflowed the spacing grid's cells.
 TEST(Generators, AbsurdSizesAreRefusedBeforeTheyOverflowOrHang) {
   const auto message = [](const PillarsConfig& c) { return saga::testing::error_message([&] { generate_pillars(c, 1); }); };

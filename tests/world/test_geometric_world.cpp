@@ -94,7 +94,7 @@ TEST(GeometricWorld, DefaultPillarMapRendersLikePerRay) {
   EXPECT_GT(hits, static_cast<int>(fast.size() / 2));
 }
 
-// Found by fuzz_map_yaml (2026-12-16): an obstacle 1e17 m away overflowed the grid's int size,
+// Found by fuzz_map_yaml: an obstacle 1e17 m away overflowed the grid's int size,
 // and a query far outside the grid searched rings that grow with the distance.
 TEST(GeometricWorld, FarObstaclesAreRefusedAndFarQueriesStayExact) {
   MapSpec spec = testing::mixed_map(1);

@@ -197,7 +197,7 @@ TEST(PointCloudWorld, DepthFromSurfacePointsMatchesTheExactMap) {
 namespace saga::world {
 namespace {
 
-// Before 2026-12-16 the voxel grid's size was computed in int: one stray far point or a tiny
+// The voxel grid's size was once computed in int: one stray far point or a tiny
 // voxel wrote out of bounds (AddressSanitizer). Now the size is computed in double and bounded.
 TEST(PointCloudWorld, AFarPointOrATinyVoxelIsRefusedNotOverflowed) {
   PointCloud far{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1e30f, 1e30f, 1e30f)};
@@ -209,7 +209,7 @@ TEST(PointCloudWorld, AFarPointOrATinyVoxelIsRefusedNotOverflowed) {
   EXPECT_NO_THROW(PointCloudWorld(near, 0.1));
 }
 
-// Found by fuzz_ply (2026-12-16): a binary element of no properties and a count of 4e17 looped
+// Found by fuzz_ply: a binary element of no properties and a count of 4e17 looped
 // over nothing for hours; list lengths read with the wrong byte order reached 2^60.
 TEST(PointCloudIo, PlyCountsBeyondTheFileAreRefused) {
   const std::string dir = saga::testing::temp_dir("ply_counts");

@@ -39,7 +39,7 @@ std::optional<double> yaw_heading_target(const YawConfig& cfg, double yaw, const
     }
     if (moving) dir += v.normalized();
   } else {
-    // As before 2026-12-16, to the last bit: the goal's share first, the velocity's added.
+    // As the first yaw policy did, to the last bit: the goal's share first, the velocity's added.
     dir = cfg.goal_yaw_weight * g.normalized();
     if (moving) dir += (1.0 - cfg.goal_yaw_weight) * v.normalized();
   }

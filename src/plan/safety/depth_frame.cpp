@@ -169,7 +169,7 @@ std::vector<Vec3> surface_points(const world::DepthImage& depth, const world::Ca
       std::uint64_t key = 0;
       for (int a = 0; a < 3; ++a)
         // The cell as a signed integer first: a negative double converted to uint64 is undefined
-        // behaviour (UBSan, 2026-12-16; clang's code then merged other voxels' points).
+        // behaviour (found by UBSan; clang's code then merged other voxels' points).
         key = (key << 21) |
               (static_cast<std::uint64_t>(static_cast<std::int64_t>(std::clamp(std::floor(p[a] / voxel_m), -1e15, 1e15)) +
                                           (1 << 20)) &
