@@ -88,6 +88,7 @@ if(SAGA_WITH_TORCH)
     train/optimizer.cpp
     train/precision.cpp
     train/scoring.cpp
+    train/selection.cpp
     train/train_config.cpp
     train/trainer.cpp
     train/training_parts.cpp

@@ -59,7 +59,7 @@ endif()
 
 if(SAGA_WITH_TORCH)
   add_executable(test_train train/test_cost.cpp train/test_score_loss.cpp train/test_dataset.cpp train/test_trainer.cpp train/test_config_train.cpp
-    train/test_precision.cpp
+    train/test_precision.cpp train/test_selection.cpp
     train/test_map_bank.cpp train/test_optimizer.cpp train/test_closed_loop.cpp)
   # saga::closed_loop for test_closed_loop.cpp's flights (it brings saga::train)
   target_link_libraries(test_train PRIVATE saga::closed_loop GTest::gtest GTest::gtest_main)

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <sstream>
 
@@ -19,6 +18,7 @@
 #include "saga/core/error.hpp"
 #include "saga/core/file_io.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
+#include "saga/train/selection.hpp"
 
 namespace saga::cli {
 
@@ -39,110 +39,20 @@ struct SelectArgs {
   std::string command_line;
 };
 
-struct Candidate {
-  int epoch = 0;     // 1-based, as in the file's name
-  std::string name;  // epoch-NNN: the model file RUN/epoch-NNN.pt
-  double val_loss = NAN, val_collision = NAN;
-  int flights = 0, successes = 0, collisions = 0, timeouts = 0;
-};
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
-
-double parse_field(const std::string& text, const std::string& what) {
-  try {
-    size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(v)) return v;
-  } catch (const std::exception&) {
+// The identity of the selection's flights: the models (their sizes and times: a run trained again in
+// the folder is not resumed as the old one), the maps and the configuration.
+std::string flights_identity(const SelectArgs& a, const Config& config, const std::vector<train::EpochCandidate>& candidates) {
+  std::string id = "select speeds=" + a.speeds + " episodes=" + std::to_string(a.episodes) + " seed=" + std::to_string(a.seed) + "\n";
+  for (const auto& k : candidates) {
+    const std::string path = a.run + "/" + k.name + ".pt";
+    id += k.name + " " + std::to_string(std::filesystem::file_size(path)) + " " +
+          std::to_string(std::filesystem::last_write_time(path).time_since_epoch().count()) + "\n";
   }
-  throw error(what, " is '", text, "', not a finite number");
+  return id + config.dump();
 }
 
-// The last validation row of each epoch of RUN/log.csv (a resumed run may repeat one): 0-based
-// epoch -> {loss, collision choice}.
-std::map<int, std::pair<double, double>> validation_rows(const std::string& path) {
-  std::istringstream in(read_file(path, "training log"));
-  std::string line;
-  if (!std::getline(in, line)) throw error("'", path, "' is empty: it is not a saga train log.csv");
-  const std::vector<std::string> header = split_csv_line(line);
-  const auto column = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw error("'", path, "' has no column '", name, "': it is not a saga train log.csv");
-    return static_cast<size_t>(it - header.begin());
-  };
-  const size_t epoch = column("epoch"), split = column("split"), loss = column("loss"),
-               collision = column("collision_choice");
-  std::map<int, std::pair<double, double>> rows;
-  for (int n = 2; std::getline(in, line); ++n) {
-    if (line.empty()) continue;
-    const std::vector<std::string> f = split_csv_line(line);
-    const std::string where = "'" + path + "' line " + std::to_string(n);
-    if (f.size() != header.size())
-      throw error(where, " has ", f.size(), " fields, the header ", header.size());
-    if (f[split] != "val") continue;
-    const double e = parse_field(f[epoch], where + "'s epoch");
-    if (e < 0 || e != std::floor(e) || e > 1e6) throw error(where, "'s epoch is ", f[epoch], ", not an epoch number");
-    rows[static_cast<int>(e)] = {parse_field(f[loss], where + "'s loss"), parse_field(f[collision], where + "'s collision_choice")};
-  }
-  return rows;
-}
-
-// RUN/epoch-NNN.pt, in epoch order.
-std::vector<Candidate> kept_epochs(const std::string& run) {
-  std::vector<Candidate> out;
-  for (const auto& entry : std::filesystem::directory_iterator(run)) {
-    const std::string file = entry.path().filename().string();
-    int n = 0;
-    char tail = 0;
-    if (file.size() != 12 || std::sscanf(file.c_str(), "epoch-%3d.p%c", &n, &tail) != 2 || tail != 't' || n < 1) continue;
-    Candidate c;
-    c.epoch = n;
-    c.name = file.substr(0, 9);
-    out.push_back(c);
-  }
-  std::sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.epoch < b.epoch; });
-  return out;
-}
-
-// Average ranks (1 = smallest), ties sharing their mean rank.
-std::vector<double> ranks(const std::vector<double>& v) {
-  std::vector<size_t> order(v.size());
-  for (size_t i = 0; i < v.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
-  std::vector<double> r(v.size());
-  for (size_t i = 0; i < order.size();) {
-    size_t j = i;
-    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
-    for (size_t k = i; k <= j; ++k) r[order[k]] = 0.5 * static_cast<double>(i + j) + 1.0;
-    i = j + 1;
-  }
-  return r;
-}
-
-// Spearman's rank correlation of a and b (NaN when either is constant).
-double spearman(const std::vector<double>& a, const std::vector<double>& b) {
-  const std::vector<double> ra = ranks(a), rb = ranks(b);
-  const double n = static_cast<double>(a.size());
-  double ma = 0, mb = 0;
-  for (size_t i = 0; i < a.size(); ++i) ma += ra[i] / n, mb += rb[i] / n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    sab += (ra[i] - ma) * (rb[i] - mb);
-    saa += (ra[i] - ma) * (ra[i] - ma);
-    sbb += (rb[i] - mb) * (rb[i] - mb);
-  }
-  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : NAN;
-}
-
-void fly_candidates(const SelectArgs& a, std::vector<Candidate>& candidates) {
-  const Config config = load_config(a.config);
+void fly_candidates(const SelectArgs& a, const Config& config, std::vector<train::EpochCandidate>& candidates,
+                    const std::string& journal) {
   bench::EvalConfig c;
   c.planners.clear();  // not the benchmark's default three
   for (const auto& k : candidates) c.planners.push_back(k.name);
@@ -156,18 +66,21 @@ void fly_candidates(const SelectArgs& a, std::vector<Candidate>& candidates) {
   };
   for (const auto& n : c.planners) factory(n, c.speeds.front());  // a damaged model fails before any flight
   // Resumable as saga eval is: each flight journalled as it ends.
-  c.journal_path = a.run + "/select.partial.jsonl";
-  std::string names;
-  for (const auto& n : c.planners) names += n + ",";
-  c.journal_identity = "select planners=" + names + " speeds=" + a.speeds + " episodes=" + std::to_string(a.episodes) +
-                       " seed=" + std::to_string(a.seed) + "\n" + config.dump();
-  if (std::filesystem::exists(c.journal_path)) std::fprintf(stderr, "select: resuming from %s\n", c.journal_path.c_str());
+  c.journal_path = journal;
+  c.journal_identity = flights_identity(a, config, candidates);
+  if (std::filesystem::exists(journal)) std::fprintf(stderr, "select: resuming from %s\n", journal.c_str());
   auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
-  const std::vector<bench::EpisodeRecord> records =
-      bench::run_evaluation(c, config, factory, [&last](const bench::EvalProgress& p) {
-        if (!progress_due(last, p.done >= p.total)) return;
-        std::fprintf(stderr, "\rselect: %d/%d flights  %.0f s   ", p.done, p.total, p.elapsed_s);
-      });
+  std::vector<bench::EpisodeRecord> records;
+  try {
+    records = bench::run_evaluation(c, config, factory, [&last](const bench::EvalProgress& p) {
+      if (!progress_due(last, p.done >= p.total)) return;
+      std::fprintf(stderr, "\rselect: %d/%d flights  %.0f s   ", p.done, p.total, p.elapsed_s);
+    });
+  } catch (const Error& e) {
+    if (!std::filesystem::exists(journal)) throw;
+    throw error("select: the flights' journal '", journal, "' is not this selection's (other models, maps or ",
+                "configuration): delete it to fly this one (", e.what(), ")");
+  }
   std::fprintf(stderr, "\n");
   for (const auto& r : records)
     for (auto& k : candidates)
@@ -177,52 +90,56 @@ void fly_candidates(const SelectArgs& a, std::vector<Candidate>& candidates) {
         k.collisions += r.outcome == sim::EpisodeOutcome::kCollision;
         k.timeouts += r.outcome == sim::EpisodeOutcome::kTimeout;
       }
-  std::filesystem::remove(c.journal_path);
 }
 
-void run_select(const SelectArgs& a) {
-  if (a.by != "heldout" && a.by != "flights")
+void run_select(const SelectArgs& a, const CLI::App& cmd) {
+  const bool flights = a.by == "flights";
+  if (a.by != "heldout" && !flights)
     throw error("--by must be heldout (the lowest held-out collision choice) or flights (the most successes), got '", a.by, "'");
+  if (!flights)
+    for (const char* o : {"--episodes", "--speeds", "--seed", "--threads"})
+      if (cmd.count(o) > 0) throw error(o, " is for --by flights; --by heldout flies nothing");
+  // The benchmark protocol's maps (results/main, results/dense: seed 1000 and the next 50) never choose.
+  constexpr std::uint64_t kBenchmarkSeed = 1000, kBenchmarkEpisodes = 50;
+  if (a.seed > (std::uint64_t{1} << 62))
+    throw error("--seed ", a.seed, " is out of range [0, 2^62]");
+  if (flights && a.seed < kBenchmarkSeed + kBenchmarkEpisodes && a.seed + static_cast<std::uint64_t>(a.episodes) > kBenchmarkSeed)
+    throw error("--seed ", a.seed, " with --episodes ", a.episodes, " flies maps of the benchmark (seeds ", kBenchmarkSeed, "-",
+                kBenchmarkSeed + kBenchmarkEpisodes - 1, ", results/main and results/dense): the test maps never choose a model");
   if (!std::filesystem::is_directory(a.run)) throw error("--run '", a.run, "' is not a folder (a saga train --out folder)");
   const std::string log = a.run + "/log.csv";
-  if (!std::filesystem::exists(log)) throw error("'", a.run, "' has no log.csv: it is not a saga train --out folder");
-  const auto rows = validation_rows(log);
-  std::vector<Candidate> candidates = kept_epochs(a.run);
-  if (candidates.empty())
-    throw error("'", a.run, "' keeps no epoch-NNN.pt: train with --set train.keep_epoch_models=true to choose among epochs");
-  std::vector<Candidate> with_rows;
-  for (auto& k : candidates) {
+  if (!std::filesystem::is_regular_file(log)) throw error("'", a.run, "' has no log.csv: it is not a saga train --out folder");
+  bool partial = false;
+  const auto rows = train::read_validation_rows(log, &partial);
+  if (partial) std::fprintf(stderr, "select: the last line of %s is still being written: left out\n", log.c_str());
+  std::vector<train::EpochCandidate> candidates;
+  for (auto k : train::kept_epochs(a.run)) {
     const auto it = rows.find(k.epoch - 1);
     if (it == rows.end()) {
-      std::fprintf(stderr, "select: %s has no validation row in log.csv: left out\n", k.name.c_str());
+      std::fprintf(stderr, "select: %s.pt has no validation row in log.csv: left out\n", k.name.c_str());
       continue;
     }
-    k.val_loss = it->second.first;
-    k.val_collision = it->second.second;
-    with_rows.push_back(k);
+    k.val_loss = it->second.loss;
+    k.val_collision = it->second.collision_choice;
+    candidates.push_back(k);
   }
-  if (with_rows.empty()) throw error("no kept epoch of '", a.run, "' has a validation row in its log.csv");
-  candidates = std::move(with_rows);
-  if (a.by == "flights") fly_candidates(a, candidates);
-
-  // The rule: held-out, the lowest collision choice (ties: the lower validation loss); flights,
-  // the most successes (ties: the held-out rule). A later epoch wins what is left.
-  const auto better = [&a](const Candidate& x, const Candidate& y) {
-    if (a.by == "flights" && x.successes != y.successes) return x.successes > y.successes;
-    if (x.val_collision != y.val_collision) return x.val_collision < y.val_collision;
-    if (x.val_loss != y.val_loss) return x.val_loss < y.val_loss;
-    return x.epoch > y.epoch;
-  };
-  const Candidate* chosen = &candidates.front();
-  for (const auto& k : candidates)
-    if (better(k, *chosen)) chosen = &k;
+  if (candidates.empty())
+    throw error("'", a.run, "' keeps no epoch-NNN.pt with a validation row in its log.csv: train with --set "
+                "train.keep_epoch_models=true to choose among epochs");
+  const Config config = load_config(a.config);
+  const std::string journal = a.run + "/select.partial.jsonl";
+  if (flights) fly_candidates(a, config, candidates, journal);
+  const size_t chosen = train::choose_epoch(candidates, flights ? train::SelectBy::kFlights : train::SelectBy::kHeldOut);
+  // The choice is a model that loads (a damaged file is not announced as the one to ship).
+  plan::make_flight_planner(candidates[chosen].name, plan::read_flight_stack_config(config, a.run), 0.0);
 
   std::ostringstream csv, table;
   csv << "epoch,model,val_loss,val_collision_choice,flights,successes,collisions,timeouts,chosen\n";
   table << "| epoch | validation loss | collision choice | flights | success | collisions / timeouts |\n"
         << "|---:|---:|---:|---:|---:|---|\n";
-  for (const auto& k : candidates) {
-    const bool is = &k == chosen;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const auto& k = candidates[i];
+    const bool is = i == chosen;
     char line[256];
     std::snprintf(line, sizeof line, "%d,%s.pt,%.6f,%.6f,%d,%d,%d,%d,%d\n", k.epoch, k.name.c_str(), k.val_loss,
                   k.val_collision, k.flights, k.successes, k.collisions, k.timeouts, is ? 1 : 0);
@@ -238,21 +155,22 @@ void run_select(const SelectArgs& a) {
   }
   const std::string out = a.run + "/selection.csv";
   write_file_atomically(out, csv.str());
+  std::filesystem::remove(journal);  // the flights are in selection.csv now
   std::cout << table.str();
-  if (a.by == "flights" && candidates.size() >= 3) {
+  if (flights && candidates.size() >= 3) {
     std::vector<double> collision, success;
     for (const auto& k : candidates) collision.push_back(-k.val_collision), success.push_back(k.successes);
-    const double r = spearman(collision, success);
+    const double r = train::spearman(collision, success);
     if (std::isnan(r))
       std::printf("Spearman rank correlation of the held-out collision choice with flight success: undefined over %zu "
                   "epochs (one of them the same for every epoch)\n", candidates.size());
     else
-      std::printf("Spearman rank correlation of the held-out collision choice (lower ranked higher) with flight "
-                  "success: %.3f over %zu epochs\n", r, candidates.size());
+      std::printf("Spearman rank correlation of the held-out collision choice with flight success: %.3f over %zu "
+                  "epochs (1: the lower the collision choice, the more successes, epoch for epoch)\n", r, candidates.size());
   }
   std::printf("chosen (%s): %s/%s.pt (epoch %d); every candidate -> %s\n",
-              a.by == "flights" ? "the most successes on the selection's maps" : "the lowest held-out collision choice",
-              a.run.c_str(), chosen->name.c_str(), chosen->epoch, out.c_str());
+              flights ? "the most successes on the selection's maps" : "the lowest held-out collision choice",
+              a.run.c_str(), candidates[chosen].name.c_str(), candidates[chosen].epoch, out.c_str());
 }
 
 }  // namespace
@@ -268,11 +186,12 @@ void register_select(CLI::App& app, int argc, char** argv) {
       ->capture_default_str();
   cmd->add_option("--episodes", a->episodes, "with --by flights: maps per speed")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--speeds", a->speeds, "with --by flights: maximum speeds (m/s)")->capture_default_str();
-  cmd->add_option("--seed", a->seed, "with --by flights: episode e flies the pillar map of seed + e (no benchmark of results/ flies these)")
+  cmd->add_option("--seed", a->seed, "with --by flights: episode e flies the pillar map of seed + e (refused where it "
+                                     "meets the benchmark's seeds 1000-1049)")
       ->capture_default_str();
-  cmd->add_option("--threads", a->threads, "parallel flights (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->add_option("--threads", a->threads, "with --by flights: parallel flights (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
   add_config_options(*cmd, a->config);
-  cmd->callback([a]() { run_select(*a); });
+  cmd->callback([a, cmd]() { run_select(*a, *cmd); });
 }
 
 }  // namespace saga::cli

@@ -4,10 +4,10 @@
 // (target plan_one_frame), so that part compiles too. Usage: plan_one_frame [MODELS_DIR]
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <string>
 
 #include "saga/core/config.hpp"
-#include "saga/core/error.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
@@ -49,7 +49,7 @@ int main(int argc, char** argv) try {
               planner->name().c_str(), static_cast<int>(plan.status), plan.chosen, plan.candidates.size(),
               trajectory.duration(), end.x(), end.y(), end.z(), plan.latency_ms);
   return 0;
-} catch (const saga::Error& e) {
+} catch (const std::exception& e) {  // saga::Error names what was wrong; anything else too
   std::fprintf(stderr, "plan_one_frame: error: %s\n", e.what());
   return 2;
 }

@@ -82,11 +82,12 @@ grep -q "closed_loop:" "$work/run_loop/manifest.yaml" || fail "the manifest does
 "$saga" score --model "$work/run_loop/epoch-001.pt" "${bank[@]}" > /dev/null 2> "$work/err" \
   || fail "an epoch model does not load: $(cat "$work/err")"
 # saga select: the kept epoch of the lowest held-out collision choice in log.csv (brute force: awk
-# over the val rows), written to selection.csv; by flights, identical models tie on successes and
-# the held-out rule decides; refusals by name.
+# over the last val row of each epoch, ties to the lower loss, then the later epoch), written to
+# selection.csv; by flights, identical models tie on successes and the held-out rule decides (its
+# unit tests are Selection.*); refusals by name.
 "$saga" select --run "$work/run_loop" > "$work/select.out" 2> "$work/err" || fail "select: $(cat "$work/err")"
 want=$(awk -F, 'NR==1{for(i=1;i<=NF;i++)c[$i]=i; next} $c["split"]=="val"{v[$c["epoch"]+1]=$c["collision_choice"]" "$c["loss"]}
-  END{best=0; for(e in v){split(v[e],x," "); if(!best||x[1]<bc||(x[1]==bc&&x[2]<bl)){best=e;bc=x[1];bl=x[2]}} printf "epoch-%03d.pt", best}' \
+  END{best=0; for(e=1;e in v;e++){split(v[e],x," "); if(!best||x[1]<bc||(x[1]==bc&&x[2]<=bl)){best=e;bc=x[1];bl=x[2]}} printf "epoch-%03d.pt", best}' \
   "$work/run_loop/log.csv")
 grep -q "chosen (the lowest held-out collision choice): $work/run_loop/$want" "$work/select.out" \
   || fail "select chose otherwise than the log's lowest collision choice ($want): $(cat "$work/select.out")"
@@ -99,10 +100,14 @@ for e in 001 002 003; do cp "$work/run_loop/epoch-001.pt" "$work/same/epoch-$e.p
 "$saga" select --run "$work/same" --by flights --episodes 1 --speeds 3 > "$work/select.out" 2> "$work/err" \
   || fail "select --by flights: $(cat "$work/err")"
 grep -q "chosen (the most successes on the selection's maps): $work/same/epoch-003.pt" "$work/select.out" \
-  || fail "identical models: the tie goes to the lower collision choice of the last val row (epoch 3): $(cat "$work/select.out")"
+  || fail "identical models: epochs 2 and 3 tie on the last rows' collision choice, the lower loss (epoch 3) wins: $(cat "$work/select.out")"
 [ "$(grep -c '^[123],epoch-00[123].pt,[0-9.]*,[0-9.]*,1,' "$work/same/selection.csv")" = 3 ] \
   || fail "selection.csv after flights: $(cat "$work/same/selection.csv")"
 [ -f "$work/same/select.partial.jsonl" ] && fail "the flights' journal left behind"
+if "$saga" select --run "$work/same" --by flights --seed 990 > /dev/null 2> "$work/err"; then fail "select flew the benchmark's maps"; fi
+grep -q "the test maps never choose a model" "$work/err" || fail "unexpected message: $(cat "$work/err")"
+if "$saga" select --run "$work/same" --episodes 3 > /dev/null 2> "$work/err"; then fail "--episodes accepted with --by heldout"; fi
+grep -q -- "--episodes is for --by flights" "$work/err" || fail "unexpected message: $(cat "$work/err")"
 printf 'epoch,step,split,samples,loss,collision_choice\n0,6,val,10,2.5,oops\n' > "$work/same/log.csv"
 if "$saga" select --run "$work/same" > /dev/null 2> "$work/err"; then fail "a log with a non-number accepted"; fi
 grep -q "log.csv' line 2's collision_choice is 'oops'" "$work/err" || fail "unexpected message: $(cat "$work/err")"
