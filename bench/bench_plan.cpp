@@ -106,15 +106,18 @@ double time_steps(benchmark::State& state, plan::Planner& planner) {
 // range(1): 0 = the network alone (normalise, forward, decode, select, 15 quintics), 1 = NAME+check,
 // the depth check as saga eval NAME+check flies it, 2 = NAME+guide (the frame fused into the
 // local map every step, a route searched every guide.search_every_frames steps: its amortised
-// cost), 3 = NAME+guide+check. The pillar map's start frame, goal 30 m ahead.
+// cost), 3 = NAME+guide+check, both fusing the frame before the network plans; 4 and 5 the same
+// with guide.fuse_beside (the frame fused on the guide's thread while the network plans). The
+// pillar map's start frame, goal 30 m ahead.
 // Counters: the median and p99 of the single steps, and the network's effective G MAC/s.
 void BM_PlanningStep(benchmark::State& state) {
   torch::set_num_threads(1);
   const std::string arch = model::to_string(arch_of(state.range(0)));
-  static const char* const suffixes[] = {"", "+check", "+guide", "+guide+check"};
+  static const char* const suffixes[] = {"", "+check", "+guide", "+guide+check", "+guide", "+guide+check"};
   const std::string suffix = suffixes[state.range(1)];
   static const Config config = Config::load(SAGA_BENCH_CONFIG);
-  const plan::FlightStackConfig fc = plan::read_flight_stack_config(config, SAGA_BENCH_MODELS_DIR);
+  plan::FlightStackConfig fc = plan::read_flight_stack_config(config, SAGA_BENCH_MODELS_DIR);
+  fc.guide.fuse_beside = state.range(1) >= 4;
   std::unique_ptr<plan::Planner> planner;
   try {
     planner = plan::make_flight_planner(arch + suffix, fc, 0.0);
@@ -123,11 +126,12 @@ void BM_PlanningStep(benchmark::State& state) {
     return;
   }
   const double median = time_steps(state, *planner);
+  if (fc.guide.fuse_beside) state.SetLabel(planner->name() + ", fusion beside");
   const double macs = static_cast<double>(model::load_model(std::string(SAGA_BENCH_MODELS_DIR) + "/" + arch + ".pt").net->macs());
   state.counters["GMACs"] = macs / median / 1e3;
 }
 BENCHMARK(BM_PlanningStep)
-    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3, 4, 5}})
     ->Unit(benchmark::kMicrosecond);
 
 // The same step through an exported network (saga export) run by OpenCV's DNN module, the ONNX

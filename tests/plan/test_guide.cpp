@@ -333,6 +333,62 @@ TEST(GuidedPlanner, SteersTheBaseAroundAWallItHasSeen) {
   EXPECT_LT(std::abs(std::atan2(g.recorder->goals.back().y(), g.recorder->goals.back().x())), deg2rad(4));
 }
 
+// A base that throws on its `fail_at`-th plan (0-based), else plans as GoalRecorder.
+class ThrowingBase final : public Planner {
+ public:
+  explicit ThrowingBase(int fail_at) : fail_at_(fail_at) {}
+  PlanResult plan(const PlanRequest& r) override {
+    if (calls_++ == fail_at_) throw Error("the base failed");
+    return recorder_.plan(r);
+  }
+  std::string name() const override { return "thrower"; }
+
+ private:
+  int fail_at_, calls_ = 0;
+  GoalRecorder recorder_;
+};
+
+TEST(GuidedPlanner, FusingBesideTheBaseLeavesTheMapOfFusingFirstAfterEveryFrame) {
+  // The wall of SteersTheBaseAroundAWallItHasSeen, fused before the base plans and beside it: after
+  // every plan() the two maps hold the same log-odds in every cell around the wall (brute force),
+  // and the beside planner steers round it too, a search later at most.
+  testing::Scene wall;
+  for (double y = -2; y <= 2.01; y += 0.4) wall.pillar(3.5, y, 0.25);
+  const Vec3 goal(30, 0, 1.5);
+  const world::DepthImage depth = wall.depth();
+  GuideOptions beside;
+  beside.fuse_beside = true;
+  Guided first = guided(), b = guided(beside);
+  for (int k = 0; k < 12; ++k) {
+    const PlanRequest r = request(depth, wall, goal, 0.1 * k);
+    first.planner->plan(r);
+    const PlanResult res = b.planner->plan(r);
+    EXPECT_GE(res.parts.map_ms, 0.0);
+    int differing = 0, known = 0;
+    for (double x = 0.05; x < 5.0; x += 0.1)
+      for (double y = -2.95; y < 3.0; y += 0.1)
+        for (double z = 0.05; z < 3.0; z += 0.1) {
+          const Vec3 p(x, y, z);
+          const float l = first.planner->map().log_odds(first.planner->map().cell_of(p));
+          differing += l != b.planner->map().log_odds(b.planner->map().cell_of(p));
+          known += l != mapping::OccupancyMap::kUnknownLogOdds;
+        }
+    ASSERT_EQ(differing, 0) << "frame " << k;
+    ASSERT_GT(known, 1000) << "frame " << k;
+  }
+  const Vec3 asked = b.recorder->goals.back();
+  EXPECT_GT(std::abs(std::atan2(asked.y(), asked.x())), deg2rad(20));
+  // The first frame's route was searched on an empty map: straight on.
+  EXPECT_LT(std::abs(std::atan2(b.recorder->goals[0].y(), b.recorder->goals[0].x())), deg2rad(4));
+  // A base that throws: the error reaches the caller after the frame's fusion has ended, and the
+  // next frame plans (no job left behind, no deadlock).
+  GuidedPlanner g(std::make_unique<ThrowingBase>(1), beside, OccupancyConfig{}, world::CameraConfig{}, MotionLimits{});
+  g.plan(request(depth, wall, goal, 0.0));
+  EXPECT_NE(saga::testing::error_message([&] { g.plan(request(depth, wall, goal, 0.1)); }).find("the base failed"),
+            std::string::npos);
+  for (int k = 2; k < 5; ++k) EXPECT_EQ(g.plan(request(depth, wall, goal, 0.1 * k)).status, PlanStatus::kOk);
+}
+
 // Whether the default options changed by `change` are refused with a message naming `key`.
 bool refused(const std::function<void(GuideOptions&)>& change, const char* key) {
   GuideOptions o;
@@ -635,6 +691,7 @@ TEST(GuidedPlanner, TheDefaultFileHoldsTheBuiltInOptions) {
   EXPECT_EQ(f.pixel_stride, b.pixel_stride);
   EXPECT_EQ(f.map_height_m, b.map_height_m);
   EXPECT_EQ(f.fuse_every_frames, b.fuse_every_frames);
+  EXPECT_EQ(f.fuse_beside, b.fuse_beside);
   EXPECT_EQ(f.lookahead_m, b.lookahead_m);
   EXPECT_EQ(f.sight_clearance_m, b.sight_clearance_m);
   EXPECT_EQ(f.sight_min_m, b.sight_min_m);

@@ -3,6 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <utility>
 
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
@@ -84,6 +90,7 @@ GuideOptions read_guide_options(const Config& config) {
       .field("map_height_m", o.map_height_m)
       .field("fence_inset_m", o.fence_inset_m)
       .field("fuse_every_frames", o.fuse_every_frames)
+      .field("fuse_beside", o.fuse_beside)
       .field("lookahead_m", o.lookahead_m)
       .field("sight_clearance_m", o.sight_clearance_m)
       .field("sight_min_m", o.sight_min_m)
@@ -106,6 +113,65 @@ GuideOptions read_guide_options(const Config& config) {
   o.validate();
   return o;
 }
+
+// One job at a time on a thread of its own: run() hands it over, wait() returns when it is done
+// (rethrowing what it threw).
+class GuidedPlanner::FuseWorker {
+ public:
+  FuseWorker() : thread_([this] { loop(); }) {}
+  ~FuseWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  void run(std::function<void()> job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      job_ = std::move(job);
+      busy_ = true;
+    }
+    wake_.notify_all();
+  }
+  void wait() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return !busy_; });
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  }
+
+ private:
+  void loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [this] { return quit_ || job_; });
+      if (quit_) return;
+      std::function<void()> job = std::move(job_);
+      job_ = nullptr;
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        job();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      error_ = error;
+      busy_ = false;
+      done_.notify_all();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  std::function<void()> job_;
+  bool busy_ = false, quit_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: started once the rest is ready
+};
+
+void GuidedPlanner::FuseWorkerDeleter::operator()(FuseWorker* w) const { delete w; }
 
 GuidedPlanner::GuidedPlanner(std::unique_ptr<Planner> base, const GuideOptions& options,
                              const mapping::OccupancyConfig& map, const world::CameraConfig& camera,
@@ -292,15 +358,31 @@ bool GuidedPlanner::stalled(double t, const Vec3& position) {
   return no_progress || no_motion;
 }
 
+void GuidedPlanner::fuse_frame(const PlanRequest& r) {
+  map_.move_to(r.position_world);
+  map_.fuse(*r.depth, camera_, pose_of(r.position_world, r.R_wb));
+}
+
 PlanResult GuidedPlanner::plan(const PlanRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   validate(r, camera_.intrinsics.width, camera_.intrinsics.height);
-  const auto tm = std::chrono::steady_clock::now();
-  if (frames_++ % options_.fuse_every_frames == 0) {
-    map_.move_to(r.position_world);
-    map_.fuse(*r.depth, camera_, pose_of(r.position_world, r.R_wb));
+  // This frame's fusion: now, or (guide.fuse_beside) on the worker while the base plans, after
+  // every read of the map this frame makes.
+  const bool fuse_now = frames_++ % options_.fuse_every_frames == 0;
+  double map_ms = 0.0;
+  if (fuse_now && !options_.fuse_beside) {
+    const auto tm = std::chrono::steady_clock::now();
+    fuse_frame(r);
+    map_ms = ms_since(tm);
   }
-  const double map_ms = ms_since(tm);
+  bool fused = fuse_now && !options_.fuse_beside;
+  const auto fuse_before_return = [&] {
+    if (fused) return;
+    const auto tm = std::chrono::steady_clock::now();
+    fuse_frame(r);
+    map_ms = ms_since(tm);
+    fused = true;
+  };
 
   const Vec3 p = r.position_world;
   const Vec3 goal = p + r.R_wb * r.goal_body;
@@ -346,6 +428,7 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
 
   // The escape's result: a manoeuvre of the guide's own, looking at `look_yaw`.
   const auto manoeuvre_result = [&](const Quintic& q, double look_yaw) {
+    if (fuse_now) fuse_before_return();
     PlanResult result;
     result.candidates.push_back(manoeuvre(PlanSource::kEscape, q));
     result.chosen = 0;
@@ -391,7 +474,29 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
 
   PlanRequest guided = r;
   if (steer) guided.goal_body = carrot_body;
-  PlanResult result = base_->plan(guided);
+  PlanResult result;
+  if (fuse_now && !fused) {
+    if (!worker_) worker_.reset(new FuseWorker);
+    double beside_ms = 0.0;
+    worker_->run([this, &r, &beside_ms] {
+      const auto tm = std::chrono::steady_clock::now();
+      fuse_frame(r);
+      beside_ms = ms_since(tm);
+    });
+    try {
+      result = base_->plan(guided);
+    } catch (...) {
+      try {
+        worker_->wait();  // the job reads this frame: it ends before the frame does
+      } catch (...) {
+      }
+      throw;
+    }
+    worker_->wait();
+    map_ms = beside_ms;
+  } else {
+    result = base_->plan(guided);
+  }
   if (steer && options_.steer_yaw) result.steer_goal_body = carrot_body;
   result.stall = result.stall || stall;
   result.parts.map_ms += map_ms;

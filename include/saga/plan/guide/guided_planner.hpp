@@ -52,6 +52,11 @@ struct GuideOptions {
   // flight band, and a shorter box casts fewer cells and projects faster.
   double map_height_m = 0.0;
   int fuse_every_frames = 1;       // fuse every this-many-th frame only (1: every frame)
+  // Fuse each frame on a thread of the guide's own while the base plans (a vehicle's map thread, as
+  // Ego-planner's grid map fuses beside its planner): the step waits for the longer of the two, not
+  // their sum. The route of a frame is then searched on the map of the frames before it; flights
+  // stay deterministic (the frame's fusion ends before its plan returns).
+  bool fuse_beside = false;
   double lookahead_m = 4.0;        // the carrot: this far along the route from the vehicle...
   // ...or nearer, the farthest point along it (down to sight_min_m) that the straight line from the
   // vehicle reaches keeping sight_clearance_m from every obstacle cell of the last search's grid
@@ -147,6 +152,13 @@ class GuidedPlanner : public Planner {
   // off the grid count as free).
   bool in_sight(const Vec2& a, const Vec2& b, double clearance) const;
   bool stalled(double t, const Vec3& position);  // the progress rules, on a search's frame
+  // This frame into map_ (moved to the vehicle first), on the calling thread.
+  void fuse_frame(const PlanRequest& r);
+
+  class FuseWorker;  // guide.fuse_beside's thread
+  struct FuseWorkerDeleter {
+    void operator()(FuseWorker* w) const;
+  };
 
   std::unique_ptr<Planner> base_;
   GuideOptions options_;
@@ -171,6 +183,7 @@ class GuidedPlanner : public Planner {
   std::optional<double> follow_since_;  // following the route after an escape, since then
   double follow_travel_m_ = 0.0;
   Vec3 follow_last_ = Vec3::Zero();
+  std::unique_ptr<FuseWorker, FuseWorkerDeleter> worker_;  // made at the first frame fused beside
 };
 
 }  // namespace saga::plan
