@@ -193,7 +193,7 @@ target_include_directories(saga_plan_onnx SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 saga_module(plan_guide
   plan/guide/guided_planner.cpp
 )
-target_link_libraries(saga_plan_guide PUBLIC saga_plan saga_plan_search saga_mapping)
+target_link_libraries(saga_plan_guide PUBLIC saga_plan saga_plan_search saga_mapping PRIVATE Threads::Threads)  # guide.fuse_beside's thread
 
 saga_module(plan_stack
   plan/stack/flight_planner.cpp

@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <memory>
 #include <queue>
+#include <thread>
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
@@ -256,6 +258,7 @@ TEST(GuideSearch, RoutesAroundAWallAndOnThroughTheEdge) {
 class GoalRecorder final : public Planner {
  public:
   PlanResult plan(const PlanRequest& r) override {
+    if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(delay_ms));
     goals.push_back(r.goal_body);
     PlanResult res;
     Candidate c;
@@ -267,6 +270,7 @@ class GoalRecorder final : public Planner {
   }
   std::string name() const override { return "recorder"; }
   std::vector<Vec3> goals;
+  double delay_ms = 0.0;  // the time a plan takes
 };
 
 struct Guided {
@@ -352,34 +356,45 @@ TEST(GuidedPlanner, FusingBesideTheBaseLeavesTheMapOfFusingFirstAfterEveryFrame)
   // The wall of SteersTheBaseAroundAWallItHasSeen, fused before the base plans and beside it: after
   // every plan() the two maps hold the same log-odds in every cell around the wall (brute force),
   // and the beside planner steers round it too, a search later at most.
+  // The vehicle creeps towards the wall (each frame rendered where it is, the map's box moved), and
+  // a base that takes 2 ms so that the fusion really runs beside it; every frame, and every second.
   testing::Scene wall;
   for (double y = -2; y <= 2.01; y += 0.4) wall.pillar(3.5, y, 0.25);
   const Vec3 goal(30, 0, 1.5);
+  for (const int every : {1, 2}) {
+    GuideOptions inline_options, beside;
+    inline_options.fuse_every_frames = beside.fuse_every_frames = every;
+    beside.fuse_beside = true;
+    Guided first = guided(inline_options), b = guided(beside);
+    b.recorder->delay_ms = 2.0;
+    for (int k = 0; k < 16; ++k) {
+      testing::Scene at = wall;
+      at.pose.position.x() += 0.04 * k;
+      const world::DepthImage frame = at.depth();
+      const PlanRequest r = request(frame, at, goal, 0.1 * k);
+      first.planner->plan(r);
+      const PlanResult res = b.planner->plan(r);
+      EXPECT_GE(res.parts.map_ms, 0.0);
+      int differing = 0, known = 0;
+      for (double x = 0.05; x < 5.0; x += 0.1)
+        for (double y = -2.95; y < 3.0; y += 0.1)
+          for (double z = 0.05; z < 3.0; z += 0.1) {
+            const Vec3 p(x, y, z);
+            const float l = first.planner->map().log_odds(first.planner->map().cell_of(p));
+            differing += l != b.planner->map().log_odds(b.planner->map().cell_of(p));
+            known += l != mapping::OccupancyMap::kUnknownLogOdds;
+          }
+      ASSERT_EQ(differing, 0) << "frame " << k << ", fusing every " << every;
+      ASSERT_GT(known, 1000) << "frame " << k;
+    }
+    const Vec3 asked = b.recorder->goals.back();
+    EXPECT_GT(std::abs(std::atan2(asked.y(), asked.x())), deg2rad(20)) << "fusing every " << every;
+    // The first frame's route was searched on an empty map: straight on.
+    EXPECT_LT(std::abs(std::atan2(b.recorder->goals[0].y(), b.recorder->goals[0].x())), deg2rad(4));
+  }
   const world::DepthImage depth = wall.depth();
   GuideOptions beside;
   beside.fuse_beside = true;
-  Guided first = guided(), b = guided(beside);
-  for (int k = 0; k < 12; ++k) {
-    const PlanRequest r = request(depth, wall, goal, 0.1 * k);
-    first.planner->plan(r);
-    const PlanResult res = b.planner->plan(r);
-    EXPECT_GE(res.parts.map_ms, 0.0);
-    int differing = 0, known = 0;
-    for (double x = 0.05; x < 5.0; x += 0.1)
-      for (double y = -2.95; y < 3.0; y += 0.1)
-        for (double z = 0.05; z < 3.0; z += 0.1) {
-          const Vec3 p(x, y, z);
-          const float l = first.planner->map().log_odds(first.planner->map().cell_of(p));
-          differing += l != b.planner->map().log_odds(b.planner->map().cell_of(p));
-          known += l != mapping::OccupancyMap::kUnknownLogOdds;
-        }
-    ASSERT_EQ(differing, 0) << "frame " << k;
-    ASSERT_GT(known, 1000) << "frame " << k;
-  }
-  const Vec3 asked = b.recorder->goals.back();
-  EXPECT_GT(std::abs(std::atan2(asked.y(), asked.x())), deg2rad(20));
-  // The first frame's route was searched on an empty map: straight on.
-  EXPECT_LT(std::abs(std::atan2(b.recorder->goals[0].y(), b.recorder->goals[0].x())), deg2rad(4));
   // A base that throws: the error reaches the caller after the frame's fusion has ended, and the
   // next frame plans (no job left behind, no deadlock).
   GuidedPlanner g(std::make_unique<ThrowingBase>(1), beside, OccupancyConfig{}, world::CameraConfig{}, MotionLimits{});

@@ -3,9 +3,9 @@
 //
 // Why: LibTorch's heuristic (ConvParams::use_mkldnn, 1.13) sends a batch of one with a 3x3 kernel
 // and a small input (N*C*H*W <= 20480) to its native im2col path. With the reference BLAS that
-// ran at ~5.6 GFLOP/s (the slowdown in issue 3); with OpenBLAS, which install_deps.sh installs,
-// the late 64 -> 96 layer takes 119 us natively against 74 us in oneDNN (BM_LateConvBatch1,
-// 2026-12-16). Planning no longer comes here: it runs the inference form (inference.hpp), whose
+// ran at ~5.6 GFLOP/s; with OpenBLAS, which install_deps.sh installs,
+// the late 64 -> 96 layer takes 119 us natively against 74 us in oneDNN (BM_LateConvBatch1).
+// Planning no longer comes here: it runs the inference form (inference.hpp), whose
 // oneDNN weights are reordered once instead of on every call as below. Training batches (> 1)
 // and other devices keep at::conv2d, whose choice is right for them.
 #include <torch/torch.h>

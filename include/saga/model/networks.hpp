@@ -37,7 +37,7 @@ class SagaHeadImpl : public torch::nn::Module {
   torch::Tensor forward_tokens(const torch::Tensor& tokens, const torch::Tensor& obs);
   std::int64_t macs() const;
   // The tokens handed to the projection as the view they are (true; the float roundings of
-  // training before 2026-12-17) or made contiguous first (false, the default: faster).
+  // the first trained models) or made contiguous first (false, the default: faster).
   void set_legacy_tokens(bool legacy) { legacy_tokens_ = legacy; }
 
  private:

@@ -23,7 +23,7 @@ struct AugmentConfig {
   double goal_length_m = 10.0;
   double goal_yaw_sigma_deg = 20.0, goal_pitch_sigma_deg = 10.0;
   double goal_pull_probability = 0.1;          // goal drawn closer, length U(goal_pull_min_m, goal_length)
-  double goal_pull_min_m = 0.0;                // YOPO: U(0, 10 m) (experiments before 2026-12-16 used 1)
+  double goal_pull_min_m = 0.0;                // YOPO: U(0, 10 m) (the first experiments used 1)
   // Not the paper's: this share of the training samples sees its depth through the stereo camera
   // model (camera.stereo's parameters, saga/world/stereo_depth.hpp), as sensors.profile=d435 flies
   // it; 0 = none. Held-out measures stay on the exact depth.

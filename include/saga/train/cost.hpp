@@ -26,7 +26,7 @@ using saga::read_cost_weights;
 class EsdfBank {
  public:
   // `fused`: sample() by one loop with its gradient (the default); false: by LibTorch's operations
-  // (sample_reference), as before 2026-12-17, bit for bit.
+  // (sample_reference), as the first trainer did, bit for bit.
   explicit EsdfBank(const std::vector<world::EsdfGrid>& grids, bool fused = true);
   // The maps of `first` followed by those of `second` (map index first.size() + k is second's k),
   // sampled as `first` samples.

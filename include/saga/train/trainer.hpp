@@ -39,8 +39,8 @@ struct TrainConfig {
   std::string init_from;
   // The training step's fused loops: the cost's ESDF lookup with its gradient (EsdfBank's fused
   // sample) and the clipping with AdamW (saga/train/optimizer.hpp), rather than LibTorch's
-  // operations: the same step within float rounding, not bit for bit (the models shipped before
-  // 2026-12-17 were trained with false, which reproduces them).
+  // operations: the same step within float rounding, not bit for bit (the first shipped models were
+  // trained with false, which reproduces them).
   bool fused = true;
   // Also write each epoch's weights as RUN/epoch-NNN.pt (a model file, after that epoch's
   // validation): to fly every checkpoint of a run (the noise floor of flight success).
@@ -133,7 +133,7 @@ struct TrainJob {
 inline constexpr std::int64_t kMaxParkBytes = 8'000'000;
 
 // Trains job.model on job.data_dir or the map bank, writing into job.run_dir: log.csv, checkpoint.pt, model.pt
-// and manifest.yaml (saga/train/trainer.cpp's Trainer: resume, epochs, evaluation, manifest).
+// and manifest.yaml (src/train/trainer.cpp's Trainer: resume, epochs, evaluation, manifest).
 TrainSummary train(const TrainJob& job, const std::function<void(const TrainProgress&)>& progress = {});
 
 // The offline measure of a model file: the ranking of its candidates by predicted score against

@@ -1,5 +1,5 @@
 #pragma once
-// Seeded map generators. Every number lives in a config struct (and configs/maps.yaml); the same
+// Seeded map generators. Every number lives in a config struct (and section pillars, forest, rings or walls of configs/default.yaml); the same
 // config and seed give the same map, bit for bit. A request that cannot be met throws saga::Error.
 #include <cstdint>
 #include <string>

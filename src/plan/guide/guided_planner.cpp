@@ -156,6 +156,7 @@ class GuidedPlanner::FuseWorker {
       } catch (...) {
         error = std::current_exception();
       }
+      job = nullptr;  // what it captured is released before the caller can return
       lock.lock();
       error_ = error;
       busy_ = false;
@@ -493,7 +494,7 @@ PlanResult GuidedPlanner::plan(const PlanRequest& r) {
       throw;
     }
     worker_->wait();
-    map_ms = beside_ms;
+    map_ms = beside_ms;  // the fusion's own time, overlapping the base's (not a share of latency_ms)
   } else {
     result = base_->plan(guided);
   }

@@ -12,7 +12,7 @@ namespace saga::plan {
 
 enum class YawPolicy {
   kYopo,   // along v_hat + w g_hat, w = 6 |dpsi| / pi (YOPO's)
-  kBlend,  // along (1 - goal_yaw_weight) v_hat + goal_yaw_weight g_hat (before 2026-12-16)
+  kBlend,  // along (1 - goal_yaw_weight) v_hat + goal_yaw_weight g_hat (the first policy)
 };
 const char* to_string(YawPolicy p);               // "yopo", "blend"
 YawPolicy parse_yaw_policy(const std::string& s);  // throws saga::Error naming the choices

@@ -38,7 +38,7 @@
 namespace saga::plan {
 
 struct CheckOptions {
-  // Off by default since 2026-12-16: a plain planner name flies the paper's selection (the lowest
+  // Off by default: a plain planner name flies the paper's selection (the lowest
   // predicted score as it is); NAME+check in saga eval, and saga demo --check, fly through this.
   bool enabled = false;
   double clearance_m = 0.5;     // from every surface point a frame shows
