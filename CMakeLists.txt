@@ -3,7 +3,7 @@ project(saga VERSION 0.1.0 LANGUAGES CXX
   DESCRIPTION "SAGA: self-attention, goal-aware anchor-based local planner for quadrotors")
 
 option(SAGA_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(SAGA_BUILD_BENCHMARKS "Build the Google Benchmark programs under bench/" ON)
+option(SAGA_BUILD_BENCHMARKS "Build the Google Benchmark programs under perf/" ON)
 option(SAGA_BUILD_APPS "Build the saga command line" ON)
 option(SAGA_WITH_TORCH "Build the LibTorch modules (model, train, plan)" ON)
 option(SAGA_SANITIZE "Build everything with -fsanitize=address,undefined (scripts/sanitize.sh)" OFF)
@@ -60,7 +60,7 @@ if(SAGA_BUILD_TESTS)
 endif()
 
 if(SAGA_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
+  add_subdirectory(perf)
 endif()
 
 # The Python package (python/): when Debian's pybind11-dev is there (or SAGA_WITH_PYTHON=ON).

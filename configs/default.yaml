@@ -334,7 +334,7 @@ guide:                   # not the paper's: NAME+guide steers the planner along 
   pixel_stride: 4        # the guide's map fuses every 4th pixel of every 4th row (0 = map.pixel_stride)
   map_height_m: 0.0      # and its box this tall about the vehicle (0 = map.size_m's)
   fuse_every_frames: 1   # and every frame (2: every second one, half its fusion time)
-  fuse_beside: false     # true: the frame fused on a thread of its own while the network plans (the route searched on the frames before)
+  fuse_beside: true      # the frame fused on a thread of its own while the network plans (the route searched on the frames before); false: before it
   lookahead_m: 4.0       # the carrot the planner steers to: this far along the route
   sight_clearance_m: 0.0 # ...or nearer: the farthest point the straight line reaches this clear of obstacles (0: off)
   sight_min_m: 1.0       # ...but not nearer than this along the route

@@ -1,11 +1,11 @@
 # Manifest of models/saga-barrier.pt: SAGA (the paper's network) trained with this project's objective,
 # not the paper's: the paper's cost J plus a barrier on the closest sample (cost.barrier = 2, d_b = 0.6 m)
 # and a virtual ceiling at 4 m (cost.ceiling_m = 4), fine-tuned 2 epochs of 90k bank samples from
-# models/saga.pt (the paper's objective, bank, 6 epochs). Reported in its own rows, never as "saga".
+# the 6-epoch models/saga.pt of 2026-12-17 (the paper's objective, bank, 6 epochs; replaced by the 50-epoch one, in git history). Reported in its own rows, never as "saga".
 model: models/saga-barrier.pt
 made_by:
-  init: models/saga.pt  # sha256 85f4d68ef87f10755b4dcd10e357a561878040b7a21bd300df5d905f0f067c51 (commit dfa5c39)
-  train: ./build/apps/saga/saga train --arch saga --init models/saga.pt --out runs/saga-barrier --epochs 2 --set train.threads=1 --set cost.barrier=2 --set cost.ceiling_m=4
+  init: runs/saga-6ep.pt  # the 6-epoch models/saga.pt of 2026-12-17: git show 86ff0a6:models/saga.pt > runs/saga-6ep.pt; sha256 85f4d68ef87f10755b4dcd10e357a561878040b7a21bd300df5d905f0f067c51 (commit dfa5c39)
+  train: ./build/apps/saga/saga train --arch saga --init runs/saga-6ep.pt --out runs/saga-barrier --epochs 2 --set train.threads=1 --set cost.barrier=2 --set cost.ceiling_m=4
   copy: cp runs/saga-barrier/model.pt models/saga-barrier.pt
   note: >-
     Made as epoch 2 of a 3-epoch run (runs/ft-barrier-ceiling, --epochs 3 --set train.keep_epoch_models=true,

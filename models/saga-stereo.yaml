@@ -1,12 +1,12 @@
 # Manifest of models/saga-stereo.pt: saga-barrier's recipe (the paper's J + a barrier on the closest
-# sample + a 4 m ceiling, 2 epochs of 90k bank samples from models/saga.pt) with half of the training
+# sample + a 4 m ceiling, 2 epochs of 90k bank samples from the 6-epoch models/saga.pt of 2026-12-17, in git history) with half of the training
 # samples' depth passed through the stereo camera model that sensors.profile=d435 flies
 # (augment.stereo_share = 0.5: disparity noise, shadows, holes, speckles; docs/training.md). Not the
 # paper's method: reported in its own rows, never as "saga". Made 2026-12-22 on the second 2-core machine.
 model: models/saga-stereo.pt
 made_by:
-  init: models/saga.pt  # sha256 85f4d68ef87f10755b4dcd10e357a561878040b7a21bd300df5d905f0f067c51
-  train: ./build/apps/saga/saga train --arch saga --init models/saga.pt --out runs/saga-stereo --epochs 2 --set train.threads=1 --set cost.barrier=2 --set cost.ceiling_m=4 --set augment.stereo_share=0.5
+  init: runs/saga-6ep.pt  # the 6-epoch models/saga.pt of 2026-12-17: git show 86ff0a6:models/saga.pt > runs/saga-6ep.pt; sha256 85f4d68ef87f10755b4dcd10e357a561878040b7a21bd300df5d905f0f067c51
+  train: ./build/apps/saga/saga train --arch saga --init runs/saga-6ep.pt --out runs/saga-stereo --epochs 2 --set train.threads=1 --set cost.barrier=2 --set cost.ceiling_m=4 --set augment.stereo_share=0.5
   copy: cp runs/saga-stereo/model.pt models/saga-stereo.pt
   note: >-
     One run of the command above (as runs/aug-stereo), the map bank made first (8 min); 595 s of
@@ -88,7 +88,7 @@ architecture_and_training:
       val_fraction: 0.10000000000000001
       seed: 0
       max_samples: 0
-      init_from: models/saga.pt
+      init_from: models/saga.pt  # the 6-epoch one, then at that path
     data:
       train_maps: 200
       samples_per_map: 2250

@@ -38,14 +38,14 @@ foreach(node saga_node saga_sim_node)
   target_compile_definitions(${node} PRIVATE ${defaults})
   target_link_libraries(${node} PRIVATE saga_ros_bridge PkgConfig::SAGA_ROS)
 endforeach()
-target_link_libraries(saga_node PRIVATE saga_plan_stack saga_sim)
+target_link_libraries(saga_node PRIVATE saga_plan_stack saga_plan_flight)  # no simulator on a vehicle
 target_link_libraries(saga_sim_node PRIVATE saga_sim)
 
 # Tests against a real ROS master (roscore started by the test on a free 127.0.0.1 port).
 if(SAGA_BUILD_TESTS AND SAGA_BUILD_APPS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_executable(test_ros test/test_ros.cpp test/test_ros_faults.cpp)
+  add_executable(test_ros test/test_ros.cpp test/test_ros_faults.cpp test/test_ros_goals.cpp)
   add_dependencies(test_ros saga_ros_messages saga_node saga_sim_node saga_cli)
   target_include_directories(test_ros PRIVATE ${gen_dir})
   target_link_libraries(test_ros PRIVATE saga_world PkgConfig::SAGA_ROS GTest::gtest nlohmann_json::nlohmann_json)

@@ -17,7 +17,7 @@ packages=(
   libstd-msgs-dev ros-std-msgs ros-geometry-msgs python3-gencpp python3-rospy python3-roslaunch python3-rosbag
   # python/: the Python package (pybind11) and its tests
   pybind11-dev python3-dev
-  # bench/pytorch/: the PyTorch twin of the networks (the twin_agreement test, bench/compare.sh)
+  # perf/pytorch/: the PyTorch twin of the networks (the twin_agreement test, perf/compare.sh)
   python3-torch python3-yaml python3-numpy
   # saga export: the ONNX file written by the twin and checked by onnx's checker
   python3-onnx

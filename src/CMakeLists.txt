@@ -78,20 +78,25 @@ endif()
 if(SAGA_WITH_TORCH)
   saga_module(train
     train/augment.cpp
+    train/batch.cpp
+    train/checkpoint.cpp
     train/closed_loop.cpp
     train/cost.cpp
     train/dataset.cpp
+    train/depth_store.cpp
     train/distributed.cpp
+    train/evaluation.cpp
     train/map_bank.cpp
     train/training_data.cpp
     train/training_maps.cpp
     train/optimizer.cpp
     train/precision.cpp
+    train/rank_sums.cpp
+    train/run_files.cpp
     train/scoring.cpp
     train/selection.cpp
     train/train_config.cpp
     train/trainer.cpp
-    train/training_parts.cpp
   )
   target_link_libraries(saga_train PUBLIC saga_model saga_world PRIVATE Threads::Threads ZLIB::ZLIB)  # ZLIB: the log a park file packs
   # Data-parallel training (saga/train/distributed.hpp) on LibTorch's c10d with Gloo, where this
@@ -169,6 +174,7 @@ saga_module(plan_privileged
 target_link_libraries(saga_plan_privileged PUBLIC saga_plan)
 
 saga_module(plan_flight
+  plan/flight/flight_config.cpp
   plan/flight/pilot.cpp
   plan/flight/yaw_policy.cpp
 )
@@ -191,7 +197,9 @@ target_include_directories(saga_plan_onnx SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Guidance from memory (NAME+guide): the local map, a route over it, the carrot, the escape.
 saga_module(plan_guide
+  plan/guide/guide_options.cpp
   plan/guide/guided_planner.cpp
+  plan/guide/route_following.cpp
 )
 target_link_libraries(saga_plan_guide PUBLIC saga_plan saga_plan_search saga_mapping PRIVATE Threads::Threads)  # guide.fuse_beside's thread
 

@@ -32,6 +32,11 @@ if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
 else()
   add_test(NAME docs_snippet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/docs_snippet.sh ${PROJECT_SOURCE_DIR})
 endif()
+# docs/architecture.md's graph is CMake's link graph (the full build: LibTorch and the apps).
+if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
+  add_test(NAME architecture_graph COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/architecture_graph.sh ${PROJECT_SOURCE_DIR}
+    ${CMAKE_CURRENT_BINARY_DIR}/architecture_graph_work)
+endif()
 # The layering check itself (cmake/check_layers.cmake, run by every build) on a made-up tree.
 add_test(NAME layers_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/layers_check.sh ${PROJECT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/layers_check_work)
@@ -48,7 +53,7 @@ if(SAGA_WITH_TORCH)
   # test_inference.cpp: the private kernel header, and the shipped models
   target_include_directories(test_model PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(test_model PRIVATE SAGA_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
-  # The C++ networks against the PyTorch twin (bench/pytorch/), for every shipped model.
+  # The C++ networks against the PyTorch twin (perf/pytorch/), for every shipped model.
   add_executable(twin_dump model/twin_dump.cpp)
   target_link_libraries(twin_dump PRIVATE saga::model saga::world)
   add_test(NAME twin_agreement COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model/twin_agreement.sh $<TARGET_FILE:twin_dump>
@@ -69,7 +74,7 @@ if(SAGA_WITH_TORCH)
   add_executable(test_distributed train/test_distributed.cpp)
   target_link_libraries(test_distributed PRIVATE saga::train GTest::gtest)
   gtest_discover_tests(test_distributed DISCOVERY_TIMEOUT 120)
-  # One training step against the PyTorch twin of the network and the cost (bench/pytorch/).
+  # One training step against the PyTorch twin of the network and the cost (perf/pytorch/).
   add_executable(train_step_dump train/train_step_dump.cpp)
   target_link_libraries(train_step_dump PRIVATE saga::train saga::world)
   add_test(NAME train_twin_agreement COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/train_twin_agreement.sh
@@ -98,7 +103,7 @@ endif()
 add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_depth_frame.cpp plan/test_manoeuvres.cpp
   plan/test_depth_check.cpp plan/test_flight_stack.cpp plan/test_yaw_policy.cpp plan/test_pilot.cpp
   plan/test_ego_planner.cpp plan/test_fast_planner.cpp plan/test_replan_fsm.cpp plan/test_onnx_file.cpp
-  plan/test_guide.cpp)
+  plan/test_guide_search.cpp plan/test_guided_planner.cpp plan/test_guide_escape.cpp plan/test_flight_config.cpp)
 target_link_libraries(test_plan PRIVATE saga::plan_stack saga::plan_flight GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_plan PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
   SAGA_TEST_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/fuzz/corpus")

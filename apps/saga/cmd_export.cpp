@@ -1,5 +1,5 @@
 // saga export: a model file as ONNX (docs/deployment.md), written by the PyTorch twin from the
-// model's own weights (bench/pytorch/export_onnx.py, Debian's python3-torch and python3-onnx),
+// model's own weights (perf/pytorch/export_onnx.py, Debian's python3-torch and python3-onnx),
 // then checked by a second runtime: OpenCV's DNN module runs the file against this build's
 // LibTorch network on seeded and rendered inputs.
 #include <fcntl.h>
@@ -74,12 +74,12 @@ std::string find_python() {
 std::string find_script() {
   const std::vector<std::string> places = {
 #ifdef SAGA_SOURCE_DIR
-      std::string(SAGA_SOURCE_DIR) + "/bench/pytorch/export_onnx.py",
+      std::string(SAGA_SOURCE_DIR) + "/perf/pytorch/export_onnx.py",
 #endif
-      "bench/pytorch/export_onnx.py"};
+      "perf/pytorch/export_onnx.py"};
   for (const auto& p : places)
     if (std::filesystem::is_regular_file(p)) return p;
-  throw error("saga export: bench/pytorch/export_onnx.py is not found (it lives in saga's source tree; run saga "
+  throw error("saga export: perf/pytorch/export_onnx.py is not found (it lives in saga's source tree; run saga "
               "from there or from the build that was made from it)");
 }
 

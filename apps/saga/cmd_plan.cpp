@@ -124,7 +124,7 @@ void register_plan(CLI::App& app) {
   cmd->add_option("--depth", a->depth, "16-bit depth PNG in millimetres (saga render)")->required();
   cmd->add_option("--state", a->state, "VX,VY,VZ,AX,AY,AZ in the body frame")->capture_default_str();
   cmd->add_option("--goal", a->goal, "GX,GY,GZ: goal relative to the vehicle, body frame (m)")->required();
-  cmd->add_option("--speed", a->speed, "flight speed (m/s); default the training speed")->check(CLI::Range(sim::kMinFlightSpeedMps, sim::kMaxFlightSpeedMps));
+  cmd->add_option("--speed", a->speed, "flight speed (m/s); default the training speed")->check(CLI::Range(plan::kMinFlightSpeedMps, plan::kMaxFlightSpeedMps));
   cmd->add_flag("--as-flown", a->as_flown,
                 "choose as saga eval and saga demo fly: through the depth check (section check) and the arrival stop");
   add_config_options(*cmd, a->config);

@@ -35,10 +35,10 @@
 
 #include "saga/core/config.hpp"
 #include "saga/core/error.hpp"
+#include "saga/plan/flight/flight_config.hpp"
 #include "saga/plan/flight/pilot.hpp"
 #include "saga/plan/manoeuvres.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
-#include "saga/sim/episode.hpp"
 #include "node_common.hpp"
 #include "saga_ros/clock.hpp"
 #include "saga_ros/fault_injection.hpp"
@@ -67,10 +67,11 @@ class SagaNode {
     pnh.param<std::string>("plan_from", plan_from, "reanchor");
     pnh.param<std::string>("frame_id", frame_id_, "world");
     pnh.param("stale_timeout", stale_s_, 0.2);
+    pnh.param("odometry_rate", odometry_rate_hz_, 100.0);
     const Config config = ros_bridge::config_from_parameters(pnh);
-    episode_ = sim::read_episode_config(config);
+    flight_ = plan::read_flight_config(config);
     stack_ = plan::read_flight_stack_config(config, models_dir);
-    double speed = episode_.max_speed_mps, pitch = stack_.camera.pitch_deg;
+    double speed = flight_.max_speed_mps, pitch = stack_.camera.pitch_deg;
     pnh.param("max_speed", speed, speed);
     pnh.param("camera_pitch_deg", pitch, pitch);
     std::vector<double> offset{stack_.camera.offset_body.x(), stack_.camera.offset_body.y(),
@@ -78,11 +79,13 @@ class SagaNode {
     pnh.param("camera_offset", offset, offset);
     if (offset.size() != 3) throw error("~camera_offset must be [x, y, z] in the body frame (m), got ", offset.size(), " values");
     if (!(stale_s_ > 0.0 && stale_s_ < 10.0)) throw error("~stale_timeout must be in (0, 10) s, got ", stale_s_);
-    if (!(speed >= sim::kMinFlightSpeedMps && speed <= sim::kMaxFlightSpeedMps))
-      throw error("~max_speed must be in [", sim::kMinFlightSpeedMps, ", ", sim::kMaxFlightSpeedMps, "] m/s, got ", speed);
+    if (!(odometry_rate_hz_ >= 1.0 && odometry_rate_hz_ <= 10000.0))
+      throw error("~odometry_rate must be in [1, 10000] Hz (the rate the vehicle's odometry comes at), got ", odometry_rate_hz_);
+    if (!(speed >= plan::kMinFlightSpeedMps && speed <= plan::kMaxFlightSpeedMps))
+      throw error("~max_speed must be in [", plan::kMinFlightSpeedMps, ", ", plan::kMaxFlightSpeedMps, "] m/s, got ", speed);
     if (twist_frame != "world" && twist_frame != "body")
       throw error("~odom_twist_frame must be world or body, got '", twist_frame, "'");
-    start_ = episode_.start;
+    start_ = flight_.start;
     start_.from = plan::parse_plan_from(plan_from, "~plan_from");
     pnh.param("reanchor_position_m", start_.reanchor_position_m, start_.reanchor_position_m);
     pnh.param("reanchor_velocity_mps", start_.reanchor_velocity_mps, start_.reanchor_velocity_mps);
@@ -90,7 +93,7 @@ class SagaNode {
     stack_.camera.pitch_deg = pitch;
     stack_.camera.offset_body = Vec3(offset[0], offset[1], offset[2]);
     stack_.validate();
-    episode_.max_speed_mps = speed;
+    flight_.max_speed_mps = speed;
     twist_in_body_ = twist_frame == "body";
     convention_ = ros_bridge::parse_world_convention(world_frame);
     C_ = ros_bridge::axes_to_saga(convention_);
@@ -109,7 +112,7 @@ class SagaNode {
     depth_sub_ = nh.subscribe("depth", 2, &SagaNode::on_depth, this, ros::TransportHints().tcpNoDelay());
     odom_sub_ = nh.subscribe("odom", 10, &SagaNode::on_odom, this, ros::TransportHints().tcpNoDelay());
     goal_sub_ = nh.subscribe("goal", 1, &SagaNode::on_goal, this);
-    tick_ = nh.createTimer(ros::Duration(1.0 / episode_.control_rate_hz), &SagaNode::on_tick, this);
+    tick_ = nh.createTimer(ros::Duration(1.0 / flight_.control_rate_hz), &SagaNode::on_tick, this);
     figures_timer_ = nh.createWallTimer(ros::WallDuration(1.0), &SagaNode::on_figures, this);
     say("ready: " + planner_->name() + " at " + std::to_string(speed) + " m/s, world frame " +
         ros_bridge::to_string(convention_) + "; waiting for odometry and a goal");
@@ -173,12 +176,12 @@ class SagaNode {
     const Vec3 v = C_ * Vec3(tw.x, tw.y, tw.z);
     o.velocity = twist_in_body_ ? Vec3(o.R_wb * v) : v;
     o.stamp = clock_s();
-    figures_.odometry_arrived(1.0 / episode_.odometry.rate_hz);
+    figures_.odometry_arrived(1.0 / odometry_rate_hz_);
     if (!odom_) {
       // The flight starts here: hover at the first odometry, looking where the vehicle looks.
       t0_ = o.stamp;
       const Vec3 fwd = o.R_wb.col(0);
-      pilot_.emplace(*planner_, episode_.yaw, o.position, std::atan2(fwd.y(), fwd.x()));
+      pilot_.emplace(*planner_, flight_.yaw, o.position, std::atan2(fwd.y(), fwd.x()));
     }
     odom_ = o;
   }
@@ -206,7 +209,7 @@ class SagaNode {
         return;
       }
       last_depth_ = clock_s();
-      figures_.depth_arrived(1.0 / episode_.camera_rate_hz);
+      figures_.depth_arrived(1.0 / flight_.camera_rate_hz);
       if (!pilot_ || !odom_) return say("waiting for odometry");
       if (!goal_) return say("hovering: no goal yet");
       if (stale(odom_->stamp)) return;  // the tick brakes
@@ -267,7 +270,7 @@ class SagaNode {
   // The command at t. Only a control tick steps the yaw (by one control period, as saga eval
   // does); the extra command after a plan keeps it, or the yaw would turn faster than its limit.
   void publish_command(double t, bool tick) {
-    const double dt = 1.0 / episode_.control_rate_hz;
+    const double dt = 1.0 / flight_.control_rate_hz;
     TrackingCommand c = pilot_->command(t, odom_->position, goal_ ? *goal_ : odom_->position, tick ? dt : 0.0);
     if (brake_) {
       const TrackingCommand b = brake_->sample(t);
@@ -359,7 +362,8 @@ class SagaNode {
   ros::Subscriber depth_sub_, odom_sub_, goal_sub_;
   ros::Timer tick_;
   ros::WallTimer figures_timer_;
-  sim::EpisodeConfig episode_;
+  plan::FlightConfig flight_;       // section episode's flight keys, ~max_speed over them
+  double odometry_rate_hz_ = 100.0;  // ~odometry_rate: what the figures count a late odometry message by
   plan::FlightStackConfig stack_;
   std::unique_ptr<plan::Planner> planner_;
   std::optional<plan::Pilot> pilot_;

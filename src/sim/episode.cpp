@@ -30,9 +30,7 @@ void EpisodeConfig::validate() const {
     if (!(v >= lo && v <= hi))
       throw error("episode.", key, ": ", v, " is out of range [", lo, ", ", hi, "]", unit);
   };
-  in("max_speed_mps (the tested speed)", max_speed_mps, kMinFlightSpeedMps, kMaxFlightSpeedMps, " m/s");
-  in("camera_rate_hz", camera_rate_hz, 1.0, 1000.0, " Hz");
-  in("control_rate_hz", control_rate_hz, 1.0, 10000.0, " Hz");
+  FlightConfig::validate();
   in("goal_radius_m", goal_radius_m, 0.01, 100.0, " m");
   in("collision_distance_m", collision_distance_m, 0.0, 10.0, " m");
   in("timeout_factor", timeout_factor, 0.01, 100.0, "");
@@ -46,33 +44,20 @@ void EpisodeConfig::validate() const {
   if (gust_at_s >= 0 && ideal_tracking)
     throw error("episode.gust_at_s: the ideal vehicle (episode.ideal_tracking) follows its reference exactly and "
                 "cannot be pushed");
-  yaw.validate();
-  start.validate("episode.");
 }
 
 EpisodeConfig read_episode_config(const Config& config) {
   EpisodeConfig c;
-  std::string yaw_policy = plan::to_string(c.yaw.policy);
-  std::string plan_from = plan::to_string(c.start.from);
+  static_cast<plan::FlightConfig&>(c) = plan::read_flight_config(config);
   std::vector<double> gust{0.0, 0.0, 0.0};
-  SectionReader(config.section("episode"), config.source() + ": episode")
-      .field("max_speed_mps", c.max_speed_mps)
-      .field("camera_rate_hz", c.camera_rate_hz)
-      .field("control_rate_hz", c.control_rate_hz)
-      .field("ideal_tracking", c.ideal_tracking)
-      .field("plan_from", plan_from)
-      .field("reanchor_position_m", c.start.reanchor_position_m)
-      .field("reanchor_velocity_mps", c.start.reanchor_velocity_mps)
+  SectionReader reader(config.section("episode"), config.source() + ": episode");
+  for (const char* key : plan::kFlightKeys) reader.claim(key);
+  reader.field("ideal_tracking", c.ideal_tracking)
       .field("goal_radius_m", c.goal_radius_m)
       .field("collision_distance_m", c.collision_distance_m)
       .field("timeout_factor", c.timeout_factor)
       .field("timeout_extra_s", c.timeout_extra_s)
       .field("map_margin_m", c.map_margin_m)
-      .field("yaw_rate_limit_rps", c.yaw.rate_limit_rps)
-      .field("yaw_policy", yaw_policy)
-      .field("goal_yaw_weight", c.yaw.goal_yaw_weight)
-      .field("max_yaw_from_velocity_deg", c.yaw.max_yaw_from_velocity_deg)
-      .field("look_until_reached", c.yaw.look_until_reached)
       .field("odometry_rate_hz", c.odometry.rate_hz)
       .field("odometry_position_sigma_m", c.odometry.position_sigma_m)
       .field("odometry_velocity_sigma_mps", c.odometry.velocity_sigma_mps)
@@ -85,8 +70,6 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("depth_noise", c.depth_noise)
       .field("noise_seed", c.noise_seed)
       .finish();
-  c.yaw.policy = plan::parse_yaw_policy(yaw_policy);
-  c.start.from = plan::parse_plan_from(plan_from);
   if (gust.size() != 3)
     throw error(config.source(), ": episode.gust_velocity_mps must have 3 values (x, y, z in m/s), got ", gust.size());
   c.gust_velocity_mps = Vec3(gust[0], gust[1], gust[2]);

@@ -5,7 +5,9 @@
 #include "saga/core/error.hpp"
 #include "saga/model/model_file.hpp"
 #include "saga/train/trainer.hpp"
-#include "training_parts.hpp"
+#include "batch.hpp"
+#include "evaluation.hpp"
+#include "training_data.hpp"
 
 namespace saga::train {
 

@@ -8,7 +8,7 @@
 #include "saga/core/types.hpp"
 #include "saga/train/precision.hpp"
 #include "saga/train/trainer.hpp"
-#include "training_parts.hpp"
+#include "checkpoint.hpp"
 
 namespace saga::train {
 

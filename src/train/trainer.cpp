@@ -19,109 +19,16 @@
 #include "saga/train/dataset.hpp"
 #include "saga/train/optimizer.hpp"
 #include "saga/train/precision.hpp"
-#include "training_parts.hpp"
+#include "batch.hpp"
+#include "checkpoint.hpp"
+#include "evaluation.hpp"
+#include "rank_sums.hpp"
+#include "training_data.hpp"
+#include "training_run.hpp"
 
-namespace saga::train {
+namespace saga::train::detail {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-using namespace detail;
-
-// One training run: set up (or resumed) in the constructor, then its epochs, each followed by the
-// validation and a checkpoint, then the model file and its manifest.
-class Trainer {
- public:
-  explicit Trainer(const TrainJob& job);
-  TrainSummary run(const std::function<void(const TrainProgress&)>& progress);
-
- private:
-  void resume();  // the checkpoint's weights, optimiser and position; the log up to it
-  void start();   // a fresh run: no checkpoint there, optional init_from, a new log
-  void run_epoch(int epoch, std::int64_t first_step, std::ofstream& log,
-                 const std::function<void(const TrainProgress&)>& progress);
-  Averages evaluate();  // the validation split (each rank its share, summed over the ranks)
-  bool writer() const { return col_ == nullptr || col_->rank() == 0; }  // writes the run folder
-  void reduce(Averages& a) {  // sums over the ranks (nothing in one process)
-    if (col_) sum_over_ranks(a, *col_);
-  }
-  // Ranks with their own batch-norm statistics (train.sync_batch_norm = false): the running
-  // statistics averaged over the ranks, at every checkpoint and epoch end (so that the files, the
-  // validation and a resumed run see one set, the same on every rank).
-  void equalize_buffers() {
-    if (col_ && !tc_.sync_batch_norm) average_buffers_over_ranks(net_, *col_);
-  }
- public:
-  // Throws on every rank unless all were started with the same network, objective and run.
-  void require_same_configuration() {
-    col_->require_same("configuration", net_->config().to_yaml() + "\n" + objective_ + "\nepochs: " +
-                                            std::to_string(tc_.epochs) + "\nresume: " + (job_.resume ? "true" : "false") +
-                                            "\ndata: " + job_.data_dir + "\nrun: " + job_.run_dir +
-                                            "\nstart: step " + std::to_string(at_.global_step) +
-                                            "\nmax_steps: " + std::to_string(job_.max_steps) +
-                                            "\nsync_batch_norm: " + (tc_.sync_batch_norm ? "true" : "false"));
-  }
-
- private:
-  double elapsed() const;  // this run's wall time so far
-  // Closed-loop training: round `epoch`'s states from its file, or flown now (`fly`) and saved.
-  void closed_loop_round(int epoch, bool fly);
-  TrainSummary summary(const Averages& val) const;
-  void write_model(TrainSummary& summary, const Averages& val);  // model.pt and manifest.yaml
-  std::string meta_yaml(const TrainSummary& summary, const Averages& val, int epochs) const;  // the model file's provenance
-
-  TrainJob job_;                   // as asked
-  const TrainConfig& tc_;          // job_.train
-  Collective* col_;                // job_.collective
-  Share share_;                    // this rank's part of every batch
-  Precision precision_;            // tc_.precision, checked against the CPU before the data is opened
-  std::unique_ptr<TrainingData> data_;  // the samples: a dataset or the map bank
-  model::ModelConfig mc_;          // job_.model with the data's depth range and the run's seed
-  std::int64_t steps_per_epoch_;   // whole batches of an epoch's training samples
-  int threads_;                    // LibTorch's intra-op threads
-  std::string objective_;          // objective_yaml: what a checkpoint must match
-  std::string ckpt_, log_path_;    // in the run folder
-  model::PlannerNet net_;          // being trained
-  std::unique_ptr<torch::optim::AdamW> opt_;
-  std::unique_ptr<Bf16Step> low_;  // train.precision: bf16's copy of net_
-  RunPosition at_;                 // where the run continues from
-  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
-  std::int64_t first_global_ = 0;  // the global step this run started at
-  double final_train_loss_ = 0.0;  // of the last train row
-  Averages window_;                // the train rows' running sums
-  double comm_wait_s_ = 0.0;       // waited for the gradients' all-reduce, this run
-  // The job's budget: whether to stop before step `s` of `epoch` (one of steps_per_epoch_), from
-  // this run's timings; the seconds the last validation and checkpoint took (-1: none yet).
-  bool out_of_budget(std::int64_t s) const;
-  // The checkpoint at `at`, into the run folder and the park file (writer only).
-  void checkpoint(const RunPosition& at);
-  bool stopped_ = false;
-  double validation_s_ = -1.0, checkpoint_s_ = -1.0;
-};
-
-void Trainer::checkpoint(const RunPosition& at) {
-  if (!writer()) return;
-  const auto t = std::chrono::steady_clock::now();
-  save_checkpoint(net_, *opt_, at, objective_, ckpt_);
-  if (!job_.park_path.empty()) {
-    const fs::path park(job_.park_path);
-    if (park.has_parent_path()) fs::create_directories(park.parent_path());
-    // Written beside it and checked before it replaces the last park file, which an oversized one
-    // leaves as it was.
-    const std::string next = job_.park_path + ".next";
-    save_checkpoint(net_, *opt_, at, objective_, next, read_file(log_path_, "the run's log"));
-    const auto bytes = static_cast<std::int64_t>(fs::file_size(next));
-    if (bytes > kMaxParkBytes) {
-      fs::remove(next);
-      throw error("the park file '", job_.park_path, "' would be ", bytes / 1e6, " MB, more than the ", kMaxParkBytes / 1e6,
-                  " MB a run in progress may keep in a repository (a smaller backbone, or train without --park); "
-                  "the run folder's checkpoint is written and resumes, the park file is the one before");
-    }
-    fs::rename(next, park);
-  }
-  checkpoint_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 bool Trainer::out_of_budget(std::int64_t s) const {
   const std::int64_t done = at_.global_step - first_global_;
@@ -138,6 +45,8 @@ bool Trainer::out_of_budget(std::int64_t s) const {
     need += validation_s_ >= 0 ? 1.5 * validation_s_ : step_s * std::max(1.0, tc_.val_fraction * steps_per_epoch_);
   return el + need >= 60.0 * job_.max_minutes;
 }
+
+namespace {
 
 std::unique_ptr<TrainingData> open_data(const TrainJob& job) {
   if (job.closed_loop.enabled() && !job.data_dir.empty())
@@ -156,6 +65,8 @@ model::ModelConfig run_model(const TrainJob& job, const TrainingData& ds) {
   mc.seed = job.train.seed;
   return mc;
 }
+
+}  // namespace
 
 Trainer::Trainer(const TrainJob& job)
     : job_(job),
@@ -338,8 +249,6 @@ Averages Trainer::evaluate() {
   return a;
 }
 
-
-
 void Trainer::closed_loop_round(int epoch, bool fly) {
   const std::string dir = job_.run_dir + "/closed-loop";
   char name[40];
@@ -425,75 +334,11 @@ TrainSummary Trainer::run(const std::function<void(const TrainProgress&)>& progr
   return s;
 }
 
-TrainSummary Trainer::summary(const Averages& val) const {
-  TrainSummary s;
-  s.steps = at_.global_step;
-  s.steps_total = steps_per_epoch_ * tc_.epochs;
-  s.seconds = elapsed();
-  s.samples_per_s = (at_.global_step - first_global_) * tc_.batch_size / std::max(s.seconds, 1e-9);
-  s.final_train_loss = final_train_loss_;
-  s.final_val_loss = val.mean(val.loss);
-  s.final_val_safety = val.mean(val.safe);
-  s.final_val_goal = val.mean(val.goal);
-  s.final_val_smoothness = val.mean(val.smooth);
-  s.final_val_acc = val.mean(val.acc);
-  s.final_val_score = val.mean(val.score);
-  s.final_val_ranking = val.ranking;
-  if (col_) {
-    s.world_size = col_->world_size();
-    s.comm_wait_s_per_step = comm_wait_s_ / std::max<std::int64_t>(1, at_.global_step - first_global_);
-    s.allreduce_bytes_per_step = col_->gradient_bytes();
-    s.buckets = col_->buckets();
-  }
-  return s;
-}
+}  // namespace saga::train::detail
 
-std::string Trainer::meta_yaml(const TrainSummary& summary, const Averages& val, int epochs) const {
-  YAML::Emitter meta;
-  meta << YAML::BeginMap;
-  meta << YAML::Key << "command" << YAML::Value << job_.command_line;
-  data_->describe(meta);
-  meta << YAML::Key << "seed" << YAML::Value << tc_.seed;
-  meta << YAML::Key << "epochs" << YAML::Value << epochs;
-  meta << YAML::Key << "batch_size" << YAML::Value << tc_.batch_size;
-  meta << YAML::Key << "learning_rate" << YAML::Value << tc_.learning_rate;
-  meta << YAML::Key << "lr_schedule" << YAML::Value << tc_.lr_schedule;
-  meta << YAML::Key << "steps" << YAML::Value << at_.global_step;
-  meta << YAML::Key << "training_seconds" << YAML::Value << summary.seconds + at_.elapsed_s;
-  meta << YAML::Key << "threads" << YAML::Value << threads_;
-  meta << YAML::Key << "precision" << YAML::Value << tc_.precision;
-  if (col_) meta << YAML::Key << "world_size" << YAML::Value << col_->world_size();
-  if (col_) meta << YAML::Key << "sync_batch_norm" << YAML::Value << tc_.sync_batch_norm;
-  meta << YAML::Key << "final_train_loss" << YAML::Value << summary.final_train_loss;
-  meta << YAML::Key << "final_val" << YAML::Value << YAML::BeginMap;
-  meta << YAML::Key << "loss" << YAML::Value << summary.final_val_loss;
-  meta << YAML::Key << "score" << YAML::Value << summary.final_val_score;
-  meta << YAML::Key << "smoothness" << YAML::Value << summary.final_val_smoothness;
-  meta << YAML::Key << "safety" << YAML::Value << summary.final_val_safety;
-  meta << YAML::Key << "goal" << YAML::Value << summary.final_val_goal;
-  meta << YAML::Key << "acceleration" << YAML::Value << summary.final_val_acc;
-  meta << YAML::Key << "top1" << YAML::Value << val.ranking.top1_rate();
-  meta << YAML::Key << "top3" << YAML::Value << val.ranking.top3_rate();
-  meta << YAML::Key << "regret" << YAML::Value << val.ranking.mean_regret();
-  meta << YAML::Key << "safe_choice" << YAML::Value << val.ranking.safe_choice_rate();
-  meta << YAML::Key << "collision_choice" << YAML::Value << val.ranking.collision_choice_rate();
-  meta << YAML::Key << "lowest_j_unsafe" << YAML::Value << val.ranking.best_j_unsafe_rate();
-  meta << YAML::Key << "samples" << YAML::Value << val.n;
-  meta << YAML::EndMap;
-  meta << YAML::Key << "objective" << YAML::Value << YAML::Load(objective_);
-  meta << YAML::EndMap;
-  return std::string(meta.c_str()) + "\n";
-}
+namespace saga::train {
 
-void Trainer::write_model(TrainSummary& summary, const Averages& val) {
-  const std::string meta = meta_yaml(summary, val, tc_.epochs);
-  summary.model_path = job_.run_dir + "/model.pt";
-  net_->eval();
-  model::save_model(net_, summary.model_path, meta);
-  write_file_atomically(job_.run_dir + "/manifest.yaml", net_->config().to_yaml() + "\n" + meta);
-}
-
-}  // namespace
+using detail::Trainer;
 
 TrainSummary train(const TrainJob& job, const std::function<void(const TrainProgress&)>& progress) {
   keep_freed_memory();  // saga/core/allocator.hpp: no page faults for each step's buffers

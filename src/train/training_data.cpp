@@ -1,5 +1,7 @@
-// The two sources of a run's batches (training_parts.hpp's TrainingData): a saga dataset folder
-// and the map bank.
+// The two sources of a run's batches (training_data.hpp's TrainingData): a saga dataset folder
+// and the map bank; a rank's share of them.
+#include "training_data.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -11,9 +13,20 @@
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
 #include "saga/world/image_io.hpp"
-#include "training_parts.hpp"
 
 namespace saga::train::detail {
+
+std::int64_t usable_samples(const Dataset& ds, const TrainConfig& tc) {
+  return tc.max_samples > 0 ? std::min(tc.max_samples, ds.size()) : ds.size();
+}
+
+std::vector<std::int64_t> Share::of(const std::vector<std::int64_t>& samples) const {
+  if (count == 1) return samples;
+  std::vector<std::int64_t> mine;
+  for (size_t i = static_cast<size_t>(index); i < samples.size(); i += static_cast<size_t>(count)) mine.push_back(samples[i]);
+  return mine;
+}
+
 
 std::vector<world::MapSpec> TrainingData::closed_loop_maps(int, int, std::vector<int>&) const {
   throw error(kClosedLoopNeedsTheBank);

@@ -1,5 +1,5 @@
 // twin_dump MODEL OUT_DIR: the inputs and the C++ outputs of a model file, as .npy files, for the
-// PyTorch twin to recompute (tests/model/twin_agreement.sh, bench/pytorch/check_agreement.py).
+// PyTorch twin to recompute (tests/model/twin_agreement.sh, perf/pytorch/check_agreement.py).
 //   depth.npy [8, 1, H, W]: four seeded uniform images and four rendered from seeded pillar maps
 //   obs.npy [8, 9]: seeded in [-1, 1]
 //   u.npy, score.npy: the trainable form (PlannerNet in eval mode)

@@ -1,6 +1,6 @@
 #pragma once
 // NumPy's .npy format 1.0 (magic, header length, a Python dict literal padded to 64 bytes, raw
-// little-endian data), for the tools that hand tensors to the PyTorch twin (bench/pytorch/).
+// little-endian data), for the tools that hand tensors to the PyTorch twin (perf/pytorch/).
 #include <torch/torch.h>
 
 #include <cstdint>

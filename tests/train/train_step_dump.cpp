@@ -1,6 +1,6 @@
 // train_step_dump MODEL OUT_DIR: one training step's inputs and the C++ results, as .npy files,
 // for the PyTorch twin of the training step to recompute (tests/train/train_twin_agreement.sh,
-// bench/pytorch/check_train_agreement.py). In float64, so that the comparison checks the maths
+// perf/pytorch/check_train_agreement.py). In float64, so that the comparison checks the maths
 // (the network in training mode, the trajectory cost, the loss and every parameter's gradient)
 // rather than the order of float roundings. Two objectives, each in its folder:
 //   default/  the paper's (configs/default.yaml's cost section)

@@ -69,6 +69,11 @@ class SectionReader {
       throw error(context_, ".", key, ": ", value, " is out of range [", lo, ", ", hi, "]");
     return *this;
   }
+  // The key is read by another reader of the same section: finish() accepts it.
+  SectionReader& claim(const char* key) {
+    claimed_.emplace_back(key);
+    return *this;
+  }
   void finish() const;
 
  private:

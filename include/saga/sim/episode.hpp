@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "saga/core/config.hpp"
+#include "saga/plan/flight/flight_config.hpp"
 #include "saga/plan/flight/pilot.hpp"
 #include "saga/plan/flight/yaw_policy.hpp"
 #include "saga/plan/planner.hpp"
@@ -27,24 +28,17 @@ namespace saga::sim {
 enum class EpisodeOutcome { kSuccess, kCollision, kTimeout, kLeftMap, kPlannerError };
 std::string to_string(EpisodeOutcome o);
 
-// The flight speeds the simulator and the benchmark accept (m/s).
-constexpr double kMinFlightSpeedMps = 0.5, kMaxFlightSpeedMps = 20.0;
-
-struct EpisodeConfig {
-  double max_speed_mps = 4.0;        // the tested speed (nominal flight time = route / speed)
-  double camera_rate_hz = 30.0;      // a plan per depth frame
-  double control_rate_hz = 50.0;     // command sampling
+// A simulated flight: the flight a vehicle flies (speed, rates, start and yaw policy:
+// saga/plan/flight/flight_config.hpp) and what only the simulator has, the outcome checks, the
+// vehicle's tracking and odometry, the camera's noise and a push.
+struct EpisodeConfig : plan::FlightConfig {
   bool ideal_tracking = false;       // the vehicle follows the reference exactly
-  plan::StartPolicy start;           // keys plan_from, reanchor_position_m, reanchor_velocity_mps:
-                                     // where each plan starts (saga/plan/flight/pilot.hpp)
   double goal_radius_m = 1.5;
   double collision_distance_m = 0.25;
   double timeout_factor = 3.0;       // timeout = factor x nominal time + extra
   double timeout_extra_s = 10.0;
   double map_margin_m = 5.0;         // leaving the map's bounds by more than this ends the episode (the
                                      // pillars' surround band, world::PillarsConfig::surround_m, is wider)
-  plan::YawConfig yaw;               // keys yaw_policy, yaw_rate_limit_rps, goal_yaw_weight,
-                                     // max_yaw_from_velocity_deg, look_until_reached
   // Sensors: odometry at its own rate with a visual-inertial estimator's errors (what plan_from
   // measures; keys odometry_rate_hz, odometry_position_sigma_m, odometry_velocity_sigma_mps,
   // odometry_position_bias_walk_m, odometry_velocity_bias_walk_mps, odometry_delay_s), and the

@@ -56,7 +56,7 @@ struct GuideOptions {
   // Ego-planner's grid map fuses beside its planner): the step waits for the longer of the two, not
   // their sum. The route of a frame is then searched on the map of the frames before it; flights
   // stay deterministic (the frame's fusion ends before its plan returns).
-  bool fuse_beside = false;
+  bool fuse_beside = true;
   double lookahead_m = 4.0;        // the carrot: this far along the route from the vehicle...
   // ...or nearer, the farthest point along it (down to sight_min_m) that the straight line from the
   // vehicle reaches keeping sight_clearance_m from every obstacle cell of the last search's grid
