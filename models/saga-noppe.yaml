@@ -1,18 +1,53 @@
-# Manifest of models/saga-noppe.pt: SAGA w/o PPE (the ablation), trained 2026-12-17 by this project's pipeline at its
-# default settings (configs/default.yaml: the paper's objective, SmoothL1 score regression) on the map
-# bank, 6 epochs of 90k samples (540k, as many as the models it replaces saw from 10 maps; the paper: 50).
+# Manifest of models/saga-noppe.pt: SAGA w/o PPE (the paper's ablation: no polar positional encoding;
+# the paper's objective, SmoothL1 score regression) at the paper's budget, 50 epochs of 90k samples
+# (4.5M) from the map bank, seed 0, fp32; the epoch shipped chosen on the bank's validation maps
+# alone (below), not on any benchmark map. It replaced the 6-epoch model of 2026-12-17 on
+# 2026-12-25 (that one: git show 86ff0a6:models/saga-noppe.pt, its manifest git show
+# 86ff0a6:models/saga-noppe.yaml).
 model: models/saga-noppe.pt
 made_by:
   bank: ./build/apps/saga/saga dataset --bank --seed 0   # or made on first use by saga train
-  train: ./build/apps/saga/saga train --arch saga-noppe --out runs/saga-noppe --epochs 6 --set train.threads=1
-  copy: cp runs/saga-noppe/model.pt models/saga-noppe.pt && cp runs/saga-noppe/log.csv models/saga-noppe_train_log.csv
+  train: ./build/apps/saga/saga train --arch saga-noppe --out runs/saga-noppe-50 --epochs 50 --set train.keep_epoch_models=true
+  select: ./build/apps/saga/saga select --run runs/saga-noppe-50   # the held-out rule below; writes runs/saga-noppe-50/selection.csv
+  copy: cp runs/saga-noppe-50/epoch-042.pt models/saga-noppe.pt && gzip -9 -c runs/saga-noppe-50/log.csv > models/saga-noppe_train_log.csv.gz
   note: >-
-    Run on this project's development machine (2 cores), the three side by side with one thread each
-    (train.threads=1: bit-for-bit reproducible) while the benchmark's classical rows were flown; started
-    as --epochs 50, stopped and resumed with --epochs 10, then --epochs 6 (--resume after kill is exact
-    and the learning rate constant, so the run is the one --epochs 6 makes). Its own paths
-    (runs/bin/saga, runs/bank-NAME) are rewritten to the README's below.
-architecture_and_training:
+    Run 2026-12-24/25 on one 2-core machine in invocations of --max-minutes with --park
+    runs/in-progress/saga-noppe-50.ckpt and --resume (docs/training.md, "Runs that outlive their
+    machine"): 8,954 s of training in all at 460-580 samples/s beside other work (the park file was
+    kept on the machine, not committed: it did not fit beside the other models under the
+    repository's 30 MB until the 50-epoch saga and yopo took the default names). A resume ends on
+    the weights of the run in one go (tested), so the run is the one command above makes. Every
+    epoch's model was kept.
+checkpoint_choice:
+  rule: the lowest collision choice on the map bank's 20 held-out validation maps (4,000 samples, log.csv's val rows) among the kept epochs; ties by validation loss (saga select --by heldout)
+  chosen_epoch: 42
+  candidates: {1: 0.2410, 2: 0.2285, 3: 0.1883, 4: 0.1735, 5: 0.1807, 6: 0.1650, 7: 0.1487, 8: 0.1550, 9: 0.1562, 10: 0.1532, 11: 0.1535, 12: 0.1575, 13: 0.1492, 14: 0.1497, 15: 0.1540, 16: 0.1442, 17: 0.1393, 18: 0.1542, 19: 0.1505, 20: 0.1455, 21: 0.1500, 22: 0.1477, 23: 0.1527, 24: 0.1373, 25: 0.1447, 26: 0.1405, 27: 0.1350, 28: 0.1350, 29: 0.1470, 30: 0.1417, 31: 0.1318, 32: 0.1370, 33: 0.1378, 34: 0.1393, 35: 0.1265, 36: 0.1293, 37: 0.1353, 38: 0.1293, 39: 0.1308, 40: 0.1293, 41: 0.1288, 42: 0.1205, 43: 0.1250, 44: 0.1235, 45: 0.1240, 46: 0.1222, 47: 0.1245, 48: 0.1325, 49: 0.1308, 50: 0.1222}
+offline_measure:  # saga score --model ... (the bank's 20 validation maps, 4,000 samples)
+  top1: 0.233
+  top3: 0.564
+  mean_regret: 0.1416
+  safe_choice: 0.8571
+  collision_choice: 0.1205
+  lowest_j_unsafe: 0.0638
+  final_epoch_50: {top1: 0.244, top3: 0.582, mean_regret: 0.1310, safe_choice: 0.8540, collision_choice: 0.1222}
+  shipped_saga_noppe_6_epochs: {top1: 0.194, top3: 0.511, mean_regret: 0.2018, safe_choice: 0.8012, collision_choice: 0.1657}
+evaluation:
+  commands: results/main/COMMANDS.md, results/dense/COMMANDS.md
+  protocol: the pillars benchmark of docs/benchmark.md at 0.0625 pillars per m^2 with the 10 m band (results/main's maps, seed 1000, 50 a speed), SO3 controller, YOPO's yaw policy, planning from the reference state at 30 Hz, the shared arrival stop; Avg./Min. Safety without the ground
+  paper_selection:  # saga-noppe: the lowest predicted score as it is
+    success_rate: {2: 0.94, 3: 0.92, 4: 0.92, 5: 0.92, 6: 0.96}
+    min_safety_m_successful: {2: 0.698, 3: 0.714, 4: 0.746}
+  with_check:  # saga-noppe+check
+    success_rate: {2: 1.00, 3: 1.00, 4: 1.00, 5: 1.00, 6: 1.00}
+  shipped_saga_noppe_6_epochs:  # git show 86ff0a6:results/main/table.md, the same maps
+    paper_selection_success_rate: {2: 0.76, 3: 0.70, 4: 0.80, 5: 0.78, 6: 0.78}
+  table: results/main/table.md
+  dense:  # --set pillars.density_per_m2=0.125 (results/dense's maps)
+    alone_success_rate: {2: 0.44, 3: 0.44, 4: 0.52}
+    check_success_rate: {2: 0.86, 3: 0.94, 4: 0.96}
+    guide_check_success_rate: {2: 0.96, 3: 0.96, 4: 0.96}
+    table: results/dense/table.md
+architecture_and_training:  # the trainer's manifest of the run (its final epoch; the chosen epoch's weights differ, not its configuration)
   model:
     arch: saga-noppe
     backbone: compact
@@ -37,7 +72,7 @@ architecture_and_training:
   limits:
     max_speed_mps: 6
     max_accel_mps2: 6
-  command: ./build/apps/saga/saga train --arch saga-noppe --out runs/saga-noppe --epochs 6 --resume --set train.threads=1 --set train.keep_epoch_models=true
+  command: ./build/apps/saga/saga train --arch saga-noppe --out runs/saga-noppe-50 --epochs 50 --set train.keep_epoch_models=true  # final invocation: ... --park runs/in-progress/saga-noppe-50.ckpt --max-minutes 150 --resume
   dataset: map bank
   bank_dirs: [data/bank/train-seed0, data/bank/val-seed1000003]
   bank:
@@ -63,27 +98,28 @@ architecture_and_training:
   bank_train_map_seeds: [13072910455461119775, 9470057995563943487, 16272234243618310206, 6810050927593184648, 3367883239045898513, 10837943327378504790, 3195632873539478531, 5670902094713210591, 14472330785850974406, 6352664655386922407, 15678104625021454670, 10764026475011275527, 10990559175708758666, 1124037375555203686, 95576108593748073, 2906364800287100764, 1926980468439579531, 14754523464078844571, 4721461363915537857, 8728720945454954790, 1880454693166204370, 4347284422997448276, 6423145807920957122, 187702937813854507, 1242192298575100052, 13315286976355340053, 15531461643635612947, 15156461331164763648, 4245553980389863801, 5072195252963881519, 12299469897193639540, 16632483190553074612, 17218167623036143053, 1783537721493509689, 14869034882980666260, 15548923422964808236, 14060519619997261296, 6645360197889226473, 15298484181837232429, 3078688760704449829, 3209147100677185754, 9708352019013985249, 8347098862123566288, 17356108544223010972, 12523729300677732793, 14999654707539990902, 4593332080094737685, 6171100000896194489, 16945346672243994939, 711607781524555958, 7648258793960740732, 10650960223765875580, 14610557818768942285, 17441463568345266876, 5032710358563854863, 5628354311366737358, 5151680503843556107, 8833291391598328838, 16793300753095160342, 11916570917251597450, 7078688948274697258, 4469459460492951657, 15294523881734993834, 11820050761345896779, 4535872058414635339, 5963969090939803137, 3394619709125264430, 13699221878546755262, 18178738610595499034, 12013673863101030504, 13383834535551871376, 15241942505619813606, 17313436334190519510, 5467431917270434702, 14362193275774097430, 15820157564214185894, 11613911008033048177, 557998859703921272, 5659899086668761160, 2660241846054971869, 4579725922190612283, 8957593834106223058, 223995976952615262, 792502036181570581, 18129902294419599050, 7013879562850651517, 6634147256852977590, 11160566554464726584, 6207095909409607507, 12544336256180384328, 9945406123345728332, 143748460230364993, 9957717340730121670, 9802959757235423730, 6303044476511135981, 5174694039958706561, 3603085520906535670, 5347668921648381004, 13221858697301863224, 15502278396439376921, 15469694638773448314, 10227090879155305341, 4699689550135178460, 2875969100801016344, 18228177432981115847, 7422996119524141389, 9383287213955170773, 1615367857699645771, 6517267911608519456, 3874156085869074732, 2868900520293423352, 5446972785378699835, 17179204118229931255, 2194321093473040680, 5307356846326958950, 7110863626222358985, 2432752811411760329, 12310864747902347784, 17089238278710679118, 14177492053501211127, 2959913005248374829, 17683028605540274372, 17094207277595528898, 8021911382253630419, 5821269002325947234, 728175912272546149, 9784064863496002505, 9667826684623918253, 15240016623939512006, 2240685320447568433, 8956916868388730798, 1527987892624621284, 9980538899212841140, 14397811155110633090, 8321048385068474409, 10771102894900537144, 12683762707313669241, 9561970131581562915, 15391075374557596711, 11689727862602025181, 14391276144422308619, 10052248987183195196, 9907657919516294105, 11408205714529014452, 10654270967669419764, 14226837325385372919, 13027337904026261198, 17781598029907765548, 7188789040862465841, 4409205510602546417, 11165927115633545927, 7415547206775370044, 15546656071495483026, 9505606923145014936, 5112390020935815894, 6916323106950571070, 278656549331676381, 10811996112807407693, 15872643305372942102, 3194551440832330986, 17254596116875211267, 179875683804567753, 14075664643844263966, 18049702005699200635, 18430055680445347066, 13615207716590045472, 5716226188596515798, 7959304334251368665, 16349218201765495229, 1656240675086315644, 15597611487163357322, 7062913678212994833, 16703893929019139683, 4271168058002218556, 974987999428498566, 113824378936898892, 14202452531553161229, 14639490387378107629, 1061425353094449043, 10376852887206677015, 4763143585415903768, 5558634979163991423, 6180322758796589150, 5642127159817470225, 11685465268021298785, 16923167586344019336, 237954197356157694, 13772407033748159288, 11107463347544133702, 1325955297692140085, 1678289952444308251, 258078363093364166, 12453926511068349242, 8173868270770397099, 17648483446282333466, 5380097037385703507, 12394382630849027512, 11995818266578662371, 17339352148381643132, 7055030379952006994]
   bank_val_map_seeds: [10727547299142124608, 11343158351482630598, 18171729891196491160, 1427682307882410785, 18430047306636480194, 6430989642238787962, 1037233631962157991, 16808301144584991875, 6402348346458952070, 6320536590826746830, 1368190782619696149, 11026063216081719357, 1312506170054489938, 12272220578056619740, 1648412974183239197, 8254313970227852791, 7975820824976774015, 3424762812368076949, 4523650089120958420, 7483450445369028897]
   seed: 0
-  epochs: 6
+  epochs: 50
   batch_size: 16
   learning_rate: 0.00014999999999999999
   lr_schedule: constant
-  steps: 33750
-  training_seconds: 4450.1830023960001
+  steps: 281250
+  training_seconds: 8953.787955238
   threads: 1
-  final_train_loss: 2.7837766504287718
+  precision: fp32
+  final_train_loss: 2.5506794929504393
   final_val:
-    loss: 2.7321136212348938
-    score: 0.13856373056769372
-    smoothness: 233.98242028808593
-    safety: 1.5078026118278502
-    goal: 2.6192699809074402
-    acceleration: 39.133559051513672
-    top1: 0.19350000000000001
-    top3: 0.51075000000000004
-    regret: 0.20177183671668172
-    safe_choice: 0.80119940029985004
-    collision_choice: 0.16575000000000001
-    lowest_j_unsafe: 0.065250000000000002
+    loss: 2.5978056058883667
+    score: 0.095221406571567052
+    smoothness: 228.28287084960937
+    safety: 1.4147540104389191
+    goal: 2.743611370563507
+    acceleration: 39.340211929321292
+    top1: 0.2445
+    top3: 0.58250000000000002
+    regret: 0.13098171381652354
+    safe_choice: 0.85402985074626869
+    collision_choice: 0.12225
+    lowest_j_unsafe: 0.059749999999999998
     samples: 4000
   objective:
     cost:
@@ -140,25 +176,3 @@ architecture_and_training:
       esdf_resolution_m: 0.20000000000000001
       esdf_above_m: 6
       camera: [160, 96, 90, 20, 0]
-offline_measure:  # the map bank's 20 held-out validation maps (4,000 samples); saga score --model models/NAME.pt
-  top1: 0.1940
-  top3: 0.5110
-  mean_regret: 0.2018
-  safe_choice: 0.8012
-  collision_choice: 0.1657
-  lowest_j_unsafe: 0.0653
-evaluation:
-  command: ./build/apps/saga/saga eval --planners saga,saga-noppe,yopo,ego-planner,fast-planner,saga+check,saga-noppe+check,yopo+check --speeds 2,3,4,5,6 --episodes 50 --seed 1000 --out results/main
-  protocol: the pillars benchmark of docs/benchmark.md at 0.0625 pillars per m^2 with the 10 m band, SO3 controller, YOPO's yaw policy, planning from the reference state at 30 Hz, the shared arrival stop; Avg./Min. Safety without the ground
-  paper_selection:  # saga-noppe: the lowest predicted score as it is
-    success_rate: {2: 0.76, 3: 0.70, 4: 0.80, 5: 0.78, 6: 0.78}
-    avg_safety_m_successful: {2: 2.25, 3: 2.25, 4: 2.24, 5: 2.28, 6: 2.27}
-    min_safety_m_successful: {2: 0.63, 3: 0.65, 4: 0.63, 5: 0.66, 6: 0.64}
-  with_check:  # saga-noppe+check
-    success_rate: {2: 1.00, 3: 1.00, 4: 1.00, 5: 1.00, 6: 1.00}
-    min_safety_m_successful: {2: 0.68, 3: 0.69, 4: 0.70, 5: 0.70, 6: 0.69}
-  table: results/main/table.md
-  dense:  # --set pillars.density_per_m2=0.125, results/dense
-    paper_selection_success_rate: {2: 0.16, 3: 0.18, 4: 0.10}
-    with_check_success_rate: {2: 0.74, 3: 0.76, 4: 0.82}
-    table: results/dense/table.md

@@ -30,7 +30,7 @@ offline_measure:  # saga score --model models/saga.pt (the bank's 20 validation 
   final_epoch_50: {top1: 0.248, top3: 0.621, mean_regret: 0.1091, safe_choice: 0.8731, collision_choice: 0.1065}
   shipped_saga_6_epochs: {top1: 0.226, top3: 0.542, mean_regret: 0.1697, safe_choice: 0.8212, collision_choice: 0.1500}
 evaluation:
-  commands: results/saga-50ep/COMMANDS.md
+  commands: results/saga-50ep/COMMANDS.md  # the benchmark's tables with every planner, the same flights: results/main, results/dense (COMMANDS.md)
   protocol: the pillars benchmark of docs/benchmark.md at 0.0625 pillars per m^2 with the 10 m band (results/main's maps, seed 1000, 50 a speed), SO3 controller, YOPO's yaw policy, planning from the reference state at 30 Hz, the shared arrival stop; Avg./Min. Safety without the ground
   paper_selection:  # saga-50ep: the lowest predicted score as it is
     success_rate: {2: 0.98, 3: 0.98, 4: 0.98, 5: 0.96, 6: 0.96}
@@ -45,7 +45,10 @@ evaluation:
     paper_selection_success_rate: {2: 0.86, 3: 0.80, 4: 0.84, 5: 0.78, 6: 0.84}
   table: results/saga-50ep/main/table.md
   dense:  # --set pillars.density_per_m2=0.125 (results/dense's maps), with the guide and the check
-    guide_check_success_rate: {2: 0.88, 3: 0.84, 4: 0.94}
+    guide_check_success_rate: {2: 0.88, 3: 0.84, 4: 0.94}  # the frame fused first (guide.fuse_beside false)
+    guide_check_success_rate_fused_beside: {2: 0.94, 3: 0.86, 4: 0.94}  # the default since 2026-12-25: results/dense
+    alone_success_rate_dense: {2: 0.36, 3: 0.42, 4: 0.48}
+    check_success_rate_dense: {2: 0.78, 3: 0.84, 4: 0.86}
     final_epoch_50_guide_check_success_rate: {2: 0.94, 3: 0.98, 4: 0.94}
     table: results/saga-50ep/dense/table.md
 architecture_and_training:  # the trainer's manifest of the run (its final epoch; the chosen epoch's weights differ, not its configuration)

@@ -29,7 +29,7 @@ offline_measure:  # saga score --model ... (the bank's 20 validation maps, 4,000
   final_epoch_50: {top1: 0.197, top3: 0.491, mean_regret: 0.2577, safe_choice: 0.8025, collision_choice: 0.1668}
   shipped_yopo_6_epochs: {top1: 0.180, top3: 0.459, mean_regret: 0.2989, safe_choice: 0.7805, collision_choice: 0.1830}
 evaluation:
-  commands: results/yopo-50ep/COMMANDS.md
+  commands: results/yopo-50ep/COMMANDS.md  # the benchmark's tables with every planner, the same flights: results/main, results/dense (COMMANDS.md)
   protocol: the pillars benchmark of docs/benchmark.md at 0.0625 pillars per m^2 with the 10 m band (results/main's maps, seed 1000, 50 a speed), SO3 controller, YOPO's yaw policy, planning from the reference state at 30 Hz, the shared arrival stop; Avg./Min. Safety without the ground
   paper_selection:  # yopo-50ep: the lowest predicted score as it is
     success_rate: {2: 0.64, 3: 0.70, 4: 0.68, 5: 0.70, 6: 0.80}
@@ -46,7 +46,8 @@ evaluation:
     success_rate: {2: 0.909, 3: 0.833, 4: 0.625}
   table: results/yopo-50ep/main/table.md
   dense:  # --set pillars.density_per_m2=0.125 (results/dense's maps), with the guide and the check (the guide fusing first)
-    guide_check_success_rate: {2: 0.88, 3: 0.96, 4: 0.96}
+    guide_check_success_rate: {2: 0.88, 3: 0.96, 4: 0.96}  # the frame fused first (guide.fuse_beside false)
+    guide_check_success_rate_fused_beside: {2: 0.94, 3: 0.94, 4: 1.00}  # the default since 2026-12-25: results/dense
     final_epoch_50_guide_check_success_rate: {2: 0.98, 3: 0.96, 4: 0.98}
     shipped_yopo_6_epochs_guide_check_success_rate: {2: 0.92, 3: 1.00, 4: 0.98}
     table: results/yopo-50ep/dense/table.md

@@ -1,2 +1,2 @@
-# the configuration of: build/apps/saga/saga eval merge --out /tmp/main-new runs/main-merged runs/main-barrier
+# the configuration of: ./build/apps/saga/saga eval merge --out /tmp/s3/main-merged /tmp/s3/mA /tmp/s3/mN /tmp/s3/mC
 {}
