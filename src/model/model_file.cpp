@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "saga/core/error.hpp"
 #include "saga/core/file_io.hpp"
@@ -26,17 +27,14 @@ void save_model(PlannerNet& net, const std::string& path, const std::string& met
   torch::serialize::OutputArchive weights;
   net->save(weights);
   archive.write("weights", weights);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  // Serialised in memory (a model is a few MB), then written by the one atomic writer.
+  std::ostringstream bytes;
   try {
-    archive.save_to(tmp);
+    archive.save_to(bytes);
   } catch (const c10::Error& e) {
-    std::remove(tmp.c_str());
     throw error("cannot write model '", path, "': ", e.what_without_backtrace());
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw error("cannot move '", tmp, "' to '", path, "'");
-  }
+  write_file_atomically(path, bytes.str());
 }
 
 namespace {

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "saga/core/error.hpp"
+#include "saga/core/file_io.hpp"
 #include "saga/model/model_file.hpp"
 
 namespace saga::train::detail {
@@ -48,9 +50,10 @@ void save_checkpoint(model::PlannerNet& net, torch::optim::AdamW& opt, const Run
     a.write("log_deflated", c10::IValue(packed));
     a.write("log_bytes", c10::IValue(static_cast<int64_t>(log.size())));
   }
-  const std::string tmp = path + ".tmp";
-  a.save_to(tmp);
-  std::filesystem::rename(tmp, path);
+  // Serialised in memory (a park file is at most kMaxParkBytes), then written by the one atomic writer.
+  std::ostringstream bytes;
+  a.save_to(bytes);
+  write_file_atomically(path, bytes.str());
 }
 
 namespace {

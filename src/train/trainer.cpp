@@ -121,11 +121,10 @@ Trainer::Trainer(const TrainJob& job)
                   "' exists (a run that ended deletes its park file): nothing to continue; leave out --resume to start one");
     bool from_park = false;
     if (job_.resume && !fs::exists(ckpt_) && parked) {
-      // A fresh clone: the run folder from the park file (copied, then renamed into place), the log
+      // A fresh clone: the run folder from the park file (copied atomically), the log
       // from inside it.
       const std::string log = checkpoint_log(job_.park_path);
-      fs::copy_file(job_.park_path, ckpt_ + ".tmp", fs::copy_options::overwrite_existing);
-      fs::rename(ckpt_ + ".tmp", ckpt_);
+      write_file_atomically(ckpt_, read_file(job_.park_path, "the park file"));
       if (!log.empty()) write_file_atomically(log_path_, log);
       from_park = true;
     }
