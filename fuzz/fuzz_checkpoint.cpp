@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "../src/train/training_parts.hpp"
+#include "../src/train/checkpoint.hpp"
 #include "fuzz_support.hpp"
 #include "saga/model/networks.hpp"
 

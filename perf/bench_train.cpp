@@ -1,7 +1,7 @@
 // Training speed: what a sample costs to make, a map's ESDF, and the training step of saga train
 // (forward, cost, backward, clipping, AdamW). Run:
-//   build/bench/bench_train --benchmark_filter='BM_TrainStep/0/1/' --benchmark_repetitions=3
-// (bench/compare_train.sh sets it beside the PyTorch twin's step; docs/performance.md).
+//   build/perf/bench_train --benchmark_filter='BM_TrainStep/0/1/' --benchmark_repetitions=3
+// (perf/compare_train.sh sets it beside the PyTorch twin's step; docs/performance.md).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -70,7 +70,10 @@ def main(argv):
               file=sys.stderr)
         return 2
     text = mermaid(edges, labels)
-    if len(argv) >= 4 and argv[2] == "--check":
+    if len(argv) >= 3 and argv[2] == "--check":
+        if len(argv) < 4:
+            print("architecture_graph.py: --check needs the document's path", file=sys.stderr)
+            return 2
         with open(argv[3]) as f:
             doc = f.read()
         block = re.search(r"```mermaid\n(.*?)```", doc, re.S)
@@ -78,6 +81,12 @@ def main(argv):
             print(f"{argv[3]}: no mermaid block", file=sys.stderr)
             return 1
         drawn = set(re.findall(r"^\s*(\w+) --> (\w+)\s*$", block.group(1), re.M))
+        # A program this configuration does not build (the ROS nodes without roscpp, the Python
+        # module without pybind11) is left out of the comparison, and said so.
+        absent = sorted({n for e in drawn for n in e if n not in labels})
+        if absent:
+            print(f"architecture_graph.py: not built here, not compared: {', '.join(absent)}", file=sys.stderr)
+            drawn = {e for e in drawn if e[0] in labels and e[1] in labels}
         missing, extra = sorted(edges - drawn), sorted(drawn - edges)
         for a, b in missing:
             print(f"{argv[3]}: CMake links {b} to {a}, the document does not draw it", file=sys.stderr)

@@ -109,7 +109,7 @@ target_compile_definitions(test_plan PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOU
   SAGA_TEST_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/fuzz/corpus")
 gtest_discover_tests(test_plan DISCOVERY_TIMEOUT 60)
 
-add_executable(test_sim sim/test_quadrotor.cpp sim/test_vehicle.cpp sim/test_episode.cpp sim/test_classical_flight.cpp sim/test_recorder.cpp sim/test_sensors.cpp)
+add_executable(test_sim sim/test_quadrotor.cpp sim/test_vehicle.cpp sim/test_episode.cpp sim/test_episode_config.cpp sim/test_classical_flight.cpp sim/test_recorder.cpp sim/test_sensors.cpp)
 target_link_libraries(test_sim PRIVATE saga::sim saga::plan_stack GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_sim PRIVATE SAGA_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
