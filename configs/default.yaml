@@ -213,7 +213,7 @@ train:
   grad_clip_norm: 5.0
   val_fraction: 0.1
   seed: 0
-  threads: 0             # LibTorch threads; 0 = every core but one, which the batch loader takes
+  threads: 0             # LibTorch threads; 0 = every core (the batch loader runs beside them at a lower priority)
   checkpoint_every_steps: 500
   log_every_steps: 50
   max_samples: 0

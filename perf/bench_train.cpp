@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -77,7 +78,11 @@ void BM_TrainStep(benchmark::State& state) {
   }
   if (state.range(1) == 1) keep_freed_memory();
   const bool fused = state.range(2) == 1;
-  torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  // LibTorch's threads: every core, or SAGA_BENCH_THREADS (to set the step beside saga train's
+  // train.threads, which on 2 cores leaves one to the batch loader).
+  const char* threads_env = std::getenv("SAGA_BENCH_THREADS");
+  torch::set_num_threads(threads_env ? std::max(1, std::atoi(threads_env))
+                                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   model::ModelConfig c;
   c.arch = state.range(0) == 0 ? model::Arch::kSaga : state.range(0) == 1 ? model::Arch::kSagaNoPpe : model::Arch::kYopo;
   auto net = model::make_network(c);

@@ -18,7 +18,7 @@ configure_file(saga/__init__.py ${PROJECT_BINARY_DIR}/python/saga/__init__.py CO
 set(SAGA_PYTHON_DIR "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages/saga"
     CACHE PATH "where cmake --install puts the Python package (relative to the prefix)")
 install(TARGETS saga_python LIBRARY DESTINATION ${SAGA_PYTHON_DIR})
-install(FILES saga/__init__.py DESTINATION ${SAGA_PYTHON_DIR})
+install(FILES saga/__init__.py saga/torch.py saga/onnx_export.py DESTINATION ${SAGA_PYTHON_DIR})
 
 if(SAGA_BUILD_TESTS)
   # The Python results against the command line's, bit for bit, and bad input refused by name.

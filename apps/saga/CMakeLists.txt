@@ -18,3 +18,13 @@ if(SAGA_WITH_TORCH)
 endif()
 target_compile_options(saga_cli PRIVATE -Wall -Wextra)
 install(TARGETS saga_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(SAGA_WITH_TORCH)
+  # saga export's exporter and the network it loads, the pure-Python modules of saga's Python
+  # package: into the build's package folder (also where no extension is built, as under the
+  # sanitizers) and into PREFIX/share/saga/python/saga, where an installed saga finds them
+  # (python/CMakeLists.txt installs them into the package too).
+  foreach(module torch.py onnx_export.py)
+    configure_file(${PROJECT_SOURCE_DIR}/python/saga/${module} ${PROJECT_BINARY_DIR}/python/saga/${module} COPYONLY)
+    install(FILES ${PROJECT_SOURCE_DIR}/python/saga/${module} DESTINATION ${CMAKE_INSTALL_DATADIR}/saga/python/saga)
+  endforeach()
+endif()

@@ -1,5 +1,6 @@
 // saga export: a model file as ONNX (docs/deployment.md), written by the PyTorch twin from the
-// model's own weights (perf/pytorch/export_onnx.py, Debian's python3-torch and python3-onnx),
+// model's own weights (saga's Python package's saga.onnx_export over saga.torch, Debian's python3-torch
+// and python3-onnx),
 // then checked by a second runtime: OpenCV's DNN module runs the file against this build's
 // LibTorch network on seeded and rendered inputs.
 #include <fcntl.h>
@@ -71,17 +72,36 @@ std::string find_python() {
               "python3-yaml python3-onnx; or name one with SAGA_PYTHON=...)");
 }
 
+// The exporter, saga's Python package's onnx_export.py: beside this executable's build
+// (BUILD/apps/saga/saga: BUILD/python/saga) or install (PREFIX/bin/saga: PREFIX/share/saga/python/saga),
+// else in the source tree this build was made from.
 std::string find_script() {
-  const std::vector<std::string> places = {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> places;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    places.push_back(exe.parent_path() / "../../python/saga/onnx_export.py");
+    places.push_back(exe.parent_path() / "../share/saga/python/saga/onnx_export.py");
+  }
 #ifdef SAGA_SOURCE_DIR
-      std::string(SAGA_SOURCE_DIR) + "/perf/pytorch/export_onnx.py",
+  places.push_back(fs::path(SAGA_SOURCE_DIR) / "python/saga/onnx_export.py");
 #endif
-      "perf/pytorch/export_onnx.py"};
-  for (const auto& p : places)
-    if (std::filesystem::is_regular_file(p)) return p;
-  throw error("saga export: perf/pytorch/export_onnx.py is not found (it lives in saga's source tree; run saga "
-              "from there or from the build that was made from it)");
+  std::string looked;
+  for (const auto& p : places) {
+    if (fs::is_regular_file(p)) return fs::weakly_canonical(p).string();
+    looked += (looked.empty() ? "" : ", ") + p.lexically_normal().string();
+  }
+  throw error("saga export: the exporter (saga's Python package's onnx_export.py) is not found; looked in ", looked,
+              " (cmake --install puts it in PREFIX/share/saga/python/saga)");
 }
+
+// Runs the exporter by its path with the interpreter's own sys.path less the current folder, so
+// that neither saga's C++ extension nor PYTHONPATH is needed and a torch.py in the working folder
+// cannot shadow PyTorch.
+const char* const kRunByPath =
+    "import runpy, sys; sys.path = [p for p in sys.path if p not in ('', '.')]; "
+    "script = sys.argv[1]; sys.argv = sys.argv[1:]; runpy.run_path(script, run_name='__main__')";
 
 // The largest difference between the two runtimes' outputs over seeded inputs and frames
 // rendered in a seeded pillar map.
@@ -135,7 +155,8 @@ void run_export(const ExportArgs& a) {
   if (std::filesystem::is_directory(a.onnx)) throw error("saga export: --onnx '", a.onnx, "' is a folder");
   ensure_parent(a.onnx);
   const std::string python = find_python(), script = find_script();
-  const int rc = run_program({python, script, a.model, a.onnx, "--opset", std::to_string(a.opset), "--check"}, false);
+  const int rc = run_program({python, "-c", kRunByPath, script, a.model, a.onnx, "--opset", std::to_string(a.opset),
+                              "--check"}, false);
   if (rc != 0) throw error("saga export: the exporter (", script, ") failed with exit status ", rc);
   const double worst = compare_runtimes(loaded, a.onnx, config);
   std::cout << "saga export: " << a.onnx << " checked by OpenCV's DNN module against LibTorch on 16 inputs (8 "

@@ -113,6 +113,16 @@ struct TrainArgs {
   std::string park;
 };
 
+// Where the run's steps spent their time (TrainSummary::StepProfile), one line.
+void print_step_profile(const train::TrainSummary& summary) {
+  const auto& p = summary.step_profile;
+  const double total = p.wait_ms + p.forward_ms + p.cost_ms + p.backward_ms + p.optimiser_ms + p.other_ms;
+  std::cout << "  a step, " << total << " ms: " << p.wait_ms << " waiting for its batch, " << p.forward_ms
+            << " forward, " << p.cost_ms << " cost, " << p.backward_ms << " backward, " << p.optimiser_ms
+            << " optimiser, " << p.other_ms << " the rest (logs, checkpoints, validation); the loader's thread "
+            << p.loader_cpu_ms << " ms of CPU a batch\n";
+}
+
 void run_train(const TrainArgs& a) {
   train::validate(a.dist);
   if (a.nproc > 0) {  // the launcher: the ranks on this machine, each a process of this command
@@ -194,6 +204,7 @@ void run_train(const TrainArgs& a) {
               << " of " << summary.steps_total << ", after " << summary.seconds << " s; " << a.out
               << "/checkpoint.pt holds the run" << (a.park.empty() ? "" : " (and " + a.park + ", to commit)")
               << ". Continue it with:\n  " << again << "\n";
+    print_step_profile(summary);
     throw StoppedEarly();
   }
   std::cout << "train: " << a.arch << " (" << a.backbone << "), " << summary.steps << " steps, "
@@ -205,6 +216,7 @@ void run_train(const TrainArgs& a) {
             << 100.0 * summary.final_val_ranking.collision_choice_rate() << "% of "
             << summary.final_val_ranking.samples << " samples\n"
             << "  model -> " << summary.model_path << "\n";
+  print_step_profile(summary);
   if (summary.world_size > 1)
     std::cout << "  data-parallel: " << summary.world_size << " ranks, " << summary.allreduce_bytes_per_step
               << " bytes all-reduced a step in " << summary.buckets << " buckets, "

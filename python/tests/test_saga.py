@@ -168,6 +168,32 @@ class PlanningTest(unittest.TestCase):
                 np.testing.assert_allclose(r.best.trajectory.position(0.0), 0.0, atol=1e-12)
 
     @unittest.skipUnless(WITH_TORCH, "a build without LibTorch flies no network")
+    def test_saga_torch_is_the_planners_network(self):
+        try:
+            import torch
+        except ImportError:
+            self.skipTest("no python3-torch")
+        import saga.torch
+        net = saga.torch.load(os.path.join(MODELS, "saga.pt"))
+        self.assertIsInstance(net, torch.nn.Module)
+        self.assertFalse(net.training)
+        # The planner's own input: metres / max_depth_m (no return = 1) and the observation the
+        # C++ normalises (velocity / v_max, acceleration / a_max, goal / max(|goal|, goal_scale_m)).
+        depth = saga.Camera().render(self.map, (*self.map.start, 0.0))
+        max_depth = net.cfg["model"]["max_depth_m"]
+        d = np.where(np.isnan(depth) | (depth >= max_depth), 1.0, depth * np.float32(1.0 / max_depth))
+        goal = np.asarray(self.goal, dtype=float)
+        obs = np.concatenate([np.array([2.0, 0, 0]) / net.cfg["limits"]["max_speed_mps"], np.zeros(3),
+                              goal / max(np.linalg.norm(goal), net.cfg["model"]["goal_scale_m"])])
+        with torch.no_grad():
+            u, score = net(torch.from_numpy(d.astype(np.float32))[None, None], torch.from_numpy(obs.astype(np.float32))[None])
+        self.assertEqual(tuple(u.shape), (1, 15, 9))
+        r = saga.Planner("saga", models_dir=MODELS).plan(depth, goal=self.goal, velocity=(2, 0, 0))
+        np.testing.assert_allclose(score[0].numpy(), [c.score for c in r.candidates], rtol=0, atol=1e-5)
+        with self.assertRaises(ValueError):
+            saga.torch.load(os.path.join(WORK, "map7.yaml"))
+
+    @unittest.skipUnless(WITH_TORCH, "a build without LibTorch flies no network")
     def test_the_guide_steers_the_network_and_says_where(self):
         guided = saga.Planner("saga+guide", models_dir=MODELS)
         plain = saga.Planner("saga", models_dir=MODELS)

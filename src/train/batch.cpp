@@ -1,5 +1,7 @@
 #include "batch.hpp"
 
+#include <ctime>
+
 #if defined(__linux__)
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -77,6 +79,12 @@ void lower_thread_priority() {
 }
 }  // namespace
 
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 Loader::Loader(std::function<Batch(std::int64_t)> make, std::int64_t first, std::int64_t last)
     : make_(std::move(make)), thread_([this, first, last] { run(first, last); }) {}
 
@@ -104,7 +112,9 @@ void Loader::run(std::int64_t first, std::int64_t last) {
   for (std::int64_t s = first; s < last; ++s) {
     Batch b;
     try {
+      const double cpu0 = thread_cpu_seconds();
       b = make_(s);
+      cpu_s_.store(cpu_s_.load() + thread_cpu_seconds() - cpu0);  // one writer: this thread
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mutex_);
       error_ = e.what();
@@ -120,9 +130,10 @@ void Loader::run(std::int64_t first, std::int64_t last) {
 }
 
 int use_threads(const TrainConfig& tc) {
-  // 0: every core but one, which the batch loader takes (on 2 cores one LibTorch thread beside the
-  // loader trains faster than two sharing their cores with it: docs/performance.md).
-  const int threads = tc.threads == 0 ? std::max(1, resolve_threads(0) - 1) : resolve_threads(tc.threads);
+  // 0: every core. The loader (about 1 ms of CPU a batch from a depth store) and the next group's
+  // read run beside LibTorch's threads at a lower priority; on 2 cores two threads train 1.16x
+  // faster than one beside them (docs/performance.md).
+  const int threads = resolve_threads(tc.threads);
   torch::set_num_threads(threads);
   return threads;
 }

@@ -4,6 +4,7 @@
 // while the network trains on the previous ones. Internal to saga::train.
 #include <torch/torch.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -48,6 +49,7 @@ class Loader {
   Loader(std::function<Batch(std::int64_t)> make, std::int64_t first, std::int64_t last);
   ~Loader();
   Batch next();  // the next batch in order; rethrows the producer's error as saga::Error
+  double cpu_seconds() const { return cpu_s_.load(); }  // the producer's CPU time so far, making batches
 
  private:
   void run(std::int64_t first, std::int64_t last);
@@ -58,10 +60,14 @@ class Loader {
   std::deque<Batch> queue_;  // made, not yet taken (at most 4)
   std::string error_;        // the producer's error, if any
   bool stop_ = false;        // the consumer is gone
+  std::atomic<double> cpu_s_{0.0};
   std::thread thread_;
 };
 
-// LibTorch's intra-op threads for train.threads (0 = all cores but one, the loader's); returns the count.
+// The calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID), seconds.
+double thread_cpu_seconds();
+
+// LibTorch's intra-op threads for train.threads (0 = every core); returns the count.
 int use_threads(const TrainConfig& tc);
 
 }  // namespace saga::train::detail

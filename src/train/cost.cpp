@@ -1,5 +1,6 @@
 #include "saga/train/cost.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "saga/core/error.hpp"
@@ -10,16 +11,17 @@ namespace F = torch::nn::functional;
 
 EsdfBank::EsdfBank(const std::vector<world::EsdfGrid>& grids, bool fused) : fused_(fused) {
   if (grids.empty()) throw error("ESDF bank needs at least one grid");
-  std::vector<torch::Tensor> values;
   std::vector<int64_t> offsets;
   int64_t offset = 0;
+  for (const auto& g : grids) offset += static_cast<int64_t>(g.data().size());
+  values_ = torch::empty({offset}, torch::kFloat32);  // every grid's values, copied once
+  offset = 0;
   origins_ = torch::empty({static_cast<int64_t>(grids.size()), 3}, torch::kFloat32);
   dims_ = torch::empty({static_cast<int64_t>(grids.size()), 3}, torch::kInt64);
   resolution_ = torch::empty({static_cast<int64_t>(grids.size())}, torch::kFloat32);
   for (size_t m = 0; m < grids.size(); ++m) {
     const auto& g = grids[m];
-    values.push_back(torch::from_blob(const_cast<float*>(g.data().data()), {static_cast<int64_t>(g.data().size())},
-                                      torch::kFloat32).clone());
+    std::copy(g.data().begin(), g.data().end(), values_.data_ptr<float>() + offset);
     offsets.push_back(offset);
     offset += static_cast<int64_t>(g.data().size());
     for (int k = 0; k < 3; ++k) {
@@ -28,7 +30,6 @@ EsdfBank::EsdfBank(const std::vector<world::EsdfGrid>& grids, bool fused) : fuse
     }
     resolution_[m] = static_cast<float>(g.resolution());
   }
-  values_ = torch::cat(values);
   offsets_ = torch::tensor(offsets, torch::kInt64);
 }
 

@@ -348,8 +348,17 @@ Dataset Dataset::open(const std::string& dir, const std::vector<int>& only, Dept
       d.map_seeds_.push_back(maps[m]["seed"].as<std::uint64_t>());
       d.esdfs_.push_back(world::EsdfGrid::load(dir + "/maps/" + name + ".esdf"));
       const std::string spath = dir + "/samples/" + name + ".bin";
-      std::string blob = read_file(spath, "dataset sample file");
-      const std::vector<SampleRecord> records = read_sample_records(blob, spath, d.width_, d.height_, /*decode=*/false);
+      const detail::FileStamp stamp = detail::file_stamp(spath);
+      std::string blob;  // the sample file's bytes, read only where they are needed
+      const auto read_blob = [&]() -> const std::string& {
+        if (blob.empty()) blob = read_file(spath, "dataset sample file");
+        return blob;
+      };
+      const std::string key = spath + " " + std::to_string(d.width_) + "x" + std::to_string(d.height_);
+      const auto records_ptr = detail::sample_records(key, stamp, [&] {
+        return read_sample_records(read_blob(), spath, d.width_, d.height_, /*decode=*/false);
+      });
+      const std::vector<SampleRecord>& records = *records_ptr;
       for (size_t k = 0; k < records.size(); ++k) {
         Entry e;
         e.map = static_cast<int>(j);
@@ -362,14 +371,15 @@ Dataset Dataset::open(const std::string& dir, const std::vector<int>& only, Dept
         const std::string store = dir + "/depth/" + name + ".u16";
         if (!fs::exists(store)) {
           try {
-            Store::make(store, spath, blob, records, d.width_, d.height_);
+            Store::make(store, spath, read_blob(), records, d.width_, d.height_);
           } catch (const std::exception& e) {
             throw error("cannot make the depth store '", store, "' (", e.what(), "): the dataset's folder must be "
                         "writable for it, or set train.depth_store: false to decode the PNGs at every step instead");
           }
         }
-        d.stores_.push_back(std::make_shared<const Store>(store, spath, blob, records.size(), d.width_, d.height_));
+        d.stores_.push_back(std::make_shared<const Store>(store, spath, stamp, read_blob, records.size(), d.width_, d.height_));
       } else {
+        read_blob();
         d.blobs_.push_back(std::move(blob));
       }
     }

@@ -7,9 +7,12 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <mutex>
 
 #include "saga/core/error.hpp"
 #include "saga/core/file_io.hpp"
@@ -48,10 +51,59 @@ std::uint32_t crc32_of(const void* data, std::size_t size) {
   return static_cast<std::uint32_t>(crc);
 }
 
+// The (store, sample file) versions whose checksums this process has checked.
+struct VerifiedPair {
+  std::string store;
+  detail::FileStamp store_stamp, sample_stamp;
+};
+std::mutex verified_mutex;
+std::vector<VerifiedPair> verified;
+
+bool was_verified(const std::string& store, const detail::FileStamp& a, const detail::FileStamp& b) {
+  std::lock_guard<std::mutex> lock(verified_mutex);
+  return std::any_of(verified.begin(), verified.end(), [&](const VerifiedPair& v) {
+    return v.store == store && v.store_stamp == a && v.sample_stamp == b;
+  });
+}
+
 }  // namespace
 
-Dataset::Store::Store(const std::string& path, const std::string& sample_file, const std::string& blob, std::size_t count, int width,
-      int height)
+namespace detail {
+
+FileStamp file_stamp(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw error("cannot read '", path, "' (", std::strerror(errno), ")");
+  FileStamp f;
+  f.device = static_cast<std::uint64_t>(st.st_dev);
+  f.inode = static_cast<std::uint64_t>(st.st_ino);
+  f.bytes = static_cast<std::uint64_t>(st.st_size);
+  f.mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + static_cast<std::int64_t>(st.st_mtim.tv_nsec);
+  return f;
+}
+
+std::shared_ptr<const std::vector<SampleRecord>> sample_records(const std::string& key, const FileStamp& stamp,
+                                                                const std::function<std::vector<SampleRecord>()>& parse) {
+  struct Entry {
+    FileStamp stamp;
+    std::shared_ptr<const std::vector<SampleRecord>> records;
+  };
+  static std::mutex mutex;
+  static std::map<std::string, Entry> cache;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = cache.find(key);
+    if (it != cache.end() && it->second.stamp == stamp) return it->second.records;
+  }
+  auto records = std::make_shared<const std::vector<SampleRecord>>(parse());
+  std::lock_guard<std::mutex> lock(mutex);
+  cache[key] = {stamp, records};
+  return records;
+}
+
+}  // namespace detail
+
+Dataset::Store::Store(const std::string& path, const std::string& sample_file, const detail::FileStamp& sample_stamp,
+                      const std::function<const std::string&()>& blob, std::size_t count, int width, int height)
     : pixels_(static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
   const std::string again = ": delete it and it is made again from '" + sample_file + "'";
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -79,14 +131,22 @@ Dataset::Store::Store(const std::string& path, const std::string& sample_file, c
     if (h.count != count || static_cast<int>(h.width) != width || static_cast<int>(h.height) != height)
       throw error("the depth store '", path, "' holds ", h.count, " images of ", h.width, "x", h.height, ", its sample file ",
                   count, " of ", width, "x", height, again);
-    if (h.sample_file_bytes != blob.size() || h.sample_file_crc != crc32_of(blob.data(), blob.size()))
+    if (h.sample_file_bytes != sample_stamp.bytes)
       throw error("the depth store '", path, "' was made from another sample file than '", sample_file, "'", again);
     const std::size_t payload = count * pixels_ * 2;
     if (bytes_ != sizeof(StoreHeader) + payload)
       throw error("the depth store '", path, "' has ", bytes_, " bytes, its header says ", sizeof(StoreHeader) + payload,
                   " (truncated or appended to)", again);
-    if (h.depth_crc != crc32_of(data_ + sizeof(StoreHeader), payload))
-      throw error("the depth store '", path, "' is damaged (its checksum does not match its contents)", again);
+    const detail::FileStamp store_stamp = detail::file_stamp(path);
+    if (!was_verified(path, store_stamp, sample_stamp)) {
+      const std::string& bytes = blob();
+      if (h.sample_file_bytes != bytes.size() || h.sample_file_crc != crc32_of(bytes.data(), bytes.size()))
+        throw error("the depth store '", path, "' was made from another sample file than '", sample_file, "'", again);
+      if (h.depth_crc != crc32_of(data_ + sizeof(StoreHeader), payload))
+        throw error("the depth store '", path, "' is damaged (its checksum does not match its contents)", again);
+      std::lock_guard<std::mutex> lock(verified_mutex);
+      verified.push_back({path, store_stamp, sample_stamp});
+    }
   } catch (...) {
     ::munmap(const_cast<unsigned char*>(data_), bytes_);
     throw;

@@ -3,6 +3,9 @@
 // sample's depth in millimetres, memory-mapped read-only, its header checked against the sample
 // file it was made from. Internal to saga::train.
 #include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,15 +20,35 @@ struct SampleRecord {
   Pose pose;
   std::size_t offset = 0, size = 0;
 };
+
+// What tells one version of a file from another without reading it: its device, inode, size and
+// modification time (an atomic rewrite gives a new inode, an edit a new time).
+struct FileStamp {
+  std::uint64_t device = 0, inode = 0, bytes = 0;
+  std::int64_t mtime_ns = 0;
+  bool operator==(const FileStamp& o) const {
+    return device == o.device && inode == o.inode && bytes == o.bytes && mtime_ns == o.mtime_ns;
+  }
+};
+FileStamp file_stamp(const std::string& path);  // throws saga::Error naming the path if it cannot be read
+
+// A sample file's records (its poses and PNG offsets), parsed once per process for each version of
+// the file (`key`: its path and the image size it was parsed for): a run visits each bank map
+// about ten times. Safe from several threads.
+std::shared_ptr<const std::vector<SampleRecord>> sample_records(const std::string& key, const FileStamp& stamp,
+                                                                const std::function<std::vector<SampleRecord>()>& parse);
 }  // namespace detail
 
 // Dataset's store of one map.
 class Dataset::Store {
  public:
   // Maps `path` and checks it holds `count` width x height images made from the sample file
-  // `sample_file` (its bytes `blob`); throws saga::Error naming what is wrong otherwise.
-  Store(const std::string& path, const std::string& sample_file, const std::string& blob, std::size_t count, int width,
-        int height);
+  // `sample_file` (of `sample_stamp`; `blob` gives its bytes); throws saga::Error naming what is wrong
+  // otherwise. The two checksums (the sample file's and the store's own) are computed once per
+  // process for each version of the pair; later opens check the header and sizes only, and do not
+  // call `blob`.
+  Store(const std::string& path, const std::string& sample_file, const detail::FileStamp& sample_stamp,
+        const std::function<const std::string&()>& blob, std::size_t count, int width, int height);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;

@@ -52,6 +52,15 @@ TrainSummary Trainer::summary(const Averages& val) const {
   s.final_val_acc = val.mean(val.acc);
   s.final_val_score = val.mean(val.score);
   s.final_val_ranking = val.ranking;
+  const double per_step = 1e3 / static_cast<double>(std::max<std::int64_t>(1, at_.global_step - first_global_));
+  auto& p = s.step_profile;
+  p.wait_ms = spent_.wait * per_step;
+  p.forward_ms = spent_.forward * per_step;
+  p.cost_ms = spent_.cost * per_step;
+  p.backward_ms = spent_.backward * per_step;
+  p.optimiser_ms = spent_.optimiser * per_step;
+  p.loader_cpu_ms = spent_.loader_cpu * per_step;
+  p.other_ms = std::max(0.0, s.seconds * per_step - p.wait_ms - p.forward_ms - p.cost_ms - p.backward_ms - p.optimiser_ms);
   if (col_) {
     s.world_size = col_->world_size();
     s.comm_wait_s_per_step = comm_wait_s_ / std::max<std::int64_t>(1, at_.global_step - first_global_);

@@ -199,26 +199,40 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
       equalize_buffers();
       checkpoint({epoch, s, at_.global_step, elapsed() + at_.elapsed_s});
       stopped_ = true;
+      spent_.loader_cpu += loader.cpu_seconds();
       return;
     }
+    using Clock = std::chrono::steady_clock;
+    const auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+    const auto t0 = Clock::now();
     const Batch b = loader.next();
+    const auto t1 = Clock::now();
     // bf16: the network's bfloat16 copy, loaded from net_ (its outputs, and the cost, in fp32).
     const model::NetOutput out = low_ ? low_->forward(b.depth, b.obs) : net_->forward(b.depth, b.obs);
+    const auto t2 = Clock::now();
     const LossTerms l = planner_loss(out.u, out.score, b.in, *b.esdf, mc_.lattice, mc_.limits, job_.weights);
     if (!std::isfinite(l.loss.item<double>()))
       throw error("training diverged at step ", at_.global_step, " (loss is not finite); lower train.learning_rate");
     const double lr = learning_rate_at(tc_, at_.global_step, steps_total);
     for (auto& group : opt_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
     opt_->zero_grad();
+    const auto t3 = Clock::now();
     l.loss.backward();
     if (low_) low_->to_master();  // the copy's gradients and batch-norm statistics, in fp32
     if (col_) comm_wait_s_ += col_->finish_gradients();  // every rank's mean gradient
+    const auto t4 = Clock::now();
     if (tc_.fused) {
       fused_adamw_step(*opt_, tc_.grad_clip_norm);  // saga/train/optimizer.hpp: the same step in one pass
     } else {
       if (tc_.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(net_->parameters(), tc_.grad_clip_norm);
       opt_->step();
     }
+    const auto t5 = Clock::now();
+    spent_.wait += seconds(t0, t1);
+    spent_.forward += seconds(t1, t2);
+    spent_.cost += seconds(t2, t3);
+    spent_.backward += seconds(t3, t4);
+    spent_.optimiser += seconds(t4, t5);
     ++at_.global_step;
     window_.add(l, out.score, count);
     const double el = elapsed();
@@ -240,6 +254,7 @@ void Trainer::run_epoch(int epoch, std::int64_t first, std::ofstream& log,
     if (checkpoint) equalize_buffers();
     if (checkpoint) this->checkpoint({epoch, s + 1, at_.global_step, el + at_.elapsed_s});
   }
+  spent_.loader_cpu += loader.cpu_seconds();
 }
 
 Averages Trainer::evaluate() {

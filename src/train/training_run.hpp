@@ -84,6 +84,9 @@ class Trainer {
   double final_train_loss_ = 0.0;  // of the last train row
   Averages window_;                // the train rows' running sums
   double comm_wait_s_ = 0.0;       // waited for the gradients' all-reduce, this run
+  struct StepSeconds {
+    double wait = 0, forward = 0, cost = 0, backward = 0, optimiser = 0, loader_cpu = 0;
+  } spent_;  // this run's seconds in each part of its steps (summary() makes them ms a step)
   // The job's budget: whether to stop before step `s` of `epoch` (one of steps_per_epoch_), from
   // this run's timings; the seconds the last validation and checkpoint took (-1: none yet).
   bool out_of_budget(std::int64_t s) const;

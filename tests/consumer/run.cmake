@@ -43,4 +43,28 @@ if(installed_module)
     message(FATAL_ERROR "import saga from the install failed:\n${out}${err}")
   endif()
   message(STATUS "${out}")
+  if(WITH_TORCH)  # the networks in PyTorch, from the install's package (where python3-torch is)
+    execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${site_dir} /usr/bin/python3 -c
+        "import importlib.util, sys\nif importlib.util.find_spec('torch') is None: print('no python3-torch: saga.torch not tried'); sys.exit(0)\nimport saga.torch\nnet = saga.torch.load(sys.argv[1])\nprint('saga.torch from the install:', type(net).__name__, net.arch)"
+        ${MODELS}/yopo.pt WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "saga.torch from the install failed:\n${out}${err}")
+    endif()
+    message(STATUS "${out}")
+  endif()
+endif()
+# saga export from the install, outside the source tree (its exporter in PREFIX/share/saga/python),
+# where Python has torch, yaml and onnx.
+if(WITH_TORCH AND EXISTS ${WORK}/prefix/bin/saga)
+  execute_process(COMMAND /usr/bin/python3 -c "import torch, yaml, onnx" RESULT_VARIABLE has_onnx OUTPUT_QUIET ERROR_QUIET)
+  if(has_onnx EQUAL 0)
+    execute_process(COMMAND ${WORK}/prefix/bin/saga export --model ${MODELS}/yopo.pt --onnx ${WORK}/yopo.onnx
+      WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+    if(NOT rc EQUAL 0 OR NOT EXISTS ${WORK}/yopo.onnx)
+      message(FATAL_ERROR "saga export from the install failed (${rc}):\n${out}${err}")
+    endif()
+    message(STATUS "saga export from the install: ${out}")
+  else()
+    message(STATUS "no python3 with torch, yaml and onnx: saga export from the install not tried")
+  endif()
 endif()

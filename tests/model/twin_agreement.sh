@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The C++ networks against the PyTorch twin (perf/pytorch/saga_twin.py) for every shipped model:
+# The C++ networks against the PyTorch twin (saga.torch, python/saga/torch.py) for every shipped model:
 # twin_dump writes inputs and C++ outputs, check_agreement.py recomputes them in PyTorch.
 #   twin_agreement.sh TWIN_DUMP REPO_DIR WORK_DIR
 # Exit 77 (CTest: skipped) only when no python3 with torch is installed.

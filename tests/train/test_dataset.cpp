@@ -2,6 +2,7 @@
 
 #include "support/temp_dir.hpp"
 
+#include <chrono>
 #include <filesystem>
 #include <cstring>
 #include <fstream>
@@ -199,7 +200,13 @@ TEST(DepthStore, GivesThePngsDepthAndRefusesADamagedOrForeignStoreByName) {
   const auto made = fs::last_write_time(path);
   Dataset::open(a, {1}, DepthSource::kStore);
   EXPECT_EQ(fs::last_write_time(path), made);
-  const auto write = [](const std::string& p, const std::string& b) { std::ofstream(p, std::ios::binary | std::ios::trunc) << b; };
+  // Each write a new modification time, seconds apart (a version the once-per-process checks tell
+  // apart even where the file system's clock has not ticked since the last one).
+  int version = 0;
+  const auto write = [&](const std::string& p, const std::string& b) {
+    std::ofstream(p, std::ios::binary | std::ios::trunc) << b;
+    fs::last_write_time(p, fs::file_time_type::clock::now() + std::chrono::seconds(2 * ++version));
+  };
   const auto open_error = [&] { return saga::testing::error_message([&] { Dataset::open(a, {}, DepthSource::kStore); }); };
   const auto expect = [&](const std::string& what) {
     const std::string m = open_error();
@@ -229,6 +236,16 @@ TEST(DepthStore, GivesThePngsDepthAndRefusesADamagedOrForeignStoreByName) {
   fs::remove(path);
   EXPECT_EQ(open_error(), "");
   EXPECT_EQ(read(path), bytes);
+  // The checksums are computed once per process for each version of the files: a sample file
+  // edited in place after its store was checked (same size, a new time) is checked again.
+  const std::string samples = a + "/samples/map_0001.bin";
+  const std::string sample_bytes = read(samples);
+  std::string edited = sample_bytes;
+  edited[edited.size() - 10] ^= 0x01;  // inside the last PNG: the records parse as before
+  write(samples, edited);
+  expect("was made from another sample file");
+  write(samples, sample_bytes);  // put back (a new time again): checked again, and accepted
+  EXPECT_EQ(open_error(), "");
 }
 
 TEST(Augment, DistributionsFollowTheReference) {

@@ -30,7 +30,7 @@ struct TrainConfig {
   double grad_clip_norm = 5.0;
   double val_fraction = 0.1;
   std::uint64_t seed = 0;
-  int threads = 0;                // LibTorch's threads; 0 = all cores but one (the loader's)
+  int threads = 0;                // LibTorch's threads; 0 = every core (the loader beside them, at a lower priority)
   int checkpoint_every_steps = 500;
   int log_every_steps = 50;
   std::int64_t max_samples = 0;   // use only the first N samples of the dataset (0 = all)
@@ -91,6 +91,14 @@ struct TrainSummary {
   double comm_wait_s_per_step = 0.0;
   std::int64_t allreduce_bytes_per_step = 0;
   int buckets = 0;
+  // Where this run's steps spent their wall time, in milliseconds a step: waiting for the loader's
+  // batch, the network's forward, the cost, the backward pass (with the bf16 copy's hand-back and
+  // a data-parallel run's all-reduce), the optimiser, and the rest (logging, checkpoints, the
+  // epochs' validation); and the CPU time the loader's thread spent making a batch.
+  struct StepProfile {
+    double wait_ms = 0, forward_ms = 0, cost_ms = 0, backward_ms = 0, optimiser_ms = 0, other_ms = 0;
+    double loader_cpu_ms = 0;  // the loader's CPU time a batch, on its own thread beside the step
+  } step_profile;
 };
 
 // What a training run trains, on what, and where it writes.

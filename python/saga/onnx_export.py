@@ -1,6 +1,6 @@
 """Exports a saga model file as ONNX (saga export --onnx, docs/deployment.md).
 
-The network is the PyTorch twin (saga_twin.py) loaded from the C++ model file, so the weights come
+The network is saga.torch's (torch.py beside this file) loaded from the C++ model file, so the weights come
 from the C++ side; the heads are then rewritten in an export form that computes the same function
 with operators every runtime takes, OpenCV 4.6's DNN module included (it has no LayerNormalization,
 no Einsum, and broadcasts an elementwise operator along one axis only):
@@ -22,7 +22,7 @@ observation [B, 9] float32 (normalize_observation: velocity / v_max, acceleratio
 direction and distance, body frame). Outputs: refinement [B, N, 9] in [-1, 1] (tanh; decode_anchor
 turns it into the terminal state), score [B, N] >= 0 (softplus; lower is better). B is dynamic.
 
-Usage: export_onnx.py MODEL.pt OUT.onnx [--opset 13] [--check]
+Usage: python3 -m saga.onnx_export MODEL.pt OUT.onnx [--opset 13] [--check]   (saga export runs it)
   --check: onnx.checker on the file, and the export form against the twin on seeded inputs.
 Writes OUT.onnx atomically, and OUT.onnx's metadata carries the model's configuration (YAML).
 """
@@ -33,8 +33,15 @@ import sys
 
 import torch
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import saga_twin  # noqa: E402
+if __package__:  # python3 -m saga.onnx_export, or imported from the package
+    from . import torch as saga_twin
+else:  # loaded by its path (saga export: the package's C++ extension is not needed for this)
+    import importlib.util
+
+    _spec = importlib.util.spec_from_file_location(
+        "saga_torch_twin", os.path.join(os.path.dirname(os.path.abspath(__file__)), "torch.py"))
+    saga_twin = importlib.util.module_from_spec(_spec)
+    _spec.loader.exec_module(saga_twin)
 
 
 def linear(w, b=None):
@@ -175,7 +182,7 @@ def main():
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args()
     if not 11 <= a.opset <= 17:
-        sys.exit(f"export_onnx: --opset {a.opset} is out of range [11, 17]")
+        sys.exit(f"saga.onnx_export: --opset {a.opset} is out of range [11, 17]")
     twin = saga_twin.load(a.model)
     net = ExportNet(twin).eval()
     depth, obs = seeded_inputs(twin.cfg, 2, 1)
@@ -184,7 +191,7 @@ def main():
         u1, s1 = net(depth, obs)
     err = max((u0 - u1).abs().max().item(), (s0 - s1).abs().max().item())
     if err > 1e-4:
-        sys.exit(f"export_onnx: the export form differs from the network by {err:.3g} (bound 1e-4)")
+        sys.exit(f"saga.onnx_export: the export form differs from the network by {err:.3g} (bound 1e-4)")
     tmp = a.out + ".tmp"
     axes = {"depth": {0: "batch"}, "observation": {0: "batch"}, "refinement": {0: "batch"}, "score": {0: "batch"}}
     with torch.no_grad():
@@ -208,7 +215,7 @@ def main():
         onnx.checker.check_model(onnx.load(tmp))
     os.replace(tmp, a.out)
     ops = sorted({n.op_type for n in model.graph.node})
-    print(f"export_onnx: {a.model} ({twin.arch}) -> {a.out}, opset {a.opset}, export form within {err:.2g} "
+    print(f"saga.onnx_export: {a.model} ({twin.arch}) -> {a.out}, opset {a.opset}, export form within {err:.2g} "
           f"of the network; operators: {', '.join(ops)}")
 
 
@@ -234,7 +241,7 @@ def inline_constant_identities(model):
         keep.append(c)
     for o in g.output:
         if o.name in alias:
-            raise ValueError("export_onnx: an output is an alias of a weight")
+            raise ValueError("saga.onnx_export: an output is an alias of a weight")
     del g.node[:]
     g.node.extend(keep)
 
