@@ -84,6 +84,7 @@ if(SAGA_WITH_TORCH)
     train/cost.cpp
     train/dataset.cpp
     train/depth_store.cpp
+    train/sample_file.cpp
     train/distributed.cpp
     train/evaluation.cpp
     train/map_bank.cpp

@@ -22,6 +22,7 @@
 #include "saga/world/image_io.hpp"
 #include "saga/world/map_io.hpp"
 #include "depth_store.hpp"
+#include "sample_file.hpp"
 
 namespace saga::train {
 
@@ -29,17 +30,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using detail::kSampleMagic;
+using detail::kSampleVersion;
+using detail::read_sample_records;
+using detail::SampleHeader;
 using detail::SampleRecord;
-
-constexpr char kSampleMagic[8] = {'S', 'A', 'G', 'A', 'S', 'M', 'P', 'L'};
-constexpr std::uint32_t kSampleVersion = 1;
-
-struct SampleHeader {
-  char magic[8];
-  std::uint32_t version, count, width, height;
-  std::uint64_t map_seed;
-};
-static_assert(sizeof(SampleHeader) == 32, "sample header layout");
 
 std::string map_name(int m) {
   char buf[32];
@@ -121,54 +116,6 @@ std::int64_t build_map(const DatasetConfig& c, const world::CameraConfig& cam, c
   }
   write_file_atomically(dir + "/samples/" + base + ".bin", blob);
   return static_cast<std::int64_t>(blob.size()) + static_cast<std::int64_t>(esdf.data().size() * 4);
-}
-
-// Parses and checks a whole sample file: the header (magic, version, image size), every
-// record's pose (finite) and PNG extent, nothing after the last record; with `decode`, every
-// PNG is decoded and checked for its size as well. Throws saga::Error naming the file and sample.
-std::vector<SampleRecord> read_sample_records(const std::string& blob, const std::string& path, int width, int height,
-                                              bool decode, SampleHeader* header_out = nullptr) {
-  SampleHeader h{};
-  if (blob.size() < sizeof(h)) throw error("dataset sample file '", path, "' is truncated");
-  std::memcpy(&h, blob.data(), sizeof(h));
-  if (std::memcmp(h.magic, kSampleMagic, 8) != 0 || h.version != kSampleVersion)
-    throw error("'", path, "' is not a saga sample file of version ", kSampleVersion);
-  if (static_cast<std::int64_t>(h.width) != width || static_cast<std::int64_t>(h.height) != height)
-    throw error("'", path, "' holds ", h.width, "x", h.height, " images, the manifest says ", width, "x", height);
-  std::vector<SampleRecord> records;
-  size_t pos = sizeof(h);
-  for (std::uint32_t s = 0; s < h.count; ++s) {
-    if (blob.size() - pos < 52) throw error("dataset sample file '", path, "' is truncated at sample ", s);
-    double p6[6];
-    std::memcpy(p6, blob.data() + pos, 48);
-    std::uint32_t n;
-    std::memcpy(&n, blob.data() + pos + 48, 4);
-    pos += 52;
-    if (blob.size() - pos < n) throw error("dataset sample file '", path, "' is truncated at sample ", s);
-    for (double v : p6)
-      if (!std::isfinite(v)) throw error("dataset sample file '", path, "': sample ", s, " has a non-finite pose");
-    SampleRecord r;
-    r.pose.position = Vec3(p6[0], p6[1], p6[2]);
-    r.pose.yaw_rad = p6[3];
-    r.pose.pitch_rad = p6[4];
-    r.pose.roll_rad = p6[5];
-    r.offset = pos;
-    r.size = n;
-    if (decode) {
-      const world::DepthImage img =
-          world::decode_depth_png_mm(blob.data() + pos, n, "'" + path + "' sample " + std::to_string(s));
-      if (img.width != width || img.height != height)
-        throw error("dataset sample file '", path, "': sample ", s, " is ", img.width, "x", img.height, ", not ", width,
-                    "x", height);
-    }
-    records.push_back(r);
-    pos += n;
-  }
-  if (pos != blob.size())
-    throw error("dataset sample file '", path, "' has ", blob.size() - pos, " bytes after its ", h.count,
-                " samples (the header's count is wrong, or the file was appended to)");
-  if (header_out) *header_out = h;
-  return records;
 }
 
 // A map an earlier run finished: its sample file holds `expected` samples that all decode, and

@@ -7,11 +7,9 @@
 #include <zlib.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <map>
 #include <mutex>
 
 #include "saga/core/error.hpp"
@@ -68,39 +66,6 @@ bool was_verified(const std::string& store, const detail::FileStamp& a, const de
 
 }  // namespace
 
-namespace detail {
-
-FileStamp file_stamp(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw error("cannot read '", path, "' (", std::strerror(errno), ")");
-  FileStamp f;
-  f.device = static_cast<std::uint64_t>(st.st_dev);
-  f.inode = static_cast<std::uint64_t>(st.st_ino);
-  f.bytes = static_cast<std::uint64_t>(st.st_size);
-  f.mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + static_cast<std::int64_t>(st.st_mtim.tv_nsec);
-  return f;
-}
-
-std::shared_ptr<const std::vector<SampleRecord>> sample_records(const std::string& key, const FileStamp& stamp,
-                                                                const std::function<std::vector<SampleRecord>()>& parse) {
-  struct Entry {
-    FileStamp stamp;
-    std::shared_ptr<const std::vector<SampleRecord>> records;
-  };
-  static std::mutex mutex;
-  static std::map<std::string, Entry> cache;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    const auto it = cache.find(key);
-    if (it != cache.end() && it->second.stamp == stamp) return it->second.records;
-  }
-  auto records = std::make_shared<const std::vector<SampleRecord>>(parse());
-  std::lock_guard<std::mutex> lock(mutex);
-  cache[key] = {stamp, records};
-  return records;
-}
-
-}  // namespace detail
 
 Dataset::Store::Store(const std::string& path, const std::string& sample_file, const detail::FileStamp& sample_stamp,
                       const std::function<const std::string&()>& blob, std::size_t count, int width, int height)

@@ -5,39 +5,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
-#include <memory>
 #include <string>
 #include <vector>
 
-#include "saga/core/types.hpp"
 #include "saga/train/dataset.hpp"
+#include "sample_file.hpp"
 
 namespace saga::train {
-
-namespace detail {
-// One record of a sample file: the pose and where its PNG lies in the file.
-struct SampleRecord {
-  Pose pose;
-  std::size_t offset = 0, size = 0;
-};
-
-// What tells one version of a file from another without reading it: its device, inode, size and
-// modification time (an atomic rewrite gives a new inode, an edit a new time).
-struct FileStamp {
-  std::uint64_t device = 0, inode = 0, bytes = 0;
-  std::int64_t mtime_ns = 0;
-  bool operator==(const FileStamp& o) const {
-    return device == o.device && inode == o.inode && bytes == o.bytes && mtime_ns == o.mtime_ns;
-  }
-};
-FileStamp file_stamp(const std::string& path);  // throws saga::Error naming the path if it cannot be read
-
-// A sample file's records (its poses and PNG offsets), parsed once per process for each version of
-// the file (`key`: its path and the image size it was parsed for): a run visits each bank map
-// about ten times. Safe from several threads.
-std::shared_ptr<const std::vector<SampleRecord>> sample_records(const std::string& key, const FileStamp& stamp,
-                                                                const std::function<std::vector<SampleRecord>()>& parse);
-}  // namespace detail
 
 // Dataset's store of one map.
 class Dataset::Store {
