@@ -135,6 +135,7 @@ saga_module(plan
   plan/lattice_answer.cpp
   plan/manoeuvres.cpp
   plan/planner.cpp
+  plan/planner_spec.cpp
 )
 target_link_libraries(saga_plan PUBLIC saga_world)
 
@@ -204,18 +205,21 @@ saga_module(plan_guide
 )
 target_link_libraries(saga_plan_guide PUBLIC saga_plan saga_plan_search saga_mapping PRIVATE Threads::Threads)  # guide.fuse_beside's thread
 
+# The flight's stack and the planner registry: each family's entries in a file of its own, the
+# networks' from register_models.cpp with LibTorch, refused by name without.
 saga_module(plan_stack
   plan/stack/flight_planner.cpp
   plan/stack/flight_stack.cpp
+  plan/stack/planner_registry.cpp
+  plan/stack/register_planners.cpp
 )
 target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_plan_safety saga_plan_privileged saga_plan_onnx
   saga_plan_guide)
 if(SAGA_WITH_TORCH)
+  target_sources(saga_plan_stack PRIVATE plan/stack/register_models.cpp)
   target_link_libraries(saga_plan_stack PUBLIC saga_learned)
-  target_compile_definitions(saga_plan_stack PRIVATE SAGA_STACK_WITH_LEARNED)
 else()
-  # flight_planner.cpp includes the learned planner only #ifdef SAGA_STACK_WITH_LEARNED.
-  set_target_properties(saga_plan_stack PROPERTIES SAGA_OPTIONAL_LAYERS plan/learned)
+  target_sources(saga_plan_stack PRIVATE plan/stack/register_models_without_torch.cpp)
 endif()
 
 saga_module(sim
@@ -277,7 +281,7 @@ if(SAGA_NODE AND SAGA_NPM)
 else()
   message(STATUS "saga: node or npm not found: this build writes no replay page (scripts/install_deps.sh)")
 endif()
-target_link_libraries(saga_bench PUBLIC saga_sim PRIVATE saga_plan_stack Threads::Threads nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(saga_bench PUBLIC saga_sim saga_plan PRIVATE Threads::Threads nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
 # The layering, checked on every build (cmake/SagaLayers.cmake, docs/architecture.md).
 include(${PROJECT_SOURCE_DIR}/cmake/SagaLayers.cmake)

@@ -19,6 +19,7 @@
 #include "saga/core/parallel.hpp"
 #include "saga/core/text.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
+#include "saga/plan/stack/planner_registry.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/map_io.hpp"
 
@@ -314,13 +315,24 @@ void run_merge(const EvalArgs& a) {
   std::cout << bench::results_table_markdown(records) << "\n" << records.size() << " episodes merged -> " << a.merge_out << "\n";
 }
 
+// --planners' help: the grammar and every base planner this build knows (the registry's).
+std::string planners_help() {
+  std::string h = "comma-separated planner names, BASE[+oracle][+guide][+check]. BASE:";
+  for (const plan::PlannerEntry& e : plan::builtin_planners().entries())
+    h += "\n  " + (e.name.empty() ? std::string("NAME | FILE.pt") : e.name.back() == ':' ? e.name + "FILE" : e.name) +
+         ": " + e.summary;
+  h += "\n+oracle: the candidates ranked by the training cost on the true map; +guide: steered along a route over "
+       "the map it fuses (section guide); +check: choosing by the depth check (section check)";
+  return h;
+}
+
 }  // namespace
 
 void register_eval(CLI::App& app, int argc, char** argv) {
   auto a = std::make_shared<EvalArgs>();
   a->command_line = joined_command_line(argc, argv);
   auto* cmd = app.add_subcommand("eval", "closed-loop benchmark: planners x speeds x seeded pillar maps");
-  cmd->add_option("--planners", a->planners, "comma-separated: models DIR/NAME.pt; expert (privileged: the training cost on the true map); NAME+oracle (the model's candidates ranked by that cost); NAME+check (NAME choosing by the depth check, section check)")->capture_default_str();
+  cmd->add_option("--planners", a->planners, planners_help())->capture_default_str();
   cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();
   cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str()->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str();

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "saga/core/error.hpp"
-#include "saga/plan/stack/flight_stack.hpp"
+#include "saga/plan/planner_spec.hpp"
 
 namespace saga::bench {
 

@@ -2,14 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
 
 #include "saga/core/error.hpp"
 #include "saga/core/random.hpp"
 #include "saga/plan/speed_scale.hpp"
+#include "saga/plan/stack/flight_planner.hpp"
 #include "saga/plan/stack/flight_stack.hpp"
+#include "saga/plan/stack/planner_registry.hpp"
 #include "support/error_message.hpp"
+#include "support/temp_dir.hpp"
 #include "support/stub_planners.hpp"
 
 namespace saga::plan {
@@ -162,9 +167,43 @@ TEST(FlightStack, PlannerNamesParseToABaseAndTheirSuffixesInEitherOrder) {
   }
   EXPECT_TRUE(PlannerSpec::parse("expert+check").is_expert());
   EXPECT_EQ(PlannerSpec::parse("runs/a/model.pt+check").model_path("models"), "runs/a/model.pt");
-  for (const std::string bad : {"", "+check", "saga+chek", "saga+check+check", "expert+oracle"})
+  for (const std::string bad : {"", "+check", "saga+chek", "saga+check+check", "onnx:"})
     EXPECT_NE(saga::testing::error_message([&] { PlannerSpec::parse(bad); }).find("planner name"), std::string::npos)
         << bad;
+  EXPECT_EQ(PlannerSpec::parse("yopo+check+guide+oracle").name(), "yopo+oracle+guide+check");
+}
+
+// The registry: every base name this build has, what composes with it, and a name nothing has
+// refused with the known names and the nearest of them.
+TEST(PlannerRegistry, KnowsEveryBaseAndRefusesWhatDoesNotComposeOrExist) {
+  const PlannerRegistry& r = builtin_planners();
+  EXPECT_EQ(r.entry(PlannerSpec::parse("ego-planner+check")).name, "ego-planner");
+  EXPECT_EQ(r.entry(PlannerSpec::parse("onnx:out/a.onnx")).name, "onnx:");
+  EXPECT_EQ(r.entry(PlannerSpec::parse("saga+guide")).name, "");  // a model name
+  EXPECT_EQ(r.entry(PlannerSpec::parse("runs/a/model.pt")).name, "");
+  const auto refusal = [&](const std::string& name) {
+    return saga::testing::error_message([&] { r.check(PlannerSpec::parse(name)); });
+  };
+  EXPECT_NE(refusal("expert+oracle").find("ranks on the true map already"), std::string::npos);
+  EXPECT_NE(refusal("fast-planner+oracle").find("a network's candidates"), std::string::npos);
+  EXPECT_NE(refusal("ego-planner+guide").find("own map"), std::string::npos);
+  for (const std::string ok : {"expert+guide+check", "saga+oracle+guide+check", "onnx:x.onnx+oracle", "fast-planner+check"})
+    EXPECT_EQ(refusal(ok), "") << ok;
+  const std::string dir = saga::testing::temp_dir("registry-models");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/saga.pt") << "x";
+  std::ofstream(dir + "/yopo.pt") << "x";
+  const std::vector<std::string> known = r.known_names(dir);
+  for (const std::string name : {"expert", "ego-planner", "fast-planner", "onnx:FILE", "saga", "yopo"})
+    EXPECT_NE(std::find(known.begin(), known.end(), name), known.end()) << name;
+  EXPECT_EQ(closest_name("sagaa", known), "saga");
+  EXPECT_EQ(closest_name("fast-plannr", known), "fast-planner");
+  EXPECT_EQ(closest_name("zzzzzz", known), "");
+  FlightStackConfig c = read_flight_stack_config(Config::from_string("{}", "t.yaml"));
+  c.models_dir = dir;
+  const std::string unknown = saga::testing::error_message([&] { make_flight_planner("sagaa+check", c, 4.0); });
+  for (const std::string part : {"'sagaa' is not known", "did you mean 'saga'", "fast-planner", "onnx:FILE", "--models-dir"})
+    EXPECT_NE(unknown.find(part), std::string::npos) << part << " in: " << unknown;
 }
 
 TEST(SpeedScale, TrainingLimitsScaledToTheFlightSpeed) {

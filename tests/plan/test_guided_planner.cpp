@@ -17,6 +17,7 @@
 #include "saga/plan/guide/guided_planner.hpp"
 #include "saga/plan/search/guide_search.hpp"
 #include "saga/plan/stack/flight_stack.hpp"
+#include "saga/plan/stack/planner_registry.hpp"
 #include "support/error_message.hpp"
 #include "support/occupancy_scenes.hpp"
 #include "support/scenes.hpp"
@@ -277,7 +278,8 @@ TEST(GuidedPlanner, NamesAndTheFlightStack) {
   EXPECT_FALSE(PlannerSpec::parse("saga+check").guide);
   EXPECT_THROW(PlannerSpec::parse("+guide"), Error);
   EXPECT_THROW(PlannerSpec::parse("saga+guide+guide"), Error);
-  EXPECT_NE(saga::testing::error_message([] { PlannerSpec::parse("fast-planner+guide"); }).find("own map"),
+  EXPECT_NE(saga::testing::error_message([] { builtin_planners().check(PlannerSpec::parse("fast-planner+guide")); })
+                .find("own map"),
             std::string::npos);
   const FlightStackConfig plain = read_flight_stack_config(Config::from_string("arrival: {enabled: false}", "t.yaml"));
   EXPECT_EQ(wrap_flight_stack(std::make_unique<testing::ScriptedPlanner>(), true, plain, 4.0, true)->name(),

@@ -9,8 +9,8 @@
 
 namespace saga::plan {
 
-// The base planner of `spec` at `speed_mps` (0 = the training speed): the expert, or the model
-// file (through +oracle when asked). A missing model's error names the command that makes one.
+// The base planner of `spec` at `speed_mps` (0 = the training speed), from builtin_planners()
+// (saga/plan/stack/planner_registry.hpp): a name nothing has is refused with the known names.
 std::unique_ptr<Planner> make_base_planner(const PlannerSpec& spec, const FlightStackConfig& config, double speed_mps);
 
 // make_base_planner, then wrap_flight_stack: the planner `name` (PlannerSpec's grammar) as it flies.

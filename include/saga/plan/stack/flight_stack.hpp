@@ -2,8 +2,9 @@
 // The planner stack a flight flies, the same in saga eval, saga demo, saga plan --as-flown and on
 // a vehicle: a base planner (a network, or the privileged expert), optionally ranked on the true
 // map (+oracle), optionally choosing through the depth check (+check), and the arrival stop that
-// ends every flight. The name grammar and the typed configuration live here;
-// saga/plan/stack/flight_planner.hpp builds the networks (it needs LibTorch).
+// ends every flight. The typed configuration lives here, the name grammar in
+// saga/plan/planner_spec.hpp; saga/plan/stack/planner_registry.hpp knows every base planner and
+// saga/plan/stack/flight_planner.hpp builds a name's stack.
 #include <memory>
 #include <string>
 
@@ -14,6 +15,7 @@
 #include "saga/plan/classical/options.hpp"
 #include "saga/plan/guide/guided_planner.hpp"
 #include "saga/plan/planner.hpp"
+#include "saga/plan/planner_spec.hpp"
 #include "saga/plan/safety/arrival_planner.hpp"
 #include "saga/plan/safety/depth_check.hpp"
 #include "saga/plan/safety/depth_filter.hpp"
@@ -42,25 +44,6 @@ struct FlightStackConfig {
 
 // Sections limits, lattice, cost, camera, check and arrival of `config`, validated.
 FlightStackConfig read_flight_stack_config(const Config& config, const std::string& models_dir = "models");
-
-// A planner's name: BASE[+oracle][+guide][+check], the suffixes in any order. BASE is "expert",
-// "ego-planner", "fast-planner", a model name (models_dir/BASE.pt) or a model file (a path: ending in .pt or
-// with a folder).
-struct PlannerSpec {
-  std::string base;
-  bool oracle = false;  // the base's candidates ranked by the training cost on the true map
-  bool check = false;   // through the depth check, whatever check.enabled says
-  bool guide = false;   // steered along a route over the map it fuses (saga/plan/guide/guided_planner.hpp)
-
-  static PlannerSpec parse(const std::string& name);  // throws saga::Error for an empty or malformed name
-  bool is_expert() const { return base == "expert"; }
-  bool is_classical() const { return base == "ego-planner" || base == "fast-planner"; }
-  // BASE is onnx:FILE, a network exported by saga export, run by OpenCV's DNN module.
-  bool is_onnx() const { return base.rfind("onnx:", 0) == 0; }
-  std::string onnx_path() const { return is_onnx() ? base.substr(5) : std::string(); }
-  bool is_model_file() const;                          // BASE ends in .pt or names a folder
-  std::string model_path(const std::string& models_dir) const;
-};
 
 // `base` with the wrappers of a flight at `speed_mps` (0 = the training speed of config.limits):
 // the depth check when `check` or config.check.enabled, then the guide when `guide` (so that the
