@@ -25,6 +25,7 @@ saga_module(core
   core/frames.cpp
   core/parallel.cpp
   core/polynomial.cpp
+  core/process.cpp
   core/quintic.cpp
   core/trajectory.cpp
   core/trajectory_cost.cpp

@@ -12,7 +12,8 @@ function(saga_test name)
 endfunction()
 
 saga_test(test_core core/test_quintic.cpp core/test_lattice.cpp core/test_config.cpp core/test_frames.cpp
-  core/test_trajectory_cost.cpp core/test_allocator.cpp core/test_file_io.cpp core/test_parallel.cpp core/test_bspline.cpp)
+  core/test_trajectory_cost.cpp core/test_allocator.cpp core/test_file_io.cpp core/test_parallel.cpp core/test_bspline.cpp
+  core/test_process.cpp)
 saga_test(test_world world/test_obstacles.cpp world/test_geometric_world.cpp world/test_generators.cpp
   world/test_map_io.cpp world/test_point_cloud.cpp world/test_esdf.cpp world/test_camera.cpp world/test_stereo_depth.cpp
   world/test_clearance.cpp)

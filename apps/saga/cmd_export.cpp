@@ -3,10 +3,6 @@
 // and python3-onnx),
 // then checked by a second runtime: OpenCV's DNN module runs the file against this build's
 // LibTorch network on seeded and rendered inputs.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -18,6 +14,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saga/core/error.hpp"
+#include "saga/core/process.hpp"
 #include "saga/model/convert.hpp"
 #include "saga/model/inference.hpp"
 #include "saga/model/model_file.hpp"
@@ -25,8 +22,6 @@
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
-
-extern char** environ;
 
 namespace saga::cli {
 
@@ -40,26 +35,6 @@ struct ExportArgs {
   ConfigOptions config;
 };
 
-// Runs argv (no shell) and returns its exit status; -1 when it could not start.
-int run_program(const std::vector<std::string>& argv, bool quiet) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  if (quiet) {
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  }
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
-
 // A python3 that imports torch, yaml and onnx: $SAGA_PYTHON, python3 on PATH, Debian's.
 std::string find_python() {
   std::vector<std::string> candidates;
@@ -67,7 +42,7 @@ std::string find_python() {
   candidates.emplace_back("python3");
   candidates.emplace_back("/usr/bin/python3");
   for (const auto& py : candidates)
-    if (run_program({py, "-c", "import torch, yaml, onnx"}, /*quiet=*/true) == 0) return py;
+    if (run_process({py, "-c", "import torch, yaml, onnx"}, {/*quiet=*/true}) == 0) return py;
   throw error("saga export needs a Python 3 with torch, yaml and onnx (Debian: apt-get install python3-torch "
               "python3-yaml python3-onnx; or name one with SAGA_PYTHON=...)");
 }
@@ -155,8 +130,8 @@ void run_export(const ExportArgs& a) {
   if (std::filesystem::is_directory(a.onnx)) throw error("saga export: --onnx '", a.onnx, "' is a folder");
   ensure_parent(a.onnx);
   const std::string python = find_python(), script = find_script();
-  const int rc = run_program({python, "-c", kRunByPath, script, a.model, a.onnx, "--opset", std::to_string(a.opset),
-                              "--check"}, false);
+  const int rc = run_process({python, "-c", kRunByPath, script, a.model, a.onnx, "--opset", std::to_string(a.opset),
+                              "--check"});
   if (rc != 0) throw error("saga export: the exporter (", script, ") failed with exit status ", rc);
   const double worst = compare_runtimes(loaded, a.onnx, config);
   std::cout << "saga export: " << a.onnx << " checked by OpenCV's DNN module against LibTorch on 16 inputs (8 "

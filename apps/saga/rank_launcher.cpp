@@ -5,7 +5,6 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,8 +14,7 @@
 #include <thread>
 
 #include "saga/core/error.hpp"
-
-extern char** environ;
+#include "saga/core/process.hpp"
 
 namespace saga::cli {
 
@@ -76,16 +74,14 @@ int launch_ranks(const std::vector<std::string>& argv, int nproc, double timeout
     for (const std::string& a : {std::string("--world-size"), std::to_string(nproc), std::string("--rank"),
                                  std::to_string(r), std::string("--master"), master})
       args.push_back(a);
-    std::vector<char*> c;
-    for (auto& a : args) c.push_back(a.data());
-    c.push_back(nullptr);
-    pid_t pid = 0;
-    const int rc = ::posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, c.data(), environ);
-    if (rc != 0) {
+    SpawnOptions self;
+    self.program = "/proc/self/exe";  // this program, with the command line as it was typed
+    try {
+      pids.push_back(spawn_process(args, self));
+    } catch (const Error& e) {
       stop_all(SIGTERM);
-      throw error("train --nproc: could not start rank ", r, ": ", std::strerror(rc));
+      throw error("train --nproc: could not start rank ", r, ": ", e.what());
     }
-    pids.push_back(pid);
   }
   // Wait for all; after the first failure the others have the run's timeout to end on their own.
   int failed_rank = -1, failed_status = 0, alive = nproc, stopped = 0;

@@ -37,6 +37,7 @@
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
 #include "saga/world/geometric_world.hpp"
+#include "saga/core/process.hpp"
 #include "saga/world/image_io.hpp"
 
 namespace saga_ros_test {
@@ -48,19 +49,10 @@ using namespace std::chrono_literals;
 class Child {
  public:
   explicit Child(std::vector<std::string> argv, const std::string& log) {
-    std::fflush(stdout);  // or the child's freopen writes the parent's buffered output a second time
-    std::fflush(stderr);
-    pid_ = fork();
-    if (pid_ == 0) {
-      setpgid(0, 0);
-      if (FILE* f = std::freopen(log.c_str(), "w", stdout)) (void)f;
-      dup2(fileno(stdout), fileno(stderr));
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
-      execvp(args[0], args.data());
-      std::_Exit(127);
-    }
+    saga::SpawnOptions options;
+    options.log = log;
+    options.own_group = true;
+    pid_ = saga::spawn_process(argv, options);
   }
   ~Child() { stop(); }
   Child(const Child&) = delete;

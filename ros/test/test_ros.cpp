@@ -313,7 +313,9 @@ TEST(SagaLaunch, SimLaunchFliesAndRecordsABag) {
   launch->stop();  // roslaunch stops the nodes with SIGINT: rosbag closes the bag
   ASSERT_TRUE(std::filesystem::exists(bag)) << kWork << "/launch.log";
   const std::string info = kWork + "/bag_info.txt";
-  ASSERT_EQ(std::system(("rosbag info " + bag + " > " + info + " 2>&1").c_str()), 0);
+  saga::SpawnOptions into_info;
+  into_info.log = info;
+  ASSERT_EQ(saga::run_process({"rosbag", "info", bag}, into_info), 0) << info;
   std::ifstream f(info);
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("quadrotor_msgs/PositionCommand [4712f0609ca29a79af79a35ca3e3967a]"), std::string::npos) << text;

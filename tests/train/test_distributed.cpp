@@ -5,9 +5,7 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
-#include <spawn.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -16,11 +14,10 @@
 #include <vector>
 
 #include "saga/core/error.hpp"
+#include "saga/core/process.hpp"
 #include "saga/model/batch_norm.hpp"
 #include "saga/model/networks.hpp"
 #include "saga/train/distributed.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -96,19 +93,10 @@ std::vector<int> spawn_ranks(int world, const std::string& file) {
   std::vector<pid_t> pids;
   for (int r = 0; r < world; ++r) {
     std::vector<std::string> args{"/proc/self/exe", "--rank", std::to_string(r), std::to_string(world), master, file};
-    std::vector<char*> c;
-    for (auto& a : args) c.push_back(a.data());
-    c.push_back(nullptr);
-    pid_t pid = 0;
-    EXPECT_EQ(posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, c.data(), environ), 0);
-    pids.push_back(pid);
+    pids.push_back(spawn_process(args));
   }
   std::vector<int> codes;
-  for (pid_t p : pids) {
-    int status = 0;
-    waitpid(p, &status, 0);
-    codes.push_back(WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
-  }
+  for (pid_t p : pids) codes.push_back(wait_process(p));
   return codes;
 }
 
