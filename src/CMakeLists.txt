@@ -229,6 +229,7 @@ saga_module(sim
   sim/quadrotor.cpp
   sim/recorder.cpp
   sim/sensors.cpp
+  sim/simulator.cpp
   sim/vehicle.cpp
 )
 target_link_libraries(saga_sim PUBLIC saga_world saga_plan saga_plan_flight)

@@ -14,6 +14,7 @@
 #include "saga/bench/replay.hpp"
 #include "saga/core/error.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
+#include "saga/sim/simulator.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/world/camera.hpp"
 #include "saga/world/generators.hpp"
@@ -102,17 +103,17 @@ void run_fly(const FlyArgs& a) {
   name.check = name.check || a.check;
   const world::MapSpec spec = world::generate_map("pillars", config, a.seed);
   const world::GeometricWorld world(spec);
-  sim::EpisodeConfig ec = sim::read_episode_config(config);
+  const sim::Simulator simulator(config);
+  sim::EpisodeConfig ec = simulator.episode_at(a.speed);
   stack.guide.fence_to_region(sim::flight_region(spec, ec));  // as saga eval
   auto planner = plan::wrap_flight_stack(plan::make_base_planner(name, stack, a.speed), name.check, stack, a.speed, name.guide);
-  ec.max_speed_mps = a.speed;
   if (a.ideal) ec.ideal_tracking = true;
   std::vector<std::vector<Vec3>> fans;
   int plan_count = 0;
   std::vector<double> replan_ms, search_ms, optimise_ms, map_ms;  // the classical planners' parts
   if (!a.replay.empty() && !bench::replay_available()) bench::replay_html("");  // says why, before the flight
   bench::ReplayOptions replay_options;
-  replay_options.depth_range_m = world::read_camera(config).max_range_m;
+  replay_options.depth_range_m = simulator.config().camera.max_range_m;
   bench::ReplayRecorder recorder(replay_options);
   const sim::PlanObserver record = recorder.observer();
   const auto observer = [&](const sim::PlanEvent& e) {
@@ -132,9 +133,7 @@ void run_fly(const FlyArgs& a) {
       fans.push_back(line);
     }
   };
-  const sim::EpisodeResult r = sim::run_episode(world, *planner, ec, world::read_camera(config),
-                                                sim::read_quadrotor_params(config), sim::read_controller_gains(config),
-                                                observer);
+  const sim::EpisodeResult r = simulator.fly(world, *planner, ec, observer);
   std::filesystem::create_directories(a.out_dir);
   world::TopViewOptions opt;
   opt.fans = fans;

@@ -109,7 +109,7 @@ void write_replays(const std::vector<bench::EpisodeRecord>& records, const EvalA
   std::filesystem::create_directories(dir);
   std::vector<bench::ReplayEntry> entries(picked.size());
   bench::ReplayOptions options;
-  options.depth_range_m = setup.camera.max_range_m;
+  options.depth_range_m = setup.simulator.config().camera.max_range_m;
   const auto fly = [&](int i, int) {
     const bench::EpisodeRecord& rec = records[picked[static_cast<std::size_t>(i)]];
     bench::ReplayEntry& entry = entries[static_cast<std::size_t>(i)];
@@ -128,7 +128,7 @@ void write_replays(const std::vector<bench::EpisodeRecord>& records, const EvalA
     info.planner = rec.planner;
     info.speed_mps = rec.speed;
     info.map_seed = rec.map_seed;
-    info.goal_radius_m = setup.episode.goal_radius_m;
+    info.goal_radius_m = setup.episode().goal_radius_m;
     char title[200];
     std::snprintf(title, sizeof(title), "%s at %g m/s, episode %d (pillar map seed %llu)", rec.planner.c_str(), rec.speed,
                   rec.episode, static_cast<unsigned long long>(rec.map_seed));
@@ -169,7 +169,7 @@ void run_eval(const EvalArgs& a) {
     // Every pillar map has the bounds of section pillars: the guide's route keeps inside the
     // region a flight must not leave (guide.fence_inset_m).
     const bench::EpisodeSetup setup(config);
-    stack.guide.fence_to_region(sim::flight_region(setup.map(c.seed), setup.episode));
+    stack.guide.fence_to_region(sim::flight_region(setup.map(c.seed), setup.episode()));
   }
   const auto factory = [&stack](const std::string& name, double speed) {
     return plan::make_flight_planner(name, stack, speed);

@@ -53,7 +53,7 @@ void bind_evaluation(py::module_& m) {
         plan::FlightStackConfig stack = plan::read_flight_stack_config(c, models_dir);
         if (stack.guide.fence_inset_m >= 0) {
           const bench::EpisodeSetup setup(c);  // as saga eval: the guide keeps inside the flight region
-          stack.guide.fence_to_region(sim::flight_region(setup.map(seed), setup.episode));
+          stack.guide.fence_to_region(sim::flight_region(setup.map(seed), setup.episode()));
         }
         const auto factory = [&stack](const std::string& name, double speed) {
           return plan::make_flight_planner(name, stack, speed);

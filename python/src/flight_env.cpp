@@ -14,6 +14,7 @@
 #include "saga/core/error.hpp"
 #include "saga/plan/stack/flight_planner.hpp"
 #include "saga/sim/episode.hpp"
+#include "saga/sim/simulator.hpp"
 
 namespace saga::python {
 
@@ -120,12 +121,8 @@ class FlightEnv {
     if (!start.is_none()) spec.start = vec3(start, "start");
     if (!goal.is_none()) spec.goal = vec3(goal, "goal");
     world_ = std::make_shared<world::GeometricWorld>(spec);
-    episode_ = sim::read_episode_config(c);
-    episode_.max_speed_mps = speed;
-    episode_.validate();
-    camera_ = world::read_camera(c);
-    vehicle_ = sim::read_quadrotor_params(c);
-    gains_ = sim::read_controller_gains(c);
+    simulator_ = sim::Simulator(c);
+    episode_ = simulator_.episode_at(speed);
     speed_ = speed;
     if (!planner.is_none()) {
       if (!py::isinstance<py::str>(planner))
@@ -144,7 +141,7 @@ class FlightEnv {
     stepped_ = std::make_unique<SteppedPlanner>(*channel_, proposer_.get());
     thread_ = std::thread([this] {
       try {
-        channel_->finish(sim::run_episode(*world_, *stepped_, episode_, camera_, vehicle_, gains_), nullptr);
+        channel_->finish(simulator_.fly(*world_, *stepped_, episode_), nullptr);
       } catch (const Aborted&) {
         channel_->finish(std::nullopt, nullptr);
       } catch (...) {
@@ -254,10 +251,8 @@ class FlightEnv {
   }
 
   std::shared_ptr<world::GeometricWorld> world_;
-  sim::EpisodeConfig episode_;
-  world::CameraConfig camera_;
-  sim::QuadrotorParams vehicle_;
-  sim::ControllerGains gains_;
+  sim::Simulator simulator_;
+  sim::EpisodeConfig episode_;  // at the environment's speed
   double speed_ = 0.0;
   std::string name_;
   std::unique_ptr<plan::Planner> proposer_;

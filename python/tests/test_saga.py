@@ -246,8 +246,10 @@ class PlanningTest(unittest.TestCase):
             saga.Planner("expert").plan(self.depth, goal=(10, 0, 0))
         with self.assertRaisesRegex(saga.Error, "planner name"):
             saga.Planner("ego-planner+oracle")
-        with self.assertRaisesRegex(saga.Error, "saga train" if WITH_TORCH else "no LibTorch"):
+        with self.assertRaisesRegex(saga.Error, "'nosuch' is not known.*Known: ego-planner, expert, fast-planner"):
             saga.Planner("nosuch", models_dir=WORK)
+        with self.assertRaisesRegex(saga.Error, "did you mean 'saga'"):
+            saga.Planner("sagaa", models_dir=MODELS)
         with self.assertRaisesRegex(saga.Error, "rotation"):
             p.plan(self.depth, goal=(10, 0, 0), attitude=np.eye(3) * 2)
 

@@ -35,6 +35,7 @@
 #include "saga/core/error.hpp"
 #include "saga/core/frames.hpp"
 #include "saga/core/random.hpp"
+#include "saga/sim/simulator.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/sim/quadrotor.hpp"
 #include "saga/sim/vehicle.hpp"
@@ -69,10 +70,11 @@ class SimNode {
     if (!(sim_rate_hz_ >= 50.0 && sim_rate_hz_ <= 2000.0)) throw error("~sim_rate_hz must be in [50, 2000], got ", sim_rate_hz_);
     if (seed < 0) throw error("~seed must be >= 0, got ", seed);
     const Config config = ros_bridge::config_from_parameters(pnh);
-    episode_ = sim::read_episode_config(config);
-    pnh.param("max_speed", episode_.max_speed_mps, episode_.max_speed_mps);  // the flight's speed: sets the timeout
-    episode_.validate();
-    world::CameraConfig cam = world::read_camera(config);
+    const sim::Simulator simulator(config);  // the episode, camera, vehicle and controller, as saga eval reads them
+    double speed = simulator.config().episode.max_speed_mps;
+    pnh.param("max_speed", speed, speed);  // the flight's speed: sets the timeout
+    episode_ = simulator.episode_at(speed);
+    world::CameraConfig cam = simulator.config().camera;
     if (episode_.depth_noise) cam.noise.enabled = true;
     if (episode_.stereo_depth) cam.stereo.enabled = true;  // sensors.profile d435 / real
     sensed_depth_ = cam.noise.enabled || cam.stereo.enabled;
@@ -87,7 +89,7 @@ class SimNode {
     depth_rng_ = Rng(derive_seed(episode_.noise_seed, 1));
     frames_ = std::make_unique<sim::FrameQueue>(episode_.latency, derive_seed(episode_.noise_seed, 3));
     vehicle_ = std::make_unique<sim::SimulatedVehicle>(
-        ideal, sim::read_quadrotor_params(config), sim::read_controller_gains(config),
+        ideal, simulator.config().vehicle, simulator.config().gains,
         episode_.odometry,
         derive_seed(episode_.noise_seed, 2), map.start, yaw0);
     hold_.position = map.start;

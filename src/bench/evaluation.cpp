@@ -31,20 +31,14 @@ void record_flight(const sim::EpisodeResult& res, const sim::EpisodeConfig& ec, 
 }
 
 EpisodeSetup::EpisodeSetup(const Config& sim_config)
-    : episode(sim::read_episode_config(sim_config)),
-      camera(world::read_camera(sim_config)),
-      vehicle(sim::read_quadrotor_params(sim_config)),
-      gains(sim::read_controller_gains(sim_config)),
+    : simulator(sim_config),
       pillars(world::read_pillars(sim_config.section("pillars"), sim_config.source() + ": pillars")) {}
 
 world::MapSpec EpisodeSetup::map(std::uint64_t map_seed) const { return world::generate_pillars(pillars, map_seed); }
 
 sim::EpisodeResult EpisodeSetup::fly(plan::Planner& planner, double speed, const world::MapSpec& map,
                                      const sim::PlanObserver& observer) const {
-  const world::GeometricWorld world(map);
-  sim::EpisodeConfig ec = episode;
-  ec.max_speed_mps = speed;
-  return sim::run_episode(world, planner, ec, camera, vehicle, gains, observer);
+  return simulator.fly(world::GeometricWorld(map), planner, speed, observer);
 }
 
 std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim_config, const PlannerFactory& factory,
@@ -66,11 +60,7 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
       for (const auto& p : c.planners) jobs.push_back({p, v, e});
   }
   const EpisodeSetup setup(sim_config);
-  for (double v : c.speeds) {  // every speed refused by name before any flight starts
-    sim::EpisodeConfig at = setup.episode;
-    at.max_speed_mps = v;
-    at.validate();
-  }
+  for (double v : c.speeds) setup.simulator.episode_at(v);  // every speed refused by name before any flight starts
   std::vector<EpisodeRecord> records(jobs.size());
   // The episodes a journal already holds are taken from it; the rest are flown.
   std::unique_ptr<Journal> journal;
@@ -111,9 +101,7 @@ std::vector<EpisodeRecord> run_evaluation(const EvalConfig& c, const Config& sim
       r.speed = j.speed;
       r.episode = j.episode;
       r.map_seed = c.seed + static_cast<std::uint64_t>(j.episode);
-      sim::EpisodeConfig ec = setup.episode;
-      ec.max_speed_mps = j.speed;
-      record_flight(setup.fly(*planner, j.speed, setup.map(r.map_seed)), ec, r);
+      record_flight(setup.fly(*planner, j.speed, setup.map(r.map_seed)), setup.simulator.episode_at(j.speed), r);
       r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       if (journal) journal->append(r);
       records[static_cast<size_t>(k)] = std::move(r);

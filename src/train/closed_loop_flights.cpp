@@ -18,17 +18,10 @@ namespace saga::train {
 ClosedLoopFlights read_closed_loop_flights(const Config& config) {
   ClosedLoopFlights f;
   f.loop = read_closed_loop_config(config);
-  f.episode = sim::read_episode_config(config);
-  f.camera = world::read_camera(config);
-  f.vehicle = sim::read_quadrotor_params(config);
-  f.gains = sim::read_controller_gains(config);
+  f.simulator = sim::Simulator(config);
   f.stack = plan::read_flight_stack_config(config);
   f.goal_length_m = read_augment_config(config).goal_length_m;
-  for (double v : f.loop.speeds) {
-    sim::EpisodeConfig at = f.episode;
-    at.max_speed_mps = v;
-    at.validate();
-  }
+  for (double v : f.loop.speeds) f.simulator.episode_at(v);  // every speed refused by name before a flight
   return f;
 }
 
@@ -52,8 +45,8 @@ ClosedLoopCollector make_closed_loop_collector(const ClosedLoopFlights& config) 
   return [config](model::PlannerNet& net, int epoch, const std::vector<world::MapSpec>& maps) {
     ClosedLoopRound round;
     round.epoch = epoch;
-    round.width = config.camera.intrinsics.width;
-    round.height = config.camera.intrinsics.height;
+    round.width = config.simulator.config().camera.intrinsics.width;
+    round.height = config.simulator.config().camera.intrinsics.height;
     const MotionLimits& trained = net->config().limits;
     std::vector<Flight> flights;
     for (int m = 0; m < static_cast<int>(maps.size()); ++m)
@@ -72,16 +65,13 @@ ClosedLoopCollector make_closed_loop_collector(const ClosedLoopFlights& config) 
     }
     std::vector<sim::EpisodeOutcome> outcome(flights.size());
     std::vector<std::vector<FlownState>> kept(flights.size());
-    const world::DepthCamera camera(config.camera);
+    const world::DepthCamera camera(config.simulator.config().camera);
     parallel_for(static_cast<int>(flights.size()), config.loop.threads, [&](int i, int) {
       const Flight& f = flights[static_cast<std::size_t>(i)];
       world::MapSpec spec = maps[static_cast<std::size_t>(f.map)];
       if (f.map % 2 == 1) std::swap(spec.start, spec.goal);  // every other map flown the other way
       const world::GeometricWorld world(spec);
-      sim::EpisodeConfig ec = config.episode;
-      ec.max_speed_mps = f.speed;
-      const sim::EpisodeResult res =
-          sim::run_episode(world, *planners[static_cast<std::size_t>(i)], ec, config.camera, config.vehicle, config.gains);
+      const sim::EpisodeResult res = config.simulator.fly(world, *planners[static_cast<std::size_t>(i)], f.speed);
       outcome[static_cast<std::size_t>(i)] = res.outcome;
       // The network's view: the state at the training speed, the goal at most goal_length_m away.
       const double r = plan::SpeedScale::of(trained, f.speed).ratio;

@@ -215,7 +215,7 @@ TEST(ClosedLoopFlights, StatesAreTheNetworksViewOfWhereItFlewWithTheirDepthRende
   ASSERT_EQ(r.by_speed.size(), 2u);
   for (const auto& s : r.by_speed) EXPECT_EQ(s.flights, 2);
   ASSERT_FALSE(r.states.empty());
-  const world::DepthCamera camera(f.camera);
+  const world::DepthCamera camera(f.simulator.config().camera);
   std::vector<int> per_map(2, 0);
   for (const FlownState& s : r.states) {
     ASSERT_GE(s.map, 0);

@@ -14,6 +14,7 @@
 #include "saga/bench/episode_record.hpp"
 #include "saga/bench/tables.hpp"
 #include "saga/sim/episode.hpp"
+#include "saga/sim/simulator.hpp"
 #include "saga/world/generators.hpp"
 
 namespace saga::bench {
@@ -45,9 +46,9 @@ struct EvalProgress {
 // with `episode`: what run_evaluation and the Python environment both record.
 void record_flight(const sim::EpisodeResult& flight, const sim::EpisodeConfig& episode, EpisodeRecord& record);
 
-// How the benchmark flies one of its episodes, read once from a configuration: the episode,
-// camera, vehicle and controller sections and the pillar maps. run_evaluation flies every episode
-// through it, and the replay pages fly a recorded one again through it.
+// How the benchmark flies one of its episodes, read once from a configuration: the simulator
+// (sections episode, camera, quadrotor, controller) and the pillar maps. run_evaluation flies
+// every episode through it, and the replay pages fly a recorded one again through it.
 struct EpisodeSetup {
   explicit EpisodeSetup(const Config& sim_config);
   // The pillar map of `map_seed`.
@@ -55,11 +56,9 @@ struct EpisodeSetup {
   // A flight of `planner` at `speed` through `map` (the map of map()), `observer` on its plans.
   sim::EpisodeResult fly(plan::Planner& planner, double speed, const world::MapSpec& map,
                          const sim::PlanObserver& observer = {}) const;
+  const sim::EpisodeConfig& episode() const { return simulator.config().episode; }
 
-  sim::EpisodeConfig episode;
-  world::CameraConfig camera;
-  sim::QuadrotorParams vehicle;
-  sim::ControllerGains gains;
+  sim::Simulator simulator;
   world::PillarsConfig pillars;
 };
 

@@ -4,18 +4,14 @@
 // closed loop (SO3 vehicle, camera and control rates) on the round's maps at each speed. A library
 // of its own (saga::closed_loop) because it needs the simulator, which saga::train does not.
 #include "saga/plan/stack/flight_stack.hpp"
-#include "saga/sim/episode.hpp"
-#include "saga/sim/quadrotor.hpp"
+#include "saga/sim/simulator.hpp"
 #include "saga/train/closed_loop.hpp"
 
 namespace saga::train {
 
 struct ClosedLoopFlights {
   ClosedLoopConfig loop;            // speeds, states kept, threads
-  sim::EpisodeConfig episode;       // max_speed_mps is each flight's speed
-  world::CameraConfig camera;       // the flight's camera; the states' depth is rendered with it too
-  sim::QuadrotorParams vehicle;
-  sim::ControllerGains gains;
+  sim::Simulator simulator;         // each flight at its speed; the states' depth is rendered with its camera too
   plan::FlightStackConfig stack;    // the arrival stop (and the limits the speeds scale from)
   double goal_length_m = 10.0;      // augment.goal_length_m: a farther goal is kept at this distance
 };
