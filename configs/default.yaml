@@ -252,13 +252,6 @@ episode:                 # closed-loop flight (docs/benchmark.md)
   goal_yaw_weight: 0.5   # the blend's w
   max_yaw_from_velocity_deg: 180.0  # the yaw stays this close to the velocity's direction (180 = no limit)
   look_until_reached: true   # a look the planner asked for is finished (true) or dropped when a plan asks none
-  odometry_rate_hz: 100.0
-  odometry_position_sigma_m: 0.0
-  odometry_velocity_sigma_mps: 0.0
-  odometry_position_bias_walk_m: 0.0   # a VIO's drift: the bias's sigma grows by this per sqrt(s)
-  odometry_velocity_bias_walk_mps: 0.0
-  odometry_delay_s: 0.0  # a sample reports the state this long before
-  odometry_feeds_controller: false  # the position controller flies on the odometry (true) or the truth
   gust_at_s: -1.0        # a push: at this time (< 0: none) the vehicle's velocity changes by
   gust_velocity_mps: [0.0, 0.0, 0.0]  # this (world frame), as a gust or a knock would
   depth_noise: false     # the camera section's noise model on every frame
@@ -270,13 +263,14 @@ sensors:                 # what the planner senses; the truth flies and is score
   depth: profile         # each part alone: profile (as the profile says) | on | off
   odometry: profile
   latency: profile
-  vio:                   # the odometry part: a visual-inertial estimator's errors, the controller flying on it
+  vio:                   # the odometry: its rate always; its errors where the odometry part is on
     rate_hz: 100.0
     position_sigma_m: 0.01
     velocity_sigma_mps: 0.03
     position_bias_walk_m: 0.03    # drift: about 0.15 m after 25 s of flight
     velocity_bias_walk_mps: 0.01  # about 0.05 m/s after 25 s
     delay_s: 0.01
+    feeds_controller: true        # the SO3 controller flies on the estimate, as a vehicle's does
   latency_model:         # the latency part: a frame reaches the planner max(min, N(mean, sigma)) + transfer
     exposure_to_plan_s: 0.018     # after its exposure (about 22 ms in all), later still in spikes,
     exposure_sigma_s: 0.003       # or never (dropped); each plan's commands reach the vehicle late

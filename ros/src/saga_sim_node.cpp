@@ -4,7 +4,7 @@
 // (or ~ideal tracking), stepped in real time at ~sim_rate_hz.
 // Publishes  depth (sensor_msgs/Image, ~depth_encoding 32FC1 in m or 16UC1 in mm) at
 //            episode.camera_rate_hz from the depth camera (section camera, occlusion-correct),
-//            odom (nav_msgs/Odometry) at episode.odometry_rate_hz, in ~world_frame (enu, nwu, ned;
+//            odom (nav_msgs/Odometry) at sensors.vio.rate_hz, in ~world_frame (enu, nwu, ned;
 //            twist in the world frame),
 //            goal (geometry_msgs/PoseStamped, latched: the map's goal) unless ~publish_goal is false,
 //            obstacles (visualization_msgs/MarkerArray, latched: the map, for RViz),

@@ -36,7 +36,7 @@ void EpisodeConfig::validate() const {
   in("timeout_factor", timeout_factor, 0.01, 100.0, "");
   in("timeout_extra_s", timeout_extra_s, 0.0, 3600.0, " s");
   in("map_margin_m", map_margin_m, 0.0, 1000.0, " m");
-  odometry.validate("episode.odometry_");
+  odometry.validate("sensors.vio.");
   latency.validate();
   in("gust_at_s", gust_at_s, -1e9, 1e6, " s (< 0: none)");
   if (!gust_velocity_mps.allFinite() || gust_velocity_mps.norm() > 50.0)
@@ -50,7 +50,19 @@ EpisodeConfig read_episode_config(const Config& config) {
   EpisodeConfig c;
   static_cast<plan::FlightConfig&>(c) = plan::read_flight_config(config);
   std::vector<double> gust{0.0, 0.0, 0.0};
-  SectionReader reader(config.section("episode"), config.source() + ": episode");
+  const YAML::Node episode = config.section("episode");
+  // The odometry's errors are one section's, sensors.vio (an earlier episode.odometry_* key is
+  // refused with where it went, not taken beside it).
+  if (episode.IsMap())
+    for (const auto& kv : episode) {
+      const std::string key = kv.first.as<std::string>("");
+      if (key.rfind("odometry_", 0) == 0)
+        throw error(config.source(), ": episode.", key, " is now sensors.vio.",
+                    key == "odometry_feeds_controller" ? std::string("feeds_controller") : key.substr(9),
+                    " (the odometry's model, used where sensors.odometry is on; off, the odometry is exact at "
+                    "sensors.vio.rate_hz)");
+    }
+  SectionReader reader(episode, config.source() + ": episode");
   for (const char* key : plan::kFlightKeys) reader.claim(key);
   reader.field("ideal_tracking", c.ideal_tracking)
       .field("goal_radius_m", c.goal_radius_m)
@@ -58,13 +70,6 @@ EpisodeConfig read_episode_config(const Config& config) {
       .field("timeout_factor", c.timeout_factor)
       .field("timeout_extra_s", c.timeout_extra_s)
       .field("map_margin_m", c.map_margin_m)
-      .field("odometry_rate_hz", c.odometry.rate_hz)
-      .field("odometry_position_sigma_m", c.odometry.position_sigma_m)
-      .field("odometry_velocity_sigma_mps", c.odometry.velocity_sigma_mps)
-      .field("odometry_position_bias_walk_m", c.odometry.position_bias_walk_m)
-      .field("odometry_velocity_bias_walk_mps", c.odometry.velocity_bias_walk_mps)
-      .field("odometry_delay_s", c.odometry.delay_s)
-      .field("odometry_feeds_controller", c.odometry.controller_on_estimate)
       .field("gust_at_s", c.gust_at_s)
       .field("gust_velocity_mps", gust)
       .field("depth_noise", c.depth_noise)
@@ -74,6 +79,9 @@ EpisodeConfig read_episode_config(const Config& config) {
     throw error(config.source(), ": episode.gust_velocity_mps must have 3 values (x, y, z in m/s), got ", gust.size());
   c.gust_velocity_mps = Vec3(gust[0], gust[1], gust[2]);
   const SensorsConfig sensors = read_sensors(config);
+  // The odometry: the vio part's model where it is on; off, exact samples at its rate.
+  c.odometry = OdometryConfig{};
+  c.odometry.rate_hz = sensors.vio.rate_hz;
   if (sensors.odometry) c.odometry = sensors.vio;
   c.stereo_depth = sensors.depth;
   c.latency = sensors.delays;

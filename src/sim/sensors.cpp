@@ -77,8 +77,8 @@ SensorsConfig read_sensors(const Config& config) {
       .field("position_bias_walk_m", v.position_bias_walk_m)
       .field("velocity_bias_walk_mps", v.velocity_bias_walk_mps)
       .field("delay_s", v.delay_s)
+      .field("feeds_controller", v.controller_on_estimate)
       .finish();
-  v.controller_on_estimate = true;
   v.validate("sensors.vio.");
   LatencyConfig& d = s.delays;
   SectionReader(delays, where + ".latency_model")

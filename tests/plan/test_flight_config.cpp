@@ -18,7 +18,7 @@ TEST(FlightConfig, ReadsTheFlightKeysAndLeavesTheSimulatorsAlone) {
       "episode: {max_speed_mps: 6, camera_rate_hz: 15, control_rate_hz: 100, plan_from: odometry,\n"
       "  reanchor_position_m: 0.7, reanchor_velocity_mps: 1.5, yaw_policy: blend, yaw_rate_limit_rps: 2,\n"
       "  goal_yaw_weight: 0.25, max_yaw_from_velocity_deg: 30, look_until_reached: false,\n"
-      "  goal_radius_m: 3, odometry_rate_hz: 200, gust_at_s: 4}"));  // the last three: the simulator's
+      "  goal_radius_m: 3, timeout_factor: 2, gust_at_s: 4}"));  // the last three: the simulator's
   EXPECT_EQ(f.max_speed_mps, 6.0);
   EXPECT_EQ(f.camera_rate_hz, 15.0);
   EXPECT_EQ(f.control_rate_hz, 100.0);

@@ -62,10 +62,24 @@ TEST(Sensors, TheEpisodeTakesTheParts) {
   EXPECT_TRUE(real.odometry.controller_on_estimate);
   EXPECT_EQ(real.odometry.delay_s, 0.02);
   EXPECT_GT(real.odometry.position_bias_walk_m, 0.0);
-  // The odometry part replaces episode.odometry_*; off, those keys stand.
-  const EpisodeConfig manual = read_episode_config(with({"episode.odometry_delay_s=0.05"}));
-  EXPECT_EQ(manual.odometry.delay_s, 0.05);
-  EXPECT_FALSE(manual.odometry.controller_on_estimate);
+  // One section for the odometry: sensors.vio, taken where the part is on (feeds_controller
+  // included); off, the odometry is exact at its rate. An episode.odometry_* key is refused with
+  // where it went.
+  const EpisodeConfig on = read_episode_config(
+      with({"sensors.odometry=on", "sensors.vio.delay_s=0.05", "sensors.vio.feeds_controller=false"}));
+  EXPECT_EQ(on.odometry.delay_s, 0.05);
+  EXPECT_FALSE(on.odometry.controller_on_estimate);
+  const EpisodeConfig off = read_episode_config(with({"sensors.vio.delay_s=0.05", "sensors.vio.rate_hz=50"}));
+  EXPECT_EQ(off.odometry.delay_s, 0.0);
+  EXPECT_EQ(off.odometry.position_sigma_m, 0.0);
+  EXPECT_EQ(off.odometry.rate_hz, 50.0);
+  EXPECT_FALSE(off.odometry.controller_on_estimate);
+  const std::string moved =
+      saga::testing::error_message([&] { read_episode_config(with({"episode.odometry_delay_s=0.05"})); });
+  EXPECT_NE(moved.find("episode.odometry_delay_s is now sensors.vio.delay_s"), std::string::npos) << moved;
+  EXPECT_NE(saga::testing::error_message([&] { read_episode_config(with({"episode.odometry_feeds_controller=true"})); })
+                .find("sensors.vio.feeds_controller"),
+            std::string::npos);
 }
 
 TEST(Sensors, TheDefaultFileHoldsTheBuiltInValues) {

@@ -70,10 +70,10 @@ TEST(VehicleOdometry, TheBiasRandomWalksAtItsRate) {
 TEST(VehicleOdometry, BadSettingsAreNamed) {
   OdometryConfig o;
   o.delay_s = -0.1;
-  EXPECT_EQ(saga::testing::error_message([&] { o.validate(); }), "episode.odometry_delay_s must be in [0, 1] s, got -0.1");
+  EXPECT_EQ(saga::testing::error_message([&] { o.validate(); }), "sensors.vio.delay_s must be in [0, 1] s, got -0.1");
   o = {};
   o.position_bias_walk_m = std::nan("");
-  EXPECT_NE(saga::testing::error_message([&] { fly(o, 1, 0.1); }).find("episode.odometry_position_bias_walk_m"),
+  EXPECT_NE(saga::testing::error_message([&] { fly(o, 1, 0.1); }).find("sensors.vio.position_bias_walk_m"),
             std::string::npos);
 }
 

@@ -39,13 +39,11 @@ struct EpisodeConfig : plan::FlightConfig {
   double timeout_extra_s = 10.0;
   double map_margin_m = 5.0;         // leaving the map's bounds by more than this ends the episode (the
                                      // pillars' surround band, world::PillarsConfig::surround_m, is wider)
-  // Sensors: odometry at its own rate with a visual-inertial estimator's errors (what plan_from
-  // measures; keys odometry_rate_hz, odometry_position_sigma_m, odometry_velocity_sigma_mps,
-  // odometry_position_bias_walk_m, odometry_velocity_bias_walk_mps, odometry_delay_s), and the
-  // camera's noise model on the depth frames; all seeded by noise_seed.
-  // odometry_feeds_controller: the SO3 controller flies on it, as a vehicle's does). The `sensors`
-  // section's parts (saga/sim/sensors.hpp) override these: its vio part is the odometry, its depth
-  // part turns camera.stereo on, its latency part delays the frames and the commands.
+  // Sensors, from section `sensors` (saga/sim/sensors.hpp), seeded by noise_seed: the odometry (what
+  // plan_from measures) exact at sensors.vio.rate_hz, or with its vio part on sensors.vio's
+  // visual-inertial errors (the controller flying on it where sensors.vio.feeds_controller); its
+  // depth part turns camera.stereo on, its latency part delays the frames and the commands; and
+  // depth_noise, the camera section's noise model on the depth frames.
   OdometryConfig odometry;
   bool depth_noise = false;
   bool stereo_depth = false;         // camera.stereo on every frame (the sensors' depth part)

@@ -27,7 +27,7 @@ struct OdometryConfig {
                                        // true state (attitude and rates stay true: the IMU's); the
                                        // ideal vehicle follows its reference in truth either way
 
-  void validate(const std::string& prefix = "episode.odometry_") const;  // names prefix + KEY
+  void validate(const std::string& prefix = "sensors.vio.") const;  // names prefix + KEY
 };
 
 class SimulatedVehicle {
