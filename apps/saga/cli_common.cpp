@@ -2,13 +2,40 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
 
 #include "saga/core/error.hpp"
+#include "saga/plan/stack/planner_registry.hpp"
 
 namespace saga::cli {
+
+std::string parse_error_message(const CLI::App& app, const CLI::ParseError& error, int argc, char** argv) {
+  std::string what = error.what();
+  for (char& c : what)
+    if (c == '\n') c = ' ';
+  // The subcommand the user meant: the first argument that is not an option.
+  std::vector<std::string> subcommands;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    subcommands.push_back(sub->get_name());
+  std::string first;
+  for (int i = 1; i < argc; ++i)
+    if (argv[i][0] != '-') {
+      first = argv[i];
+      break;
+    }
+  if (!first.empty() && std::find(subcommands.begin(), subcommands.end(), first) == subcommands.end()) {
+    std::string list;
+    for (const std::string& n : subcommands) list += (list.empty() ? "" : ", ") + n;
+    const std::string near = plan::closest_name(first, subcommands);
+    return "'" + first + "' is not a saga subcommand" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+           "; they are: " + list + " (saga --help)";
+  }
+  if (first.empty()) return what + " (saga --help lists the subcommands)";
+  return what + " (saga " + first + " --help)";
+}
 
 void add_config_options(CLI::App& app, ConfigOptions& options) {
   app.add_option("--config", options.files, "YAML configuration file(s), merged in order (defaults: configs/)");

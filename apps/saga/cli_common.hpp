@@ -23,6 +23,10 @@ struct ConfigOptions {
   std::vector<std::string> overrides;  // --set section.key=value
 };
 
+// A command-line parse error (CLI11's) as one line for "saga: error: ...": the option and what
+// was wrong, an unknown subcommand with saga's subcommands and the nearest, and where --help is.
+std::string parse_error_message(const CLI::App& app, const CLI::ParseError& error, int argc, char** argv);
+
 void add_config_options(CLI::App& app, ConfigOptions& options);
 Config load_config(const ConfigOptions& options);
 

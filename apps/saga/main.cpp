@@ -31,7 +31,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "saga: error: " << saga::cli::parse_error_message(app, e, argc, argv) << "\n";
+    return 2;
   } catch (const saga::cli::StoppedEarly&) {
     return saga::cli::kExitStoppedEarly;
   } catch (const saga::Error& e) {

@@ -19,6 +19,25 @@ json_ok() {  # the file parses as strict JSON (no NaN, no inf)
     || fail "$1 is not strict JSON: $(head -c 400 "$1")"
 }
 
+# --- 1. Parse errors, CLI11's included: one line, "saga: error: ...", exit 2 ----------------------
+one_form() {  # one_form EXPECTED ARGS...
+  local expected=$1
+  shift
+  "$saga" "$@" > "$work/out" 2> "$work/err"
+  local rc=$?
+  [ $rc -eq 2 ] || fail "saga $*: exit $rc, not 2: $(cat "$work/err")"
+  [ "$(wc -l < "$work/err")" -eq 1 ] || fail "saga $*: not one line: $(cat "$work/err")"
+  grep -q "^saga: error: " "$work/err" || fail "saga $*: no 'saga: error:' prefix: $(cat "$work/err")"
+  grep -qF -- "$expected" "$work/err" || fail "saga $*: expected '$expected' in: $(cat "$work/err")"
+}
+one_form "'frobnicate' is not a saga subcommand" frobnicate
+one_form "did you mean 'eval'" evl --out "$work/x"
+one_form "A subcommand is required"
+one_form "--episodes: Value 0 not in range" eval --episodes 0 --out "$work/x"
+one_form "--nosuch" eval --nosuch
+one_form "did you mean 'saga'" eval --models-dir "$models" --planners sagaa --speeds 2 --episodes 1 --out "$work/x"
+"$saga" --help > /dev/null 2>&1 || fail "saga --help should exit 0"
+
 # --- 2. Empty work: more shards than episodes, then a merge with an empty shard ---------------
 eval_small=(eval --models-dir "$models" --planners saga --speeds 2 --episodes 1 --threads 1)
 ok "${eval_small[@]}" --shard 3/4 --out "$work/empty"
