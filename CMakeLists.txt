@@ -94,6 +94,8 @@ endif()
 # --- install + export so that find_package(saga) works ------------------------------------
 install(DIRECTORY include/saga DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/saga/configs)
+# The shipped models, where an installed saga finds model names (plan/stack/planner_registry.hpp).
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/saga/models FILES_MATCHING PATTERN "*.pt" PATTERN "*.yaml")
 install(EXPORT sagaTargets NAMESPACE saga:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/saga)
 configure_package_config_file(cmake/sagaConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/sagaConfig.cmake

@@ -27,7 +27,7 @@ namespace {
 
 struct FlyArgs {
 #ifdef SAGA_WITH_TORCH
-  std::string model = "models/saga.pt";
+  std::string model;    // a model file; "" and no --planner: saga, found as saga eval finds model names
   std::string planner;  // a planner name as saga eval takes (default: the --model file)
 #else
   std::string model;    // no network without LibTorch
@@ -79,24 +79,15 @@ std::string parts_line(const std::vector<double>& replan_ms, const std::vector<d
   return os.str();
 }
 
-std::string find_model(const std::string& path) {
-  if (std::filesystem::exists(path)) return path;
-#ifdef SAGA_SOURCE_DIR
-  const std::string in_source = std::string(SAGA_SOURCE_DIR) + "/" + path;
-  if (std::filesystem::exists(in_source)) return in_source;
-#endif
-  return path;  // load_model reports it missing, with the command that makes one
-}
-
 void run_fly(const FlyArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const Config config = load_config(a.config);
   // As saga eval flies NAME (or NAME+check with --check): the paper's selection or the depth check,
   // then the shared stop at the goal.
-  plan::FlightStackConfig stack = plan::read_flight_stack_config(config, find_model("models"));
+  plan::FlightStackConfig stack = plan::read_flight_stack_config(config);  // models found as saga eval finds them
   plan::PlannerSpec name;
   if (a.planner.empty()) {
-    name.base = find_model(a.model);
+    name.base = a.model.empty() ? "saga" : a.model;
   } else {
     name = plan::PlannerSpec::parse(a.planner);
   }
@@ -187,7 +178,7 @@ void register_demo(CLI::App& app) {
   auto a = std::make_shared<FlyArgs>();
 #ifdef SAGA_WITH_TORCH
   auto* cmd = app.add_subcommand("demo", "fly the shipped SAGA model through a seeded pillar map and draw the flight");
-  cmd->add_option("--model", a->model, "model file")->capture_default_str();
+  cmd->add_option("--model", a->model, "model file (default: saga.pt of the models folder saga eval uses: $SAGA_MODELS_DIR, ./models, or the models saga was built or installed with)");
 #else
   auto* cmd = app.add_subcommand("demo", "fly Ego-planner through a seeded pillar map and draw the flight (this build has no LibTorch)");
 #endif

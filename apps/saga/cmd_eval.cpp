@@ -37,7 +37,7 @@ struct EvalArgs {
   int episodes = 50;
   std::uint64_t seed = 1000;
   std::string out;
-  std::string models_dir = "models";
+  std::string models_dir;  // "": plan::find_models_dir's
   std::string shard = "0/1";
   int threads = 0;
   std::string replay;  // which episodes get a replay page ("" = none)
@@ -182,12 +182,12 @@ void run_eval(const EvalArgs& a) {
   std::filesystem::create_directories(a.out);
   c.journal_path = a.out + "/episodes.partial.jsonl";
   c.journal_identity = "planners=" + a.planners + " speeds=" + a.speeds + " episodes=" + std::to_string(a.episodes) +
-                       " seed=" + std::to_string(a.seed) + " shard=" + a.shard + " models-dir=" + a.models_dir +
+                       " seed=" + std::to_string(a.seed) + " shard=" + a.shard + " models-dir=" + stack.models_dir +
                        "\n" + config.dump();
   // What saga eval merge checks every shard against (all but the shard's own index).
   const std::string identity = "shard=" + a.shard + "\nplanners=" + a.planners + "\nspeeds=" + a.speeds +
                                "\nepisodes=" + std::to_string(a.episodes) + "\nseed=" + std::to_string(a.seed) +
-                               "\nmodels-dir=" + a.models_dir + "\n" + config.dump() + "\n";
+                               "\nmodels-dir=" + stack.models_dir + "\n" + config.dump() + "\n";
   // With --replay, the same benchmark finished in this folder before: its episodes are taken and
   // only the replays flown (without --replay the same command flies the benchmark again, as a
   // rebuilt binary's user expects).
@@ -337,7 +337,8 @@ void register_eval(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str()->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str();
   cmd->add_option("--out", a->out, "output folder");
-  cmd->add_option("--models-dir", a->models_dir, "folder of the model files")->capture_default_str();
+  cmd->add_option("--models-dir", a->models_dir,
+                  "folder of the model files (default: $SAGA_MODELS_DIR, else ./models, else the models saga was built or installed with)");
   cmd->add_option("--shard", a->shard, "I/N: run every N-th episode starting at I")->capture_default_str();
   cmd->add_option("--threads", a->threads, "parallel episodes (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
   cmd->add_option("--replay", a->replay, "also write 3D replay pages into OUT/replays (index.html links them): failures, all, or episode numbers 3,7,12");

@@ -63,7 +63,7 @@ void bind_evaluation(py::module_& m) {
         return bench::run_evaluation(e, c, factory);
       },
       py::arg("planners"), py::arg("speeds") = std::vector<double>{2, 3, 4}, py::arg("episodes") = 50,
-      py::arg("seed") = 1000, py::arg("config") = py::none(), py::arg("models_dir") = "models", py::arg("threads") = 0,
+      py::arg("seed") = 1000, py::arg("config") = py::none(), py::arg("models_dir") = "", py::arg("threads") = 0,
       "saga eval's benchmark: every planner at every speed on the pillar maps of seed, seed + 1, ...; the records in "
       "saga eval's order");
   m.def("table", &bench::results_table_markdown, py::arg("records"), "saga eval's table.md of the records");

@@ -268,7 +268,7 @@ void bind_flight_env(py::module_& m) {
       .def(py::init<const MapHandle&, const py::object&, const py::object&, double, const py::object&, const py::object&,
                     const std::string&>(),
            py::arg("map"), py::arg("start") = py::none(), py::arg("goal") = py::none(), py::arg("speed") = 4.0,
-           py::arg("config") = py::none(), py::arg("planner") = "saga", py::arg("models_dir") = "models",
+           py::arg("config") = py::none(), py::arg("planner") = "saga", py::arg("models_dir") = "",
            "planner proposes at each frame (None: the actions are Trajectories only)")
       .def("reset", &FlightEnv::reset,
            "a new flight from the start: the first frame's observation (depth, velocity, acceleration, goal in the body "

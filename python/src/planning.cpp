@@ -140,7 +140,7 @@ void bind_planning(py::module_& m) {
              p.name = name;
              return p;
            }),
-           py::arg("name"), py::arg("speed") = 0.0, py::arg("config") = py::none(), py::arg("models_dir") = "models")
+           py::arg("name"), py::arg("speed") = 0.0, py::arg("config") = py::none(), py::arg("models_dir") = "")
       .def_property_readonly("name", [](const PyPlanner& p) { return p.planner->name(); })
       .def(
           "plan",

@@ -37,6 +37,14 @@ one_form "--episodes: Value 0 not in range" eval --episodes 0 --out "$work/x"
 one_form "--nosuch" eval --nosuch
 one_form "did you mean 'saga'" eval --models-dir "$models" --planners sagaa --speeds 2 --episodes 1 --out "$work/x"
 "$saga" --help > /dev/null 2>&1 || fail "saga --help should exit 0"
+# Model names found from any folder (without --models-dir: $SAGA_MODELS_DIR, ./models, the models
+# saga was built with); a $SAGA_MODELS_DIR without them is named in the error.
+mkdir -p "$work/elsewhere"
+(cd "$work/elsewhere" && "$saga" eval --planners saga --speeds 2 --episodes 1 --threads 1 --out anywhere > /dev/null 2> err) ||
+  fail "saga eval from another folder: $(cat "$work/elsewhere/err")"
+(cd "$work/elsewhere" && SAGA_MODELS_DIR="$models" "$saga" eval --planners yopo --speeds 2 --episodes 1 --threads 1 --out env > /dev/null 2> err) ||
+  fail "saga eval with SAGA_MODELS_DIR: $(cat "$work/elsewhere/err")"
+SAGA_MODELS_DIR="$work/no-models" one_form "$work/no-models/saga.pt" eval --planners saga --speeds 2 --episodes 1 --out "$work/x"
 
 # --- 2. Empty work: more shards than episodes, then a merge with an empty shard ---------------
 eval_small=(eval --models-dir "$models" --planners saga --speeds 2 --episodes 1 --threads 1)

@@ -2,6 +2,7 @@
 
 #include "saga/core/error.hpp"
 #include "saga/plan/speed_scale.hpp"
+#include "saga/plan/stack/planner_registry.hpp"
 
 namespace saga::plan {
 
@@ -30,7 +31,7 @@ FlightStackConfig read_flight_stack_config(const Config& config, const std::stri
   c.ego = read_ego_options(config);
   c.fast = read_fast_options(config);
   c.map = mapping::read_occupancy_config(config);
-  c.models_dir = models_dir;
+  c.models_dir = find_models_dir(models_dir);
   c.validate();
   return c;
 }

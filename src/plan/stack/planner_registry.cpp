@@ -1,6 +1,7 @@
 #include "saga/plan/stack/planner_registry.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 
 #include "saga/core/error.hpp"
@@ -63,9 +64,34 @@ void PlannerRegistry::refuse_unknown_model(const PlannerSpec& spec, const std::s
   std::error_code ec;
   if (spec.is_model_file() || std::filesystem::exists(path, ec)) return;
   const std::string near = closest_name(spec.base, known_names(models_dir));
+  std::string looked;
+  for (const std::string& p : models_dir_candidates()) looked += (looked.empty() ? "" : ", ") + p;
   throw error("planner '", spec.base, "' is not known (no planner of that name and no model file ", path, ")",
               near.empty() ? "" : "; did you mean '" + near + "'?", " Known: ", known_names_line(models_dir),
-              ". Models elsewhere: --models-dir DIR, or the path to a .pt file");
+              ". Models elsewhere: --models-dir DIR (without it $SAGA_MODELS_DIR where set, else the first of ", looked,
+              " that exists), or the path to a .pt file");
+}
+
+std::vector<std::string> models_dir_candidates() {
+  std::vector<std::string> places;
+  places.emplace_back("models");
+#ifdef SAGA_SOURCE_MODELS_DIR
+  places.emplace_back(SAGA_SOURCE_MODELS_DIR);
+#endif
+#ifdef SAGA_INSTALL_MODELS_DIR
+  places.emplace_back(SAGA_INSTALL_MODELS_DIR);
+#endif
+  return places;
+}
+
+std::string find_models_dir(const std::string& given) {
+  if (!given.empty()) return given;
+  std::error_code ec;
+  const std::vector<std::string> places = models_dir_candidates();
+  if (const char* env = std::getenv("SAGA_MODELS_DIR"); env && *env) return env;  // as told, even if missing
+  for (const std::string& p : places)
+    if (std::filesystem::is_directory(p, ec)) return p;
+  return "models";
 }
 
 const PlannerRegistry& builtin_planners() {

@@ -36,14 +36,15 @@ struct FlightStackConfig {
   EgoOptions ego;                     // section ego (max_vel_mps: the flight's speed replaces it)
   FastOptions fast;                   // section fast (the same)
   mapping::OccupancyConfig map;       // section map: the classical planners' local map
-  std::string models_dir = "models";  // where a model name's NAME.pt is
+  std::string models_dir = "models";  // where a model name's NAME.pt is (read_flight_stack_config: find_models_dir's)
   int threads = 1;                    // intra-op threads of a network
 
   void validate() const;  // throws saga::Error naming the bad field
 };
 
 // Sections limits, lattice, cost, camera, check and arrival of `config`, validated.
-FlightStackConfig read_flight_stack_config(const Config& config, const std::string& models_dir = "models");
+// `models_dir`: where model names are looked up, "" for planner_registry.hpp's find_models_dir.
+FlightStackConfig read_flight_stack_config(const Config& config, const std::string& models_dir = "");
 
 // `base` with the wrappers of a flight at `speed_mps` (0 = the training speed of config.limits):
 // the depth check when `check` or config.check.enabled, then the guide when `guide` (so that the

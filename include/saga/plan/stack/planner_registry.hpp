@@ -62,6 +62,14 @@ void register_onnx_planners(PlannerRegistry& registry);        // onnx:FILE
 // registry must outlive its entries' use (as builtin_planners' does).
 void register_model_planners(PlannerRegistry& registry);
 
+// Where model names are looked up: `given` where not empty (--models-dir, models_dir=), else
+// $SAGA_MODELS_DIR, else ./models where it exists, else the models this build was made with (the
+// source tree's models/) or installed with (PREFIX/share/saga/models), the first that exists;
+// "models" when none does (a name's error then says where it looked).
+std::string find_models_dir(const std::string& given = "");
+// The folders find_models_dir("") tries after $SAGA_MODELS_DIR, in order, for messages.
+std::vector<std::string> models_dir_candidates();
+
 // The known name closest to `name` by edit distance, or "" when none is within a third of its length.
 std::string closest_name(const std::string& name, const std::vector<std::string>& known);
 
