@@ -46,7 +46,7 @@ def my_choice(proposal, depth):
 
 
 def fly(env, rule):
-    obs = env.reset()
+    obs, _ = env.reset()
     while True:
         action = rule(obs) if obs is not None else None
         obs, _, terminated, truncated, info = env.step(action)

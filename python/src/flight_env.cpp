@@ -135,7 +135,7 @@ class FlightEnv {
   }
   ~FlightEnv() { stop(); }
 
-  py::object reset() {
+  py::tuple reset() {
     stop();
     channel_ = std::make_unique<Channel>();
     stepped_ = std::make_unique<SteppedPlanner>(*channel_, proposer_.get());
@@ -153,7 +153,11 @@ class FlightEnv {
       channel_->wait();
     }
     last_distance_ = (world_->spec().goal - world_->spec().start).norm();
-    return channel_->done() ? py::object(py::none()) : observation();
+    py::dict info;  // Gymnasium's reset() -> (observation, info)
+    info["start"] = to_numpy(world_->spec().start);
+    info["goal"] = to_numpy(world_->spec().goal);
+    info["speed_mps"] = speed_;
+    return py::make_tuple(channel_->done() ? py::object(py::none()) : observation(), info);
   }
 
   py::tuple step(const py::object& action) {
@@ -271,8 +275,9 @@ void bind_flight_env(py::module_& m) {
            py::arg("config") = py::none(), py::arg("planner") = "saga", py::arg("models_dir") = "",
            "planner proposes at each frame (None: the actions are Trajectories only)")
       .def("reset", &FlightEnv::reset,
-           "a new flight from the start: the first frame's observation (depth, velocity, acceleration, goal in the body "
-           "frame, position, attitude, time, the planner's proposal)")
+           "a new flight from the start, as Gymnasium's reset: (observation, info). The observation is the first "
+           "frame's (depth, velocity, acceleration, goal in the body frame, position, attitude, time, the planner's "
+           "proposal); info holds the map's start and goal (world frame, m) and the speed (m/s)")
       .def("step", &FlightEnv::step, py::arg("action") = py::none(),
            "(observation, reward, terminated, truncated, info): reward is the progress towards the goal (m); at the "
            "end info holds the outcome and the Record saga eval would write")

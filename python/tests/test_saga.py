@@ -283,7 +283,9 @@ class FlightEnvTest(unittest.TestCase):
         name = "saga" if WITH_TORCH else "ego-planner"
         [cli] = saga.evaluate([name], speeds=[4], episodes=1, seed=1003, models_dir=MODELS, threads=1)
         env = saga.FlightEnv(saga.Map.generate("pillars", seed=1003), speed=4, planner=name, models_dir=MODELS)
-        obs = env.reset()
+        obs, info = env.reset()
+        self.assertEqual(info["speed_mps"], 4)
+        np.testing.assert_array_equal(info["goal"], saga.Map.generate("pillars", seed=1003).goal)
         self.assertEqual(obs["depth"].shape, (96, 160))
         self.assertIn("proposal", obs)
         steps, progress, done, info = 0, 0.0, False, {}
@@ -304,7 +306,7 @@ class FlightEnvTest(unittest.TestCase):
 
     def test_a_users_choice_flies_and_bad_actions_are_refused(self):
         env = saga.FlightEnv(saga.Map.generate("pillars", seed=1001), speed=2, planner="expert")
-        obs = env.reset()
+        obs, _ = env.reset()
         with self.assertRaisesRegex(saga.Error, "candidate 99"):
             env.step(99)
         with self.assertRaisesRegex(TypeError, "the action is None"):
@@ -315,10 +317,10 @@ class FlightEnvTest(unittest.TestCase):
             self.assertFalse(terminated or truncated)
         obs, _, terminated, _, _ = env.step(obs["proposal"].candidates[7].trajectory)
         self.assertFalse(terminated)
-        self.assertIsNotNone(env.reset())  # a new flight while one is under way
+        self.assertIsNotNone(env.reset()[0])  # a new flight while one is under way
         env.close()
         bare = saga.FlightEnv(saga.Map.generate("pillars", seed=1001), speed=2, planner=None)
-        self.assertNotIn("proposal", bare.reset())
+        self.assertNotIn("proposal", bare.reset()[0])
         with self.assertRaisesRegex(saga.Error, "takes a Trajectory"):
             bare.step(None)
         with self.assertRaisesRegex(saga.Error, "finite"):

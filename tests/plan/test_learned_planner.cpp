@@ -183,10 +183,18 @@ TEST(FlightPlanner, BuildsEveryNameTheBenchmarkTakes) {
   EXPECT_EQ(make_flight_planner("saga+oracle+check", stack, 3.0)->name(), "saga+oracle+check");
   EXPECT_EQ(make_flight_planner("expert", stack, 3.0)->name(), "expert");
   EXPECT_EQ(make_flight_planner(dir + "/saga.pt", stack, 3.0)->name(), "saga");
-  // A missing model names the command that makes one.
+  // A model name with no file is not known: the names that are, the nearest among them; a
+  // missing model file names the command that makes one.
   try {
     make_flight_planner("yopo", stack, 3.0);
     ADD_FAILURE() << "a missing model was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'yopo' is not known"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fast-planner, onnx:FILE, saga."), std::string::npos) << e.what();
+  }
+  try {
+    make_flight_planner(dir + "/none.pt", stack, 3.0);
+    ADD_FAILURE() << "a missing model file was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("saga train"), std::string::npos) << e.what();
   }

@@ -26,31 +26,32 @@ void register_privileged_planners(PlannerRegistry& registry) {
   registry.add(std::move(e));
 }
 
-void register_classical_planners(PlannerRegistry& registry) {
-  const char* const no_oracle = "+oracle ranks a network's candidates";
-  const char* const no_guide = "+guide steers a lattice planner; the classical planners search their own map";
-  PlannerEntry ego;
-  ego.name = "ego-planner";
-  ego.summary = "EGO-Planner: gradient-based B-spline optimisation over its own occupancy map";
-  ego.no_oracle = no_oracle;
-  ego.no_guide = no_guide;
-  ego.make = [](const PlannerSpec&, const FlightStackConfig& c, double speed_mps) -> std::unique_ptr<Planner> {
-    EgoOptions o = c.ego;
+namespace {
+
+// A classical planner's entry: its options from the stack's config, at the flight's speed.
+template <class PlannerT, class OptionsT>
+PlannerEntry classical_entry(const char* name, const char* summary, OptionsT FlightStackConfig::*options) {
+  PlannerEntry e;
+  e.name = name;
+  e.summary = summary;
+  e.no_oracle = "+oracle ranks a network's candidates";
+  e.no_guide = "+guide steers a lattice planner; the classical planners search their own map";
+  e.make = [options](const PlannerSpec&, const FlightStackConfig& c, double speed_mps) -> std::unique_ptr<Planner> {
+    OptionsT o = c.*options;
     if (speed_mps > 0) o.max_vel_mps = speed_mps;  // at the flight's speed
-    return std::make_unique<EgoPlanner>(o, c.map, c.camera);
+    return std::make_unique<PlannerT>(o, c.map, c.camera);
   };
-  registry.add(std::move(ego));
-  PlannerEntry fast;
-  fast.name = "fast-planner";
-  fast.summary = "Fast-Planner: kinodynamic A* and B-spline optimisation over its own occupancy map";
-  fast.no_oracle = no_oracle;
-  fast.no_guide = no_guide;
-  fast.make = [](const PlannerSpec&, const FlightStackConfig& c, double speed_mps) -> std::unique_ptr<Planner> {
-    FastOptions o = c.fast;
-    if (speed_mps > 0) o.max_vel_mps = speed_mps;
-    return std::make_unique<FastPlanner>(o, c.map, c.camera);
-  };
-  registry.add(std::move(fast));
+  return e;
+}
+
+}  // namespace
+
+void register_classical_planners(PlannerRegistry& registry) {
+  registry.add(classical_entry<EgoPlanner>(
+      "ego-planner", "EGO-Planner: gradient-based B-spline optimisation over its own occupancy map", &FlightStackConfig::ego));
+  registry.add(classical_entry<FastPlanner>(
+      "fast-planner", "Fast-Planner: kinodynamic A* and B-spline optimisation over its own occupancy map",
+      &FlightStackConfig::fast));
 }
 
 void register_onnx_planners(PlannerRegistry& registry) {
