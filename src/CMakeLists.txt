@@ -217,6 +217,7 @@ saga_module(plan_stack
 target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_plan_safety saga_plan_privileged saga_plan_onnx
   saga_plan_guide)
 # Where model names are found without --models-dir (planner_registry.hpp's find_models_dir).
+target_link_libraries(saga_plan_stack PRIVATE ${CMAKE_DL_LIBS})  # dladdr: the install a library runs from
 target_compile_definitions(saga_plan_stack PRIVATE SAGA_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   SAGA_INSTALL_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/saga/models")
 if(SAGA_WITH_TORCH)

@@ -41,14 +41,16 @@ std::string find_python() {
   if (const char* p = std::getenv("SAGA_PYTHON"); p && *p) candidates.emplace_back(p);
   candidates.emplace_back("python3");
   candidates.emplace_back("/usr/bin/python3");
+  SpawnOptions quiet;
+  quiet.quiet = true;
   for (const auto& py : candidates)
-    if (run_process({py, "-c", "import torch, yaml, onnx"}, {/*quiet=*/true}) == 0) return py;
+    if (run_process({py, "-c", "import torch, yaml, onnx"}, quiet) == 0) return py;
   throw error("saga export needs a Python 3 with torch, yaml and onnx (Debian: apt-get install python3-torch "
               "python3-yaml python3-onnx; or name one with SAGA_PYTHON=...)");
 }
 
-// The exporter, saga's Python package's onnx_export.py: beside this executable's build
-// (BUILD/apps/saga/saga: BUILD/python/saga) or install (PREFIX/bin/saga: PREFIX/share/saga/python/saga),
+// The exporter, saga's Python package's onnx_export.py: beside this executable's install
+// (PREFIX/bin/saga: PREFIX/share/saga/python/saga) or build (BUILD/apps/saga/saga: BUILD/python/saga),
 // else in the source tree this build was made from.
 std::string find_script() {
   namespace fs = std::filesystem;
@@ -56,8 +58,8 @@ std::string find_script() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    places.push_back(exe.parent_path() / "../../python/saga/onnx_export.py");
     places.push_back(exe.parent_path() / "../share/saga/python/saga/onnx_export.py");
+    places.push_back(exe.parent_path() / "../../python/saga/onnx_export.py");
   }
 #ifdef SAGA_SOURCE_DIR
   places.push_back(fs::path(SAGA_SOURCE_DIR) / "python/saga/onnx_export.py");

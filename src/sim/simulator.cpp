@@ -13,7 +13,7 @@ SimulatorConfig read_simulator_config(const Config& config) {
 
 EpisodeConfig Simulator::episode_at(double speed_mps) const {
   EpisodeConfig e = config_.episode;
-  if (speed_mps != 0) e.max_speed_mps = speed_mps;
+  e.max_speed_mps = speed_mps;
   e.validate();
   return e;
 }

@@ -298,7 +298,11 @@ Dataset Dataset::open(const std::string& dir, const std::vector<int>& only, Dept
       const detail::FileStamp stamp = detail::file_stamp(spath);
       std::string blob;  // the sample file's bytes, read only where they are needed
       const auto read_blob = [&]() -> const std::string& {
-        if (blob.empty()) blob = read_file(spath, "dataset sample file");
+        if (blob.empty()) {
+          blob = read_file(spath, "dataset sample file");
+          if (blob.size() != stamp.bytes)  // replaced between the stamp and the read: its records would not fit
+            throw error("dataset sample file '", spath, "' changed while it was read; run again");
+        }
         return blob;
       };
       const std::string key = spath + " " + std::to_string(d.width_) + "x" + std::to_string(d.height_);

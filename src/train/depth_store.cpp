@@ -102,7 +102,7 @@ Dataset::Store::Store(const std::string& path, const std::string& sample_file, c
     if (bytes_ != sizeof(StoreHeader) + payload)
       throw error("the depth store '", path, "' has ", bytes_, " bytes, its header says ", sizeof(StoreHeader) + payload,
                   " (truncated or appended to)", again);
-    const detail::FileStamp store_stamp = detail::file_stamp(path);
+    const detail::FileStamp store_stamp = detail::file_stamp(st);  // of the file mapped
     if (!was_verified(path, store_stamp, sample_stamp)) {
       const std::string& bytes = blob();
       if (h.sample_file_bytes != bytes.size() || h.sample_file_crc != crc32_of(bytes.data(), bytes.size()))

@@ -58,15 +58,20 @@ std::vector<SampleRecord> read_sample_records(const std::string& blob, const std
   return records;
 }
 
-FileStamp file_stamp(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw error("cannot read '", path, "' (", std::strerror(errno), ")");
+FileStamp file_stamp(const struct stat& st) {
   FileStamp f;
   f.device = static_cast<std::uint64_t>(st.st_dev);
   f.inode = static_cast<std::uint64_t>(st.st_ino);
   f.bytes = static_cast<std::uint64_t>(st.st_size);
   f.mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + static_cast<std::int64_t>(st.st_mtim.tv_nsec);
+  f.ctime_ns = static_cast<std::int64_t>(st.st_ctim.tv_sec) * 1000000000 + static_cast<std::int64_t>(st.st_ctim.tv_nsec);
   return f;
+}
+
+FileStamp file_stamp(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw error("cannot read '", path, "' (", std::strerror(errno), ")");
+  return file_stamp(st);
 }
 
 std::shared_ptr<const std::vector<SampleRecord>> sample_records(const std::string& key, const FileStamp& stamp,

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+
 #include "saga/core/types.hpp"
 
 namespace saga::train::detail {
@@ -32,12 +34,14 @@ struct SampleRecord {
 // modification time (an atomic rewrite gives a new inode, an edit a new time).
 struct FileStamp {
   std::uint64_t device = 0, inode = 0, bytes = 0;
-  std::int64_t mtime_ns = 0;
+  std::int64_t mtime_ns = 0, ctime_ns = 0;  // ctime: changed by every write, and no one can set it
   bool operator==(const FileStamp& o) const {
-    return device == o.device && inode == o.inode && bytes == o.bytes && mtime_ns == o.mtime_ns;
+    return device == o.device && inode == o.inode && bytes == o.bytes && mtime_ns == o.mtime_ns &&
+           ctime_ns == o.ctime_ns;
   }
 };
 FileStamp file_stamp(const std::string& path);  // throws saga::Error naming the path if it cannot be read
+FileStamp file_stamp(const struct stat& st);    // of a file already open (fstat)
 
 // A sample file's records (its poses and PNG offsets), parsed once per process for each version of
 // the file (`key`: its path and the image size it was parsed for): a run visits each bank map

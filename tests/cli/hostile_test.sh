@@ -35,6 +35,7 @@ one_form "did you mean 'eval'" evl --out "$work/x"
 one_form "A subcommand is required"
 one_form "--episodes: Value 0 not in range" eval --episodes 0 --out "$work/x"
 one_form "--nosuch" eval --nosuch
+one_form "max_speed_mps (the tested speed): 0 is out of range" eval --planners expert --speeds 0 --episodes 1 --out "$work/x"
 one_form "did you mean 'saga'" eval --models-dir "$models" --planners sagaa --speeds 2 --episodes 1 --out "$work/x"
 "$saga" --help > /dev/null 2>&1 || fail "saga --help should exit 0"
 # Model names found from any folder (without --models-dir: $SAGA_MODELS_DIR, ./models, the models

@@ -29,10 +29,10 @@ class Simulator {
   explicit Simulator(const Config& config) : config_(read_simulator_config(config)) {}
 
   const SimulatorConfig& config() const { return config_; }
-  // The episode's configuration at `speed_mps` (0 keeps episode.max_speed_mps), validated: a speed
-  // out of its bounds is refused by name.
+  // The episode's configuration at `speed_mps`, validated: a speed out of episode.max_speed_mps's
+  // bounds (0 included) is refused by name.
   EpisodeConfig episode_at(double speed_mps) const;
-  // One flight of `planner` through `world` at `speed_mps` (as episode_at), `observer` on its plans.
+  // One flight of `planner` through `world` at `speed_mps` (episode_at's), `observer` on its plans.
   EpisodeResult fly(const world::GeometricWorld& world, plan::Planner& planner, double speed_mps,
                     const PlanObserver& observer = {}) const;
   // The same with an episode configuration of the caller's (episode_at's, changed).

@@ -1,5 +1,7 @@
 #include "saga/plan/stack/planner_registry.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -72,9 +74,36 @@ void PlannerRegistry::refuse_unknown_model(const PlannerSpec& spec, const std::s
               " that exists), or the path to a .pt file");
 }
 
+namespace {
+
+// PREFIX/share/saga/models of an install this code runs from: above the running program
+// (PREFIX/bin/saga) or the shared object holding this function (Python's PREFIX/lib/.../saga/_saga*.so).
+void add_installed_models(std::vector<std::string>& places) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> from;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) from.push_back(exe.parent_path());
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&add_installed_models), &info) != 0 && info.dli_fname && info.dli_fname[0] == '/')
+    from.push_back(fs::path(info.dli_fname).parent_path());
+  for (fs::path p : from)
+    for (int up = 0; up < 6 && !p.empty(); ++up, p = p.parent_path()) {
+      const fs::path models = p / "share" / "saga" / "models";
+      if (fs::is_directory(models, ec)) {
+        places.push_back(models.lexically_normal().string());
+        break;
+      }
+      if (p == p.root_path()) break;
+    }
+}
+
+}  // namespace
+
 std::vector<std::string> models_dir_candidates() {
   std::vector<std::string> places;
   places.emplace_back("models");
+  add_installed_models(places);
 #ifdef SAGA_SOURCE_MODELS_DIR
   places.emplace_back(SAGA_SOURCE_MODELS_DIR);
 #endif

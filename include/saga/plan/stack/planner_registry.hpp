@@ -30,6 +30,9 @@ struct PlannerEntry {
 
 class PlannerRegistry {
  public:
+  PlannerRegistry() = default;
+  PlannerRegistry(const PlannerRegistry&) = delete;  // the models' entry refers to the registry it is in
+  PlannerRegistry& operator=(const PlannerRegistry&) = delete;
   void add(PlannerEntry entry);  // throws saga::Error for a name added twice
   // The entry of spec.base: its own name, a prefix it starts with, else the models' entry.
   const PlannerEntry& entry(const PlannerSpec& spec) const;
@@ -63,9 +66,10 @@ void register_onnx_planners(PlannerRegistry& registry);        // onnx:FILE
 void register_model_planners(PlannerRegistry& registry);
 
 // Where model names are looked up: `given` where not empty (--models-dir, models_dir=), else
-// $SAGA_MODELS_DIR, else ./models where it exists, else the models this build was made with (the
-// source tree's models/) or installed with (PREFIX/share/saga/models), the first that exists;
-// "models" when none does (a name's error then says where it looked).
+// $SAGA_MODELS_DIR, else ./models where it exists, else the models of the install this code runs
+// from (PREFIX/share/saga/models above the program or Python's extension), else the source tree's
+// this build was made from, else the configured install prefix's; "models" when none exists (a
+// name's error then says where it looked).
 std::string find_models_dir(const std::string& given = "");
 // The folders find_models_dir("") tries after $SAGA_MODELS_DIR, in order, for messages.
 std::vector<std::string> models_dir_candidates();
