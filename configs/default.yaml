@@ -219,6 +219,8 @@ train:
   max_samples: 0
   init_from: ""           # a model file to start from (fine-tuning; saga train --init); "" = seeded initialisation
   fused: true            # the ESDF lookup and clipping + AdamW in one loop each; false: LibTorch ops (the shipped models bit for bit)
+  fused_norm: true       # each batch norm + ReLU of the backbone as one function; false: LibTorch's (runs before 2026-12-25's fifth session)
+  blocked_layout: false  # fp32 only: the backbone on oneDNN's blocked layout through forward and backward (level with fused_norm here)
   keep_epoch_models: false  # also RUN/epoch-NNN.pt after each epoch (to fly every checkpoint of a run)
   sync_batch_norm: true  # data-parallel runs: batch-norm statistics over all ranks (one process's weights); false: each rank's own
   depth_store: true      # read depth from a raw store made once beside the samples (2 bytes a pixel) rather than decoding PNGs a step

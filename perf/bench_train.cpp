@@ -11,6 +11,8 @@
 #include <thread>
 #include <vector>
 
+#include <torch/csrc/autograd/profiler_legacy.h>
+
 #include "saga/core/allocator.hpp"
 #include "saga/model/networks.hpp"
 #include "saga/train/cost.hpp"
@@ -69,7 +71,9 @@ BENCHMARK(BM_BankMapEsdf)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterati
 // The training step of saga train: forward, the cost, backward, gradient clipping and AdamW.
 // Args: architecture, allocator (1: tuned), optimiser (1: fused, saga/train/optimizer.hpp;
 // 0: LibTorch's clip_grad_norm_ and AdamW::step, the first form of the step), precision (0: fp32,
-// 1: bf16, train.precision: skipped on a CPU without bfloat16 instructions).
+// 1: bf16, train.precision: skipped on a CPU without bfloat16 instructions), batch norm + ReLU
+// (1: fused, train.fused_norm; 0: LibTorch's; 2: LibTorch's on oneDNN's blocked layout,
+// train.blocked_layout, float32 only).
 void BM_TrainStep(benchmark::State& state) {
   const auto precision = state.range(3) == 1 ? train::Precision::kBf16 : train::Precision::kFp32;
   if (precision == train::Precision::kBf16 && train::cpu_bf16_instructions().empty()) {
@@ -77,7 +81,7 @@ void BM_TrainStep(benchmark::State& state) {
     return;
   }
   if (state.range(1) == 1) keep_freed_memory();
-  const bool fused = state.range(2) == 1;
+  const bool fused = state.range(2) == 1, fused_norm = state.range(4) == 1, blocked = state.range(4) == 2;
   // LibTorch's threads: every core, or SAGA_BENCH_THREADS (to set the step beside saga train's
   // train.threads, which on 2 cores leaves one to the batch loader).
   const char* threads_env = std::getenv("SAGA_BENCH_THREADS");
@@ -87,9 +91,11 @@ void BM_TrainStep(benchmark::State& state) {
   c.arch = state.range(0) == 0 ? model::Arch::kSaga : state.range(0) == 1 ? model::Arch::kSagaNoPpe : model::Arch::kYopo;
   auto net = model::make_network(c);
   net->train();
+  net->set_fused_norm(fused_norm);
+  net->set_blocked_layout(blocked);
   torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1.5e-4));
   std::unique_ptr<train::Bf16Step> low;  // bf16: the trainer's bfloat16 copy of the network
-  if (precision == train::Precision::kBf16) low = std::make_unique<train::Bf16Step>(net, c);
+  if (precision == train::Precision::kBf16) low = std::make_unique<train::Bf16Step>(net, c, false, fused_norm);
   static const std::vector<world::EsdfGrid> grids = [] {
     world::PillarsConfig pc;
     pc.x_min = -10, pc.x_max = 10, pc.y_min = -10, pc.y_max = 10, pc.start_x = -8, pc.goal_x = 8;
@@ -112,6 +118,10 @@ void BM_TrainStep(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   double t_forward = 0, t_cost = 0, t_backward = 0, t_step = 0;
   const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  // SAGA_BENCH_PROFILE=FILE: LibTorch's profiler over the timed steps, a Chrome trace of every op.
+  std::unique_ptr<torch::autograd::profiler::RecordProfile> profile;
+  if (const char* f = std::getenv("SAGA_BENCH_PROFILE"); f && *f)
+    profile = std::make_unique<torch::autograd::profiler::RecordProfile>(std::string(f));
   for (auto _ : state) {
     const auto t0 = Clock::now();
     const model::NetOutput out = low ? low->forward(depth, obs) : net->forward(depth, obs);
@@ -140,15 +150,19 @@ void BM_TrainStep(benchmark::State& state) {
   state.counters["backward_ms"] = t_backward / n;
   state.counters["adamw_ms"] = t_step / n;
   state.SetLabel(model::to_string(c.arch) + (state.range(1) ? " tuned allocator" : " glibc defaults") +
-                 (fused ? ", fused AdamW" : ", LibTorch AdamW") + ", " + train::to_string(precision));
+                 (fused ? ", fused AdamW" : ", LibTorch AdamW") + ", " + train::to_string(precision) +
+                 (fused_norm ? ", fused norm" : "") + (blocked ? ", blocked layout" : ""));
   state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * B,
                                                        benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrainStep)
-    ->Args({0, 0, 0, 0})->Args({1, 0, 0, 0})->Args({2, 0, 0, 0})
-    ->Args({0, 1, 0, 0})->Args({1, 1, 0, 0})->Args({2, 1, 0, 0})
-    ->Args({0, 1, 1, 0})->Args({1, 1, 1, 0})->Args({2, 1, 1, 0})
-    ->Args({0, 1, 1, 1})->Args({1, 1, 1, 1})->Args({2, 1, 1, 1})
+    ->Args({0, 0, 0, 0, 0})->Args({1, 0, 0, 0, 0})->Args({2, 0, 0, 0, 0})
+    ->Args({0, 1, 0, 0, 0})->Args({1, 1, 0, 0, 0})->Args({2, 1, 0, 0, 0})
+    ->Args({0, 1, 1, 0, 0})->Args({1, 1, 1, 0, 0})->Args({2, 1, 1, 0, 0})
+    ->Args({0, 1, 1, 1, 0})->Args({1, 1, 1, 1, 0})->Args({2, 1, 1, 1, 0})
+    ->Args({0, 1, 1, 0, 1})->Args({1, 1, 1, 0, 1})->Args({2, 1, 1, 0, 1})
+    ->Args({0, 1, 1, 1, 1})->Args({1, 1, 1, 1, 1})->Args({2, 1, 1, 1, 1})
+    ->Args({0, 1, 1, 0, 2})->Args({1, 1, 1, 0, 2})->Args({2, 1, 1, 0, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

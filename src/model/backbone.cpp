@@ -1,5 +1,7 @@
 #include "saga/model/backbone.hpp"
 
+#include <ATen/Config.h>
+
 #include "saga/core/error.hpp"
 #include "saga/model/batch_norm.hpp"
 #include "saga/model/conv.hpp"
@@ -73,8 +75,9 @@ class BasicBlockImpl : public torch::nn::Module {
     if (down_) step.down = fold(*(*down_)[0]->as<ConvImpl>(), *(*down_)[1]->as<BatchNormImpl>(), false);
     return step;
   }
+  void set_fused_norm(bool fused) { bn1_->fuse_relu = fused; }
   torch::Tensor forward(const torch::Tensor& x) {
-    auto y = torch::relu(bn1_(conv1_(x)));
+    auto y = bn1_->forward_relu(conv1_(x));
     y = bn2_(conv2_(y));
     return torch::relu(y + (down_ ? down_->forward(x) : x));
   }
@@ -155,6 +158,32 @@ std::vector<BackboneStep> BackboneImpl::folded() const {
   return steps;
 }
 
-torch::Tensor BackboneImpl::forward(const torch::Tensor& depth) { return net_->forward(depth); }
+void BackboneImpl::set_fused_norm(bool fused) {
+  for (const auto& layer : net_->children()) {
+    if (auto* bn = layer->as<BatchNormImpl>()) bn->fuse_relu = fused;
+    if (auto* block = layer->as<BasicBlockImpl>()) block->set_fused_norm(fused);
+  }
+}
+
+torch::Tensor BackboneImpl::forward(const torch::Tensor& depth) {
+  // The sequence's own forward, except that a batch norm followed by a ReLU runs as one
+  // (BatchNormImpl::forward_relu: fused in training where set_fused_norm asked for it).
+#if AT_MKLDNN_ENABLED()
+  const bool blocked = blocked_ && is_training() && depth.device().is_cpu() && depth.scalar_type() == torch::kFloat;
+#else
+  const bool blocked = false;
+#endif
+  torch::Tensor x = blocked ? depth.contiguous().to_mkldnn() : depth;
+  const auto& layers = net_->children();
+  for (size_t i = 0; i < layers.size(); ++i) {
+    if (auto* bn = layers[i]->as<BatchNormImpl>(); bn && i + 1 < layers.size() && layers[i + 1]->as<torch::nn::ReLUImpl>()) {
+      x = bn->forward_relu(x);
+      ++i;
+    } else {
+      x = (net_->begin() + static_cast<std::ptrdiff_t>(i))->forward(x);
+    }
+  }
+  return blocked ? x.to_dense() : x;
+}
 
 }  // namespace saga::model

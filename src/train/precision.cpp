@@ -52,7 +52,8 @@ void require_precision(Precision p, const std::string& instructions) {
                 "neither (without them bfloat16 is emulated, slower than fp32): use train.precision: fp32");
 }
 
-Bf16Step::Bf16Step(const model::PlannerNet& master, const model::ModelConfig& config, bool legacy_tokens)
+Bf16Step::Bf16Step(const model::PlannerNet& master, const model::ModelConfig& config, bool legacy_tokens,
+                   bool fused_norm)
     : master_(master), low_(model::make_network(config)) {
   low_->to(torch::kBFloat16);
   // The batch norms stay fp32 in the copy (LibTorch's CPU batch norm takes a bfloat16 input
@@ -69,6 +70,7 @@ Bf16Step::Bf16Step(const model::PlannerNet& master, const model::ModelConfig& co
     }
   }
   low_->set_legacy_tokens(legacy_tokens);
+  low_->set_fused_norm(fused_norm);
   low_->train(master_->is_training());
   for (const auto& p : master_->named_parameters()) {
     master_params_.push_back(p.value());

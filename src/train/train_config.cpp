@@ -31,12 +31,18 @@ TrainConfig read_train_config(const Config& config) {
       .field("max_samples", c.max_samples, std::int64_t{0}, std::int64_t{1} << 40)
       .field("init_from", c.init_from)
       .field("fused", c.fused)
+      .field("fused_norm", c.fused_norm)
+      .field("blocked_layout", c.blocked_layout)
       .field("keep_epoch_models", c.keep_epoch_models)
       .field("sync_batch_norm", c.sync_batch_norm)
       .field("precision", c.precision)
       .field("depth_store", c.depth_store)
       .finish();
   parse_precision(c.precision);  // fp32 or bf16; whether this CPU has bf16 is the run's check
+  if (c.blocked_layout && parse_precision(c.precision) != Precision::kFp32)
+    throw error(config.source(), ": train.blocked_layout runs in float32 only (LibTorch's blocked tensors take no "
+                "bfloat16 weights in training), but train.precision is ", c.precision,
+                ": set train.blocked_layout: false or train.precision: fp32");
   if (!(c.val_fraction > 0.0 && c.val_fraction < 1.0))
     throw error(config.source(), ": train.val_fraction must be in (0, 1), got ", c.val_fraction);
   if (!(c.learning_rate > 0.0)) throw error(config.source(), ": train.learning_rate must be > 0");

@@ -148,7 +148,9 @@ Trainer::Trainer(const TrainJob& job)
   }
   if (col_) col_->watch_gradients(net_->parameters());
   net_->set_legacy_tokens(!tc_.fused);  // train.fused = false: every float rounding as before
-  if (precision_ == Precision::kBf16) low_ = std::make_unique<Bf16Step>(net_, mc_, !tc_.fused);
+  net_->set_fused_norm(tc_.fused_norm);
+  net_->set_blocked_layout(tc_.blocked_layout);
+  if (precision_ == Precision::kBf16) low_ = std::make_unique<Bf16Step>(net_, mc_, !tc_.fused, tc_.fused_norm);
   first_global_ = at_.global_step;
 }
 

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "saga/core/error.hpp"
+#include "saga/model/batch_norm.hpp"
 #include "saga/model/conv.hpp"
 #include "saga/model/model_file.hpp"
 #include "saga/model/networks.hpp"
@@ -158,6 +159,100 @@ TEST(Networks, AttentionCouplesAnchorsYopoDoesNot) {
     } else {
       EXPECT_GT(others.min().item<float>(), 0.0f) << "every other anchor's score moves";
     }
+  }
+}
+
+// The fused batch norm + ReLU of training (train.fused_norm) against LibTorch's batch_norm then
+// relu, over seeded random shapes, scales and offsets (many negative pre-activations, so that the
+// mask matters): outputs, the input's and parameters' gradients, and the running statistics.
+TEST(BatchNorm, FusedReluEqualsLibTorchsBatchNormThenRelu) {
+  torch::manual_seed(5);
+  for (int trial = 0; trial < 12; ++trial) {
+    const auto dims = torch::randint(1, 9, {4}).to(torch::kLong);
+    const std::int64_t B = dims[0].item<std::int64_t>() + 1, C = dims[1].item<std::int64_t>() * 3,
+                       H = dims[2].item<std::int64_t>() + 2, W = dims[3].item<std::int64_t>() * 5;
+    const bool bf16 = trial % 3 == 2;
+    BatchNorm fused(C), plain(C);
+    torch::NoGradGuard init_guard;
+    fused->weight.uniform_(0.2, 2.0);
+    fused->bias.uniform_(-1.0, 1.0);
+    plain->weight.copy_(fused->weight);
+    plain->bias.copy_(fused->bias);
+    fused->fuse_relu = true;
+    fused->train();
+    plain->train();
+    const auto x0 = torch::randn({B, C, H, W}) * (1.0 + trial) + 0.3 * trial;
+    const auto gy = torch::randn({B, C, H, W});
+    auto run = [&](BatchNorm& bn, torch::Tensor& gx) {
+      torch::AutoGradMode grad(true);
+      auto x = (bf16 ? x0.to(torch::kBFloat16) : x0.clone()).requires_grad_(true);
+      auto y = bn->forward_relu(x);
+      y.backward(bf16 ? gy.to(torch::kBFloat16) : gy);
+      gx = x.grad().to(torch::kFloat);
+      return y.to(torch::kFloat);
+    };
+    torch::Tensor gx_fused, gx_plain;
+    const auto y_fused = run(fused, gx_fused), y_plain = run(plain, gx_plain);
+    const double rtol = bf16 ? 2e-2 : 1e-4, atol = bf16 ? 3e-2 : 1e-4;
+    SCOPED_TRACE("trial " + std::to_string(trial) + (bf16 ? " bf16" : " fp32"));
+    EXPECT_TRUE(torch::allclose(y_fused, y_plain, rtol, atol)) << (y_fused - y_plain).abs().max();
+    // Where the bf16 rounding of a pre-activation near 0 puts it on the other side of the ReLU
+    // the two differ in that element's mask: compare the gradient's size, not each element.
+    if (bf16)
+      EXPECT_LT(((gx_fused - gx_plain).norm() / gx_plain.norm()).item<double>(), 3e-2);
+    else
+      EXPECT_TRUE(torch::allclose(gx_fused, gx_plain, 1e-3, 1e-4)) << (gx_fused - gx_plain).abs().max();
+    EXPECT_TRUE(torch::allclose(fused->weight.grad(), plain->weight.grad(), bf16 ? 3e-2 : 1e-4, bf16 ? 0.5 : 1e-3));
+    EXPECT_TRUE(torch::allclose(fused->bias.grad(), plain->bias.grad(), bf16 ? 3e-2 : 1e-4, bf16 ? 0.5 : 1e-3));
+    EXPECT_TRUE(torch::allclose(fused->running_mean, plain->running_mean, 1e-4, bf16 ? 1e-2 : 1e-5));
+    EXPECT_TRUE(torch::allclose(fused->running_var, plain->running_var, bf16 ? 1e-2 : 1e-4, bf16 ? 1e-2 : 1e-5));
+    EXPECT_EQ(fused->num_batches_tracked.item<std::int64_t>(), 1);
+  }
+}
+
+TEST(BatchNorm, FusedReluIsInferencesRelu) {  // eval mode: the running statistics, not the batch's
+  BatchNorm bn(4);
+  bn->fuse_relu = true;
+  bn->eval();
+  torch::NoGradGuard no_grad;
+  bn->running_mean.copy_(torch::tensor({0.5, -0.5, 1.0, 0.0}));
+  bn->running_var.copy_(torch::tensor({1.0, 4.0, 0.25, 2.0}));
+  const auto x = torch::randn({2, 4, 3, 5});
+  const auto expect = torch::relu((x - bn->running_mean.view({1, 4, 1, 1})) /
+                                  torch::sqrt(bn->running_var.view({1, 4, 1, 1}) + bn->eps));
+  EXPECT_TRUE(torch::allclose(bn->forward_relu(x.clone()), expect, 1e-5, 1e-6));
+}
+
+// A whole network's training step with the fused norm, or on oneDNN's blocked layout, equals
+// LibTorch's within rounding: the loss's gradient for every parameter and the batch norms'
+// statistics (compact and a residual backbone).
+TEST(BatchNorm, FusedNormAndBlockedLayoutNetworkGradientsEqualLibTorchs) {
+  for (const bool blocked : {false, true})
+  for (const auto backbone : {BackboneKind::kCompact, BackboneKind::kResNet14}) {
+    SCOPED_TRACE(blocked ? "blocked layout" : "fused norm");
+    ModelConfig c;
+    c.backbone = backbone;
+    auto a = make_network(c), b = make_network(c);
+    a->train();
+    b->train();
+    if (blocked) a->set_blocked_layout(true);
+    else a->set_fused_norm(true);
+    torch::manual_seed(3);
+    const auto depth = torch::rand({4, 1, c.input_height, c.input_width}), obs = torch::rand({4, 9}) - 0.5;
+    for (auto* net : {&a, &b}) {
+      const auto out = (*net)->forward(depth, obs);
+      (out.u.square().sum() + out.score.sin().sum()).backward();
+    }
+    const auto pa = a->named_parameters(), pb = b->named_parameters();
+    for (const auto& p : pa) {
+      const auto& ga = p.value().grad();
+      const auto& gb = pb[p.key()].grad();
+      ASSERT_TRUE(ga.defined() && gb.defined()) << p.key();
+      EXPECT_LT(((ga - gb).norm() / (gb.norm() + 1e-12)).item<double>(), 1e-3) << to_string(backbone) << " " << p.key();
+    }
+    for (const auto& m : a->named_buffers())
+      if (m.value().is_floating_point())
+        EXPECT_TRUE(torch::allclose(m.value(), b->named_buffers()[m.key()], 1e-4, 1e-5)) << m.key();
   }
 }
 

@@ -70,6 +70,15 @@ TEST(TrainConfigFile, DefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(ta.init_from, tb.init_from);
   EXPECT_EQ(ta.precision, tb.precision);
   EXPECT_EQ(ta.depth_store, tb.depth_store);
+  EXPECT_EQ(ta.fused_norm, tb.fused_norm);
+  EXPECT_EQ(ta.blocked_layout, tb.blocked_layout);
+  try {
+    read_train_config(Config::from_string("train: {blocked_layout: true, precision: bf16}", "t"));
+    ADD_FAILURE() << "blocked_layout with bf16 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("train.blocked_layout runs in float32 only"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(read_train_config(Config::from_string("train: {blocked_layout: true}", "t")).blocked_layout);
   EXPECT_THROW(model::read_model_config(Config::from_string("model: {arch: transformer}", "t")), Error);
   EXPECT_THROW(read_train_config(Config::from_string("train: {val_fraction: 1.5}", "t")), Error);
 }

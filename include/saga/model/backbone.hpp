@@ -36,10 +36,18 @@ class BackboneImpl : public torch::nn::Module {
   std::int64_t macs() const { return macs_; }
   // The layers with batch-norm folded into the convolutions (eval statistics), for inference.
   std::vector<BackboneStep> folded() const;
+  // Batch norm and the ReLU after it as one function in training (BatchNormImpl::forward_relu):
+  // the trainer's train.fused_norm. Off by default; inference never uses it.
+  void set_fused_norm(bool fused);
+  // In training, the whole backbone on oneDNN's blocked (opaque) layout, forward and backward:
+  // the input reordered once, every convolution, batch norm, ReLU and sum on blocked tensors,
+  // the features reordered back at the end (float32 only; the trainer's train.blocked_layout).
+  void set_blocked_layout(bool blocked) { blocked_ = blocked; }
 
  private:
   torch::nn::Sequential net_{nullptr};
   int out_channels_ = 0;
+  bool blocked_ = false;
   std::int64_t macs_ = 0;
 };
 TORCH_MODULE(Backbone);

@@ -26,6 +26,15 @@ class BatchNormImpl : public torch::nn::Cloneable<BatchNormImpl> {
   void reset() override;
   void pretty_print(std::ostream& stream) const override;
   torch::Tensor forward(const torch::Tensor& input);  // [B, C, H, W]
+  // relu(forward(input)). In training with `fuse_relu` set (and no BatchNormSync alive) in one
+  // function of its own, forward and backward: each channel's statistics, normalisation and ReLU
+  // in one sweep that stays in the cache, the backward's mask, both reductions and the input's
+  // gradient likewise, float32 arithmetic for float32 and bfloat16 inputs. The same values as
+  // LibTorch's batch_norm + relu up to float rounding (and the same running statistics);
+  // otherwise exactly relu(forward(input)).
+  torch::Tensor forward_relu(const torch::Tensor& input);
+
+  bool fuse_relu = false;  // the trainer's train.fused_norm
 
   std::int64_t num_features;
   double eps, momentum;

@@ -90,6 +90,8 @@ class PlannerNetImpl : public torch::nn::Module {
   void set_legacy_tokens(bool legacy) {
     if (saga_) saga_->set_legacy_tokens(legacy);
   }
+  void set_fused_norm(bool fused) { backbone_->set_fused_norm(fused); }  // BackboneImpl::set_fused_norm
+  void set_blocked_layout(bool blocked) { backbone_->set_blocked_layout(blocked); }  // BackboneImpl::set_blocked_layout
 
  private:
   NetOutput split(const torch::Tensor& raw) const;  // [B, N, 10] -> tanh / softplus

@@ -37,7 +37,8 @@ void require_precision(Precision p, const std::string& instructions);
 class Bf16Step {
  public:
   // `legacy_tokens`: the master's set_legacy_tokens.
-  Bf16Step(const model::PlannerNet& master, const model::ModelConfig& config, bool legacy_tokens = false);
+  Bf16Step(const model::PlannerNet& master, const model::ModelConfig& config, bool legacy_tokens = false,
+           bool fused_norm = false);
   model::NetOutput forward(const torch::Tensor& depth, const torch::Tensor& obs);
   void to_master();
 

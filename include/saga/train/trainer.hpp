@@ -42,6 +42,14 @@ struct TrainConfig {
   // operations: the same step within float rounding, not bit for bit (the first shipped models were
   // trained with false, which reproduces them).
   bool fused = true;
+  // Each batch norm of the backbone and the ReLU after it as one function, forward and backward
+  // (saga/model/batch_norm.hpp's forward_relu): the same step within float rounding; false:
+  // LibTorch's batch_norm and relu, as every run before it (the 50-epoch models of the map bank).
+  bool fused_norm = true;
+  // The backbone on oneDNN's blocked layout through forward and backward (BackboneImpl::
+  // set_blocked_layout; fp32 only, refused with bf16): measured level with fused_norm on this
+  // project's 2-core machine (docs/performance.md), so off by default.
+  bool blocked_layout = false;
   // Also write each epoch's weights as RUN/epoch-NNN.pt (a model file, after that epoch's
   // validation): to fly every checkpoint of a run (the noise floor of flight success).
   bool keep_epoch_models = false;
