@@ -48,6 +48,7 @@ saga_module(world
   world/point_cloud_pcd.cpp
   world/point_cloud_ply.cpp
   world/point_cloud_world.cpp
+  world/sections.cpp
   world/stereo_depth.cpp
 )
 target_link_libraries(saga_world PUBLIC saga_core PRIVATE nanoflann::nanoflann Threads::Threads
@@ -96,6 +97,7 @@ if(SAGA_WITH_TORCH)
     train/rank_sums.cpp
     train/run_files.cpp
     train/scoring.cpp
+    train/sections.cpp
     train/selection.cpp
     train/train_config.cpp
     train/trainer.cpp
@@ -213,6 +215,7 @@ saga_module(plan_stack
   plan/stack/flight_stack.cpp
   plan/stack/planner_registry.cpp
   plan/stack/register_planners.cpp
+  plan/stack/sections.cpp
 )
 target_link_libraries(saga_plan_stack PUBLIC saga_plan saga_plan_classical saga_plan_safety saga_plan_privileged saga_plan_onnx
   saga_plan_guide)
@@ -232,6 +235,7 @@ saga_module(sim
   sim/metrics.cpp
   sim/quadrotor.cpp
   sim/recorder.cpp
+  sim/sections.cpp
   sim/sensors.cpp
   sim/simulator.cpp
   sim/vehicle.cpp

@@ -8,6 +8,12 @@
 #include <sstream>
 
 #include "saga/core/error.hpp"
+#include "saga/plan/stack/sections.hpp"
+#include "saga/sim/sections.hpp"
+#include "saga/world/sections.hpp"
+#ifdef SAGA_WITH_TORCH
+#include "saga/train/sections.hpp"
+#endif
 #include "saga/plan/stack/planner_registry.hpp"
 
 namespace saga::cli {
@@ -42,10 +48,21 @@ void add_config_options(CLI::App& app, ConfigOptions& options) {
   app.add_option("--set", options.overrides, "override one configuration value: section.key=value (repeatable)");
 }
 
+void check_every_section(const Config& c) {
+  // Each layer's sections by their modules' readers, as the subcommand that uses one calls them.
+  world::check_world_sections(c);
+  plan::check_planner_sections(c);
+  sim::check_simulator_sections(c);
+#ifdef SAGA_WITH_TORCH
+  train::check_training_sections(c);
+#endif
+}
+
 Config load_config(const ConfigOptions& options) {
   Config config;
   for (const auto& f : options.files) config.merge(Config::load(f));
   for (const auto& s : options.overrides) config.set(s);
+  check_every_section(config);
   return config;
 }
 

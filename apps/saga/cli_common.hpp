@@ -28,7 +28,12 @@ struct ConfigOptions {
 std::string parse_error_message(const CLI::App& app, const CLI::ParseError& error, int argc, char** argv);
 
 void add_config_options(CLI::App& app, ConfigOptions& options);
+// The files merged in order, the overrides, then every section checked (check_every_section).
 Config load_config(const ConfigOptions& options);
+// Reads every section of the configuration with the reader of the module that owns it, so that
+// a key no reader knows, a value of the wrong type or out of range is refused at load, in every
+// subcommand, not only in the one that reads that section.
+void check_every_section(const Config& config);
 
 // "1,2,3" -> {1, 2, 3}; throws saga::Error naming `what` with the expected count.
 std::vector<double> parse_numbers(const std::string& text, const char* what, size_t min_count, size_t max_count);

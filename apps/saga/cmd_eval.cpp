@@ -41,6 +41,7 @@ struct EvalArgs {
   std::string shard = "0/1";
   int threads = 0;
   std::string replay;  // which episodes get a replay page ("" = none)
+  bool force = false;  // --force: replace another evaluation's results in --out
   ConfigOptions config;
   std::vector<std::string> merge_inputs;
   std::string merge_out;
@@ -74,6 +75,7 @@ void write_outputs(const std::vector<bench::EpisodeRecord>& records, const std::
   write_file_atomically(dir + "/results.csv", bench::results_csv(records));
   write_file_atomically(dir + "/table.md", bench::results_table_markdown(records));
   bench::write_success_rate_png(records, dir + "/success_rate.png");
+  bench::write_metric_pngs(records, dir);
   if (records.empty()) return;  // an empty shard: no flight to draw
   std::vector<double> speeds;
   const bench::EpisodeRecord* first = nullptr;  // the figure's map: the lowest episode's, as its record names it
@@ -147,6 +149,42 @@ void write_replays(const std::vector<bench::EpisodeRecord>& records, const EvalA
               mismatches ? " (some replays differ from their records: see stderr)" : "");
 }
 
+// The first line where two identities differ, for the refusal.
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream x(a), y(b);
+  std::string lx, ly;
+  while (true) {
+    const bool gx = static_cast<bool>(std::getline(x, lx)), gy = static_cast<bool>(std::getline(y, ly));
+    if (!gx && !gy) return "";
+    if (!gx) lx = "(nothing)";
+    if (!gy) ly = "(nothing)";
+    if (lx != ly) return "'" + lx + "' against '" + ly + "'";
+  }
+}
+
+// --out holding another evaluation's finished results (identity.txt differs) is refused unless
+// --force; with --force (or with none there, or this one's own) every output an evaluation writes
+// is removed first, so that no figure, replay or journal of the other is left beside the new.
+void refuse_or_clear_other_results(const EvalArgs& a, const std::string& identity) {
+  namespace fs = std::filesystem;
+  const std::string done = a.out + "/identity.txt";
+  const bool other = fs::exists(done) && read_file(done, "shard identity") != identity;
+  if (other && !a.force)
+    throw error("saga eval: --out '", a.out, "' holds the results of another evaluation (",
+                first_difference(identity, read_file(done, "shard identity")),
+                ": this one's against theirs): give another --out, or --force to replace them");
+  if (!other) return;
+  std::fprintf(stderr, "eval: --force: the other evaluation's results in %s removed\n", a.out.c_str());
+  for (const auto& entry : fs::directory_iterator(a.out)) {
+    const std::string name = entry.path().filename().string();
+    const bool output = name == "identity.txt" || name == "episodes.jsonl" || name == "episodes.partial.jsonl" ||
+                        name == "results.csv" || name == "table.md" || name == "command.txt" ||
+                        name == "config.yaml" || name == "replays" ||
+                        (entry.path().extension() == ".png" && entry.is_regular_file());
+    if (output) fs::remove_all(entry.path());
+  }
+}
+
 void run_eval(const EvalArgs& a) {
   if (a.out.empty()) throw error("saga eval: --out DIR is required");
   if (!a.replay.empty()) {
@@ -193,6 +231,7 @@ void run_eval(const EvalArgs& a) {
   // rebuilt binary's user expects).
   std::vector<bench::EpisodeRecord> records;
   const std::string done_identity = a.out + "/identity.txt", done_episodes = a.out + "/episodes.jsonl";
+  refuse_or_clear_other_results(a, identity);
   if (!a.replay.empty() && std::filesystem::exists(done_identity) && std::filesystem::exists(done_episodes) &&
       read_file(done_identity, "shard identity") == identity) {
     std::istringstream in(read_file(done_episodes, "episodes"));
@@ -251,19 +290,6 @@ ShardIdentity read_identity(const std::string& dir) {
     }
   }
   return id;
-}
-
-// The first line where two identities differ, for the refusal.
-std::string first_difference(const std::string& a, const std::string& b) {
-  std::istringstream x(a), y(b);
-  std::string lx, ly;
-  while (true) {
-    const bool gx = static_cast<bool>(std::getline(x, lx)), gy = static_cast<bool>(std::getline(y, ly));
-    if (!gx && !gy) return "";
-    if (!gx) lx = "(nothing)";
-    if (!gy) ly = "(nothing)";
-    if (lx != ly) return "'" + lx + "' against '" + ly + "'";
-  }
 }
 
 void run_merge(const EvalArgs& a) {
@@ -341,6 +367,7 @@ void register_eval(CLI::App& app, int argc, char** argv) {
                   "folder of the model files (default: $SAGA_MODELS_DIR, else ./models, else the models saga was built or installed with)");
   cmd->add_option("--shard", a->shard, "I/N: run every N-th episode starting at I")->capture_default_str();
   cmd->add_option("--threads", a->threads, "parallel episodes (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->add_flag("--force", a->force, "replace the results of another evaluation (another planners, speeds, seed or configuration) in --out");
   cmd->add_option("--replay", a->replay, "also write 3D replay pages into OUT/replays (index.html links them): failures, all, or episode numbers 3,7,12");
   add_config_options(*cmd, a->config);
   auto* merge = cmd->add_subcommand("merge", "join the episodes of several shards and write the results");

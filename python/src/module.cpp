@@ -4,6 +4,9 @@
 #include <cmath>
 
 #include "saga/core/error.hpp"
+#include "saga/plan/stack/sections.hpp"
+#include "saga/sim/sections.hpp"
+#include "saga/world/sections.hpp"
 
 namespace saga::python {
 
@@ -68,6 +71,15 @@ const Config& config_of(const py::object& obj, Config& storage) {
   return obj.cast<const Config&>();
 }
 
+// Every section the package's layers own, checked when a Config is made (as `saga`'s
+// check_every_section does; the training sections are the command line's alone): a typo is
+// refused then, not when a section is first read.
+void check_sections(const Config& c) {
+  world::check_world_sections(c);
+  plan::check_planner_sections(c);
+  sim::check_simulator_sections(c);
+}
+
 void bind_config(py::module_& m) {
   py::class_<Config>(m, "Config", "saga's configuration: the built-in defaults (configs/default.yaml), files merged "
                                   "in order, then section.key=value overrides, as the command line's --config and --set")
@@ -75,6 +87,7 @@ void bind_config(py::module_& m) {
              Config c;
              for (const auto& f : files) c.merge(Config::load(f));
              for (const auto& s : overrides) c.set(s);
+             check_sections(c);
              return c;
            }),
            py::arg("files") = std::vector<std::string>{}, py::arg("set") = std::vector<std::string>{})

@@ -128,6 +128,17 @@ class WorldTest(unittest.TestCase):
             self.camera.render(self.map, (0, 0, 1))
         with self.assertRaisesRegex(saga.Error, "unknown key|camera"):
             saga.Camera(saga.Config(set=["camera.nonsense=1"]))
+        # Refused when the Config is made, not when a section is first read; duplicates too.
+        with self.assertRaisesRegex(saga.Error, "unknown key 'widht'"):
+            saga.Config(set=["camera.widht=3"])
+        with self.assertRaisesRegex(saga.Error, "guide.lookahead_m"):
+            saga.Config(set=["guide.lookahead_m=-1"])
+        dup = os.path.join(WORK, "dup.yaml")
+        os.makedirs(WORK, exist_ok=True)
+        with open(dup, "w") as f:
+            f.write("pillars:\n  density_per_m2: 0.1\n  density_per_m2: 0.2\n")
+        with self.assertRaisesRegex(saga.Error, "'pillars.density_per_m2' is given twice"):
+            saga.Config([dup])
 
 
 class PlanningTest(unittest.TestCase):

@@ -25,10 +25,7 @@ std::string num(double v) {
 // (found by the soak).
 std::string csv_num(double v) { return std::isfinite(v) ? num(v) : std::string(); }
 
-struct Aggregate {
-  int episodes = 0, successes = 0, collisions = 0, timeouts = 0, stalls = 0;
-  double time = 0, length = 0, avg_safety = 0, min_safety = 0, smoothness = 0, latency = 0;
-};
+}  // namespace
 
 std::map<std::pair<double, std::string>, Aggregate> aggregate(const std::vector<EpisodeRecord>& records) {
   std::map<std::pair<double, std::string>, Aggregate> m;
@@ -55,7 +52,13 @@ std::map<std::pair<double, std::string>, Aggregate> aggregate(const std::vector<
   return m;
 }
 
-}  // namespace
+std::pair<double, double> wilson_interval(int successes, int episodes, double z) {
+  if (episodes <= 0) return {0.0, 1.0};
+  const double n = episodes, p = static_cast<double>(successes) / n, z2 = z * z;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n);
+  return {successes == 0 ? 0.0 : std::max(0.0, centre - half), successes == episodes ? 1.0 : std::min(1.0, centre + half)};
+}
 
 std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records) {
   std::vector<std::string> names;

@@ -42,6 +42,24 @@ void check_section_name(const std::string& name, const std::string& where) {
   throw error(where, ": unknown section '", name, "' (expected one of: ", expected, ")");
 }
 
+// A key twice in one map: yaml-cpp keeps the first silently; refused here, with its path.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& path, const std::string& source) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) refuse_duplicate_keys(node[i], path + "[" + std::to_string(i) + "]", source);
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::vector<std::string> seen;
+  for (const auto& kv : node) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : YAML::Dump(kv.first);
+    const std::string at = path.empty() ? key : path + "." + key;
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      throw error("config '", source, "': key '", at, "' is given twice (each key once; the second would be ignored)");
+    seen.push_back(key);
+    refuse_duplicate_keys(kv.second, at, source);
+  }
+}
+
 }  // namespace
 
 const std::vector<std::string>& Config::sections() { return known_sections(); }
@@ -57,6 +75,7 @@ Config Config::from_string(const std::string& yaml_text, const std::string& sour
     YAML::Node n = YAML::Load(yaml_text);
     if (n.IsNull()) return c;
     if (!n.IsMap()) throw error("config '", source_name, "' must be a YAML map of sections at the top level");
+    refuse_duplicate_keys(n, "", source_name);
     for (const auto& kv : n) {
       if (!kv.first.IsScalar()) throw error("config '", source_name, "': a section name must be a plain word");
       check_section_name(kv.first.as<std::string>(), "config '" + source_name + "'");
@@ -85,6 +104,7 @@ void Config::set(const std::string& assignment) {
   } catch (const YAML::Exception& e) {
     throw error("override '", assignment, "': value is not valid YAML: ", e.what());
   }
+  refuse_duplicate_keys(parsed, assignment.substr(0, eq), "--set " + assignment);
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string part; std::getline(ss, part, '.');) {

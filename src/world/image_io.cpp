@@ -198,11 +198,23 @@ void draw_fans_and_speed(TopCanvas& canvas, const TopViewOptions& opt) {
   }
 }
 
-// The labelled paths and their legend below the map.
+// The labelled paths and their legend below the map, on a panel of its own (the band of
+// obstacles around the region reaches under it).
 void draw_paths(TopCanvas& canvas, const TopViewOptions& opt) {
   cv::Mat& img = canvas.img;
   const int W = canvas.W, map_bottom = canvas.map_bottom;
   const auto px = [&](const Vec3& p) { return canvas.px(p); };
+  const int rows = static_cast<int>(std::min(opt.path_labels.size(), opt.paths.size()));
+  if (rows > 0) {
+    int widest = 0;
+    for (int n = 0; n < rows; ++n) {
+      int baseline = 0;
+      widest = std::max(widest, cv::getTextSize(opt.path_labels[n], cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline).width);
+    }
+    const cv::Rect panel(std::max(0, W - 308), map_bottom + 6, std::min(W, 26 + widest + 16), 16 * rows + 10);
+    cv::rectangle(img, panel, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::rectangle(img, panel, cv::Scalar(180, 180, 180), 1);
+  }
   for (size_t n = 0; n < opt.paths.size(); ++n) {
     const auto& path_pts = opt.paths[n];
     const cv::Scalar col = n < opt.path_colours.size()

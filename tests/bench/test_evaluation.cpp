@@ -1,9 +1,12 @@
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include <gtest/gtest.h>
 
 #include "saga/bench/evaluation.hpp"
+#include "saga/bench/figures.hpp"
+#include "saga/bench/tables.hpp"
 #include "../sim/test_planners.hpp"
 #include "saga/core/file_io.hpp"
 #include "support/error_message.hpp"
@@ -221,6 +224,52 @@ TEST(Evaluation, RecordsRoundTripAndTheTableMarksTheBest) {
   EXPECT_NE(results_csv(three).find(",1,2,2\n"), std::string::npos) << results_csv(three);
   EXPECT_NE(results_table_markdown(three).find("| | Collisions / Timeouts | 1 / 2 (2 stalls) |"), std::string::npos)
       << results_table_markdown(three);
+}
+
+// The Wilson score interval against values computed by hand from its formula (and against the
+// normal approximation's centre where n is large), and its ends exact.
+TEST(Figures, WilsonIntervalsAreTheClosedForm) {
+  const auto near = [](std::pair<double, double> got, double lo, double hi) {
+    EXPECT_NEAR(got.first, lo, 5e-5);
+    EXPECT_NEAR(got.second, hi, 5e-5);
+  };
+  near(wilson_interval(5, 10), 0.236593, 0.763407);
+  near(wilson_interval(50, 50), 0.928652, 1.0);
+  near(wilson_interval(0, 10), 0.0, 0.277533);
+  near(wilson_interval(49, 50), 0.895046, 0.996461);
+  near(wilson_interval(0, 0), 0.0, 1.0);
+  for (int n = 1; n <= 200; n += 7)
+    for (int k = 0; k <= n; k += std::max(1, n / 5)) {
+      const auto [lo, hi] = wilson_interval(k, n);
+      const double p = static_cast<double>(k) / n;
+      EXPECT_LE(lo, p + 1e-12);
+      EXPECT_GE(hi, p - 1e-12);
+      EXPECT_GE(lo, 0.0);
+      EXPECT_LE(hi, 1.0);
+      // Symmetric: k of n and n - k of n mirror each other.
+      const auto [mlo, mhi] = wilson_interval(n - k, n);
+      EXPECT_NEAR(lo, 1.0 - mhi, 1e-12);
+      EXPECT_NEAR(hi, 1.0 - mlo, 1e-12);
+    }
+}
+
+// The figures of an evaluation: PNGs that decode, of a plot's size, for records and for none.
+TEST(Figures, EveryFigureIsWrittenForRecordsAndForNone) {
+  const auto dir = saga::testing::temp_dir("figures");
+  const auto records = run_evaluation(config(), small_maps(), factory());
+  ASSERT_FALSE(records.empty());
+  write_success_rate_png(records, dir + "/success_rate.png");
+  write_metric_pngs(records, dir);
+  for (const char* f : {"success_rate.png", "min_safety.png", "time.png", "latency.png"}) {
+    const std::string png = read_file(dir + "/" + f, "figure");
+    ASSERT_GT(png.size(), 1000u) << f;
+    EXPECT_EQ(png.substr(1, 3), "PNG") << f;
+  }
+  const std::string empty = dir + "/empty";
+  std::filesystem::create_directories(empty);
+  write_success_rate_png({}, empty + "/success_rate.png");
+  write_metric_pngs({}, empty);
+  EXPECT_TRUE(std::filesystem::exists(empty + "/latency.png"));
 }
 
 }  // namespace

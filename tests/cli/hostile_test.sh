@@ -109,6 +109,14 @@ printf 'pilars:\n  density_per_m2: 0.1\n' > "$work/typo.yaml"
 refused "unknown section 'pilars'" map --generator pillars --seed 1 --out "$work/m.yaml" --config "$work/typo.yaml"
 refused "is a folder" map --generator pillars --seed 1 --out "$work/m.yaml" --config "$work"
 refused "unknown key 'widht'" render --map "$work/none.yaml" --pose 0,0,1,0 --out "$work/d.png" --set camera.widht=3
+rm -f "$work/m.yaml"
+# Every section checked at load, whichever subcommand runs (saga map reads no camera section).
+refused "unknown key 'widht'" map --generator pillars --seed 1 --out "$work/m.yaml" --set camera.widht=3
+refused "guide.lookahead_m" map --generator pillars --seed 1 --out "$work/m.yaml" --set guide.lookahead_m=-1
+[ ! -e "$work/m.yaml" ] || fail "a refused saga map wrote $work/m.yaml"
+printf 'pillars:\n  density_per_m2: 0.1\n  density_per_m2: 0.2\n' > "$work/dup.yaml"
+refused "key 'pillars.density_per_m2' is given twice" map --generator pillars --seed 1 --out "$work/m.yaml" --config "$work/dup.yaml"
+refused "is given twice" map --generator pillars --seed 1 --out "$work/m.yaml" --set 'pillars={density_per_m2: 0.1, density_per_m2: 0.2}'
 
 # --- 5. Output paths ---------------------------------------------------------------------------
 refused "give --out" map --generator pillars --seed 1 --out ""
@@ -125,6 +133,15 @@ for spec in fail "1,,2" -3 2x 99999999999; do
   refused "--replay takes failures, all or episode numbers" "${eval_small[@]}" --out "$work/replay_bad" --replay "$spec"
 done
 [ ! -f "$work/replay_bad/episodes.jsonl" ] || fail "a bad --replay flew the benchmark first"
+# --out holding another evaluation's results: refused unless --force, which leaves nothing stale.
+ok eval --planners expert --speeds 2,3 --episodes 1 --seed 5 --out "$work/reuse"
+[ -f "$work/reuse/trajectories_3.png" ] || fail "the first evaluation wrote no trajectories_3.png"
+refused "holds the results of another evaluation" eval --planners expert --speeds 2 --episodes 1 --seed 6 --out "$work/reuse"
+grep -q "seed=5" "$work/reuse/identity.txt" || fail "a refused evaluation changed the other's results"
+ok eval --planners expert --speeds 2,3 --episodes 1 --seed 5 --out "$work/reuse"   # the same one again: allowed
+ok eval --planners expert --speeds 2 --episodes 1 --seed 6 --out "$work/reuse" --force
+grep -q "seed=6" "$work/reuse/identity.txt" || fail "--force did not replace the results"
+[ ! -e "$work/reuse/trajectories_3.png" ] || fail "--force left the other evaluation's trajectories_3.png"
 mkdir -p "$work/apage.html"
 refused "apage.html" demo --planner ego-planner --speed 4 --out "$work/demo_replay" --replay "$work/apage.html"
 

@@ -109,5 +109,24 @@ TEST(Config, KnownSectionsAreTheDefaultFilesSections) {
   EXPECT_EQ(in_file, known);
 }
 
+// yaml-cpp keeps the first of a key given twice; saga refuses it, at any depth, naming the path.
+TEST(Config, DuplicateKeysAreRefusedWithTheirPath) {
+  const auto message = [](const std::string& yaml) {
+    try {
+      Config::from_string(yaml, "dup.yaml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("camera:\n  width: 3\n  width: 4\n").find("key 'camera.width' is given twice"), std::string::npos);
+  EXPECT_NE(message("camera: {width: 3}\ncamera: {height: 4}\n").find("key 'camera' is given twice"), std::string::npos);
+  EXPECT_NE(message("episode:\n  list: [{a: 1, a: 2}]\n").find("'episode.list[0].a'"), std::string::npos);
+  EXPECT_EQ(message("camera:\n  width: 3\n  height: 4\npillars: {width: 3}\n"), "accepted");
+  Config c;
+  EXPECT_THROW(c.set("camera={width: 1, width: 2}"), Error);
+  EXPECT_NO_THROW(c.set("camera.width=160"));
+}
+
 }  // namespace
 }  // namespace saga

@@ -1,6 +1,8 @@
 #pragma once
 // The benchmark's tables from its records.
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "saga/bench/episode_record.hpp"
@@ -16,5 +18,18 @@ std::string results_csv(const std::vector<EpisodeRecord>& records);
 // +check variants in the same order; other planners after those of their group, as they first
 // appear.
 std::vector<std::string> planner_order(const std::vector<EpisodeRecord>& records);
+
+// One planner at one speed, as the table counts and averages it: success over all episodes,
+// time, length, safety and smoothness over the successful ones (NaN where none succeeded),
+// latency over all.
+struct Aggregate {
+  int episodes = 0, successes = 0, collisions = 0, timeouts = 0, stalls = 0;
+  double time = 0, length = 0, avg_safety = 0, min_safety = 0, smoothness = 0, latency = 0;
+};
+std::map<std::pair<double, std::string>, Aggregate> aggregate(const std::vector<EpisodeRecord>& records);
+
+// The Wilson score interval of a success rate, k of n at 95% (z = 1.96): {lower, upper}, within
+// [0, 1], exact at the ends (0 of n has lower 0); n = 0 gives {0, 1}.
+std::pair<double, double> wilson_interval(int successes, int episodes, double z = 1.959963984540054);
 
 }  // namespace saga::bench
