@@ -48,19 +48,21 @@ py::array_t<double> to_numpy(const Vec3& v) {
   return a;
 }
 
+// (x, y, z, yaw_deg[, pitch_deg, roll_deg]): metres and degrees, as saga render --pose and every
+// angle of the configuration (hfov_deg, pitch_deg, ...), converted as the command line converts.
 Pose pose_from(const double* r, py::ssize_t n) {
   Pose p;
   p.position = Vec3(r[0], r[1], r[2]);
-  p.yaw_rad = r[3];
-  if (n > 4) p.pitch_rad = r[4];
-  if (n > 5) p.roll_rad = r[5];
+  p.yaw_rad = deg2rad(r[3]);
+  if (n > 4) p.pitch_rad = deg2rad(r[4]);
+  if (n > 5) p.roll_rad = deg2rad(r[5]);
   return p;
 }
 
 Pose pose_of(const py::handle& obj) {
   const auto a = finite_doubles(obj, "pose");
   if (a.ndim() != 1 || a.size() < 4 || a.size() > 6)
-    throw error("pose: expected (x, y, z, yaw[, pitch, roll]) in metres and radians, got ", a.size(), " numbers");
+    throw error("pose: expected (x, y, z, yaw_deg[, pitch_deg, roll_deg]) in metres and degrees, got ", a.size(), " numbers");
   return pose_from(a.data(), a.size());
 }
 

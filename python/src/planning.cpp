@@ -50,9 +50,13 @@ world::DepthImage depth_from(const py::object& obj, int width, int height) {
 Mat3 attitude_of(const py::object& obj) {
   if (obj.is_none()) return Mat3::Identity();
   const auto a = finite_doubles(obj, "attitude");
-  if (a.size() == 1) return world_from_body(Pose{Vec3::Zero(), a.data()[0], 0.0, 0.0});
-  if (a.size() == 3) return world_from_body(Pose{Vec3::Zero(), a.data()[0], a.data()[1], a.data()[2]});
-  if (a.size() != 9) throw error("attitude: expected yaw, (yaw, pitch, roll) in radians or a 3x3 R_wb, got ", a.size(), " numbers");
+  // Degrees, as every angle of saga's interfaces (Camera.render's pose, saga render --pose, the configuration).
+  if (a.size() == 1) return world_from_body(Pose{Vec3::Zero(), deg2rad(a.data()[0]), 0.0, 0.0});
+  if (a.size() == 3)
+    return world_from_body(Pose{Vec3::Zero(), deg2rad(a.data()[0]), deg2rad(a.data()[1]), deg2rad(a.data()[2])});
+  if (a.size() != 9)
+    throw error("attitude: expected yaw_deg, (yaw_deg, pitch_deg, roll_deg) in degrees or a 3x3 R_wb, got ", a.size(),
+                " numbers");
   Mat3 R;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) R(i, j) = a.data()[3 * i + j];
@@ -110,7 +114,9 @@ void bind_planning(py::module_& m) {
       .def_readonly("chosen", &plan::PlanResult::chosen, "index into candidates, -1 when none")
       .def_readonly("candidates", &plan::PlanResult::candidates)
       .def_readonly("latency_ms", &plan::PlanResult::latency_ms)
-      .def_readonly("look_yaw", &plan::PlanResult::look_yaw_rad)
+      .def_property_readonly(
+          "look_yaw_deg", [](const plan::PlanResult& r) { return r.look_yaw_rad * 180.0 / kPi; },
+          "a heading change the planner asks for (degrees, body frame, left positive), NaN for none")
       .def_property_readonly(
           "steer_goal", [](const plan::PlanResult& r) -> py::object {
             if (!r.steer_goal_body.allFinite()) return py::none();
@@ -164,7 +170,8 @@ void bind_planning(py::module_& m) {
           py::arg("acceleration") = py::make_tuple(0, 0, 0), py::arg("position") = py::make_tuple(0, 0, 0),
           py::arg("attitude") = py::none(), py::arg("time") = py::none(), py::arg("map") = nullptr,
           "one planning step: the depth frame, the goal, velocity and acceleration in the body frame (x forward, y "
-          "left, z up); position and attitude (yaw, (yaw, pitch, roll) or R_wb) where the vehicle is; time for the "
+          "left, z up); position (m, world frame) and attitude (yaw_deg, (yaw_deg, pitch_deg, roll_deg) in degrees, or "
+          "a 3x3 R_wb) where the vehicle is; time for the "
           "planners that keep a path between frames; map only for the expert")
       .def("reset", [](PyPlanner& p) { p.planner->reset(); }, "a new flight: forget the frames seen");
 

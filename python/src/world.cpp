@@ -108,7 +108,7 @@ void bind_world(py::module_& m) {
             const auto a = finite_doubles(pose, "pose");
             if (a.ndim() == 1) {
               if (a.size() < 4 || a.size() > 6)
-                throw error("pose: expected (x, y, z, yaw[, pitch, roll]) in metres and radians, got ", a.size(),
+                throw error("pose: expected (x, y, z, yaw_deg[, pitch_deg, roll_deg]) in metres and degrees, got ", a.size(),
                             " numbers");
               world::DepthImage img;
               const Pose p = pose_from(a.data(), a.size());
@@ -120,7 +120,7 @@ void bind_world(py::module_& m) {
             }
             // A batch: (N, 4) or (N, 6) poses, rendered in parallel into one (N, H, W) array.
             if (a.ndim() != 2 || a.shape(1) < 4 || a.shape(1) > 6)
-              throw error("pose: expected (x, y, z, yaw[, pitch, roll]) or an (N, 4..6) array of them, got an array of ",
+              throw error("pose: expected (x, y, z, yaw_deg[, pitch_deg, roll_deg]) or an (N, 4..6) array of them, got an array of ",
                           a.ndim(), " dimensions and ", a.size(), " numbers");
             const int n = static_cast<int>(a.shape(0)), cols = static_cast<int>(a.shape(1));
             const int w = cam.config().intrinsics.width, h = cam.config().intrinsics.height;
@@ -153,8 +153,9 @@ void bind_world(py::module_& m) {
             return std::move(out);
           },
           py::arg("map"), py::arg("pose"), py::arg("dtype") = "float32", py::arg("threads") = 1,
-          "the depth image at a vehicle pose (x, y, z, yaw[, pitch, roll]), or an (N, H, W) stack for (N, 4..6) "
-          "poses rendered on `threads` cores (0 = all)");
+          "the depth image at a vehicle pose (x, y, z, yaw_deg[, pitch_deg, roll_deg]: metres in the world frame, x "
+          "forward, z up, and degrees, as saga render --pose), or an (N, H, W) stack for (N, 4..6) poses rendered on "
+          "`threads` cores (0 = all); float32 metres (0 where nothing is within range) or uint16 millimetres");
 }
 
 }  // namespace saga::python

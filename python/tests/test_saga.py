@@ -87,6 +87,16 @@ class WorldTest(unittest.TestCase):
         # One point, and the brute-force truth of a known spot: the ground is 1.5 m below the start.
         self.assertAlmostEqual(self.map.distance(self.map.start), min(1.5, self.map.distance(self.map.start)))
 
+    def test_angles_are_degrees_as_the_command_line_takes_them(self):
+        # yaw 30 in both: the same image (radians here gave depths up to 19 m apart).
+        x, y, z = self.map.start
+        png = os.path.join(WORK, "render_yaw30.png")
+        run_cli("render", "--map", os.path.join(WORK, "map7.yaml"), "--pose", f"{x!r},{y!r},{z!r},30,5,-3", "--out", png)
+        np.testing.assert_array_equal(read_png16(png),
+                                      self.camera.render(self.map, (x, y, z, 30.0, 5.0, -3.0), dtype="uint16"))
+        with self.assertRaisesRegex(saga.Error, "degrees"):
+            self.camera.render(self.map, (0, 0, 1))
+
     def test_a_depth_image_equals_saga_render(self):
         x, y, z = self.map.start
         png = os.path.join(WORK, "start.png")
