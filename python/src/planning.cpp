@@ -98,22 +98,32 @@ void bind_planning(py::module_& m) {
         return out;
       }, "the quintic's coefficients, 3 x 6, increasing powers of t");
 
-  py::class_<plan::Candidate>(m, "Candidate")
-      .def_property_readonly("source", [](const plan::Candidate& c) { return std::string(plan::to_string(c.source)); })
+  py::class_<plan::Candidate>(m, "Candidate",
+                              "one candidate motion of a plan: a lattice anchor's trajectory (or a manoeuvre's, such "
+                              "as the brake) in the body frame at the plan's time (x forward, y left, z up; metres, "
+                              "seconds), its end state and the score it was ranked by")
+      .def_property_readonly("source", [](const plan::Candidate& c) { return std::string(plan::to_string(c.source)); },
+                             "what made it: the network's lattice, a manoeuvre, a classical planner (a string)")
       .def_readonly("anchor", &plan::Candidate::anchor, "the lattice token (row-major), -1 for a manoeuvre")
       .def_readonly("score", &plan::Candidate::score, "the predicted cost, lower is better (NaN for a manoeuvre)")
-      .def_property_readonly("position", [](const plan::Candidate& c) { return to_numpy(c.terminal_body.position); })
-      .def_property_readonly("velocity", [](const plan::Candidate& c) { return to_numpy(c.terminal_body.velocity); })
+      .def_property_readonly("position", [](const plan::Candidate& c) { return to_numpy(c.terminal_body.position); },
+                             "the end position, float64 array of shape (3,), metres, body frame")
+      .def_property_readonly("velocity", [](const plan::Candidate& c) { return to_numpy(c.terminal_body.velocity); },
+                             "the end velocity, float64 (3,), m/s, body frame")
       .def_property_readonly("acceleration",
-                             [](const plan::Candidate& c) { return to_numpy(c.terminal_body.acceleration); })
-      .def_readonly("trajectory", &plan::Candidate::trajectory);
+                             [](const plan::Candidate& c) { return to_numpy(c.terminal_body.acceleration); },
+                             "the end acceleration, float64 (3,), m/s^2, body frame")
+      .def_readonly("trajectory", &plan::Candidate::trajectory, "the motion itself (a Trajectory, t in seconds from the plan)");
 
-  py::class_<plan::PlanResult>(m, "PlanResult")
-      .def_property_readonly("status", [](const plan::PlanResult& r) { return plan::to_string(r.status); })
-      .def_readonly("error", &plan::PlanResult::error)
+  py::class_<plan::PlanResult>(m, "PlanResult",
+                               "what one Planner.plan call gives: a status, every candidate it ranked (body frame at "
+                               "the plan's time), the one chosen, and how long planning took")
+      .def_property_readonly("status", [](const plan::PlanResult& r) { return plan::to_string(r.status); },
+                             "'ok', or why there is no plan (a string; `error` says more)")
+      .def_readonly("error", &plan::PlanResult::error, "what went wrong, '' when status is 'ok'")
       .def_readonly("chosen", &plan::PlanResult::chosen, "index into candidates, -1 when none")
-      .def_readonly("candidates", &plan::PlanResult::candidates)
-      .def_readonly("latency_ms", &plan::PlanResult::latency_ms)
+      .def_readonly("candidates", &plan::PlanResult::candidates, "every Candidate the planner ranked, a list")
+      .def_readonly("latency_ms", &plan::PlanResult::latency_ms, "wall time of the plan call, milliseconds")
       .def_property_readonly(
           "look_yaw_deg", [](const plan::PlanResult& r) { return r.look_yaw_rad * 180.0 / kPi; },
           "a heading change the planner asks for (degrees, body frame, left positive), NaN for none")
@@ -127,7 +137,7 @@ void bind_planning(py::module_& m) {
       .def_property_readonly("best", [](const plan::PlanResult& r) -> py::object {
         if (r.chosen < 0) return py::none();
         return py::cast(r.best());
-      })
+      }, "the chosen Candidate, None when none")
       .def("__repr__", [](const plan::PlanResult& r) {
         std::string s = "PlanResult(status=" + plan::to_string(r.status) + ", chosen=" + std::to_string(r.chosen);
         if (r.chosen >= 0) s += std::string(", source=") + plan::to_string(r.best().source) + ", score=" + std::to_string(r.best().score);
@@ -169,7 +179,9 @@ void bind_planning(py::module_& m) {
           py::arg("depth"), py::arg("goal"), py::arg("velocity") = py::make_tuple(0, 0, 0),
           py::arg("acceleration") = py::make_tuple(0, 0, 0), py::arg("position") = py::make_tuple(0, 0, 0),
           py::arg("attitude") = py::none(), py::arg("time") = py::none(), py::arg("map") = nullptr,
-          "one planning step: the depth frame, the goal, velocity and acceleration in the body frame (x forward, y "
+          "one planning step. depth: the camera's frame, an (H, W) array of the Camera's size (float32 metres, inf "
+          "for no return, or uint16 millimetres, 0 for no return, as saga render writes); goal, velocity and acceleration: 3 numbers "
+          "each (m, m/s, m/s^2) in the body frame (x forward, y "
           "left, z up); position (m, world frame) and attitude (yaw_deg, (yaw_deg, pitch_deg, roll_deg) in degrees, or "
           "a 3x3 R_wb) where the vehicle is; time for the "
           "planners that keep a path between frames; map only for the expert")

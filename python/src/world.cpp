@@ -155,7 +155,7 @@ void bind_world(py::module_& m) {
           py::arg("map"), py::arg("pose"), py::arg("dtype") = "float32", py::arg("threads") = 1,
           "the depth image at a vehicle pose (x, y, z, yaw_deg[, pitch_deg, roll_deg]: metres in the world frame, x "
           "forward, z up, and degrees, as saga render --pose), or an (N, H, W) stack for (N, 4..6) poses rendered on "
-          "`threads` cores (0 = all); float32 metres (0 where nothing is within range) or uint16 millimetres");
+          "`threads` cores (0 = all); float32 metres (inf where nothing is within range) or uint16 millimetres (0 there)");
 }
 
 }  // namespace saga::python
