@@ -101,6 +101,12 @@ if(SAGA_WITH_TORCH AND SAGA_BUILD_APPS)
     ${PROJECT_SOURCE_DIR}/models ${CMAKE_CURRENT_BINARY_DIR}/hostile_work)
 endif()
 
+# The README's commands as a newcomer runs them, from a folder outside the repository, against the
+# build tree and against an install of this build (newcomer_test.sh).
+add_test(NAME cli_newcomer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/newcomer_test.sh ${PROJECT_BINARY_DIR}
+  ${CMAKE_CURRENT_BINARY_DIR}/newcomer_work $<IF:$<BOOL:${SAGA_WITH_TORCH}>,ON,OFF>)
+set_tests_properties(cli_newcomer PROPERTIES TIMEOUT 900)
+
 add_executable(test_plan plan/test_expert.cpp plan/test_arrival.cpp plan/test_depth_frame.cpp plan/test_manoeuvres.cpp
   plan/test_depth_check.cpp plan/test_flight_stack.cpp plan/test_yaw_policy.cpp plan/test_pilot.cpp
   plan/test_ego_planner.cpp plan/test_fast_planner.cpp plan/test_replan_fsm.cpp plan/test_onnx_file.cpp
