@@ -58,6 +58,17 @@ void check_every_section(const Config& c) {
 #endif
 }
 
+const CLI::Validator& seed_check() {
+  static const CLI::Validator check(
+      [](std::string& s) -> std::string {
+        if (s.empty() || s.size() > 20 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
+          return "a seed is a whole number >= 0, got '" + s + "'";
+        return {};
+      },
+      "SEED");
+  return check;
+}
+
 Config load_config(const ConfigOptions& options) {
   Config config;
   for (const auto& f : options.files) config.merge(Config::load(f));

@@ -28,6 +28,8 @@ struct ConfigOptions {
 std::string parse_error_message(const CLI::App& app, const CLI::ParseError& error, int argc, char** argv);
 
 void add_config_options(CLI::App& app, ConfigOptions& options);
+// --seed's check: a whole number >= 0 (CLI11 reads "-1" into an unsigned seed as 2^64 - 1).
+const CLI::Validator& seed_check();
 // The files merged in order, the overrides, then every section checked (check_every_section).
 Config load_config(const ConfigOptions& options);
 // Reads every section of the configuration with the reader of the module that owns it, so that

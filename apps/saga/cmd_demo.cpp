@@ -183,7 +183,7 @@ void register_demo(CLI::App& app) {
   auto* cmd = app.add_subcommand("demo", "fly Ego-planner through a seeded pillar map and draw the flight (this build has no LibTorch)");
 #endif
   cmd->add_option("--planner", a->planner, "a planner name as saga eval takes (saga, yopo+check, ego-planner...) instead of --model");
-  cmd->add_option("--seed", a->seed, "map seed")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "map seed")->capture_default_str()->check(seed_check());
   cmd->add_option("--speed", a->speed, "maximum speed (m/s)")->capture_default_str()->check(CLI::Range(plan::kMinFlightSpeedMps, plan::kMaxFlightSpeedMps));
   cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();
   cmd->add_flag("--ideal", a->ideal, "follow the reference exactly instead of flying the quadrotor model");

@@ -185,6 +185,32 @@ void refuse_or_clear_other_results(const EvalArgs& a, const std::string& identit
   }
 }
 
+// A list given on the command line once each: "--speeds 2,2" would fly every map twice.
+template <typename T>
+std::vector<T> unique_list(const std::vector<T>& values, const char* option) {
+  for (size_t i = 0; i < values.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (values[i] == values[j]) {
+        std::ostringstream v;
+        v << values[i];
+        throw error(option, " names '", v.str(), "' twice (each once)");
+      }
+  return values;
+}
+
+// --shard I/N: two whole numbers, 0 <= I < N, nothing else.
+void parse_shard(const std::string& text, int& index, int& count) {
+  const auto slash = text.find('/');
+  const auto whole = [](const std::string& s) {
+    return !s.empty() && s.size() <= 9 && std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+  };
+  if (slash == std::string::npos || !whole(text.substr(0, slash)) || !whole(text.substr(slash + 1)))
+    throw error("--shard must look like I/N (two whole numbers, 0 <= I < N), got '", text, "'");
+  index = std::stoi(text.substr(0, slash));
+  count = std::stoi(text.substr(slash + 1));
+  if (count < 1 || index >= count) throw error("--shard I/N needs 0 <= I < N, got '", text, "'");
+}
+
 void run_eval(const EvalArgs& a) {
   if (a.out.empty()) throw error("saga eval: --out DIR is required");
   if (!a.replay.empty()) {
@@ -198,8 +224,9 @@ void run_eval(const EvalArgs& a) {
   c.episodes = a.episodes;
   c.seed = a.seed;
   c.threads = a.threads;
-  if (std::sscanf(a.shard.c_str(), "%d/%d", &c.shard_index, &c.shard_count) != 2)
-    throw error("--shard must look like I/N, got '", a.shard, "'");
+  c.planners = unique_list(c.planners, "--planners");
+  c.speeds = unique_list(c.speeds, "--speeds");
+  parse_shard(a.shard, c.shard_index, c.shard_count);
   // Every planner by its name's grammar (saga/plan/stack/flight_stack.hpp), with the terminal phase of
   // section `arrival`.
   plan::FlightStackConfig stack = plan::read_flight_stack_config(config, a.models_dir);
@@ -361,7 +388,7 @@ void register_eval(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--planners", a->planners, planners_help())->capture_default_str();
   cmd->add_option("--speeds", a->speeds, "maximum speeds (m/s)")->capture_default_str();
   cmd->add_option("--episodes", a->episodes, "maps per speed (the same for every planner)")->capture_default_str()->check(CLI::Range(1, 1000000));
-  cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "episode e flies the map of seed + e")->capture_default_str()->check(seed_check());
   cmd->add_option("--out", a->out, "output folder");
   cmd->add_option("--models-dir", a->models_dir,
                   "folder of the model files (default: $SAGA_MODELS_DIR, else ./models, else the models saga was built or installed with)");

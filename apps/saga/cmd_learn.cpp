@@ -271,7 +271,7 @@ void register_dataset(CLI::App& app) {
   auto* cmd = app.add_subcommand("dataset", "generate a training set: maps, ESDFs, poses and depth images");
   cmd->add_option("--maps", a->maps, "number of random maps")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--samples-per-map", a->samples_per_map, "poses per map")->capture_default_str()->check(CLI::Range(1, 10000000));
-  cmd->add_option("--seed", a->seed, "seed (same seed, same dataset; with --bank: the training seed)")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "seed (same seed, same dataset; with --bank: the training seed)")->capture_default_str()->check(seed_check());
   cmd->add_option("--out", a->out, "output folder (an interrupted run is completed)");
   cmd->add_flag("--bank", a->bank, "make the map bank saga train uses without --data (section bank, into bank.dir)");
   add_config_options(*cmd, a->config);
@@ -291,7 +291,7 @@ void register_train(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--epochs", a->epochs, "epochs (default: train.epochs)")->check(CLI::Range(1, 100000));
   cmd->add_option("--batch", a->batch, "batch size (default: train.batch_size)")->check(CLI::Range(1, 65536));
   cmd->add_option("--max-samples", a->max_samples, "use only the first N samples")->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
-  cmd->add_option("--seed", a->seed, "training seed")->each([a](const std::string&) { a->seed_given = true; });
+  cmd->add_option("--seed", a->seed, "training seed")->check(seed_check())->each([a](const std::string&) { a->seed_given = true; });
   cmd->add_option("--init", a->init, "start from this model file's weights (fine-tuning; default train.init_from)");
   cmd->add_option("--world-size", a->dist.world_size, "data-parallel: the number of ranks (processes) of the run")
       ->check(CLI::Range(1, 65536));

@@ -188,7 +188,8 @@ void register_select(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--speeds", a->speeds, "with --by flights: maximum speeds (m/s)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "with --by flights: episode e flies the pillar map of seed + e (refused where it "
                                      "meets the benchmark's seeds 1000-1049)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(seed_check());
   cmd->add_option("--threads", a->threads, "with --by flights: parallel flights (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
   add_config_options(*cmd, a->config);
   cmd->callback([a, cmd]() { run_select(*a, *cmd); });

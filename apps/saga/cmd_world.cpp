@@ -122,7 +122,7 @@ void register_map(CLI::App& app) {
   std::string names;
   for (const auto& n : world::generator_names()) names += (names.empty() ? "" : ", ") + n;
   cmd->add_option("--generator", args->generator, "one of: " + names)->capture_default_str();
-  cmd->add_option("--seed", args->seed, "random seed (same seed, same map)")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "random seed (same seed, same map)")->capture_default_str()->check(seed_check());
   cmd->add_option("--out", args->out, "map file to write (.yaml)");
   cmd->add_option("--png", args->png, "top view to write (.png)");
   cmd->add_option("--pixels-per-m", args->pixels_per_m, "top view scale")->capture_default_str()->check(CLI::Range(0.1, 200.0));

@@ -19,6 +19,10 @@ std::string read_file(const std::string& path, const std::string& what) {
   const fs::file_status st = fs::status(path, ec);
   if (path.empty() || !fs::exists(st)) throw error(what, " '", path, "' cannot be opened (does it exist?)");
   if (fs::is_directory(st)) throw error(what, " '", path, "' is a folder, not a file");
+  // A FIFO would block the read forever, a device (/dev/zero) never end: regular files only.
+  if (!fs::is_regular_file(st))
+    throw error(what, " '", path, "' is ", fs::is_fifo(st) ? "a FIFO" : fs::is_socket(st) ? "a socket" : "a device",
+                ", not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw error(what, " '", path, "' cannot be opened (permissions?)");
   std::ostringstream ss;

@@ -37,6 +37,16 @@ one_form "--episodes: Value 0 not in range" eval --episodes 0 --out "$work/x"
 one_form "--nosuch" eval --nosuch
 one_form "max_speed_mps (the tested speed): 0 is out of range" eval --planners expert --speeds 0 --episodes 1 --out "$work/x"
 one_form "did you mean 'saga'" eval --models-dir "$models" --planners sagaa --speeds 2 --episodes 1 --out "$work/x"
+one_form "a seed is a whole number >= 0, got '-1'" eval --planners expert --seed -1 --episodes 1 --out "$work/x"
+one_form "a seed is a whole number >= 0" map --generator pillars --seed -5 --out "$work/x.yaml"
+one_form "--speeds names '2' twice" eval --planners expert --speeds 2,2 --episodes 1 --out "$work/x"
+one_form "--planners names 'expert' twice" eval --planners expert,expert --speeds 2 --episodes 1 --out "$work/x"
+for bad in 1/2x 1/2/3 -1/2 2/2 0/0 a/b 1; do
+  one_form "--shard" eval --planners expert --speeds 2 --episodes 1 --shard "$bad" --out "$work/x"
+done
+mkfifo "$work/config.fifo"
+refused "is a FIFO, not a regular file" map --generator pillars --seed 1 --out "$work/m.yaml" --config "$work/config.fifo"
+refused "is a device, not a regular file" score --model /dev/zero
 "$saga" --help > /dev/null 2>&1 || fail "saga --help should exit 0"
 # Model names found from any folder (without --models-dir: $SAGA_MODELS_DIR, ./models, the models
 # saga was built with); a $SAGA_MODELS_DIR without them is named in the error.
