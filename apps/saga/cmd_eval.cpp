@@ -319,6 +319,35 @@ ShardIdentity read_identity(const std::string& dir) {
   return id;
 }
 
+// The value of `key=` in an identity's lines ("" when absent).
+std::string identity_value(const std::string& lines, const std::string& key) {
+  std::istringstream in(lines);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(key + "=", 0) == 0) return line.substr(key.size() + 1);
+  return "";
+}
+
+// A record is what its shard's identity says it flew: one of its planners, one of its speeds, an
+// episode of its share (episode % N == I, below --episodes) on the map of seed + episode. An
+// edited record (a planner renamed, a map seed changed) is refused by name.
+void check_record(const bench::EpisodeRecord& r, const ShardIdentity& id, const std::string& where) {
+  const auto planners = split_names(id.planners.substr(id.planners.find('=') + 1));
+  const auto speeds = parse_numbers(identity_value(id.rest, "speeds"), "the shard's speeds", 1, 100);
+  const std::string episodes_text = identity_value(id.rest, "episodes"), seed_text = identity_value(id.rest, "seed");
+  if (episodes_text.empty() || seed_text.empty()) throw error(where, ": the shard's identity.txt names no episodes or seed");
+  const long long episodes = std::stoll(episodes_text);
+  const std::uint64_t seed = std::stoull(seed_text);
+  if (std::find(planners.begin(), planners.end(), r.planner) == planners.end())
+    throw error(where, ": planner '", r.planner, "' is not one the shard flew (", id.planners, ")");
+  if (std::find(speeds.begin(), speeds.end(), r.speed) == speeds.end())
+    throw error(where, ": speed ", r.speed, " m/s is not one the shard flew");
+  if (r.episode < 0 || r.episode >= episodes || r.episode % id.count != id.index)
+    throw error(where, ": episode ", r.episode, " is not one of shard ", id.index, "/", id.count, "'s ", episodes);
+  if (r.map_seed != seed + static_cast<std::uint64_t>(r.episode))
+    throw error(where, ": episode ", r.episode, " names map seed ", r.map_seed, ", but the shard flies seed ", seed,
+                " + episode = ", seed + static_cast<std::uint64_t>(r.episode));
+}
+
 void run_merge(const EvalArgs& a) {
   if (a.merge_out.empty() || a.merge_inputs.empty()) throw error("saga eval merge: give --out DIR and shard folders");
   // Every shard of the same benchmark (speeds, maps, seeds, models, configuration). Shards of one
@@ -352,9 +381,15 @@ void run_merge(const EvalArgs& a) {
   }
   std::vector<bench::EpisodeRecord> records;
   for (const auto& dir : a.merge_inputs) {
+    const ShardIdentity id = read_identity(dir);
     std::istringstream in(read_file(dir + "/episodes.jsonl", "shard episodes"));
-    for (std::string line; std::getline(in, line);)
-      if (!line.empty()) records.push_back(bench::from_json_line(line));
+    int line_no = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++line_no;
+      if (line.empty()) continue;
+      records.push_back(bench::from_json_line(line));
+      check_record(records.back(), id, dir + "/episodes.jsonl line " + std::to_string(line_no));
+    }
   }
   std::sort(records.begin(), records.end(), [](const auto& x, const auto& y) {
     return std::tie(x.episode, x.speed, x.planner) < std::tie(y.episode, y.speed, y.planner);

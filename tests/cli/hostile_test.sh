@@ -152,6 +152,14 @@ ok eval --planners expert --speeds 2,3 --episodes 1 --seed 5 --out "$work/reuse"
 ok eval --planners expert --speeds 2 --episodes 1 --seed 6 --out "$work/reuse" --force
 grep -q "seed=6" "$work/reuse/identity.txt" || fail "--force did not replace the results"
 [ ! -e "$work/reuse/trajectories_3.png" ] || fail "--force left the other evaluation's trajectories_3.png"
+# saga eval merge refuses records edited after the flight: a planner renamed, a map seed changed.
+cp -r "$work/reuse" "$work/tampered_planner" && cp -r "$work/reuse" "$work/tampered_seed"
+sed -i 's/"planner":"expert"/"planner":"ego-planner"/' "$work/tampered_planner/episodes.jsonl"
+sed -i 's/"map_seed":6,/"map_seed":7,/' "$work/tampered_seed/episodes.jsonl"
+refused "planner 'ego-planner' is not one the shard flew" eval merge --out "$work/merged_tampered" "$work/tampered_planner"
+refused "names map seed 7, but the shard flies seed 6" eval merge --out "$work/merged_tampered" "$work/tampered_seed"
+[ ! -e "$work/merged_tampered" ] || fail "a refused merge wrote $work/merged_tampered"
+ok eval merge --out "$work/merged_reuse" "$work/reuse"
 mkdir -p "$work/apage.html"
 refused "apage.html" demo --planner ego-planner --speed 4 --out "$work/demo_replay" --replay "$work/apage.html"
 
