@@ -1,6 +1,7 @@
 // saga plan: one planning step of a model (LibTorch) or an exported network (ONNX, OpenCV's DNN
 // module) on a depth image, the candidates as JSON.
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -14,6 +15,7 @@
 #endif
 #include "saga/plan/onnx/onnx_planner.hpp"
 #include "saga/plan/stack/flight_stack.hpp"
+#include "saga/plan/stack/planner_registry.hpp"
 #include "saga/sim/episode.hpp"
 #include "saga/world/image_io.hpp"
 
@@ -23,6 +25,7 @@ namespace {
 
 struct PlanArgs {
   std::string model;
+  std::string models_dir;  // "": plan::find_models_dir's
   std::string onnx;
   std::string depth;
   std::string state = "0,0,0,0,0,0";
@@ -55,7 +58,12 @@ void run_plan(const PlanArgs& a) {
 #ifdef SAGA_WITH_TORCH
     plan::LearnedPlannerOptions opt;
     opt.speed_mps = a.speed;
-    auto learned = plan::LearnedPlanner::from_file(a.model, opt);
+    // A model's name (saga, yopo, ...) as saga eval takes it: MODELS/NAME.pt, found as saga eval
+    // finds it (--models-dir, $SAGA_MODELS_DIR, ./models, the install's or the build's).
+    std::string path = a.model;
+    if (!std::filesystem::exists(path) && path.find('/') == std::string::npos && path.find('.') == std::string::npos)
+      path = plan::find_models_dir(a.models_dir) + "/" + path + ".pt";
+    auto learned = plan::LearnedPlanner::from_file(path, opt);
     cols = learned->model_config().lattice.cols, speed = learned->limits().max_speed_mps, horizon = learned->horizon();
     planner = std::move(learned);
 #else
@@ -119,7 +127,9 @@ void run_plan(const PlanArgs& a) {
 void register_plan(CLI::App& app) {
   auto a = std::make_shared<PlanArgs>();
   auto* cmd = app.add_subcommand("plan", "one planning step on a depth image; prints the candidates as JSON");
-  cmd->add_option("--model", a->model, "model file (saga train)");
+  cmd->add_option("--model", a->model, "a model file (saga train), or a model's name (saga, saga-noppe, yopo, ...) in the models folder");
+  cmd->add_option("--models-dir", a->models_dir,
+                  "folder of the models named by --model (default: $SAGA_MODELS_DIR, else ./models, else the models saga was built or installed with)");
   cmd->add_option("--onnx", a->onnx, "an exported network (saga export) instead, run by OpenCV's DNN module");
   cmd->add_option("--depth", a->depth, "16-bit depth PNG in millimetres (saga render)")->required();
   cmd->add_option("--state", a->state, "VX,VY,VZ,AX,AY,AZ in the body frame")->capture_default_str();

@@ -33,7 +33,7 @@ walk() {  # walk LABEL SAGA PYTHONPATH MODELS_DIR
   step "$saga" render --map map.yaml --pose -35,7.63,1.5,0 --out depth.png
   [ -s depth.png ] || fail "($label) saga render wrote no depth.png"
   if [ "$with_torch" = ON ]; then
-    step "$saga" plan --model "$models/saga.pt" --depth depth.png --state 2,0,0,0,0,0 --goal 20,0,0
+    step "$saga" plan --model saga --depth depth.png --state 2,0,0,0,0,0 --goal 20,0,0   # a name, found as eval finds it
     grep -q "chosen" out.txt || fail "($label) saga plan printed no chosen candidate: $(head -c 400 out.txt)"
     step "$saga" eval --planners saga,saga+check,ego-planner --speeds 2 --episodes 1 --out results
   else
