@@ -267,8 +267,18 @@ class FlightEnv {
 };
 
 void bind_flight_env(py::module_& m) {
-  py::class_<FlightEnv>(m, "FlightEnv", "saga eval's closed loop one depth frame at a time: reset() gives the first "
-                                        "frame's observation, step(action) flies to the next")
+  py::class_<FlightEnv>(m, "FlightEnv",
+                        "saga eval's closed loop one depth frame at a time: reset() gives the first frame's "
+                        "observation, step(action) flies to the next.\n\n"
+                        "Observation (a dict; in Gymnasium's terms a Dict space): depth Box(0, inf, (H, W), float32), "
+                        "metres of z-depth, inf for no return, H x W the camera's; velocity, acceleration, goal "
+                        "Box(-inf, inf, (3,), float64) in the body frame (x forward, y left, z up; m/s, m/s^2, m); "
+                        "position Box((3,), float64), metres, world frame; attitude Box((3, 3), float64), R_wb, the "
+                        "body's axes in the world frame; time a float, seconds since the start; proposal the "
+                        "planner's PlanResult for this frame (only where the env has a planner).\n\n"
+                        "Action: None (the planner's own choice), an int (Discrete(len(proposal.candidates)): that "
+                        "candidate of the proposal), or a Trajectory (body frame, from the vehicle at the frame's "
+                        "time), flown until the next frame.")
       .def(py::init<const MapHandle&, const py::object&, const py::object&, double, const py::object&, const py::object&,
                     const std::string&>(),
            py::arg("map"), py::arg("start") = py::none(), py::arg("goal") = py::none(), py::arg("speed") = 4.0,
